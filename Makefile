@@ -1,0 +1,216 @@
+# stride — the one GNU Makefile.
+#
+#   make            build everything into $(BUILDDIR) (default build/)
+#   make test       install packages if missing, build, run every test (unit, SIL, cross)
+#   make demo       install packages if missing, walk the circle, draw the pictures
+#   make deps       install the Debian 12 packages the project needs (no-op when present)
+#   make plots      draw the pattern generator's pictures (PNG, gnuplot)
+#   make bench      benchmarks (cost per tick, latency, real-time factors)
+#   make cross-mcu  the portable core for a Cortex-M4F (arm-none-eabi), with its sizes
+#   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board
+#   make sanitize   unit tests under ASan + UBSan
+#   make analyze    cppcheck over the code we own
+#
+# Sources are found by folder: firmware/core (the portable core), hal (CAN and time backends),
+# firmware/linux (walkctl's Linux parts), sil/sim (the simulator), one folder per program.
+
+CROSS_COMPILE ?=
+ifeq ($(origin CC),default)
+CC := $(CROSS_COMPILE)gcc
+endif
+ifeq ($(origin AR),default)
+AR := $(CROSS_COMPILE)ar
+endif
+ifeq ($(CROSS_COMPILE),)
+BUILDDIR ?= build
+PKG_CONFIG ?= pkg-config
+else
+BUILDDIR ?= build/$(patsubst %-,%,$(CROSS_COMPILE))
+PKG_CONFIG ?= $(CROSS_COMPILE)pkg-config
+endif
+B := $(BUILDDIR)
+
+CFLAGS ?= -O2 -g
+WARN := -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Wsign-conversion \
+        -Wdouble-promotion -Wfloat-equal -Wundef -Wcast-align -Wswitch-enum \
+        -Wmissing-prototypes -Wstrict-prototypes
+# Generated LCM code is not ours to make warning-clean.
+WARN_GEN := -std=c99 -w
+INC := -Ifirmware/core -Ihal -Ifirmware/linux -Isil/sim -I$(B)/lcmgen/c
+DEPFLAGS = -MMD -MP
+
+CHECK_LIBS := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
+ODE_CFLAGS := $(shell $(PKG_CONFIG) --cflags ode 2>/dev/null)
+ODE_LIBS := $(shell $(PKG_CONFIG) --libs ode 2>/dev/null || echo -lode)
+LCM_LIBS := $(shell $(PKG_CONFIG) --libs lcm 2>/dev/null || echo -llcm)
+CCD_LIBS := $(shell $(PKG_CONFIG) --libs ccd 2>/dev/null || echo -lccd)
+
+# ---- sources -------------------------------------------------------------------------------
+CORE_SRC  := $(wildcard firmware/core/*.c)
+HAL_SRC   := $(wildcard hal/*.c)
+LINUX_SRC := $(wildcard firmware/linux/*.c)
+SIM_SRC   := $(wildcard sil/sim/*.c)
+LCM_DEFS  := $(wildcard lcmtypes/*.lcm)
+
+obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
+
+CORE_LIB  := $(B)/libstride_core.a
+HAL_LIB   := $(B)/libstride_hal.a
+LINUX_LIB := $(B)/libstride_linux.a
+SIM_LIB   := $(B)/libstride_sim.a
+LCM_LIB   := $(B)/libstride_lcmtypes.a
+LCM_JAR   := $(B)/stride_lcmtypes.jar
+
+# lcmtypes/NAME.lcm holds "package stride; struct NAME" -> stride_NAME.c / .h
+LCM_GEN_C := $(patsubst lcmtypes/%.lcm,$(B)/lcmgen/c/stride_%.c,$(LCM_DEFS))
+LCM_STAMP := $(B)/lcmgen/c/.stamp
+
+UNIT_TESTS  := $(patsubst tests/unit/%.c,$(B)/tests/%,$(wildcard tests/unit/test_*.c))
+INTEG_TESTS := $(patsubst tests/integ/%.c,$(B)/tests/%,$(wildcard tests/integ/test_*.c))
+SIL_TESTS   := $(sort $(wildcard tests/sil/test_*.sh))
+BENCHES     := $(patsubst tests/bench/%.c,$(B)/bench/%,$(wildcard tests/bench/bench_*.c))
+
+PROGRAMS := $(B)/walkplan
+ifeq ($(CROSS_COMPILE),)
+PROGRAMS += $(B)/walkctl $(B)/walksim $(B)/log2csv
+HOST_ALL := $(LCM_JAR)
+else
+PROGRAMS += $(B)/walkctl
+endif
+
+.PHONY: all test demo deps plots bench cross-mcu cross-aarch64 sanitize analyze clean check-core-heap spy unit unit-build
+all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(BENCHES))
+
+# ---- compile -------------------------------------------------------------------------------
+$(B)/obj/firmware/core/%.o: firmware/core/%.c
+	@mkdir -p $(@D)
+	$(CC) $(INC) $(WARN) $(CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(B)/obj/sil/%.o: sil/%.c $(LCM_STAMP)
+	@mkdir -p $(@D)
+	$(CC) $(INC) $(ODE_CFLAGS) $(WARN) $(CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(B)/obj/%.o: %.c $(if $(LCM_DEFS),$(LCM_STAMP))
+	@mkdir -p $(@D)
+	$(CC) $(INC) $(WARN) $(CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(B)/obj/lcmgen/%.o: $(B)/lcmgen/c/%.c $(LCM_STAMP)
+	@mkdir -p $(@D)
+	$(CC) -I$(B)/lcmgen/c $(WARN_GEN) $(CFLAGS) -c $< -o $@
+
+$(CORE_LIB): $(call obj,$(CORE_SRC))
+$(HAL_LIB): $(call obj,$(HAL_SRC))
+$(LINUX_LIB): $(call obj,$(LINUX_SRC))
+$(SIM_LIB): $(call obj,$(SIM_SRC))
+$(LCM_LIB): $(patsubst $(B)/lcmgen/c/%.c,$(B)/obj/lcmgen/%.o,$(LCM_GEN_C))
+$(CORE_LIB) $(HAL_LIB) $(LINUX_LIB) $(SIM_LIB) $(LCM_LIB):
+	@mkdir -p $(@D)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+# ---- LCM types -----------------------------------------------------------------------------
+$(LCM_STAMP): $(LCM_DEFS)
+	@mkdir -p $(@D)
+	$(if $(LCM_DEFS),lcm-gen -c --c-cpath $(@D) --c-hpath $(@D) $(LCM_DEFS))
+	@touch $@
+$(LCM_GEN_C): $(LCM_STAMP)
+
+$(LCM_JAR): $(LCM_DEFS)
+	@rm -rf $(B)/lcmgen/java && mkdir -p $(B)/lcmgen/java/classes
+	lcm-gen -j --jpath $(B)/lcmgen/java $(LCM_DEFS)
+	javac -nowarn -cp /usr/share/java/lcm.jar -d $(B)/lcmgen/java/classes $$(find $(B)/lcmgen/java -name '*.java')
+	jar cf $@ -C $(B)/lcmgen/java/classes .
+
+# ---- programs ------------------------------------------------------------------------------
+$(B)/walkplan: $(call obj,$(wildcard firmware/walkplan/*.c)) $(CORE_LIB)
+	$(CC) $(CFLAGS) -o $@ $^ -lm
+
+$(B)/walkctl: $(call obj,$(wildcard firmware/walkctl/*.c)) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
+	$(CC) $(CFLAGS) -o $@ $^ $(LCM_LIBS) -lpthread -lm
+
+$(B)/walksim: $(call obj,$(wildcard sil/walksim/*.c)) $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
+	$(CC) $(CFLAGS) -o $@ $^ $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
+
+$(B)/log2csv: $(call obj,$(wildcard sil/log2csv/*.c)) $(LCM_LIB)
+	$(CC) $(CFLAGS) -o $@ $^ $(LCM_LIBS) -lm
+
+# ---- tests ---------------------------------------------------------------------------------
+# tests/unit: core + hal only (also built and run for aarch64 under qemu).
+# tests/integ: may use everything (simulator, LCM, ODE).
+$(B)/tests/test_%: $(B)/obj/tests/unit/test_%.o $(CORE_LIB) $(HAL_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -o $@ $^ $(CHECK_LIBS) -lm
+
+$(INTEG_TESTS): $(B)/tests/%: $(B)/obj/tests/integ/%.o $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -o $@ $^ $(CHECK_LIBS) $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
+
+$(B)/bench/bench_%: $(B)/obj/tests/bench/bench_%.o $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -o $@ $^ $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
+
+unit: $(UNIT_TESTS)
+	tests/run $(UNIT_TESTS)
+
+# The core must not reference the heap, nor include an OS header.
+CORE_HEADERS_OK := stdint.h stddef.h stdbool.h math.h float.h errno.h string.h limits.h
+check-core-heap: $(CORE_LIB)
+	@if nm -u $(CORE_LIB) | grep -E '\b(malloc|calloc|realloc|free|aligned_alloc|posix_memalign)\b'; then \
+	  echo "check-core-heap: the core references a heap function" >&2; exit 1; \
+	else echo "check-core-heap: no heap references in $(CORE_LIB)"; fi
+	@bad=$$(grep -hoE '^\s*#\s*include\s*<[^>]+>' firmware/core/*.[ch] | sed -E 's/.*<([^>]+)>.*/\1/' | sort -u | \
+	  grep -vxF $(addprefix -e ,$(CORE_HEADERS_OK))); \
+	if [ -n "$$bad" ]; then echo "check-core-heap: the core includes OS headers: $$bad" >&2; exit 1; \
+	else echo "check-core-heap: the core includes only $(CORE_HEADERS_OK)"; fi
+
+# aarch64: walkctl and the unit tests, built with Debian's cross compiler; the tests run under
+# qemu-aarch64 (with CK_FORK=no: Check's fork mode hangs under qemu-user).
+AARCH64_B := $(B)/aarch64
+cross-aarch64:
+	$(MAKE) CROSS_COMPILE=aarch64-linux-gnu- BUILDDIR=$(AARCH64_B) $(AARCH64_B)/walkctl unit-build
+
+unit-build: $(UNIT_TESTS)
+
+test: deps
+	$(MAKE) all
+	$(MAKE) check-core-heap cross-mcu cross-aarch64
+	tests/run $(UNIT_TESTS) $(INTEG_TESTS) \
+	  $(addprefix qemu:,$(patsubst $(B)/%,$(AARCH64_B)/%,$(UNIT_TESTS))) \
+	  $(SIL_TESTS)
+
+# ---- Debian packages -----------------------------------------------------------------------
+DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev liblcm-bin \
+  liblcm-java libjchart2d-java openjdk-17-jdk-headless gnuplot-nox xvfb xauth imagemagick \
+  can-utils iproute2 rt-tests valgrind qemu-system-x86 qemu-user busybox-static cpio kmod \
+  linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu
+DEB_PKGS_ARM64 := check:arm64 libsubunit-dev:arm64
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+deps:
+	@missing=""; for p in $(DEB_PKGS) $(DEB_PKGS_ARM64); do \
+	  dpkg-query -W -f='$${db:Status-Status}' "$$p" 2>/dev/null | grep -qx installed || missing="$$missing $$p"; \
+	done; \
+	if [ -z "$$missing" ]; then echo "deps: all Debian packages present"; exit 0; fi; \
+	echo "deps: installing$$missing"; \
+	case "$$missing" in *:arm64*) dpkg --print-foreign-architectures | grep -qx arm64 || $(SUDO) dpkg --add-architecture arm64;; esac; \
+	$(SUDO) apt-get update -q && \
+	DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing
+
+# ---- Cortex-M4F build of the core ----------------------------------------------------------
+MCU_CC := arm-none-eabi-gcc
+MCU_FLAGS := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -ffunction-sections -fdata-sections
+cross-mcu:
+	@mkdir -p $(B)/mcu
+	@for f in $(CORE_SRC); do \
+	  echo "  MCU $$f"; \
+	  $(MCU_CC) $(INC) $(WARN) $(MCU_FLAGS) -c $$f -o $(B)/mcu/$$(basename $$f .c).o || exit 1; \
+	done
+	rm -f $(B)/mcu/libstride_core.a
+	arm-none-eabi-ar rcs $(B)/mcu/libstride_core.a $(B)/mcu/*.o
+	@if arm-none-eabi-nm -u $(B)/mcu/libstride_core.a | grep -E '\b(malloc|calloc|realloc|free|_sbrk|_malloc_r|_free_r)\b'; then \
+	  echo "cross-mcu: the core references a heap function" >&2; exit 1; fi
+	arm-none-eabi-size -t $(B)/mcu/*.o
+
+clean:
+	rm -rf build
+
+-include $(shell find $(B)/obj -name '*.d' 2>/dev/null)

@@ -1,0 +1,94 @@
+/* stride HAL — the CAN contract.
+ *
+ * A bus is a const table of operations plus a backend context: the firmware core and walkctl
+ * see only this header, never <linux/can.h>. Backends: SocketCAN (hal_socketcan.h, vcan and real
+ * can0..can3 alike) and an in-memory bus (hal_membus.h, unit tests and in-process simulation).
+ * Which one a program uses is chosen when it is linked and wired in main().
+ *
+ * Every operation returns 0 (or a count) on success, or a negative errno value. All operations
+ * but open/close are RT-safe: no allocation, and send never blocks.
+ */
+#ifndef STRIDE_HAL_CAN_H
+#define STRIDE_HAL_CAN_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define HAL_CAN_MAX_DLEN 8u
+
+/* hal_can_frame_t.flags */
+#define HAL_CAN_FLAG_EXT 0x01u /* 29-bit identifier */
+#define HAL_CAN_FLAG_RTR 0x02u /* remote request */
+#define HAL_CAN_FLAG_ERR 0x04u /* error frame from the controller; id holds HAL_CAN_ERR_* bits */
+
+/* Error classes carried in the id of an error frame (backend-neutral). */
+#define HAL_CAN_ERR_BUSOFF 0x01u
+#define HAL_CAN_ERR_PASSIVE 0x02u
+#define HAL_CAN_ERR_WARNING 0x04u
+#define HAL_CAN_ERR_CTRL 0x08u /* other controller problem (overrun, ...) */
+#define HAL_CAN_ERR_TX_TIMEOUT 0x10u
+#define HAL_CAN_ERR_RESTARTED 0x20u
+#define HAL_CAN_ERR_OTHER 0x40u
+
+#define HAL_CAN_SFF_MASK 0x7FFu
+#define HAL_CAN_EFF_MASK 0x1FFFFFFFu
+
+/* One classical CAN frame. */
+typedef struct {
+    uint32_t id;    /* 11-bit (or 29-bit with HAL_CAN_FLAG_EXT) identifier */
+    uint8_t flags;  /* HAL_CAN_FLAG_* */
+    uint8_t len;    /* data length, 0..8 */
+    uint8_t data[HAL_CAN_MAX_DLEN];
+} hal_can_frame_t;
+
+/* Counters a backend keeps per bus. Monotonic; never reset while open. */
+typedef struct {
+    uint64_t tx_frames;   /* frames handed to the bus */
+    uint64_t tx_busy;     /* sends refused because the queue was full (ENOBUFS/EAGAIN) */
+    uint64_t tx_errors;   /* other send failures */
+    uint64_t rx_frames;   /* data frames received */
+    uint64_t rx_dropped;  /* frames the receive queue dropped (SO_RXQ_OVFL or ring full) */
+    uint64_t rx_errors;   /* receive failures (short reads, ...) */
+    uint64_t err_frames;  /* error frames seen */
+    uint64_t bus_off;     /* bus-off events */
+    uint64_t err_passive; /* error-passive events */
+    uint32_t state;       /* HAL_CAN_ERR_* bits latched since open (BUSOFF cleared on RESTARTED) */
+} hal_can_stats_t;
+
+/* What to open. rx_ids: the only standard ids the bus should deliver (kernel filters on
+ * SocketCAN); NULL/0 admits everything. Error frames are always delivered. */
+#define HAL_CAN_MAX_FILTERS 32u
+typedef struct {
+    const char *ifname;        /* e.g. "vcan0", "can2"; the in-memory bus ignores it */
+    const uint32_t *rx_ids;    /* admitted 11-bit ids */
+    size_t n_rx_ids;           /* at most HAL_CAN_MAX_FILTERS */
+    uint32_t bitrate_bps;      /* informational: the bus's nominal bitrate */
+} hal_can_config_t;
+
+typedef struct hal_can_ops {
+    /* Open the bus. Not RT-safe. -EINVAL bad config, -ENODEV no such interface, other -errno. */
+    int (*open)(void *ctx, const hal_can_config_t *cfg);
+    /* Queue one frame without blocking. -EAGAIN when the queue is full (counted as tx_busy),
+     * -EINVAL for a bad frame (len > 8, id out of range), -EIO other failure. */
+    int (*send)(void *ctx, const hal_can_frame_t *f);
+    /* Receive one frame, waiting at most timeout_ns (0 polls, < 0 waits for ever).
+     * Returns 1 with *f filled, 0 on timeout, or -errno. Error frames come back with
+     * HAL_CAN_FLAG_ERR set and are also counted in the stats. */
+    int (*recv)(void *ctx, hal_can_frame_t *f, int64_t timeout_ns);
+    /* Copy the counters. RT-safe. */
+    int (*stats)(void *ctx, hal_can_stats_t *out);
+    /* Close. Not RT-safe. Safe to call on a bus that never opened. */
+    void (*close)(void *ctx);
+} hal_can_ops_t;
+
+/* A bus handle: the backend's ops and its context. */
+typedef struct {
+    const hal_can_ops_t *ops;
+    void *ctx;
+} hal_can_bus_t;
+
+/* Worst-case bits on the wire of one classical frame with an 11-bit id and n data bytes,
+ * bit stuffing included (55 + 10 n). */
+#define HAL_CAN_FRAME_BITS_WORST(n) (55u + 10u * (unsigned)(n))
+
+#endif /* STRIDE_HAL_CAN_H */

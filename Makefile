@@ -67,7 +67,10 @@ LCM_STAMP := $(B)/lcmgen/c/.stamp
 
 UNIT_TESTS  := $(patsubst tests/unit/%.c,$(B)/tests/%,$(wildcard tests/unit/test_*.c))
 INTEG_TESTS := $(patsubst tests/integ/%.c,$(B)/tests/%,$(wildcard tests/integ/test_*.c))
-SIL_TESTS   := $(sort $(wildcard tests/sil/test_*.sh))
+SIL_TESTS   := $(sort $(wildcard tests/*/test_*.sh))
+# tests/vcan: Check suites that need real (v)CAN sockets; tests/sil/test_vcan_suites.sh runs them
+# through sil/run (native vcan, or inside the VM on a kernel without CAN).
+VCAN_TESTS  := $(patsubst tests/vcan/%.c,$(B)/tests/vcan/%,$(wildcard tests/vcan/test_*.c))
 BENCHES     := $(patsubst tests/bench/%.c,$(B)/bench/%,$(wildcard tests/bench/bench_*.c))
 
 PROGRAMS := $(B)/walkplan
@@ -79,7 +82,7 @@ PROGRAMS += $(B)/walkctl
 endif
 
 .PHONY: all test demo deps plots bench cross-mcu cross-aarch64 sanitize analyze clean check-core-heap spy unit unit-build
-all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(BENCHES))
+all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(VCAN_TESTS) $(BENCHES))
 
 # ---- compile -------------------------------------------------------------------------------
 $(B)/obj/firmware/core/%.o: firmware/core/%.c
@@ -144,6 +147,10 @@ $(B)/tests/test_%: $(B)/obj/tests/unit/test_%.o $(CORE_LIB) $(HAL_LIB)
 $(INTEG_TESTS): $(B)/tests/%: $(B)/obj/tests/integ/%.o $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -o $@ $^ $(CHECK_LIBS) $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
+
+$(VCAN_TESTS): $(B)/tests/vcan/%: $(B)/obj/tests/vcan/%.o $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -o $@ $^ $(CHECK_LIBS) -lpthread -lm
 
 $(B)/bench/bench_%: $(B)/obj/tests/bench/bench_%.o $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
 	@mkdir -p $(@D)

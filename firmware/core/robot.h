@@ -71,11 +71,15 @@ typedef struct {
     robot_drive_t drive;
 } robot_joint_t;
 
-/* The IMU on the torso: where its frames arrive. */
+/* The IMU on the torso: where its frames arrive. The two frames ride on different buses so
+ * that no bus goes over 80% load (3 joints x (135 + 115) bits per 1 ms tick = 75%, plus one
+ * 8-byte frame (135 bits) every period_ticks = 4 ticks = 3.4%). */
 typedef struct {
-    uint8_t bus;
-    uint16_t quat_id;  /* orientation frame id */
-    uint16_t rate_id;  /* angular-rate frame id */
+    uint8_t quat_bus;      /* bus index of the orientation frame */
+    uint16_t quat_id;      /* orientation frame id (11-bit) */
+    uint8_t rate_bus;      /* bus index of the angular-rate frame */
+    uint16_t rate_id;      /* angular-rate frame id (11-bit) */
+    uint32_t period_ticks; /* the simulator / IMU sends both frames every period_ticks ticks */
 } robot_imu_t;
 
 typedef struct {
@@ -102,6 +106,9 @@ typedef struct {
     double stand_pelvis_z_m;     /* pelvis height above the floor when standing / walking */
     double stand_com_z_m;        /* whole-body COM height standing (paper: 0.542 m) */
     double stand_foot_y_m;       /* lateral distance of each sole centre from the middle */
+    double stand_knee_rad;       /* knee angle of that posture (hip pitch = ankle pitch = -half) */
+    double max_hip_ankle_m;      /* inverse kinematics clamps the hip-ankle distance to this,
+                                    just below thigh_m + shank_m (the stretched-knee singularity) */
 
     /* Safety */
     double tilt_limit_rad;       /* torso tilt that latches damping */

@@ -1,0 +1,489 @@
+/* stride simulator — the ODE world (see sim_world.h for the model and its choices). */
+#define _POSIX_C_SOURCE 200809L
+#include "sim_world.h"
+
+#include <errno.h>
+#include <math.h>
+#include <string.h>
+#include <time.h>
+
+/* Height of the foot collision box: the foot link's box, its bottom face at the sole. */
+static double foot_thick(const robot_t *r)
+{
+    double h = r->leg[ROBOT_ANKLE_ROLL].box_m[2];
+    return h > 0.0 ? h : 0.02;
+}
+
+/* ---- small 3x3 helpers (row-major) ------------------------------------------------------- */
+static void m3_mul(const double a[9], const double b[9], double out[9])
+{
+    double t[9];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            t[i * 3 + j] = a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
+    memcpy(out, t, sizeof t);
+}
+
+static void m3_apply(const double a[9], const double v[3], double out[3])
+{
+    double t[3];
+    for (int i = 0; i < 3; ++i) t[i] = a[i * 3] * v[0] + a[i * 3 + 1] * v[1] + a[i * 3 + 2] * v[2];
+    memcpy(out, t, sizeof t);
+}
+
+/* Rotation by angle about a unit axis (Rodrigues). */
+static void m3_axis_angle(const double ax[3], double ang, double out[9])
+{
+    double n = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+    double x = ax[0] / n, y = ax[1] / n, z = ax[2] / n;
+    double c = cos(ang), s = sin(ang), C = 1.0 - c;
+    out[0] = c + x * x * C;     out[1] = x * y * C - z * s; out[2] = x * z * C + y * s;
+    out[3] = y * x * C + z * s; out[4] = c + y * y * C;     out[5] = y * z * C - x * s;
+    out[6] = z * x * C - y * s; out[7] = z * y * C + x * s; out[8] = c + z * z * C;
+}
+
+static void from_ode_R(const dReal *R, double out[9])
+{
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) out[i * 3 + j] = (double)R[i * 4 + j];
+}
+
+static void to_ode_R(const double R[9], dMatrix3 out)
+{
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) out[i * 4 + j] = (dReal)R[i * 3 + j];
+        out[i * 4 + 3] = 0;
+    }
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---- the link chain from the table ------------------------------------------------------- */
+
+/* Position of joint (leg l, kind k) in the frame of the joint before it (the pelvis for k = 0),
+ * at the zero pose. */
+static void joint_offset(const robot_t *r, unsigned l, unsigned k, double out[3])
+{
+    out[0] = out[1] = out[2] = 0.0;
+    switch ((robot_joint_kind_t)k) {
+    case ROBOT_HIP_YAW:
+        memcpy(out, r->hip_offset_m[l], sizeof(double) * 3);
+        break;
+    case ROBOT_KNEE: out[2] = -r->thigh_m; break;
+    case ROBOT_ANKLE_PITCH: out[2] = -r->shank_m; break;
+    case ROBOT_HIP_ROLL:
+    case ROBOT_HIP_PITCH:
+    case ROBOT_ANKLE_ROLL:
+        break;
+    }
+}
+
+/* COM of the link moved by (leg l, kind k) in its own frame (right leg mirrored in y). */
+static void link_com(const robot_t *r, unsigned l, unsigned k, double out[3])
+{
+    memcpy(out, r->leg[k].com_m, sizeof(double) * 3);
+    if (l == ROBOT_RIGHT) out[1] = -out[1];
+}
+
+/* Centre of the foot collision box in the frame of the ankle roll joint. */
+static void foot_box_centre(const robot_t *r, unsigned l, double out[3])
+{
+    out[0] = r->sole_offset_m[0];
+    out[1] = l == ROBOT_RIGHT ? -r->sole_offset_m[1] : r->sole_offset_m[1];
+    out[2] = -r->ankle_to_sole_m + 0.5 * foot_thick(r);
+}
+
+/* Forward kinematics of all link frames: origin p[b] and rotation R[b] of body b's link frame
+ * (b = 0 the pelvis frame, 1 + j the frame of joint j) for joint angles q and a pelvis pose. */
+static void chain_fk(const robot_t *r, const double q[STRIDE_NUM_JOINTS], const double p0[3],
+                     const double R0[9], double p[SIM_NUM_BODIES][3], double R[SIM_NUM_BODIES][9])
+{
+    memcpy(p[0], p0, sizeof(double) * 3);
+    memcpy(R[0], R0, sizeof(double) * 9);
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        unsigned prev = 0;
+        for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; ++k) {
+            unsigned j = l * STRIDE_JOINTS_PER_LEG + k, b = 1 + j;
+            double off[3], d[3], Rq[9];
+            joint_offset(r, l, k, off);
+            m3_apply(R[prev], off, d);
+            for (int i = 0; i < 3; ++i) p[b][i] = p[prev][i] + d[i];
+            m3_axis_angle(r->joint[j].axis, q[j], Rq);
+            m3_mul(R[prev], Rq, R[b]);
+            prev = b;
+        }
+    }
+}
+
+/* Body b's COM in its link frame. */
+static void body_com_local(const robot_t *r, unsigned b, double out[3])
+{
+    if (b == 0) {
+        memcpy(out, r->body.com_m, sizeof(double) * 3);
+        return;
+    }
+    unsigned j = b - 1;
+    link_com(r, j / STRIDE_JOINTS_PER_LEG, j % STRIDE_JOINTS_PER_LEG, out);
+}
+
+static const robot_link_t *body_link(const robot_t *r, unsigned b)
+{
+    return b == 0 ? &r->body : &r->leg[(b - 1) % STRIDE_JOINTS_PER_LEG];
+}
+
+static void place_bodies(sim_world_t *w, double p[SIM_NUM_BODIES][3],
+                         double R[SIM_NUM_BODIES][9])
+{
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
+        double c[3], d[3];
+        dMatrix3 Ro;
+        body_com_local(w->r, b, c);
+        m3_apply(R[b], c, d);
+        dBodySetPosition(w->body[b], (dReal)(p[b][0] + d[0]), (dReal)(p[b][1] + d[1]),
+                         (dReal)(p[b][2] + d[2]));
+        to_ode_R(R[b], Ro);
+        dBodySetRotation(w->body[b], Ro);
+        dBodySetLinearVel(w->body[b], 0, 0, 0);
+        dBodySetAngularVel(w->body[b], 0, 0, 0);
+    }
+}
+
+/* ---- the walking posture ------------------------------------------------------------------ */
+int sim_world_stand_posture(const robot_t *r, double q[STRIDE_NUM_JOINTS])
+{
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        double side = l == ROBOT_LEFT ? 1.0 : -1.0;
+        double hip_y = r->hip_offset_m[l][1];
+        double ankle_y = side * r->stand_foot_y_m - side * r->sole_offset_m[1];
+        double dy = ankle_y - hip_y;
+        double hz = r->stand_pelvis_z_m + r->hip_offset_m[l][2] - r->ankle_to_sole_m;
+        double a = r->thigh_m, b = r->shank_m;
+        double dd = sqrt(dy * dy + hz * hz);
+        if (!(hz > 0.0) || !(dd < a + b) || !(dd > fabs(a - b))) return -ERANGE;
+        double roll = atan2(dy, hz);
+        double ck = (dd * dd - a * a - b * b) / (2.0 * a * b);
+        double knee = acos(ck);
+        double hip = -atan2(b * sin(knee), a + b * cos(knee));
+        /* the hip point's x offset is kept under the ankle: the foot sits right below the hip */
+        q[robot_joint_index((robot_leg_t)l, ROBOT_HIP_YAW)] = 0.0;
+        q[robot_joint_index((robot_leg_t)l, ROBOT_HIP_ROLL)] = roll;
+        q[robot_joint_index((robot_leg_t)l, ROBOT_HIP_PITCH)] = hip;
+        q[robot_joint_index((robot_leg_t)l, ROBOT_KNEE)] = knee;
+        q[robot_joint_index((robot_leg_t)l, ROBOT_ANKLE_PITCH)] = -(hip + knee);
+        q[robot_joint_index((robot_leg_t)l, ROBOT_ANKLE_ROLL)] = -roll;
+    }
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
+        if (!isfinite(q[j])) return -ERANGE;
+    return 0;
+}
+
+void sim_world_default_params(const robot_t *r, sim_world_params_t *p)
+{
+    memset(p, 0, sizeof *p);
+    p->substep_s = 0.0005;
+    if (sim_world_stand_posture(r, p->q0_rad) != 0)
+        memset(p->q0_rad, 0, sizeof p->q0_rad);
+    p->harness = 0;
+}
+
+/* ---- build -------------------------------------------------------------------------------- */
+static int ode_users;
+
+int sim_world_create(sim_world_t *w, const robot_t *r, const sim_world_params_t *prm)
+{
+    if (!w || !r || !prm) return -EINVAL;
+    if (!isfinite(prm->substep_s) || !(prm->substep_s > 0.0) || prm->substep_s > 0.01 ||
+        !isfinite(prm->x_m) || !isfinite(prm->y_m) || !isfinite(prm->yaw_rad))
+        return -EINVAL;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        double q = prm->q0_rad[j];
+        if (!isfinite(q) || q < r->joint[j].q_min_rad || q > r->joint[j].q_max_rad) return -EINVAL;
+    }
+    memset(w, 0, sizeof *w);
+    w->r = r;
+    w->substep_s = prm->substep_s;
+    if (ode_users++ == 0) dInitODE2(0);
+
+    w->world = dWorldCreate();
+    dWorldSetGravity(w->world, 0, 0, (dReal)-STRIDE_GRAVITY_MPS2);
+    dWorldSetERP(w->world, (dReal)0.2);
+    dWorldSetCFM(w->world, (dReal)1e-8);
+    dWorldSetContactSurfaceLayer(w->world, (dReal)0.0);
+    w->contact_group = dJointGroupCreate(0);
+    w->ground = dCreatePlane(0, 0, 0, 1, 0);
+
+    /* 1. bodies at the zero pose, pelvis origin 1 m up */
+    double q0[STRIDE_NUM_JOINTS] = {0};
+    double p[SIM_NUM_BODIES][3], R[SIM_NUM_BODIES][9];
+    const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const double up[3] = {0, 0, 1.0};
+    chain_fk(r, q0, up, I3, p, R);
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
+        const robot_link_t *lk = body_link(r, b);
+        dMass m;
+        w->body[b] = dBodyCreate(w->world);
+        dMassSetZero(&m);
+        dMassSetParameters(&m, (dReal)lk->mass_kg, 0, 0, 0, (dReal)lk->inertia_kgm2[0],
+                           (dReal)lk->inertia_kgm2[1], (dReal)lk->inertia_kgm2[2], 0, 0, 0);
+        dBodySetMass(w->body[b], &m);
+        for (int i = 0; i < 3; ++i) w->box_m[b][i] = lk->box_m[i] > 0.0 ? lk->box_m[i] : 0.01;
+    }
+    place_bodies(w, p, R);
+
+    /* 2. hinges at the zero pose: angle 0 there, body 1 = the link, body 2 = its parent */
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        unsigned prev = 0;
+        for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; ++k) {
+            unsigned j = l * STRIDE_JOINTS_PER_LEG + k, b = 1 + j;
+            const robot_joint_t *jt = &r->joint[j];
+            dJointID h = dJointCreateHinge(w->world, 0);
+            dJointAttach(h, w->body[b], w->body[prev]);
+            dJointSetHingeAnchor(h, (dReal)p[b][0], (dReal)p[b][1], (dReal)p[b][2]);
+            dJointSetHingeAxis(h, (dReal)jt->axis[0], (dReal)jt->axis[1], (dReal)jt->axis[2]);
+            if (jt->q_max_rad > jt->q_min_rad) {
+                dJointSetHingeParam(h, dParamLoStop, (dReal)fmax(jt->q_min_rad, -3.14));
+                dJointSetHingeParam(h, dParamHiStop, (dReal)fmin(jt->q_max_rad, 3.14));
+                dJointSetHingeParam(h, dParamBounce, 0);
+            }
+            w->joint[j] = h;
+            prev = b;
+        }
+    }
+
+    /* 3. collision geoms: feet (at the sole), the body block; drawn boxes for the rest */
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
+        w->geom[b] = dCreateBox(0, (dReal)w->box_m[b][0], (dReal)w->box_m[b][1],
+                                (dReal)w->box_m[b][2]);
+        dGeomSetBody(w->geom[b], w->body[b]);
+    }
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        unsigned b = 1 + robot_joint_index((robot_leg_t)l, ROBOT_ANKLE_ROLL);
+        double c[3], com[3];
+        foot_box_centre(r, l, c);
+        body_com_local(r, b, com);
+        w->foot_geom[l] = dCreateBox(0, (dReal)r->foot_length_m, (dReal)r->foot_width_m,
+                                     (dReal)foot_thick(r));
+        dGeomSetBody(w->foot_geom[l], w->body[b]);
+        dGeomSetOffsetPosition(w->foot_geom[l], (dReal)(c[0] - com[0]), (dReal)(c[1] - com[1]),
+                               (dReal)(c[2] - com[2]));
+    }
+
+    /* 4. the posture: FK at the heading, then shift the lowest sole corner to z = 0 */
+    double Rz[9];
+    const double zaxis[3] = {0, 0, 1};
+    const double org[3] = {0, 0, 0};
+    m3_axis_angle(zaxis, prm->yaw_rad, Rz);
+    chain_fk(r, prm->q0_rad, org, Rz, p, R);
+    double zmin = 1e9;
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        unsigned b = 1 + robot_joint_index((robot_leg_t)l, ROBOT_ANKLE_ROLL);
+        double c[3];
+        foot_box_centre(r, l, c);
+        for (int sx = -1; sx <= 1; sx += 2)
+            for (int sy = -1; sy <= 1; sy += 2) {
+                double v[3] = {c[0] + 0.5 * sx * r->foot_length_m, c[1] + 0.5 * sy * r->foot_width_m,
+                               c[2] - 0.5 * foot_thick(r)}, d[3];
+                m3_apply(R[b], v, d);
+                if (p[b][2] + d[2] < zmin) zmin = p[b][2] + d[2];
+            }
+    }
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
+        p[b][0] += prm->x_m;
+        p[b][1] += prm->y_m;
+        p[b][2] -= zmin;
+    }
+    place_bodies(w, p, R);
+
+    if (prm->harness) {
+        w->harness = dJointCreateFixed(w->world, 0);
+        dJointAttach(w->harness, w->body[0], 0);
+        dJointSetFixed(w->harness);
+        w->harness_on = 1;
+    }
+    return 0;
+}
+
+void sim_world_destroy(sim_world_t *w)
+{
+    if (!w || !w->world) return;
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) dGeomDestroy(w->geom[b]);
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) dGeomDestroy(w->foot_geom[l]);
+    dGeomDestroy(w->ground);
+    dJointGroupDestroy(w->contact_group);
+    dWorldDestroy(w->world);
+    w->world = 0;
+    if (--ode_users == 0) dCloseODE();
+}
+
+void sim_world_release(sim_world_t *w)
+{
+    if (w->harness_on) {
+        dJointDestroy(w->harness);
+        w->harness_on = 0;
+    }
+}
+
+void sim_world_joints(const sim_world_t *w, double q[STRIDE_NUM_JOINTS], double qd[STRIDE_NUM_JOINTS])
+{
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        if (q) q[j] = (double)dJointGetHingeAngle(w->joint[j]);
+        if (qd) qd[j] = (double)dJointGetHingeAngleRate(w->joint[j]);
+    }
+}
+
+/* ---- step --------------------------------------------------------------------------------- */
+static void add_contacts(sim_world_t *w, dGeomID g, dBodyID body, int owner)
+{
+    dContactGeom cg[SIM_MAX_CONTACTS_PER_GEOM];
+    int n = dCollide(g, w->ground, (int)SIM_MAX_CONTACTS_PER_GEOM, cg, (int)sizeof cg[0]);
+    double h = w->substep_s;
+    dReal erp = (dReal)(h * SIM_CONTACT_K_N_PER_M / (h * SIM_CONTACT_K_N_PER_M + SIM_CONTACT_C_NS_PER_M));
+    dReal cfm = (dReal)(1.0 / (h * SIM_CONTACT_K_N_PER_M + SIM_CONTACT_C_NS_PER_M));
+    for (int i = 0; i < n && w->n_fb < SIM_MAX_CONTACTS; ++i) {
+        dContact c;
+        memset(&c, 0, sizeof c);
+        c.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
+        c.surface.mu = (dReal)SIM_CONTACT_MU;
+        c.surface.soft_erp = erp;
+        c.surface.soft_cfm = cfm;
+        c.geom = cg[i];
+        dJointID cj = dJointCreateContact(w->world, w->contact_group, &c);
+        dJointAttach(cj, body, 0);
+        memset(&w->fb[w->n_fb], 0, sizeof w->fb[0]);
+        dJointSetFeedback(cj, &w->fb[w->n_fb]);
+        w->fb_owner[w->n_fb] = owner;
+        w->n_fb++;
+    }
+}
+
+void sim_world_step(sim_world_t *w, const double tau[STRIDE_NUM_JOINTS])
+{
+    dJointGroupEmpty(w->contact_group);
+    w->n_fb = 0;
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l)
+        add_contacts(w, w->foot_geom[l],
+                     w->body[1 + robot_joint_index((robot_leg_t)l, ROBOT_ANKLE_ROLL)], (int)l);
+    add_contacts(w, w->geom[0], w->body[0], 2);
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
+        dJointAddHingeTorque(w->joint[j], (dReal)tau[j]);
+    double t0 = now_s();
+    dWorldStep(w->world, (dReal)w->substep_s);
+    w->ode_wall_s += now_s() - t0;
+    w->t_s += w->substep_s;
+    w->steps++;
+}
+
+/* ---- truth -------------------------------------------------------------------------------- */
+static void R_to_quat(const double R[9], double q[4])
+{
+    double tr = R[0] + R[4] + R[8];
+    if (tr > 0.0) {
+        double s = 2.0 * sqrt(tr + 1.0);
+        q[0] = 0.25 * s;
+        q[1] = (R[7] - R[5]) / s;
+        q[2] = (R[2] - R[6]) / s;
+        q[3] = (R[3] - R[1]) / s;
+    } else if (R[0] > R[4] && R[0] > R[8]) {
+        double s = 2.0 * sqrt(1.0 + R[0] - R[4] - R[8]);
+        q[0] = (R[7] - R[5]) / s;
+        q[1] = 0.25 * s;
+        q[2] = (R[1] + R[3]) / s;
+        q[3] = (R[2] + R[6]) / s;
+    } else if (R[4] > R[8]) {
+        double s = 2.0 * sqrt(1.0 + R[4] - R[0] - R[8]);
+        q[0] = (R[2] - R[6]) / s;
+        q[1] = (R[1] + R[3]) / s;
+        q[2] = 0.25 * s;
+        q[3] = (R[5] + R[7]) / s;
+    } else {
+        double s = 2.0 * sqrt(1.0 + R[8] - R[0] - R[4]);
+        q[0] = (R[3] - R[1]) / s;
+        q[1] = (R[2] + R[6]) / s;
+        q[2] = (R[5] + R[7]) / s;
+        q[3] = 0.25 * s;
+    }
+    if (q[0] < 0.0)
+        for (int i = 0; i < 4; ++i) q[i] = -q[i];
+}
+
+void sim_world_truth(const sim_world_t *w, sim_truth_t *o)
+{
+    const robot_t *r = w->r;
+    memset(o, 0, sizeof *o);
+    double R[9], c[3], d[3];
+    from_ode_R(dBodyGetRotation(w->body[0]), R);
+    const dReal *bp = dBodyGetPosition(w->body[0]);
+    body_com_local(r, 0, c);
+    m3_apply(R, c, d);
+    for (int i = 0; i < 3; ++i) o->pelvis_m[i] = (double)bp[i] - d[i];
+    memcpy(o->pelvis_R, R, sizeof R);
+    R_to_quat(R, o->pelvis_quat);
+    o->pelvis_yaw_rad = atan2(R[3], R[0]);
+    o->tilt_rad = acos(fmax(-1.0, fmin(1.0, R[8])));
+    const dReal *om = dBodyGetAngularVel(w->body[0]);
+    for (int i = 0; i < 3; ++i) o->pelvis_omega_rad_s[i] = (double)om[i];
+
+    double m = 0.0;
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
+        dMass dm;
+        dBodyGetMass(w->body[b], &dm);
+        const dReal *pp = dBodyGetPosition(w->body[b]);
+        const dReal *vv = dBodyGetLinearVel(w->body[b]);
+        double mb = (double)dm.mass;
+        m += mb;
+        for (int i = 0; i < 3; ++i) {
+            o->com_m[i] += mb * (double)pp[i];
+            o->com_vel_mps[i] += mb * (double)vv[i];
+        }
+    }
+    for (int i = 0; i < 3; ++i) {
+        o->com_m[i] /= m;
+        o->com_vel_mps[i] /= m;
+    }
+    o->mass_kg = m;
+
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        double Rf[9];
+        const dReal *gp = dGeomGetPosition(w->foot_geom[l]);
+        from_ode_R(dGeomGetRotation(w->foot_geom[l]), Rf);
+        for (int i = 0; i < 3; ++i) o->sole_m[l][i] = (double)gp[i] - 0.5 * foot_thick(r) * Rf[i * 3 + 2];
+        memcpy(o->foot_R[l], Rf, sizeof Rf);
+        o->foot_yaw_rad[l] = atan2(Rf[3], Rf[0]);
+    }
+    for (unsigned i = 0; i < w->n_fb; ++i) {
+        const dJointFeedback *f = &w->fb[i];
+        double *dst = w->fb_owner[i] == 2 ? o->body_force_N : o->foot_force_N[w->fb_owner[i]];
+        for (int k = 0; k < 3; ++k) dst[k] += (double)f->f1[k];
+        if (w->fb_owner[i] == 2) o->body_contact++;
+        else o->foot_contact[w->fb_owner[i]]++;
+    }
+}
+
+void sim_world_boxes(const sim_world_t *w, sim_box_t out[SIM_NUM_BODIES])
+{
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
+        const dReal *pp = dBodyGetPosition(w->body[b]);
+        for (int i = 0; i < 3; ++i) {
+            out[b].c_m[i] = (double)pp[i];
+            out[b].size_m[i] = w->box_m[b][i];
+        }
+        from_ode_R(dBodyGetRotation(w->body[b]), out[b].R);
+    }
+}
+
+void sim_world_foot_boxes(const sim_world_t *w, sim_box_t out[STRIDE_NUM_LEGS])
+{
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        const dReal *gp = dGeomGetPosition(w->foot_geom[l]);
+        for (int i = 0; i < 3; ++i) out[l].c_m[i] = (double)gp[i];
+        from_ode_R(dGeomGetRotation(w->foot_geom[l]), out[l].R);
+        out[l].size_m[0] = w->r->foot_length_m;
+        out[l].size_m[1] = w->r->foot_width_m;
+        out[l].size_m[2] = foot_thick(w->r);
+    }
+}

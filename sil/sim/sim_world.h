@@ -1,0 +1,132 @@
+/* stride simulator — the ODE world: ground plane and the 12-DOF robot of the robot table.
+ *
+ * Every number about the robot (masses, inertias, COM offsets, joint positions and axes, joint
+ * limits, foot size) is read from robot_table(); this module keeps no copy of any of them.
+ *
+ * Bodies: index 0 is the body block (pelvis + torso), index 1 + j carries the link moved by
+ * global joint j (robot.h order: left leg 0..5, right leg 6..11). Each ODE body has its origin at
+ * the link's centre of mass (ODE requires it) and its axes along the link frame. Joint j is an
+ * ODE hinge between link j (body 1) and its parent (body 2), so dJointGetHingeAngle is the
+ * firmware's joint angle with the firmware's sign, and a positive joint torque accelerates the
+ * joint angle positively.
+ *
+ * Collision: the two feet (boxes foot_length x foot_width x the foot link's box height, their
+ * bottom face at the sole) and the body block collide with the ground plane z = 0; links never collide with
+ * each other (the foot-to-foot clearance is measured separately, sim_footsep.h).
+ *
+ * Contact model (documented choice): friction mu = 1 (friction pyramid scaled by the normal
+ * force, dContactApprox1), no bounce, soft contact equivalent to a spring-damper of
+ * SIM_CONTACT_K_N_PER_M and SIM_CONTACT_C_NS_PER_M per contact point:
+ *     ERP = h k / (h k + c),   CFM = 1 / (h k + c)      (h = the substep)
+ * With h = 0.5 ms: ERP 0.2, CFM 4e-4 m/(N s). Standing on 8 contact points (4 corners per foot)
+ * the 56 kg robot sinks m g / (8 k) = 0.07 mm and the contact is over-damped per point, so it
+ * neither sinks visibly nor jitters.
+ *
+ * Physics: dWorldStep (the direct solver: exact for 13 bodies, deterministic) with a fixed
+ * substep; the simulator runs SIM_SUBSTEPS of them per controller tick.
+ *
+ * Not RT code: create/destroy allocate (ODE), step does not allocate in our code. Not
+ * thread-safe: one world per thread.
+ */
+#ifndef STRIDE_SIM_WORLD_H
+#define STRIDE_SIM_WORLD_H
+
+#include <ode/ode.h>
+#include "robot.h"
+#include "stride_config.h"
+
+#define SIM_NUM_BODIES (1u + STRIDE_NUM_JOINTS)
+#define SIM_MAX_CONTACTS_PER_GEOM 8u
+#define SIM_MAX_CONTACTS (3u * SIM_MAX_CONTACTS_PER_GEOM)
+#define SIM_CONTACT_K_N_PER_M 1.0e6    /* per contact point */
+#define SIM_CONTACT_C_NS_PER_M 2.0e3   /* per contact point */
+#define SIM_CONTACT_MU 1.0
+
+typedef struct {
+    double substep_s;          /* physics step, > 0 (default 0.5 ms) */
+    double q0_rad[STRIDE_NUM_JOINTS]; /* initial joint angles */
+    double x_m, y_m, yaw_rad;  /* initial position of the pelvis origin on the ground, heading */
+    int harness;               /* 1: start with the pelvis held fixed (released by the caller) */
+} sim_world_params_t;
+
+/* A box for drawing: centre, rotation (row-major 3x3, columns are the box axes), size. */
+typedef struct {
+    double c_m[3];
+    double R[9];
+    double size_m[3];
+} sim_box_t;
+
+/* Ground truth at one instant, world frame. */
+typedef struct {
+    double pelvis_m[3];        /* pelvis frame origin (midway between the hips) */
+    double pelvis_quat[4];     /* w, x, y, z */
+    double pelvis_R[9];        /* row-major */
+    double pelvis_yaw_rad;
+    double tilt_rad;           /* angle between the body's z axis and the world's */
+    double pelvis_omega_rad_s[3]; /* angular velocity, world frame */
+    double com_m[3];           /* whole-body centre of mass */
+    double com_vel_mps[3];
+    double mass_kg;            /* sum of the ODE body masses */
+    double sole_m[STRIDE_NUM_LEGS][3];   /* sole centre (bottom face centre of the foot box) */
+    double foot_yaw_rad[STRIDE_NUM_LEGS];
+    double foot_R[STRIDE_NUM_LEGS][9];
+    double foot_force_N[STRIDE_NUM_LEGS][3]; /* contact force of the ground on each foot */
+    int foot_contact[STRIDE_NUM_LEGS];   /* contact points this substep */
+    double body_force_N[3];    /* contact force on the body block (a fall) */
+    int body_contact;
+} sim_truth_t;
+
+typedef struct {
+    const robot_t *r;
+    dWorldID world;
+    dJointGroupID contact_group;
+    dGeomID ground;
+    dGeomID geom[SIM_NUM_BODIES];   /* boxes; feet and body collide with the ground */
+    dGeomID foot_geom[STRIDE_NUM_LEGS];
+    dBodyID body[SIM_NUM_BODIES];
+    dJointID joint[STRIDE_NUM_JOINTS];
+    dJointID harness;
+    int harness_on;
+    double substep_s;
+    double box_m[SIM_NUM_BODIES][3];  /* drawn box sizes */
+    dJointFeedback fb[SIM_MAX_CONTACTS];
+    int fb_owner[SIM_MAX_CONTACTS];   /* 0 left foot, 1 right foot, 2 body */
+    unsigned n_fb;
+    double t_s;                /* simulated time since creation */
+    double ode_wall_s;         /* wall time spent inside dWorldStep (CLOCK_MONOTONIC) */
+    unsigned long steps;
+} sim_world_t;
+
+/* Defaults: 0.5 ms substep, the table's walking posture (sim_world_stand_posture), origin. */
+void sim_world_default_params(const robot_t *r, sim_world_params_t *p);
+
+/* Joint angles of the walking posture (pelvis at stand_pelvis_z_m, soles stand_foot_y_m from
+ * the middle, feet flat under the hips, torso upright), by planar inverse kinematics on the
+ * table's geometry. -ERANGE when the table's posture cannot be reached. */
+int sim_world_stand_posture(const robot_t *r, double q_rad[STRIDE_NUM_JOINTS]);
+
+/* Build the world. The robot is put in the posture q0 with the lower sole on z = 0.
+ * -EINVAL bad parameters (non-finite, substep <= 0, a posture outside the joint limits). */
+int sim_world_create(sim_world_t *w, const robot_t *r, const sim_world_params_t *p);
+void sim_world_destroy(sim_world_t *w);
+
+/* Release the harness (no-op when there is none). */
+void sim_world_release(sim_world_t *w);
+
+/* Joint angles and rates, as the firmware defines them. */
+void sim_world_joints(const sim_world_t *w, double q_rad[STRIDE_NUM_JOINTS],
+                      double qd_rad_s[STRIDE_NUM_JOINTS]);
+
+/* One physics substep with these joint torques (Nm, applied for the whole substep). */
+void sim_world_step(sim_world_t *w, const double tau_Nm[STRIDE_NUM_JOINTS]);
+
+/* Ground truth now (contact forces from the last substep). */
+void sim_world_truth(const sim_world_t *w, sim_truth_t *out);
+
+/* The drawn boxes of all bodies (SIM_NUM_BODIES of them). */
+void sim_world_boxes(const sim_world_t *w, sim_box_t out[SIM_NUM_BODIES]);
+
+/* The two foot collision boxes (centre, rotation, size), for the clearance check. */
+void sim_world_foot_boxes(const sim_world_t *w, sim_box_t out[STRIDE_NUM_LEGS]);
+
+#endif /* STRIDE_SIM_WORLD_H */

@@ -71,6 +71,10 @@ SIL_TESTS   := $(sort $(wildcard tests/*/test_*.sh))
 # tests/vcan: Check suites that need real (v)CAN sockets; tests/sil/test_vcan_suites.sh runs them
 # through sil/run (native vcan, or inside the VM on a kernel without CAN).
 VCAN_TESTS  := $(patsubst tests/vcan/%.c,$(B)/tests/vcan/%,$(wildcard tests/vcan/test_*.c))
+# tests/sil/test_vcan_suites.sh is listed only when there are vcan suites for it to run.
+ifeq ($(VCAN_TESTS),)
+SIL_TESTS   := $(filter-out tests/sil/test_vcan_suites.sh,$(SIL_TESTS))
+endif
 BENCHES     := $(patsubst tests/bench/%.c,$(B)/bench/%,$(wildcard tests/bench/bench_*.c))
 
 PROGRAMS := $(B)/walkplan
@@ -156,6 +160,16 @@ $(B)/bench/bench_%: $(B)/obj/tests/bench/bench_%.o $(SIM_LIB) $(LINUX_LIB) $(COR
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -o $@ $^ $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
 
+# ---- the SIL VM: Debian's kernel + a busybox initramfs with vcan and 9p (sil/run boots it when
+# the host kernel has no CAN). VM_KERNEL: the newest installed Debian kernel; its modules must be
+# in /lib/modules/<version>. sil/vm/build.sh writes $(B)/vm/vm.env (kernel path) beside the image.
+VM_KERNEL ?= $(shell ls /boot/vmlinuz-*-amd64 2>/dev/null | sort -V | tail -n 1)
+VM_IMG := $(B)/vm/initramfs.cpio.gz
+.PHONY: vm
+vm: $(VM_IMG)
+$(VM_IMG): sil/vm/build.sh sil/vm/init $(VM_KERNEL)
+	sil/vm/build.sh $@ $(VM_KERNEL)
+
 unit: $(UNIT_TESTS)
 	tests/run $(UNIT_TESTS)
 
@@ -179,7 +193,7 @@ cross-aarch64:
 unit-build: $(UNIT_TESTS)
 
 test: deps
-	$(MAKE) all
+	$(MAKE) all vm
 	$(MAKE) check-core-heap cross-mcu cross-aarch64
 	tests/run $(UNIT_TESTS) $(INTEG_TESTS) \
 	  $(addprefix qemu:,$(patsubst $(B)/%,$(AARCH64_B)/%,$(UNIT_TESTS))) \

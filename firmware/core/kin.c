@@ -1,0 +1,616 @@
+/* stride — kinematics (contract in kin.h).
+ *
+ * Inverse kinematics, closed form. Write the leg chain as
+ *   R_foot = R_pelvis Rz(q0) Rx(q1) Ry(q2) Ry(q3) Ry(q4) Rx(q5),
+ *   ankle  = hip + R_thigh (0, 0, -A) + R_shank (0, 0, -B)    (A = thigh, B = shank).
+ * The hip seen from the ankle in the foot frame, r = R_foot^T (hip - ankle), is then
+ *   r = Rx(-q5) Ry(-q4) v,   v = Ry(-q3) (0, 0, A) + (0, 0, B) = (-A sin q3, 0, B + A cos q3),
+ * so |r|^2 = A^2 + B^2 + 2 A B cos q3 gives the knee, the x-z angle of v less that of r gives
+ * the ankle pitch, and r_y / r_z gives the ankle roll. The hip rotation is what is left:
+ *   Rz(q0) Rx(q1) Ry(q2) = R_pelvis^T R_foot Rx(-q5) Ry(-(q3 + q4)) = M,
+ * and from the product's entries M01 = -sin q0 cos q1, M11 = cos q0 cos q1, M21 = sin q1,
+ * M20 = -cos q1 sin q2, M22 = cos q1 cos q2.
+ */
+#include "kin.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+
+#define PI 3.14159265358979323846
+
+/* ---- small linear algebra ---------------------------------------------------------------- */
+
+static void rot_identity(kin_rot_t *R)
+{
+    for (unsigned i = 0; i < 3u; i++) {
+        for (unsigned j = 0; j < 3u; j++) {
+            R->m[i][j] = (i == j) ? 1.0 : 0.0;
+        }
+    }
+}
+
+static void rot_copy(kin_rot_t *D, const kin_rot_t *S)
+{
+    for (unsigned i = 0; i < 3u; i++) {
+        for (unsigned j = 0; j < 3u; j++) {
+            D->m[i][j] = S->m[i][j];
+        }
+    }
+}
+
+/* R <- R Rz(a), R Rx(a), R Ry(a) given c = cos a, s = sin a (column operations). */
+static void rot_post_z(kin_rot_t *R, double c, double s)
+{
+    for (unsigned i = 0; i < 3u; i++) {
+        double x = R->m[i][0], y = R->m[i][1];
+        R->m[i][0] = c * x + s * y;
+        R->m[i][1] = -s * x + c * y;
+    }
+}
+
+static void rot_post_x(kin_rot_t *R, double c, double s)
+{
+    for (unsigned i = 0; i < 3u; i++) {
+        double y = R->m[i][1], z = R->m[i][2];
+        R->m[i][1] = c * y + s * z;
+        R->m[i][2] = -s * y + c * z;
+    }
+}
+
+static void rot_post_y(kin_rot_t *R, double c, double s)
+{
+    for (unsigned i = 0; i < 3u; i++) {
+        double x = R->m[i][0], z = R->m[i][2];
+        R->m[i][0] = c * x - s * z;
+        R->m[i][2] = s * x + c * z;
+    }
+}
+
+/* out = R v */
+static void mat_vec(const kin_rot_t *R, const double v[3], double out[3])
+{
+    for (unsigned i = 0; i < 3u; i++) {
+        out[i] = R->m[i][0] * v[0] + R->m[i][1] * v[1] + R->m[i][2] * v[2];
+    }
+}
+
+/* out = R^T v */
+static void mat_t_vec(const kin_rot_t *R, const double v[3], double out[3])
+{
+    for (unsigned i = 0; i < 3u; i++) {
+        out[i] = R->m[0][i] * v[0] + R->m[1][i] * v[1] + R->m[2][i] * v[2];
+    }
+}
+
+/* C = A^T B */
+static void mat_t_mat(const kin_rot_t *A, const kin_rot_t *B, kin_rot_t *C)
+{
+    for (unsigned i = 0; i < 3u; i++) {
+        for (unsigned j = 0; j < 3u; j++) {
+            C->m[i][j] = A->m[0][i] * B->m[0][j] + A->m[1][i] * B->m[1][j] + A->m[2][i] * B->m[2][j];
+        }
+    }
+}
+
+static int finite3(const double v[3])
+{
+    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
+
+/* A finite proper rotation: R^T R = I to 1e-6 and det R > 0. */
+static int rot_valid(const kin_rot_t *R)
+{
+    for (unsigned i = 0; i < 3u; i++) {
+        if (!finite3(R->m[i])) {
+            return 0;
+        }
+    }
+    for (unsigned i = 0; i < 3u; i++) {
+        for (unsigned j = 0; j < 3u; j++) {
+            double d = R->m[0][i] * R->m[0][j] + R->m[1][i] * R->m[1][j] + R->m[2][i] * R->m[2][j];
+            double e = (i == j) ? d - 1.0 : d;
+            if (fabs(e) > 1e-6) {
+                return 0;
+            }
+        }
+    }
+    double det = R->m[0][0] * (R->m[1][1] * R->m[2][2] - R->m[1][2] * R->m[2][1]) -
+                 R->m[0][1] * (R->m[1][0] * R->m[2][2] - R->m[1][2] * R->m[2][0]) +
+                 R->m[0][2] * (R->m[1][0] * R->m[2][1] - R->m[1][1] * R->m[2][0]);
+    return det > 0.0;
+}
+
+static int pose_valid(const kin_pose_t *p)
+{
+    return finite3(p->p_m) && rot_valid(&p->R);
+}
+
+static double clampd(double x, double lo, double hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
+}
+
+/* Wrap an angle to [-pi, pi]. */
+static double wrap_pi(double a)
+{
+    if (a > PI) {
+        a -= 2.0 * PI;
+    } else if (a < -PI) {
+        a += 2.0 * PI;
+    }
+    return a;
+}
+
+/* y of a leg-table vector, mirrored for the right leg. */
+static double side_y(robot_leg_t leg, double y)
+{
+    return leg == ROBOT_RIGHT ? -y : y;
+}
+
+void kin_rot_rpy(double roll_rad, double pitch_rad, double yaw_rad, kin_rot_t *R)
+{
+    rot_identity(R);
+    rot_post_z(R, cos(yaw_rad), sin(yaw_rad));
+    rot_post_y(R, cos(pitch_rad), sin(pitch_rad));
+    rot_post_x(R, cos(roll_rad), sin(roll_rad));
+}
+
+/* ---- forward kinematics -------------------------------------------------------------------- */
+
+static void leg_fk_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
+                        const double q[STRIDE_JOINTS_PER_LEG], kin_leg_frames_t *out)
+{
+    kin_rot_t Rl;
+    kin_rot_t *R = &Rl;
+    double hip[3], d[3];
+    const double *off = rb->hip_offset_m[leg];
+    double off_v[3] = { off[0], off[1], off[2] };
+
+    mat_vec(&pelvis->R, off_v, d);
+    for (unsigned i = 0; i < 3u; i++) {
+        hip[i] = pelvis->p_m[i] + d[i];
+    }
+    rot_copy(R, &pelvis->R);
+
+    /* hip yaw, roll, pitch at the hip point */
+    rot_post_z(R, cos(q[ROBOT_HIP_YAW]), sin(q[ROBOT_HIP_YAW]));
+    rot_copy(&out->link[0].R, R);
+    rot_post_x(R, cos(q[ROBOT_HIP_ROLL]), sin(q[ROBOT_HIP_ROLL]));
+    rot_copy(&out->link[1].R, R);
+    rot_post_y(R, cos(q[ROBOT_HIP_PITCH]), sin(q[ROBOT_HIP_PITCH]));
+    rot_copy(&out->link[2].R, R);
+    for (unsigned i = 0; i < 3u; i++) {
+        out->link[0].p_m[i] = hip[i];
+        out->link[1].p_m[i] = hip[i];
+        out->link[2].p_m[i] = hip[i];
+    }
+
+    /* knee thigh_m down the thigh */
+    double knee[3];
+    for (unsigned i = 0; i < 3u; i++) {
+        knee[i] = hip[i] - rb->thigh_m * R->m[i][2];
+    }
+    rot_post_y(R, cos(q[ROBOT_KNEE]), sin(q[ROBOT_KNEE]));
+    rot_copy(&out->link[3].R, R);
+
+    double ankle[3];
+    for (unsigned i = 0; i < 3u; i++) {
+        out->link[3].p_m[i] = knee[i];
+        ankle[i] = knee[i] - rb->shank_m * R->m[i][2];
+    }
+    rot_post_y(R, cos(q[ROBOT_ANKLE_PITCH]), sin(q[ROBOT_ANKLE_PITCH]));
+    rot_copy(&out->link[4].R, R);
+    rot_post_x(R, cos(q[ROBOT_ANKLE_ROLL]), sin(q[ROBOT_ANKLE_ROLL]));
+    rot_copy(&out->link[5].R, R);
+    rot_copy(&out->sole.R, R);
+
+    double so[3] = { rb->sole_offset_m[0], side_y(leg, rb->sole_offset_m[1]), -rb->ankle_to_sole_m };
+    mat_vec(R, so, d);
+    for (unsigned i = 0; i < 3u; i++) {
+        out->link[4].p_m[i] = ankle[i];
+        out->link[5].p_m[i] = ankle[i];
+        out->sole.p_m[i] = ankle[i] + d[i];
+    }
+}
+
+static int leg_ok(robot_leg_t leg)
+{
+    return leg == ROBOT_LEFT || leg == ROBOT_RIGHT;
+}
+
+int kin_leg_fk(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
+               const double q_rad[STRIDE_JOINTS_PER_LEG], kin_leg_frames_t *out)
+{
+    if (rb == NULL || pelvis == NULL || q_rad == NULL || out == NULL || !leg_ok(leg)) {
+        return -EINVAL;
+    }
+    if (!pose_valid(pelvis)) {
+        return -EINVAL;
+    }
+    for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
+        if (!isfinite(q_rad[k])) {
+            return -EINVAL;
+        }
+    }
+    leg_fk_core(rb, leg, pelvis, q_rad, out);
+    return 0;
+}
+
+/* ---- inverse kinematics -------------------------------------------------------------------- */
+
+/* IK without input checks (the callers check). Writes q, returns KIN_FLAG_* bits. */
+static unsigned leg_ik_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
+                            const kin_pose_t *sole, double q[STRIDE_JOINTS_PER_LEG])
+{
+    unsigned flags = 0;
+    const double A = rb->thigh_m, B = rb->shank_m;
+    const robot_joint_t *jt = &rb->joint[robot_joint_index(leg, ROBOT_HIP_YAW)];
+    double d[3];
+
+    /* hip point and ankle in the world */
+    const double *off = rb->hip_offset_m[leg];
+    double off_v[3] = { off[0], off[1], off[2] };
+    double hip[3], ankle[3];
+    mat_vec(&pelvis->R, off_v, d);
+    for (unsigned i = 0; i < 3u; i++) {
+        hip[i] = pelvis->p_m[i] + d[i];
+    }
+    double so[3] = { rb->sole_offset_m[0], side_y(leg, rb->sole_offset_m[1]), -rb->ankle_to_sole_m };
+    mat_vec(&sole->R, so, d);
+    for (unsigned i = 0; i < 3u; i++) {
+        ankle[i] = sole->p_m[i] - d[i];
+        d[i] = hip[i] - ankle[i];
+    }
+
+    /* the hip seen from the ankle, foot frame */
+    double r[3];
+    mat_t_vec(&sole->R, d, r);
+    double C = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+
+    /* reach: between the knee's upper limit (shortest) and max_hip_ankle_m / its lower limit */
+    double c_min = sqrt(fmax(0.0, A * A + B * B + 2.0 * A * B * cos(jt[ROBOT_KNEE].q_max_rad)));
+    double c_max = sqrt(fmax(0.0, A * A + B * B + 2.0 * A * B * cos(jt[ROBOT_KNEE].q_min_rad)));
+    if (rb->max_hip_ankle_m < c_max) {
+        c_max = rb->max_hip_ankle_m;
+    }
+    if (C > c_max || C < c_min) {
+        double Cn = clampd(C, c_min, c_max);
+        if (C > 1e-12) {
+            for (unsigned i = 0; i < 3u; i++) {
+                r[i] *= Cn / C;
+            }
+        } else {
+            r[0] = 0.0;
+            r[1] = 0.0;
+            r[2] = Cn;
+        }
+        C = Cn;
+        flags |= KIN_FLAG_REACH;
+    }
+
+    double ck = clampd((C * C - A * A - B * B) / (2.0 * A * B), -1.0, 1.0);
+    double q3 = acos(ck);
+    double s3 = sin(q3);
+    double vx = -A * s3, vz = B + A * ck;
+    double q5 = atan2(r[1], r[2]);
+    double q4 = wrap_pi(atan2(vx, vz) - atan2(r[0], sqrt(r[1] * r[1] + r[2] * r[2])));
+
+    /* hip: M = R_pelvis^T R_foot Rx(-q5) Ry(-(q3 + q4)) */
+    kin_rot_t F, Mr;
+    rot_copy(&F, &sole->R);
+    rot_post_x(&F, cos(q5), -sin(q5));
+    rot_post_y(&F, cos(q3 + q4), -sin(q3 + q4));
+    mat_t_mat(&pelvis->R, &F, &Mr);
+    double (*M)[3] = Mr.m;
+    double q0 = atan2(-M[0][1], M[1][1]);
+    double cb = -M[0][1] * sin(q0) + M[1][1] * cos(q0);
+    double q1 = atan2(M[2][1], cb);
+    double q2 = atan2(-M[2][0], M[2][2]);
+
+    q[ROBOT_HIP_YAW] = q0;
+    q[ROBOT_HIP_ROLL] = q1;
+    q[ROBOT_HIP_PITCH] = q2;
+    q[ROBOT_KNEE] = q3;
+    q[ROBOT_ANKLE_PITCH] = q4;
+    q[ROBOT_ANKLE_ROLL] = q5;
+
+    for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
+        double c = clampd(q[k], jt[k].q_min_rad, jt[k].q_max_rad);
+        if (c < q[k] || c > q[k]) {
+            flags |= KIN_FLAG_LIMIT;
+            q[k] = c;
+        }
+    }
+    return flags;
+}
+
+static void count_flags(kin_stats_t *stats, unsigned flags)
+{
+    if (stats == NULL) {
+        return;
+    }
+    if (flags & KIN_FLAG_REACH) {
+        stats->reach_clamps++;
+    }
+    if (flags & KIN_FLAG_LIMIT) {
+        stats->limit_clamps++;
+    }
+}
+
+int kin_leg_ik(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
+               const kin_pose_t *sole, double q_rad[STRIDE_JOINTS_PER_LEG], unsigned *flags,
+               kin_stats_t *stats)
+{
+    if (rb == NULL || pelvis == NULL || sole == NULL || q_rad == NULL || !leg_ok(leg) ||
+        !pose_valid(pelvis) || !pose_valid(sole)) {
+        if (stats != NULL) {
+            stats->rejects++;
+        }
+        return -EINVAL;
+    }
+    double q[STRIDE_JOINTS_PER_LEG];
+    unsigned f = leg_ik_core(rb, leg, pelvis, sole, q);
+    for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
+        q_rad[k] = q[k];
+    }
+    if (flags != NULL) {
+        *flags = f;
+    }
+    count_flags(stats, f);
+    return 0;
+}
+
+/* ---- centre of mass -------------------------------------------------------------------------- */
+
+/* Mass-weighted sum of one leg's link COMs (world) added to acc; returns the leg's mass. */
+static double leg_com_acc(const robot_t *rb, robot_leg_t leg, const kin_leg_frames_t *fr,
+                          double acc[3])
+{
+    double m = 0.0;
+    for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
+        const robot_link_t *ln = &rb->leg[k];
+        double c[3] = { ln->com_m[0], side_y(leg, ln->com_m[1]), ln->com_m[2] };
+        double w[3];
+        mat_vec(&fr->link[k].R, c, w);
+        for (unsigned i = 0; i < 3u; i++) {
+            acc[i] += ln->mass_kg * (fr->link[k].p_m[i] + w[i]);
+        }
+        m += ln->mass_kg;
+    }
+    return m;
+}
+
+static void body_com_core(const robot_t *rb, const kin_pose_t *pelvis,
+                          const kin_leg_frames_t fr[STRIDE_NUM_LEGS], double com[3])
+{
+    double acc[3], w[3];
+    mat_vec(&pelvis->R, rb->body.com_m, w);
+    for (unsigned i = 0; i < 3u; i++) {
+        acc[i] = rb->body.mass_kg * (pelvis->p_m[i] + w[i]);
+    }
+    double m = rb->body.mass_kg;
+    m += leg_com_acc(rb, ROBOT_LEFT, &fr[0], acc);
+    m += leg_com_acc(rb, ROBOT_RIGHT, &fr[1], acc);
+    for (unsigned i = 0; i < 3u; i++) {
+        com[i] = acc[i] / m;
+    }
+}
+
+int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
+                 const double q_rad[STRIDE_NUM_JOINTS], double com_m[3])
+{
+    if (rb == NULL || pelvis == NULL || q_rad == NULL || com_m == NULL || !pose_valid(pelvis)) {
+        return -EINVAL;
+    }
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        if (!isfinite(q_rad[j])) {
+            return -EINVAL;
+        }
+    }
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
+    leg_fk_core(rb, ROBOT_LEFT, pelvis, &q_rad[0], &fr[0]);
+    leg_fk_core(rb, ROBOT_RIGHT, pelvis, &q_rad[STRIDE_JOINTS_PER_LEG], &fr[1]);
+    body_com_core(rb, pelvis, fr, com_m);
+    return 0;
+}
+
+/* ---- COM tracking ---------------------------------------------------------------------------- */
+
+/* Both legs' IK for the soles, then the whole-body COM. Returns the OR of both legs' flags. */
+static unsigned track_eval(const robot_t *rb, const kin_pose_t *pelvis,
+                           const kin_pose_t sole[STRIDE_NUM_LEGS], double q[STRIDE_NUM_JOINTS],
+                           double com[3])
+{
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
+    unsigned f = leg_ik_core(rb, ROBOT_LEFT, pelvis, &sole[0], &q[0]);
+    f |= leg_ik_core(rb, ROBOT_RIGHT, pelvis, &sole[1], &q[STRIDE_JOINTS_PER_LEG]);
+    leg_fk_core(rb, ROBOT_LEFT, pelvis, &q[0], &fr[0]);
+    leg_fk_core(rb, ROBOT_RIGHT, pelvis, &q[STRIDE_JOINTS_PER_LEG], &fr[1]);
+    body_com_core(rb, pelvis, fr, com);
+    return f;
+}
+
+/* The walking posture with the pelvis origin at (x, y, stand_pelvis_z_m), upright, yaw 0. */
+static unsigned nominal_eval(const robot_t *rb, double x, double y, double q[STRIDE_NUM_JOINTS],
+                             double com[3])
+{
+    kin_pose_t pelvis, sole[STRIDE_NUM_LEGS];
+    rot_identity(&pelvis.R);
+    pelvis.p_m[0] = x;
+    pelvis.p_m[1] = y;
+    pelvis.p_m[2] = rb->stand_pelvis_z_m;
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
+        rot_identity(&sole[l].R);
+        sole[l].p_m[0] = 0.0;
+        sole[l].p_m[1] = (l == 0u) ? rb->stand_foot_y_m : -rb->stand_foot_y_m;
+        sole[l].p_m[2] = 0.0;
+    }
+    return track_eval(rb, &pelvis, sole, q, com);
+}
+
+void kin_tracker_reset(kin_tracker_t *tr)
+{
+    if (tr == NULL) {
+        return;
+    }
+    for (unsigned i = 0; i < 3u; i++) {
+        tr->offset_m[i] = tr->nominal_offset_m[i];
+    }
+    tr->have_last = 0;
+}
+
+int kin_tracker_init(kin_tracker_t *tr, const robot_t *rb)
+{
+    if (tr == NULL || rb == NULL) {
+        return -EINVAL;
+    }
+    double q[STRIDE_NUM_JOINTS], c0[3], cp[3], cm[3];
+    unsigned f = nominal_eval(rb, 0.0, 0.0, q, c0);
+    if (f != 0u || !finite3(c0)) {
+        return -EINVAL;
+    }
+    /* central differences of the COM against the pelvis position, 1 mm each way */
+    const double h = 1e-3;
+    double J[2][2];
+    for (unsigned j = 0; j < 2u; j++) {
+        f = nominal_eval(rb, j == 0u ? h : 0.0, j == 1u ? h : 0.0, q, cp);
+        f |= nominal_eval(rb, j == 0u ? -h : 0.0, j == 1u ? -h : 0.0, q, cm);
+        if (f != 0u) {
+            return -EINVAL;
+        }
+        J[0][j] = (cp[0] - cm[0]) / (2.0 * h);
+        J[1][j] = (cp[1] - cm[1]) / (2.0 * h);
+    }
+    double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+    if (!isfinite(det) || fabs(det) < 1e-3) {
+        return -EINVAL;
+    }
+    tr->jinv[0][0] = J[1][1] / det;
+    tr->jinv[0][1] = -J[0][1] / det;
+    tr->jinv[1][0] = -J[1][0] / det;
+    tr->jinv[1][1] = J[0][0] / det;
+    tr->nominal_offset_m[0] = c0[0];
+    tr->nominal_offset_m[1] = c0[1];
+    tr->nominal_offset_m[2] = c0[2] - rb->stand_pelvis_z_m;
+    tr->stats.reach_clamps = 0;
+    tr->stats.limit_clamps = 0;
+    tr->stats.rate_clamps = 0;
+    tr->stats.rejects = 0;
+    kin_tracker_reset(tr);
+    return 0;
+}
+
+static int target_valid(const kin_track_target_t *t)
+{
+    if (!isfinite(t->com_m[0]) || !isfinite(t->com_m[1]) || !isfinite(t->pelvis_z_m) ||
+        !finite3(t->pelvis_rpy_rad)) {
+        return 0;
+    }
+    return pose_valid(&t->sole[0]) && pose_valid(&t->sole[1]);
+}
+
+int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t *tgt,
+                  kin_track_solution_t *out)
+{
+    if (tr == NULL) {
+        return -EINVAL;
+    }
+    if (rb == NULL || tgt == NULL || out == NULL || !target_valid(tgt)) {
+        tr->stats.rejects++;
+        return -EINVAL;
+    }
+
+    kin_pose_t pelvis;
+    kin_rot_rpy(tgt->pelvis_rpy_rad[0], tgt->pelvis_rpy_rad[1], tgt->pelvis_rpy_rad[2], &pelvis.R);
+
+    /* start: the target less the last (or nominal) COM offset, turned with the pelvis */
+    double off_w[3];
+    mat_vec(&pelvis.R, tr->offset_m, off_w);
+    pelvis.p_m[0] = tgt->com_m[0] - off_w[0];
+    pelvis.p_m[1] = tgt->com_m[1] - off_w[1];
+    pelvis.p_m[2] = tgt->pelvis_z_m;
+
+    /* the inverse Jacobian in the world: Rz(yaw) Jinv Rz(yaw)^T */
+    double cy = cos(tgt->pelvis_rpy_rad[2]), sy = sin(tgt->pelvis_rpy_rad[2]);
+    double (*Ji)[2] = tr->jinv;
+    double a00 = cy * Ji[0][0] - sy * Ji[1][0], a01 = cy * Ji[0][1] - sy * Ji[1][1];
+    double a10 = sy * Ji[0][0] + cy * Ji[1][0], a11 = sy * Ji[0][1] + cy * Ji[1][1];
+    double W[2][2] = { { a00 * cy - a01 * sy, a00 * sy + a01 * cy },
+                       { a10 * cy - a11 * sy, a10 * sy + a11 * cy } };
+
+    double q[STRIDE_NUM_JOINTS], com[3];
+    unsigned f = 0;
+    for (unsigned it = 0; it <= KIN_TRACK_ITERS; it++) {
+        f = track_eval(rb, &pelvis, tgt->sole, q, com);
+        if (it == KIN_TRACK_ITERS) {
+            break;
+        }
+        double ex = tgt->com_m[0] - com[0], ey = tgt->com_m[1] - com[1];
+        pelvis.p_m[0] += W[0][0] * ex + W[0][1] * ey;
+        pelvis.p_m[1] += W[1][0] * ex + W[1][1] * ey;
+    }
+    if (!finite3(com) || !finite3(pelvis.p_m)) {
+        /* cannot happen with finite input; kept so that no NaN ever leaves */
+        tr->stats.rejects++;
+        return -EINVAL;
+    }
+
+    out->pelvis = pelvis;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        out->q_rad[j] = q[j];
+    }
+    for (unsigned i = 0; i < 3u; i++) {
+        out->com_m[i] = com[i];
+    }
+    out->com_err_m = hypot(tgt->com_m[0] - com[0], tgt->com_m[1] - com[1]);
+    out->flags = f;
+    count_flags(&tr->stats, f);
+
+    double dw[3] = { com[0] - pelvis.p_m[0], com[1] - pelvis.p_m[1], com[2] - pelvis.p_m[2] };
+    mat_t_vec(&pelvis.R, dw, tr->offset_m);
+    tr->have_last = 1;
+    return 0;
+}
+
+/* ---- joint rates ----------------------------------------------------------------------------- */
+
+int kin_rates_fd(const robot_t *rb, const double q_prev_rad[STRIDE_NUM_JOINTS],
+                 const double q_now_rad[STRIDE_NUM_JOINTS], double dt_s,
+                 double qd_rad_s[STRIDE_NUM_JOINTS], unsigned *flags, kin_stats_t *stats)
+{
+    if (rb == NULL || q_prev_rad == NULL || q_now_rad == NULL || qd_rad_s == NULL ||
+        !isfinite(dt_s) || !(dt_s > 0.0)) {
+        if (stats != NULL) {
+            stats->rejects++;
+        }
+        return -EINVAL;
+    }
+    double qd[STRIDE_NUM_JOINTS];
+    unsigned f = 0;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        if (!isfinite(q_prev_rad[j]) || !isfinite(q_now_rad[j])) {
+            if (stats != NULL) {
+                stats->rejects++;
+            }
+            return -EINVAL;
+        }
+        double v = (q_now_rad[j] - q_prev_rad[j]) / dt_s;
+        double lim = rb->joint[j].qd_max_rad_s;
+        if (!isfinite(v) || v > lim || v < -lim) {
+            v = clampd(isfinite(v) ? v : (v > 0.0 ? lim : -lim), -lim, lim);
+            f |= KIN_FLAG_RATE;
+        }
+        qd[j] = v;
+    }
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        qd_rad_s[j] = qd[j];
+    }
+    if (flags != NULL) {
+        *flags = f;
+    }
+    if (stats != NULL && (f & KIN_FLAG_RATE)) {
+        stats->rate_clamps++;
+    }
+    return 0;
+}

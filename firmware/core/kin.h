@@ -1,0 +1,150 @@
+/* stride — kinematics of the 12-DOF biped: forward and inverse kinematics of each leg, the
+ * whole-body centre of mass, COM tracking (pattern COM -> pelvis pose -> 12 joint angles) and
+ * the joint-velocity reference.
+ *
+ * The model is robot.h's: per leg hip yaw (z), hip roll (x), hip pitch (y) meeting at the hip
+ * point, knee (y) thigh_m below, ankle pitch (y) and roll (x) meeting shank_m below the knee,
+ * sole ankle_to_sole_m below the ankle (plus sole_offset_m in x, y). Link k of a leg is moved by
+ * joint k; its frame sits at joint k's origin and is rotated by joints 0..k.
+ *
+ * Frames are world frames (x forward, y left, z up; floor z = 0). A rotation matrix R maps a
+ * vector from the body frame to the world (its columns are the body axes); rpy angles mean
+ * R = Rz(yaw) Ry(pitch) Rx(roll).
+ *
+ * Numbers: double (the 1e-9 FK/IK acceptance needs it). Cost is fixed: no loop depends on the
+ * data, every function below is RT-safe (no allocation, no I/O, no globals) and never writes a
+ * NaN. Errors are negative errno values; on an error nothing the caller owns is written, so a
+ * caller's output keeps the last good solution.
+ *
+ * Joint velocity reference (for the PD): kin_rates_fd() — the backward difference of two
+ * successive kin_track_com() solutions divided by the tick period, each rate saturated to the
+ * joint's qd_max_rad_s. It is consistent with the angles actually commanded (clamps included),
+ * needs no pattern velocities, and lags the true rate by half a period (0.5 ms at 1 kHz).
+ */
+#ifndef STRIDE_KIN_H
+#define STRIDE_KIN_H
+
+#include <stdint.h>
+#include "robot.h"
+#include "stride_config.h"
+
+/* A rotation matrix (body -> world), m[row][column]. A struct so it passes as const. */
+typedef struct {
+    double m[3][3];
+} kin_rot_t;
+
+/* A rigid pose in the world: position and rotation (body -> world). */
+typedef struct {
+    double p_m[3];
+    kin_rot_t R;
+} kin_pose_t;
+
+/* Every frame of one leg. link[k] is link k's frame (robot.h): link[0..2] at the hip point,
+ * link[3] at the knee, link[4], link[5] at the ankle. sole is the sole centre with the foot's
+ * rotation (= link[5].R). */
+typedef struct {
+    kin_pose_t link[STRIDE_JOINTS_PER_LEG];
+    kin_pose_t sole;
+} kin_leg_frames_t;
+
+/* Flags of one IK / tracking solution (bit set = happened). */
+#define KIN_FLAG_REACH 0x1u   /* hip-ankle distance clamped: beyond max_hip_ankle_m or shorter
+                                 than the knee limit allows; the ankle was moved along the
+                                 hip-ankle line to the nearest reachable point */
+#define KIN_FLAG_LIMIT 0x2u   /* at least one joint clamped to [q_min_rad, q_max_rad] */
+#define KIN_FLAG_RATE 0x4u    /* kin_rates_fd: at least one rate clamped to qd_max_rad_s */
+
+/* Counters, owned by the caller; each call that clamps or rejects adds one. */
+typedef struct {
+    uint32_t reach_clamps;  /* solutions with KIN_FLAG_REACH (per leg for kin_leg_ik) */
+    uint32_t limit_clamps;  /* solutions with KIN_FLAG_LIMIT (per leg for kin_leg_ik) */
+    uint32_t rate_clamps;   /* kin_rates_fd calls with KIN_FLAG_RATE */
+    uint32_t rejects;       /* calls refused with -EINVAL (non-finite or malformed input) */
+} kin_stats_t;
+
+/* R = Rz(yaw) Ry(pitch) Rx(roll). Pure; inputs are not checked. */
+void kin_rot_rpy(double roll_rad, double pitch_rad, double yaw_rad, kin_rot_t *R);
+
+/* Forward kinematics of leg `leg` from the pelvis pose and the leg's six joint angles (joint
+ * order of robot.h). Returns 0, or -EINVAL for a NULL pointer, a leg index out of range or a
+ * non-finite input (out untouched). RT-safe, fixed cost. */
+int kin_leg_fk(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
+               const double q_rad[STRIDE_JOINTS_PER_LEG], kin_leg_frames_t *out);
+
+/* Closed-form inverse kinematics of leg `leg`: the six joint angles that put the sole centre
+ * at sole->p_m with rotation sole->R, the pelvis being at `pelvis`. Both rotations must be
+ * proper rotations (orthonormal to 1e-6, determinant +1).
+ * Unreachable targets give the nearest reachable pose and a flag: the hip-ankle distance is
+ * clamped to [knee-limit minimum, max_hip_ankle_m] (KIN_FLAG_REACH), then each joint to its
+ * limits (KIN_FLAG_LIMIT); stats (may be NULL) counts them. The solution takes the knee bent
+ * forward (knee >= 0) and |hip roll| < pi/2.
+ * Returns 0 (flags in *flags, may be NULL), or -EINVAL for NULL, bad leg, a non-finite input or
+ * a malformed rotation (q_rad and *flags untouched, stats->rejects counted). RT-safe. */
+int kin_leg_ik(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
+               const kin_pose_t *sole, double q_rad[STRIDE_JOINTS_PER_LEG], unsigned *flags,
+               kin_stats_t *stats);
+
+/* Whole-body centre of mass (world) of the robot with the pelvis at `pelvis` and joint angles
+ * q_rad (global order), from forward kinematics and the table's link masses.
+ * Returns 0, or -EINVAL for NULL / non-finite input (com untouched). RT-safe. */
+int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
+                 const double q_rad[STRIDE_NUM_JOINTS], double com_m[3]);
+
+/* ---- COM tracking ------------------------------------------------------------------------
+ * The pattern gives the COM (x, y), the feet and the body yaw; the pelvis height is constant on
+ * flat ground (the paper's simulation kept it so). kin_track_com finds the pelvis (x, y) whose
+ * whole-body COM, with both legs solved by IK for the given feet, equals the target (x, y):
+ * KIN_TRACK_ITERS quasi-Newton steps p <- p + J^-1 (c_target - c(p)), J the COM-vs-pelvis
+ * Jacobian measured once in the walking posture (kin_tracker_init) and rotated with the pelvis
+ * yaw, each step costing two leg IKs and one whole-body COM. The start is the previous
+ * solution's pelvis-COM offset (in the pelvis frame), or the walking posture's on the first
+ * call, so in a walk the first step starts micrometres from the answer. The COM height is not
+ * tracked: it is what the legs make of the fixed pelvis height (it varies by a few mm). */
+#define KIN_TRACK_ITERS 3u
+
+typedef struct {
+    double com_m[2];          /* target COM x, y (world) */
+    double pelvis_z_m;        /* pelvis origin height */
+    double pelvis_rpy_rad[3]; /* pelvis roll, pitch, yaw (upright walking: 0, 0, body yaw) */
+    kin_pose_t sole[STRIDE_NUM_LEGS]; /* [0] left, [1] right sole centre poses */
+} kin_track_target_t;
+
+typedef struct {
+    kin_pose_t pelvis;
+    double q_rad[STRIDE_NUM_JOINTS];
+    double com_m[3];          /* whole-body COM of this solution */
+    double com_err_m;         /* horizontal distance from the target COM */
+    unsigned flags;           /* KIN_FLAG_* of the final IK of either leg */
+} kin_track_solution_t;
+
+typedef struct {
+    double jinv[2][2];        /* inverse COM Jacobian in the pelvis-yaw frame */
+    double offset_m[3];       /* COM - pelvis of the last solution, pelvis frame */
+    double nominal_offset_m[3];
+    int have_last;
+    kin_stats_t stats;        /* clamps count once per tracking call (not per iteration) */
+} kin_tracker_t;
+
+/* Measure the walking posture's COM offset and the COM Jacobian (robot table posture: pelvis
+ * at stand_pelvis_z_m, soles at +-stand_foot_y_m under it). Not RT (call once at start-up; it
+ * is still fixed cost). Returns 0, or -EINVAL for NULL or a table whose posture IK clamps or
+ * whose Jacobian is singular. */
+int kin_tracker_init(kin_tracker_t *tr, const robot_t *rb);
+
+/* Forget the last solution (the next call starts from the walking posture's offset). */
+void kin_tracker_reset(kin_tracker_t *tr);
+
+/* Track the target COM. Returns 0 with *out written (clamps flagged in out->flags and counted
+ * in tr->stats), or -EINVAL for NULL or non-finite / malformed input (out untouched, counted in
+ * tr->stats.rejects). RT-safe, fixed cost: (KIN_TRACK_ITERS + 1) x (2 leg IK + 1 COM). */
+int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t *tgt,
+                  kin_track_solution_t *out);
+
+/* Joint velocity reference: qd = (q_now - q_prev) / dt_s, each clamped to +-qd_max_rad_s of its
+ * joint (KIN_FLAG_RATE in *flags, may be NULL; stats may be NULL). Returns 0, or -EINVAL for
+ * NULL, dt_s not finite or <= 0, or a non-finite angle (qd untouched). RT-safe. */
+int kin_rates_fd(const robot_t *rb, const double q_prev_rad[STRIDE_NUM_JOINTS],
+                 const double q_now_rad[STRIDE_NUM_JOINTS], double dt_s,
+                 double qd_rad_s[STRIDE_NUM_JOINTS], unsigned *flags, kin_stats_t *stats);
+
+#endif /* STRIDE_KIN_H */

@@ -52,7 +52,7 @@
  *
  * Joint limits (rad; positive = right-hand rule, see robot.h): hip yaw +-0.8 (the circle walk
  * turns pi/10 = 0.31 per step), hip roll +-0.5, hip pitch -1.6..0.6 (thigh forward is negative),
- * knee 0..2.2 (no hyperextension), ankle pitch -1.0..0.8, ankle roll +-0.5. The same numbers
+ * knee 0..2.2 (no hyperextension), ankle pitch -1.2..0.9, ankle roll +-0.5. The same numbers
  * for both legs (the roll ranges are symmetric, so mirroring changes nothing).
  *
  * Drives: motor ids 1..12 in joint order, buses as in DESIGN.md (left hip 0, left knee + ankle 1,
@@ -91,7 +91,7 @@
       DRIVE((id0) + 2u, (bus0), 250.0) },                                                    \
     { side "_knee", AX_Y, 0.0, 2.2, QD_MAX, 200.0, 1000.0, 20.0,                             \
       DRIVE((id0) + 3u, (bus0) + 1u, 250.0) },                                               \
-    { side "_ankle_pitch", AX_Y, -1.0, 0.8, QD_MAX, 150.0, 800.0, 10.0,                      \
+    { side "_ankle_pitch", AX_Y, -1.2, 0.9, QD_MAX, 150.0, 800.0, 10.0,                      \
       DRIVE((id0) + 4u, (bus0) + 1u, 187.5) },                                               \
     { side "_ankle_roll", AX_X, -0.5, 0.5, QD_MAX, 120.0, 600.0, 8.0,                        \
       DRIVE((id0) + 5u, (bus0) + 1u, 150.0) }

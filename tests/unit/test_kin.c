@@ -1,0 +1,649 @@
+/* Check suite for kin.h: leg FK against an independent chain of 4x4 transforms (Rodrigues
+ * rotations about the robot table's joint axes), FK(IK) identity over a grid of poses, clamps,
+ * NaN rejection, whole-body COM and COM tracking. */
+#include <check.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "check_main.h"
+#include "kin.h"
+#include "robot.h"
+
+/* ---- an independent forward kinematics: homogeneous transforms --------------------------- */
+
+typedef struct {
+    double m[4][4];
+} tf_t;
+
+static tf_t tf_mul(tf_t a, tf_t b)
+{
+    tf_t c;
+    for (int i = 0; i < 4; i++) {
+        for (int j = 0; j < 4; j++) {
+            double s = 0.0;
+            for (int k = 0; k < 4; k++) {
+                s += a.m[i][k] * b.m[k][j];
+            }
+            c.m[i][j] = s;
+        }
+    }
+    return c;
+}
+
+static tf_t tf_trans(double x, double y, double z)
+{
+    tf_t t;
+    memset(&t, 0, sizeof t);
+    for (int i = 0; i < 4; i++) {
+        t.m[i][i] = 1.0;
+    }
+    t.m[0][3] = x;
+    t.m[1][3] = y;
+    t.m[2][3] = z;
+    return t;
+}
+
+/* Rotation by angle q about unit axis u (Rodrigues: I + sin q K + (1 - cos q) K^2). */
+static tf_t tf_rot(const double u[3], double q)
+{
+    double K[3][3] = { { 0.0, -u[2], u[1] }, { u[2], 0.0, -u[0] }, { -u[1], u[0], 0.0 } };
+    tf_t t = tf_trans(0.0, 0.0, 0.0);
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            double k2 = 0.0;
+            for (int k = 0; k < 3; k++) {
+                k2 += K[i][k] * K[k][j];
+            }
+            t.m[i][j] += sin(q) * K[i][j] + (1.0 - cos(q)) * k2;
+        }
+    }
+    return t;
+}
+
+static tf_t tf_of_pose(const kin_pose_t *p)
+{
+    tf_t t = tf_trans(p->p_m[0], p->p_m[1], p->p_m[2]);
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            t.m[i][j] = p->R.m[i][j];
+        }
+    }
+    return t;
+}
+
+/* Reference frames of leg l: out[k] the frame of link k, out[6] the sole. */
+static void ref_leg_fk(const robot_t *rb, int l, const kin_pose_t *pelvis, const double q[6],
+                       tf_t out[7])
+{
+    const robot_joint_t *j = &rb->joint[l * 6];
+    double ys = (l == 0) ? 1.0 : -1.0;
+    tf_t t = tf_mul(tf_of_pose(pelvis),
+                    tf_trans(rb->hip_offset_m[l][0], rb->hip_offset_m[l][1], rb->hip_offset_m[l][2]));
+    t = tf_mul(t, tf_rot(j[0].axis, q[0]));
+    out[0] = t;
+    t = tf_mul(t, tf_rot(j[1].axis, q[1]));
+    out[1] = t;
+    t = tf_mul(t, tf_rot(j[2].axis, q[2]));
+    out[2] = t;
+    t = tf_mul(t, tf_trans(0.0, 0.0, -rb->thigh_m));
+    t = tf_mul(t, tf_rot(j[3].axis, q[3]));
+    out[3] = t;
+    t = tf_mul(t, tf_trans(0.0, 0.0, -rb->shank_m));
+    t = tf_mul(t, tf_rot(j[4].axis, q[4]));
+    out[4] = t;
+    t = tf_mul(t, tf_rot(j[5].axis, q[5]));
+    out[5] = t;
+    out[6] = tf_mul(t, tf_trans(rb->sole_offset_m[0], ys * rb->sole_offset_m[1], -rb->ankle_to_sole_m));
+}
+
+/* Reference whole-body COM from the reference FK. */
+static void ref_com(const robot_t *rb, const kin_pose_t *pelvis, const double q[12], double com[3])
+{
+    tf_t tp = tf_of_pose(pelvis);
+    double m = rb->body.mass_kg, acc[3];
+    for (int i = 0; i < 3; i++) {
+        acc[i] = rb->body.mass_kg * (tp.m[i][3] + tp.m[i][0] * rb->body.com_m[0] +
+                                     tp.m[i][1] * rb->body.com_m[1] + tp.m[i][2] * rb->body.com_m[2]);
+    }
+    for (int l = 0; l < 2; l++) {
+        tf_t fr[7];
+        ref_leg_fk(rb, l, pelvis, &q[l * 6], fr);
+        double ys = (l == 0) ? 1.0 : -1.0;
+        for (int k = 0; k < 6; k++) {
+            const robot_link_t *ln = &rb->leg[k];
+            double c[3] = { ln->com_m[0], ys * ln->com_m[1], ln->com_m[2] };
+            for (int i = 0; i < 3; i++) {
+                acc[i] += ln->mass_kg * (fr[k].m[i][3] + fr[k].m[i][0] * c[0] +
+                                         fr[k].m[i][1] * c[1] + fr[k].m[i][2] * c[2]);
+            }
+            m += ln->mass_kg;
+        }
+    }
+    for (int i = 0; i < 3; i++) {
+        com[i] = acc[i] / m;
+    }
+}
+
+/* Rotation Rz(yaw) Ry(pitch) Rx(roll) built from the reference rotations. */
+static void ref_rpy(double roll, double pitch, double yaw, kin_rot_t *R)
+{
+    const double ex[3] = { 1, 0, 0 }, ey[3] = { 0, 1, 0 }, ez[3] = { 0, 0, 1 };
+    tf_t t = tf_mul(tf_mul(tf_rot(ez, yaw), tf_rot(ey, pitch)), tf_rot(ex, roll));
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            R->m[i][j] = t.m[i][j];
+        }
+    }
+}
+
+static void make_pose(kin_pose_t *p, double x, double y, double z, double roll, double pitch,
+                      double yaw)
+{
+    p->p_m[0] = x;
+    p->p_m[1] = y;
+    p->p_m[2] = z;
+    ref_rpy(roll, pitch, yaw, &p->R);
+}
+
+/* Largest position / rotation difference between a transform and a pose. */
+static double tf_pos_err(tf_t t, const kin_pose_t *p)
+{
+    double e = 0.0;
+    for (int i = 0; i < 3; i++) {
+        e = fmax(e, fabs(t.m[i][3] - p->p_m[i]));
+    }
+    return e;
+}
+
+static double tf_rot_err(tf_t t, const kin_pose_t *p)
+{
+    double e = 0.0;
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            e = fmax(e, fabs(t.m[i][j] - p->R.m[i][j]));
+        }
+    }
+    return e;
+}
+
+static kin_pose_t stand_pelvis(const robot_t *rb)
+{
+    kin_pose_t p;
+    make_pose(&p, 0.0, 0.0, rb->stand_pelvis_z_m, 0.0, 0.0, 0.0);
+    return p;
+}
+
+/* ---- tests --------------------------------------------------------------------------------- */
+
+START_TEST(test_fk_matches_reference)
+{
+    const robot_t *rb = robot_table();
+    /* deterministic pseudo-random angles inside the limits, pelvis tilted and turned */
+    unsigned seed = 12345u;
+    double worst_p = 0.0, worst_r = 0.0;
+    for (int n = 0; n < 200; n++) {
+        kin_pose_t pelvis;
+        double u[6];
+        for (int k = 0; k < 6; k++) {
+            seed = seed * 1103515245u + 12345u;
+            u[k] = (double)((seed >> 8) & 0xFFFFu) / 65535.0;
+        }
+        make_pose(&pelvis, 0.3 * u[0] - 0.1, 0.2 * u[1], 0.5 + 0.2 * u[2], 0.4 * u[3] - 0.2,
+                  0.4 * u[4] - 0.2, 2.0 * u[5] - 1.0);
+        for (int l = 0; l < 2; l++) {
+            double q[6];
+            for (int k = 0; k < 6; k++) {
+                seed = seed * 1103515245u + 12345u;
+                double v = (double)((seed >> 8) & 0xFFFFu) / 65535.0;
+                const robot_joint_t *jt = &rb->joint[l * 6 + k];
+                q[k] = jt->q_min_rad + v * (jt->q_max_rad - jt->q_min_rad);
+            }
+            kin_leg_frames_t fr;
+            tf_t ref[7];
+            ck_assert_int_eq(kin_leg_fk(rb, (robot_leg_t)l, &pelvis, q, &fr), 0);
+            ref_leg_fk(rb, l, &pelvis, q, ref);
+            for (int k = 0; k < 6; k++) {
+                worst_p = fmax(worst_p, tf_pos_err(ref[k], &fr.link[k]));
+                worst_r = fmax(worst_r, tf_rot_err(ref[k], &fr.link[k]));
+            }
+            worst_p = fmax(worst_p, tf_pos_err(ref[6], &fr.sole));
+            worst_r = fmax(worst_r, tf_rot_err(ref[6], &fr.sole));
+        }
+    }
+    printf("kin: FK vs reference transforms: %.2e m, %.2e\n", worst_p, worst_r);
+    ck_assert_double_le(worst_p, 1e-12);
+    ck_assert_double_le(worst_r, 1e-12);
+}
+END_TEST
+
+/* Hand value: the walking posture is planar with the ankle under the hip, so the knee is
+ * 2 acos(d / 0.6) and hip pitch = ankle pitch = minus half of it (d = hip-ankle distance). */
+START_TEST(test_ik_walking_posture_by_hand)
+{
+    const robot_t *rb = robot_table();
+    kin_pose_t pelvis = stand_pelvis(rb), sole;
+    double d = rb->stand_pelvis_z_m - 0.11;
+    double a = acos(d / 0.6);
+    for (int l = 0; l < 2; l++) {
+        make_pose(&sole, 0.0, l == 0 ? 0.06 : -0.06, 0.0, 0.0, 0.0, 0.0);
+        double q[6];
+        unsigned flags = 99u;
+        ck_assert_int_eq(kin_leg_ik(rb, (robot_leg_t)l, &pelvis, &sole, q, &flags, NULL), 0);
+        ck_assert_uint_eq(flags, 0u);
+        ck_assert_double_eq_tol(q[0], 0.0, 1e-12);
+        ck_assert_double_eq_tol(q[1], 0.0, 1e-12);
+        ck_assert_double_eq_tol(q[2], -a, 1e-12);
+        ck_assert_double_eq_tol(q[3], 2.0 * a, 1e-12);
+        ck_assert_double_eq_tol(q[4], -a, 1e-12);
+        ck_assert_double_eq_tol(q[5], 0.0, 1e-12);
+        ck_assert_double_eq_tol(q[3], rb->stand_knee_rad, 1e-12);
+    }
+    /* foot 0.1 m to the left of the hip, pelvis unchanged: hip roll = ankle roll magnitude
+     * atan(0.1 / 0.55) with opposite signs (parallel-link legs keep the foot flat) */
+    make_pose(&sole, 0.0, 0.16, 0.0, 0.0, 0.0, 0.0);
+    double q[6];
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &pelvis, &sole, q, NULL, NULL), 0);
+    ck_assert_double_eq_tol(q[1], atan2(0.1, 0.55), 1e-12);
+    ck_assert_double_eq_tol(q[5], -atan2(0.1, 0.55), 1e-12);
+    ck_assert_double_eq_tol(q[3], 2.0 * acos(sqrt(0.55 * 0.55 + 0.01) / 0.6), 1e-12);
+}
+END_TEST
+
+START_TEST(test_fk_ik_identity_grid)
+{
+    const robot_t *rb = robot_table();
+    const double xs[] = { -0.15, -0.07, 0.0, 0.07, 0.15 };
+    const double ys[] = { 0.0, 0.04, 0.08, 0.12 }; /* 0.06 = under the hip */
+    const double zs[] = { 0.0, 0.04, 0.10 };
+    const double yaws[] = { -0.6, -0.2, 0.0, 0.3, 0.6 };
+    const double tilts[] = { -0.1, 0.0, 0.1 };
+    double worst_p = 0.0, worst_r = 0.0;
+    unsigned n = 0;
+    for (unsigned a = 0; a < 5u; a++)
+    for (unsigned b = 0; b < 4u; b++)
+    for (unsigned c = 0; c < 3u; c++)
+    for (unsigned d = 0; d < 5u; d++)
+    for (unsigned e = 0; e < 3u; e++)
+    for (int l = 0; l < 2; l++) {
+        kin_pose_t pelvis, sole;
+        double side = (l == 0) ? 1.0 : -1.0;
+        /* pelvis rolled / pitched, the foot rolled the other way and pitched half */
+        make_pose(&pelvis, 0.0, 0.0, rb->stand_pelvis_z_m, tilts[e], -tilts[e], 0.1);
+        make_pose(&sole, xs[a], side * ys[b], zs[c], -0.5 * tilts[e], 0.5 * tilts[e], yaws[d]);
+        double q[6];
+        unsigned flags = 0;
+        kin_stats_t st;
+        memset(&st, 0, sizeof st);
+        ck_assert_int_eq(kin_leg_ik(rb, (robot_leg_t)l, &pelvis, &sole, q, &flags, &st), 0);
+        ck_assert_msg(flags == 0u, "pose %u %u %u %u %u leg %d flagged %u", a, b, c, d, e, l, flags);
+        tf_t ref[7];
+        ref_leg_fk(rb, l, &pelvis, q, ref);
+        worst_p = fmax(worst_p, tf_pos_err(ref[6], &sole));
+        worst_r = fmax(worst_r, tf_rot_err(ref[6], &sole));
+        kin_leg_frames_t fr;
+        ck_assert_int_eq(kin_leg_fk(rb, (robot_leg_t)l, &pelvis, q, &fr), 0);
+        worst_p = fmax(worst_p, tf_pos_err(tf_of_pose(&fr.sole), &sole));
+        worst_r = fmax(worst_r, tf_rot_err(tf_of_pose(&fr.sole), &sole));
+        n++;
+    }
+    printf("kin: FK(IK) over %u poses: %.2e m, %.2e (rotation entries)\n", n, worst_p, worst_r);
+    ck_assert_uint_eq(n, 1800u);
+    ck_assert_double_le(worst_p, 1e-9);
+    ck_assert_double_le(worst_r, 1e-9);
+}
+END_TEST
+
+/* IK(FK(q)) = q for angles inside the limits (the solution branch is the table's). */
+START_TEST(test_ik_fk_joint_identity)
+{
+    const robot_t *rb = robot_table();
+    kin_pose_t pelvis;
+    make_pose(&pelvis, 0.02, -0.01, 0.65, 0.05, -0.08, 0.3);
+    const double qs[][6] = {
+        { 0.0, 0.0, -0.41, 0.82, -0.41, 0.0 },
+        { 0.3, 0.1, -0.7, 1.2, -0.3, -0.1 },
+        { -0.5, -0.3, 0.2, 0.4, -0.6, 0.3 },
+        { 0.7, 0.45, -1.4, 2.0, -0.9, -0.45 },
+        { -0.1, 0.2, 0.5, 0.3, 0.7, 0.2 },
+    };
+    for (unsigned n = 0; n < sizeof qs / sizeof qs[0]; n++) {
+        for (int l = 0; l < 2; l++) {
+            tf_t ref[7];
+            ref_leg_fk(rb, l, &pelvis, qs[n], ref);
+            kin_pose_t sole;
+            for (int i = 0; i < 3; i++) {
+                sole.p_m[i] = ref[6].m[i][3];
+                for (int j = 0; j < 3; j++) {
+                    sole.R.m[i][j] = ref[6].m[i][j];
+                }
+            }
+            double q[6];
+            unsigned flags = 7u;
+            ck_assert_int_eq(kin_leg_ik(rb, (robot_leg_t)l, &pelvis, &sole, q, &flags, NULL), 0);
+            ck_assert_uint_eq(flags, 0u);
+            for (int k = 0; k < 6; k++) {
+                ck_assert_double_eq_tol(q[k], qs[n][k], 1e-9);
+            }
+        }
+    }
+}
+END_TEST
+
+static int all_finite(const double *v, unsigned n)
+{
+    for (unsigned i = 0; i < n; i++) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+START_TEST(test_ik_unreachable_clamped)
+{
+    const robot_t *rb = robot_table();
+    kin_pose_t pelvis = stand_pelvis(rb), sole;
+    kin_stats_t st;
+    memset(&st, 0, sizeof st);
+    double q[6];
+    unsigned flags = 0;
+
+    /* 1 m below the hip: stretched to max_hip_ankle_m, straight down */
+    make_pose(&sole, 0.0, 0.06, rb->stand_pelvis_z_m - 1.0 - 0.11, 0.0, 0.0, 0.0);
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &pelvis, &sole, q, &flags, &st), 0);
+    ck_assert(all_finite(q, 6));
+    ck_assert_uint_ne(flags & KIN_FLAG_REACH, 0u);
+    ck_assert_uint_eq(st.reach_clamps, 1u);
+    ck_assert_double_eq_tol(q[3], 2.0 * acos(rb->max_hip_ankle_m / 0.6), 1e-12);
+    tf_t ref[7];
+    ref_leg_fk(rb, 0, &pelvis, q, ref);
+    /* the ankle is max_hip_ankle_m straight under the hip */
+    ck_assert_double_eq_tol(ref[4].m[0][3], 0.0, 1e-12);
+    ck_assert_double_eq_tol(ref[4].m[1][3], 0.06, 1e-12);
+    ck_assert_double_eq_tol(ref[4].m[2][3], rb->stand_pelvis_z_m - rb->max_hip_ankle_m, 1e-12);
+
+    /* far forward and sideways: on the hip-target line, at max reach */
+    make_pose(&sole, 0.5, 0.3, 0.0, 0.0, 0.0, 0.0);
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &pelvis, &sole, q, &flags, &st), 0);
+    ck_assert(all_finite(q, 6));
+    ck_assert_uint_ne(flags & KIN_FLAG_REACH, 0u);
+    ck_assert_uint_eq(st.reach_clamps, 2u);
+
+    /* the ankle on the hip itself: degenerate direction, still finite and flagged */
+    make_pose(&sole, 0.0, 0.06, rb->stand_pelvis_z_m - 0.11, 0.0, 0.0, 0.0);
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &pelvis, &sole, q, &flags, &st), 0);
+    ck_assert(all_finite(q, 6));
+    ck_assert_uint_ne(flags & KIN_FLAG_REACH, 0u);
+    ck_assert_double_le(q[3], rb->joint[3].q_max_rad);
+
+    /* foot turned past the hip yaw limit: yaw clamped to it */
+    uint32_t limits_before = st.limit_clamps;
+    make_pose(&sole, 0.0, -0.06, 0.0, 0.0, 0.0, -1.2);
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_RIGHT, &pelvis, &sole, q, &flags, &st), 0);
+    ck_assert(all_finite(q, 6));
+    ck_assert_uint_eq(flags, KIN_FLAG_LIMIT);
+    ck_assert_double_eq(q[0], rb->joint[6].q_min_rad);
+    ck_assert_uint_eq(st.limit_clamps, limits_before + 1u);
+    ck_assert_uint_eq(st.reach_clamps, 3u);
+
+    /* every angle stays within its limits for wild targets */
+    for (int n = 0; n < 50; n++) {
+        make_pose(&sole, -1.0 + 0.04 * n, 0.5 - 0.02 * n, -0.5 + 0.02 * n, 0.1 * n, -0.05 * n,
+                  0.13 * n);
+        for (int l = 0; l < 2; l++) {
+            ck_assert_int_eq(kin_leg_ik(rb, (robot_leg_t)l, &pelvis, &sole, q, &flags, &st), 0);
+            for (int k = 0; k < 6; k++) {
+                ck_assert(isfinite(q[k]));
+                ck_assert_double_ge(q[k], rb->joint[l * 6 + k].q_min_rad);
+                ck_assert_double_le(q[k], rb->joint[l * 6 + k].q_max_rad);
+            }
+        }
+    }
+}
+END_TEST
+
+START_TEST(test_ik_rejects_bad_input)
+{
+    const robot_t *rb = robot_table();
+    kin_pose_t pelvis = stand_pelvis(rb), sole;
+    make_pose(&sole, 0.0, 0.06, 0.0, 0.0, 0.0, 0.0);
+    kin_stats_t st;
+    memset(&st, 0, sizeof st);
+    double q[6] = { 1, 2, 3, 4, 5, 6 };
+    unsigned flags = 42u;
+
+    kin_pose_t bad = sole;
+    bad.p_m[2] = NAN;
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &pelvis, &bad, q, &flags, &st), -EINVAL);
+    bad = pelvis;
+    bad.R.m[1][1] = INFINITY;
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &bad, &sole, q, &flags, &st), -EINVAL);
+    bad = sole;
+    bad.R.m[0][0] = 2.0; /* not a rotation */
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &pelvis, &bad, q, &flags, &st), -EINVAL);
+    bad = sole;
+    bad.R.m[2][2] = -1.0; /* a reflection */
+    bad.R.m[1][1] = 1.0;
+    bad.R.m[0][0] = 1.0;
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &pelvis, &bad, q, &flags, &st), -EINVAL);
+    ck_assert_int_eq(kin_leg_ik(rb, (robot_leg_t)2, &pelvis, &sole, q, &flags, &st), -EINVAL);
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, NULL, &sole, q, &flags, &st), -EINVAL);
+    ck_assert_uint_eq(st.rejects, 6u);
+    for (int k = 0; k < 6; k++) {
+        ck_assert_double_eq(q[k], (double)(k + 1)); /* the last good output stays */
+    }
+    ck_assert_uint_eq(flags, 42u);
+
+    double qn[6] = { 0, 0, NAN, 0, 0, 0 };
+    kin_leg_frames_t fr;
+    ck_assert_int_eq(kin_leg_fk(rb, ROBOT_LEFT, &pelvis, qn, &fr), -EINVAL);
+    double q12[12] = { 0 }, com[3] = { 7, 8, 9 };
+    q12[11] = NAN;
+    ck_assert_int_eq(kin_body_com(rb, &pelvis, q12, com), -EINVAL);
+    ck_assert_double_eq(com[0], 7.0);
+}
+END_TEST
+
+START_TEST(test_body_com_matches_reference)
+{
+    const robot_t *rb = robot_table();
+    kin_pose_t pelvis;
+    make_pose(&pelvis, 0.1, -0.05, 0.63, 0.05, 0.1, 0.7);
+    double q[12] = { 0.1, 0.2, -0.5, 0.9, -0.3, -0.1, -0.2, -0.1, -0.3, 0.6, -0.4, 0.15 };
+    double c[3], r[3];
+    ck_assert_int_eq(kin_body_com(rb, &pelvis, q, c), 0);
+    ref_com(rb, &pelvis, q, r);
+    for (int i = 0; i < 3; i++) {
+        ck_assert_double_eq_tol(c[i], r[i], 1e-12);
+    }
+}
+END_TEST
+
+/* A target set: COM anywhere between and around the feet, steps of various lengths and turns. */
+typedef struct {
+    double lx, ly, lyaw, rx, ry, ryaw, rz, cx, cy, yaw;
+} track_case_t;
+
+static const track_case_t track_cases[] = {
+    { 0.0, 0.06, 0.0, 0.0, -0.06, 0.0, 0.0, 0.0, 0.0, 0.0 },
+    { 0.0, 0.06, 0.0, 0.0, -0.06, 0.0, 0.0, 0.03, 0.05, 0.0 },
+    { 0.15, 0.06, 0.0, -0.15, -0.06, 0.0, 0.0, 0.0, -0.04, 0.0 },
+    { 0.15, 0.06, 0.0, -0.05, -0.06, 0.0, 0.06, 0.08, 0.05, 0.0 },   /* right foot swinging */
+    { 0.1, 0.1, 0.31, -0.05, -0.05, 0.0, 0.03, 0.02, 0.03, 0.16 },    /* turning */
+    { 1.0, 2.0, 1.0, 1.1, 1.85, 1.3, 0.0, 1.05, 1.9, 1.15 },          /* far from the origin */
+    { -0.12, 0.07, -0.3, 0.1, -0.07, -0.2, 0.05, -0.01, -0.05, -0.25 },
+};
+
+START_TEST(test_track_converges)
+{
+    const robot_t *rb = robot_table();
+    kin_tracker_t tr;
+    ck_assert_int_eq(kin_tracker_init(&tr, rb), 0);
+    double worst = 0.0, worst_ref = 0.0;
+    for (unsigned n = 0; n < sizeof track_cases / sizeof track_cases[0]; n++) {
+        const track_case_t *k = &track_cases[n];
+        kin_track_target_t t;
+        t.com_m[0] = k->cx;
+        t.com_m[1] = k->cy;
+        if (n == 5u) {
+            t.com_m[0] = k->cx;
+        }
+        t.pelvis_z_m = rb->stand_pelvis_z_m;
+        t.pelvis_rpy_rad[0] = 0.0;
+        t.pelvis_rpy_rad[1] = 0.0;
+        t.pelvis_rpy_rad[2] = k->yaw;
+        make_pose(&t.sole[0], k->lx, k->ly, 0.0, 0.0, 0.0, k->lyaw);
+        make_pose(&t.sole[1], k->rx, k->ry, k->rz, 0.0, 0.0, k->ryaw);
+        kin_tracker_reset(&tr); /* cold start each time: the hard case */
+        kin_track_solution_t s;
+        ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
+        ck_assert_msg(s.flags == 0u, "case %u flagged %u", n, s.flags);
+        worst = fmax(worst, s.com_err_m);
+        /* independent check: the reference COM of the returned pelvis and angles */
+        double r[3];
+        ref_com(rb, &s.pelvis, s.q_rad, r);
+        double e = hypot(r[0] - k->cx, r[1] - k->cy);
+        worst_ref = fmax(worst_ref, e);
+        ck_assert_double_eq_tol(s.pelvis.p_m[2], rb->stand_pelvis_z_m, 1e-15);
+        /* and the feet are where they were asked to be */
+        for (int l = 0; l < 2; l++) {
+            tf_t fr[7];
+            ref_leg_fk(rb, l, &s.pelvis, &s.q_rad[l * 6], fr);
+            ck_assert_double_le(tf_pos_err(fr[6], &t.sole[l]), 1e-9);
+            ck_assert_double_le(tf_rot_err(fr[6], &t.sole[l]), 1e-9);
+        }
+    }
+    printf("kin: COM tracking, cold start, %u iterations: worst |COM - target| %.2e m "
+           "(reference COM %.2e m)\n", KIN_TRACK_ITERS, worst, worst_ref);
+    ck_assert_double_le(worst, 1e-4);
+    ck_assert_double_le(worst_ref, 1e-4);
+}
+END_TEST
+
+/* A walk-like sweep: the COM moves 1 mm per call, a foot swings; warm starts. */
+START_TEST(test_track_warm_sweep)
+{
+    const robot_t *rb = robot_table();
+    kin_tracker_t tr;
+    ck_assert_int_eq(kin_tracker_init(&tr, rb), 0);
+    double worst = 0.0;
+    kin_track_solution_t s;
+    for (int i = 0; i <= 400; i++) {
+        double ph = i / 400.0;
+        kin_track_target_t t;
+        t.com_m[0] = -0.05 + 0.2 * ph;
+        t.com_m[1] = 0.04 * sin(2.0 * 3.14159265358979 * ph);
+        t.pelvis_z_m = rb->stand_pelvis_z_m;
+        t.pelvis_rpy_rad[0] = 0.0;
+        t.pelvis_rpy_rad[1] = 0.0;
+        t.pelvis_rpy_rad[2] = 0.3 * ph;
+        make_pose(&t.sole[0], 0.05, 0.06, 0.0, 0.0, 0.0, 0.0);
+        make_pose(&t.sole[1], -0.1 + 0.3 * ph, -0.06, 0.05 * sin(3.14159265358979 * ph), 0.0,
+                  0.0, 0.3 * ph);
+        ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
+        ck_assert_uint_eq(s.flags, 0u);
+        worst = fmax(worst, s.com_err_m);
+    }
+    printf("kin: COM tracking, warm sweep of 401 targets: worst %.2e m\n", worst);
+    ck_assert_double_le(worst, 1e-5);
+}
+END_TEST
+
+START_TEST(test_track_rejects_and_clamps)
+{
+    const robot_t *rb = robot_table();
+    kin_tracker_t tr;
+    ck_assert_int_eq(kin_tracker_init(&tr, rb), 0);
+    kin_track_target_t t;
+    memset(&t, 0, sizeof t);
+    t.pelvis_z_m = rb->stand_pelvis_z_m;
+    make_pose(&t.sole[0], 0.0, 0.06, 0.0, 0.0, 0.0, 0.0);
+    make_pose(&t.sole[1], 0.0, -0.06, 0.0, 0.0, 0.0, 0.0);
+    kin_track_solution_t s, keep;
+    ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
+    keep = s;
+
+    kin_track_target_t b = t;
+    b.com_m[0] = NAN;
+    ck_assert_int_eq(kin_track_com(&tr, rb, &b, &s), -EINVAL);
+    b = t;
+    b.pelvis_rpy_rad[2] = INFINITY;
+    ck_assert_int_eq(kin_track_com(&tr, rb, &b, &s), -EINVAL);
+    b = t;
+    b.sole[1].R.m[0][1] = 0.5;
+    ck_assert_int_eq(kin_track_com(&tr, rb, &b, &s), -EINVAL);
+    ck_assert_uint_eq(tr.stats.rejects, 3u);
+    ck_assert_mem_eq(&s, &keep, sizeof s);
+
+    /* the COM 1 m ahead of the feet: legs stretched, flagged, counted, finite */
+    b = t;
+    b.com_m[0] = 1.0;
+    ck_assert_int_eq(kin_track_com(&tr, rb, &b, &s), 0);
+    ck_assert_uint_ne(s.flags & KIN_FLAG_REACH, 0u);
+    ck_assert_uint_eq(tr.stats.reach_clamps, 1u);
+    ck_assert(all_finite(s.q_rad, 12));
+    ck_assert(all_finite(s.pelvis.p_m, 3));
+    ck_assert(all_finite(s.com_m, 3));
+    /* and the tracker recovers on the next good target */
+    ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
+    ck_assert_uint_eq(s.flags, 0u);
+    ck_assert_double_le(s.com_err_m, 1e-4);
+}
+END_TEST
+
+START_TEST(test_rates_fd)
+{
+    const robot_t *rb = robot_table();
+    double a[12], b[12], qd[12];
+    for (int j = 0; j < 12; j++) {
+        a[j] = 0.1 * j;
+        b[j] = a[j] + 0.001 * (j - 5); /* (j - 5) rad/s at 1 ms */
+    }
+    unsigned flags = 9u;
+    kin_stats_t st;
+    memset(&st, 0, sizeof st);
+    ck_assert_int_eq(kin_rates_fd(rb, a, b, 0.001, qd, &flags, &st), 0);
+    ck_assert_uint_eq(flags, 0u);
+    for (int j = 0; j < 12; j++) {
+        ck_assert_double_eq_tol(qd[j], (double)(j - 5), 1e-9);
+    }
+    b[3] = a[3] + 1.0; /* 1000 rad/s: clamped */
+    b[4] = a[4] - 1.0;
+    ck_assert_int_eq(kin_rates_fd(rb, a, b, 0.001, qd, &flags, &st), 0);
+    ck_assert_uint_eq(flags, KIN_FLAG_RATE);
+    ck_assert_double_eq(qd[3], rb->joint[3].qd_max_rad_s);
+    ck_assert_double_eq(qd[4], -rb->joint[4].qd_max_rad_s);
+    ck_assert_uint_eq(st.rate_clamps, 1u);
+    double keep[12];
+    memcpy(keep, qd, sizeof keep);
+    ck_assert_int_eq(kin_rates_fd(rb, a, b, 0.0, qd, &flags, &st), -EINVAL);
+    ck_assert_int_eq(kin_rates_fd(rb, a, b, NAN, qd, &flags, &st), -EINVAL);
+    b[7] = NAN;
+    ck_assert_int_eq(kin_rates_fd(rb, a, b, 0.001, qd, &flags, &st), -EINVAL);
+    ck_assert_uint_eq(st.rejects, 3u);
+    ck_assert_mem_eq(qd, keep, sizeof keep);
+}
+END_TEST
+
+static Suite *kin_suite(void)
+{
+    Suite *s = suite_create("kin");
+    TCase *tc = tcase_create("core");
+    tcase_add_test(tc, test_fk_matches_reference);
+    tcase_add_test(tc, test_ik_walking_posture_by_hand);
+    tcase_add_test(tc, test_fk_ik_identity_grid);
+    tcase_add_test(tc, test_ik_fk_joint_identity);
+    tcase_add_test(tc, test_ik_unreachable_clamped);
+    tcase_add_test(tc, test_ik_rejects_bad_input);
+    tcase_add_test(tc, test_body_com_matches_reference);
+    tcase_add_test(tc, test_track_converges);
+    tcase_add_test(tc, test_track_warm_sweep);
+    tcase_add_test(tc, test_track_rejects_and_clamps);
+    tcase_add_test(tc, test_rates_fd);
+    suite_add_tcase(s, tc);
+    return s;
+}
+
+STRIDE_CHECK_MAIN(kin_suite)

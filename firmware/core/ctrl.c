@@ -1,0 +1,599 @@
+/* stride — the controller tick (contract in ctrl.h).
+ *
+ * Choices made here:
+ *  - Stand ramp: smoothstep w(s) = s^2 (3 - 2 s), s = (t - t_enable_s) / t_stand_s clamped to
+ *    [0, 1]; q_ref = q_start + w (q_walk - q_start), qd_ref its exact derivative. Zero velocity
+ *    at both ends, so the ramp starts from rest and hands over to the pattern at rest.
+ *  - Walk references: COM tracking of the pattern at t every tick (kin_track_com: pelvis at the
+ *    table's stand_pelvis_z_m, upright, yawed with the body; soles at the pattern's feet, flat,
+ *    yawed with them); qd_ref is kin_rates_fd's backward difference over one period, clamped
+ *    to the joint speed limits (the half-tick lag is far below what the PD notices at 1 kHz).
+ *  - Feed-forward torque: none (tau_ff = 0). The PD carries the load; the stiff default gains
+ *    keep the static sag small (robot.c). Gravity compensation needs a whole-body statics model
+ *    split between the legs by the contact forces; not done.
+ *  - Damping: kp 0, kd the robot table's damping_kd, torque 0, position the last measured one.
+ *    Sent as such on the wire in either PD mode, so the drive damps on its own if the loop dies.
+ */
+#include "ctrl.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#include "imu.h"
+#include "pd.h"
+#include "servo.h"
+
+void ctrl_default_config(ctrl_config_t *cfg)
+{
+    cfg->period_s = 1e-3;
+    cfg->kp_scale = 1.0;
+    cfg->kd_scale = 1.0;
+    cfg->drive_pd = 0;
+    cfg->use_imu = 1;
+    cfg->stale_ticks = 3u;
+    cfg->limit_margin_rad = 0.05;
+    cfg->t_damp_s = 0.5;
+    cfg->t_exit_s = 0.2;
+    cfg->keep_walking = 0;
+}
+
+static int fin(double x)
+{
+    return isfinite(x) ? 1 : 0;
+}
+
+static int config_ok(const ctrl_config_t *cfg)
+{
+    return fin(cfg->period_s) && cfg->period_s > 0.0 && fin(cfg->kp_scale) &&
+           cfg->kp_scale >= 0.0 && fin(cfg->kd_scale) && cfg->kd_scale >= 0.0 &&
+           cfg->stale_ticks >= 1u && fin(cfg->limit_margin_rad) && cfg->limit_margin_rad >= 0.0 &&
+           fin(cfg->t_damp_s) && cfg->t_damp_s >= 0.0 && fin(cfg->t_exit_s) && cfg->t_exit_s > 0.0;
+}
+
+static int scenario_ok(const scenario_t *s)
+{
+    return fin(s->t_enable_s) && s->t_enable_s > 0.0 && fin(s->t_stand_s) && s->t_stand_s >= 0.0 &&
+           fin(s->t_walk_s) && s->t_walk_s >= s->t_enable_s + s->t_stand_s - 1e-9 &&
+           fin(s->t_rest_s) && s->t_rest_s >= 0.0 && s->n_steps <= STRIDE_MAX_STEPS &&
+           fin(s->start_x_m) && fin(s->start_y_m) && fin(s->start_yaw_rad);
+}
+
+/* ---- pattern -> joint references ------------------------------------------------------------ */
+
+/* Joint angles for the pattern at one instant. 0 or a negative errno (q untouched on error). */
+static int posture_from_pattern(ctrl_t *c, const gait_sample_t *p, double q[STRIDE_NUM_JOINTS])
+{
+    const robot_t *r = c->robot;
+    kin_track_target_t tgt;
+    kin_track_solution_t sol;
+    unsigned l;
+    int err;
+    tgt.com_m[0] = p->com_m[0];
+    tgt.com_m[1] = p->com_m[1];
+    tgt.pelvis_z_m = r->stand_pelvis_z_m;
+    tgt.pelvis_rpy_rad[0] = 0.0;
+    tgt.pelvis_rpy_rad[1] = 0.0;
+    tgt.pelvis_rpy_rad[2] = p->body_yaw_rad;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        tgt.sole[l].p_m[0] = p->foot[l].x_m;
+        tgt.sole[l].p_m[1] = p->foot[l].y_m;
+        tgt.sole[l].p_m[2] = p->foot[l].z_m;
+        kin_rot_rpy(0.0, 0.0, p->foot[l].yaw_rad, &tgt.sole[l].R);
+    }
+    err = kin_track_com(&c->kin, r, &tgt, &sol);
+    if (err) return err;
+    if (sol.flags & (KIN_FLAG_REACH | KIN_FLAG_LIMIT)) c->cnt.kin_clamped++;
+    memcpy(q, sol.q_rad, sizeof sol.q_rad);
+    return 0;
+}
+
+/* ---- frames in ------------------------------------------------------------------------------ */
+
+static int active_mode(ctrl_mode_t m)
+{
+    return m == CTRL_MODE_STAND || m == CTRL_MODE_WALK || m == CTRL_MODE_STOP;
+}
+
+static void latch(ctrl_t *c, ctrl_fault_t f, int joint, int bus, double value);
+
+static void rx_error_frame(ctrl_t *c, const ctrl_frame_t *fr)
+{
+    c->cnt.rx_err_frames++;
+    if (fr->bus < STRIDE_MAX_BUSES) c->cnt.bus_err_frames[fr->bus]++;
+    if ((fr->f.id & HAL_CAN_ERR_BUSOFF) != 0u) {
+        if (fr->bus < STRIDE_MAX_BUSES) c->cnt.bus_off[fr->bus]++;
+        if (c->mode == CTRL_MODE_ENABLE || active_mode(c->mode))
+            latch(c, CTRL_FAULT_BUS_OFF, -1, (int)fr->bus, 0.0);
+    }
+}
+
+/* 1 if the frame was an IMU frame (good or bad), 0 if it is not one. */
+static int rx_imu(ctrl_t *c, const ctrl_frame_t *fr)
+{
+    imu_quat_t q;
+    double w[3];
+    int k = imu_decode(&c->robot->imu, fr->bus, &fr->f, &q, w, NULL);
+    if (k == -ENOENT) return 0;
+    if (k == IMU_FRAME_QUAT) {
+        if (!fin(q.w) || !fin(q.x) || !fin(q.y) || !fin(q.z)) {
+            c->cnt.rx_nonfinite++;
+            return 1;
+        }
+        c->imu_quat[0] = q.w;
+        c->imu_quat[1] = q.x;
+        c->imu_quat[2] = q.y;
+        c->imu_quat[3] = q.z;
+        c->tilt_rad = imu_tilt_rad(&q);
+        c->imu_seen = 1u;
+        c->cnt.rx_imu++;
+    } else if (k == IMU_FRAME_RATE) {
+        if (!fin(w[0]) || !fin(w[1]) || !fin(w[2])) {
+            c->cnt.rx_nonfinite++;
+            return 1;
+        }
+        memcpy(c->imu_rate_rad_s, w, sizeof w);
+        c->cnt.rx_imu++;
+    } else {
+        c->cnt.rx_garbage++;
+    }
+    return 1;
+}
+
+static void rx_frame(ctrl_t *c, const ctrl_frame_t *fr)
+{
+    servo_reply_t rep;
+    int j;
+    c->cnt.rx_frames++;
+    if ((fr->f.flags & HAL_CAN_FLAG_ERR) != 0u) {
+        rx_error_frame(c, fr);
+        return;
+    }
+    if (fr->f.id == CTRL_SYNC_ID && (fr->f.flags & (HAL_CAN_FLAG_EXT | HAL_CAN_FLAG_RTR)) == 0u &&
+        fr->f.len == 1u) {
+        c->cnt.rx_sync++;
+        return;
+    }
+    if (c->cfg.use_imu && rx_imu(c, fr)) return;
+    j = servo_decode_reply(c->robot, fr->bus, &fr->f, &rep, NULL);
+    if (j < 0 || j >= (int)STRIDE_NUM_JOINTS) {
+        c->cnt.rx_garbage++;
+        return;
+    }
+    if (!fin(rep.p_rad) || !fin(rep.v_rad_s) || !fin(rep.t_Nm)) {
+        c->cnt.rx_nonfinite++;
+        return;
+    }
+    c->cnt.rx_replies++;
+    {
+        ctrl_joint_t *js = &c->joint[j];
+        js->q_rad = rep.p_rad;
+        js->qd_rad_s = rep.v_rad_s;
+        js->tau_Nm = rep.t_Nm;
+        js->age_ticks = 0u;
+        js->seen = 1u;
+        if (c->mode == CTRL_MODE_ENABLE || c->mode == CTRL_MODE_EXIT) js->answered = 1u;
+    }
+}
+
+/* ---- mode machine ---------------------------------------------------------------------------- */
+
+static void enter_mode(ctrl_t *c, ctrl_mode_t m)
+{
+    unsigned j;
+    c->mode = m;
+    c->t_mode_s = c->t_s;
+    if (m == CTRL_MODE_ENABLE || m == CTRL_MODE_EXIT)
+        for (j = 0; j < STRIDE_NUM_JOINTS; j++) c->joint[j].answered = 0u;
+}
+
+static void latch(ctrl_t *c, ctrl_fault_t f, int joint, int bus, double value)
+{
+    if (c->fault != CTRL_FAULT_NONE) return;
+    c->fault = f;
+    c->fault_joint = joint;
+    c->fault_bus = bus;
+    c->fault_value = value;
+    c->fault_t_s = c->t_s;
+    if (c->mode != CTRL_MODE_DAMPING && c->mode != CTRL_MODE_EXIT && c->mode != CTRL_MODE_DONE)
+        enter_mode(c, CTRL_MODE_DAMPING);
+}
+
+static int all_answered(const ctrl_t *c, int *first_missing)
+{
+    unsigned j;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        if (!c->joint[j].answered) {
+            if (first_missing) *first_missing = (int)j;
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Stale replies and joint limits (tilt is checked as frames arrive: see safety_tilt). */
+static void safety(ctrl_t *c)
+{
+    const robot_t *r = c->robot;
+    unsigned j;
+    for (j = 0; j < STRIDE_NUM_JOINTS && c->fault == CTRL_FAULT_NONE; j++) {
+        const ctrl_joint_t *js = &c->joint[j];
+        const robot_joint_t *rj = &r->joint[j];
+        if (js->age_ticks > 0u) c->cnt.stale_joint_ticks++;
+        if (js->age_ticks >= c->cfg.stale_ticks) {
+            latch(c, CTRL_FAULT_STALE_REPLY, (int)j, (int)rj->drive.bus, (double)js->age_ticks);
+        } else if (js->q_rad < rj->q_min_rad - c->cfg.limit_margin_rad ||
+                   js->q_rad > rj->q_max_rad + c->cfg.limit_margin_rad) {
+            latch(c, CTRL_FAULT_JOINT_LIMIT, (int)j, (int)rj->drive.bus, js->q_rad);
+        }
+    }
+    if (c->fault == CTRL_FAULT_NONE && c->cfg.use_imu && c->imu_seen &&
+        c->tilt_rad > r->tilt_limit_rad)
+        latch(c, CTRL_FAULT_TILT, -1, (int)r->imu.quat_bus, c->tilt_rad);
+}
+
+/* References for STAND: the smoothstep ramp. */
+static void stand_refs(ctrl_t *c)
+{
+    const double ts = c->scn.t_stand_s;
+    double s, w, dw;
+    unsigned j;
+    if (ts > 0.0) {
+        s = (c->t_s - c->scn.t_enable_s) / ts;
+        if (s < 0.0) s = 0.0;
+        if (s > 1.0) s = 1.0;
+        w = s * s * (3.0 - 2.0 * s);
+        dw = 6.0 * s * (1.0 - s) / ts;
+    } else {
+        s = c->t_s >= c->scn.t_enable_s ? 1.0 : 0.0;
+        w = s;
+        dw = 0.0;
+    }
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        const double d = c->q_walk_rad[j] - c->q_start_rad[j];
+        c->q_ref_rad[j] = c->q_start_rad[j] + w * d;
+        c->qd_ref_rad_s[j] = dw * d;
+        c->tau_ff_Nm[j] = 0.0;
+    }
+    c->have_ref = 1u;
+}
+
+/* References for WALK and STOP: the pattern at t. 0 or the gait's / kinematics' error. */
+static int walk_refs(ctrl_t *c)
+{
+    gait_sample_t p;
+    double q[STRIDE_NUM_JOINTS];
+    unsigned j;
+    int err = gait_sample(&c->gait, c->t_s, &p);
+    if (err) return err;
+    err = posture_from_pattern(c, &p, q);
+    if (err) return err;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++)
+        if (!fin(q[j])) return -EDOM;
+    if (c->have_ref) {
+        unsigned flags = 0u;
+        err = kin_rates_fd(c->robot, c->q_ref_rad, q, c->cfg.period_s, c->qd_ref_rad_s, &flags,
+                           NULL);
+        if (err) return err;
+        if (flags & KIN_FLAG_RATE) c->cnt.rate_clamped++;
+    } else {
+        memset(c->qd_ref_rad_s, 0, sizeof c->qd_ref_rad_s);
+    }
+    memcpy(c->q_ref_rad, q, sizeof q);
+    memset(c->tau_ff_Nm, 0, sizeof c->tau_ff_Nm);
+    c->have_ref = 1u;
+    c->pattern = p;
+    c->pattern_valid = 1u;
+    if (p.walking) c->walk_moved = 1u;
+    return 0;
+}
+
+static void advance_mode(ctrl_t *c)
+{
+    int missing = -1;
+    if (c->stop_requested) {
+        if (c->mode == CTRL_MODE_DISABLED) {
+            enter_mode(c, CTRL_MODE_DONE);
+            return;
+        }
+        if (c->mode == CTRL_MODE_ENABLE || active_mode(c->mode)) enter_mode(c, CTRL_MODE_DAMPING);
+    }
+    switch (c->mode) {
+    case CTRL_MODE_DISABLED:
+        enter_mode(c, CTRL_MODE_ENABLE);
+        break;
+    case CTRL_MODE_ENABLE:
+        if (all_answered(c, &missing)) {
+            unsigned j;
+            for (j = 0; j < STRIDE_NUM_JOINTS; j++) c->q_start_rad[j] = c->joint[j].q_rad;
+            enter_mode(c, CTRL_MODE_STAND);
+            c->have_ref = 0u;
+        } else if (c->t_s >= c->scn.t_enable_s) {
+            latch(c, CTRL_FAULT_ENABLE_TIMEOUT, missing,
+                  (int)c->robot->joint[missing].drive.bus, c->t_s);
+        }
+        break;
+    case CTRL_MODE_STAND:
+        if (c->t_s >= c->scn.t_walk_s - 1e-9) enter_mode(c, CTRL_MODE_WALK);
+        break;
+    case CTRL_MODE_WALK:
+        break; /* the end of the walk is seen in walk_refs' sample, after this */
+    case CTRL_MODE_STOP:
+        if (c->t_s - c->t_mode_s >= c->scn.t_rest_s - 1e-9) enter_mode(c, CTRL_MODE_DAMPING);
+        break;
+    case CTRL_MODE_DAMPING:
+        if (c->t_s - c->t_mode_s >= c->cfg.t_damp_s - 1e-9) enter_mode(c, CTRL_MODE_EXIT);
+        break;
+    case CTRL_MODE_EXIT:
+        if (all_answered(c, NULL)) {
+            enter_mode(c, CTRL_MODE_DONE);
+        } else if (c->t_s - c->t_mode_s >= c->cfg.t_exit_s - 1e-9) {
+            unsigned j;
+            for (j = 0; j < STRIDE_NUM_JOINTS; j++)
+                if (!c->joint[j].answered) c->cnt.exit_unconfirmed++;
+            enter_mode(c, CTRL_MODE_DONE);
+        }
+        break;
+    case CTRL_MODE_DONE:
+        break;
+    }
+}
+
+/* ---- frames out ------------------------------------------------------------------------------ */
+
+static int emit(ctrl_t *c, unsigned j, const servo_cmd_t *cmd, servo_msg_kind_t special,
+                ctrl_frame_t *out)
+{
+    const robot_drive_t *d = &c->robot->joint[j].drive;
+    unsigned clamped = 0u;
+    int err;
+    out->bus = d->bus;
+    if (cmd == NULL) {
+        err = servo_encode_special(d, special, &out->f);
+    } else {
+        err = servo_encode_cmd(d, cmd, &out->f, &clamped);
+        if (clamped) c->cnt.tx_clamped++;
+    }
+    if (err) return err;
+    c->cnt.tx_frames++;
+    return 0;
+}
+
+/* Command for joint j from the references (the PD in firmware or in the drive). */
+static void control_cmd(ctrl_t *c, unsigned j, servo_cmd_t *cmd)
+{
+    const robot_joint_t *rj = &c->robot->joint[j];
+    const ctrl_joint_t *js = &c->joint[j];
+    pd_gains_t g;
+    double tau;
+    g.kp_Nm_per_rad = c->kp_Nm_per_rad[j];
+    g.kd_Nms_per_rad = c->kd_Nms_per_rad[j];
+    g.tau_max_Nm = rj->tau_max_Nm;
+    cmd->p_rad = c->q_ref_rad[j];
+    cmd->v_rad_s = c->qd_ref_rad_s[j];
+    if (c->cfg.drive_pd) {
+        tau = c->tau_ff_Nm[j];
+        if (tau > rj->tau_max_Nm) tau = rj->tau_max_Nm;
+        if (tau < -rj->tau_max_Nm) tau = -rj->tau_max_Nm;
+        cmd->kp_Nm_per_rad = g.kp_Nm_per_rad;
+        cmd->kd_Nms_per_rad = g.kd_Nms_per_rad;
+    } else {
+        int sat = 0;
+        tau = pd_torque(&g, c->q_ref_rad[j], c->qd_ref_rad_s[j], js->q_rad, js->qd_rad_s,
+                        c->tau_ff_Nm[j], &sat);
+        if (sat) c->cnt.tau_saturated++;
+        cmd->kp_Nm_per_rad = 0.0;
+        cmd->kd_Nms_per_rad = 0.0;
+    }
+    c->tau_cmd_Nm[j] = tau;
+    cmd->t_Nm = tau;
+}
+
+static int emit_all(ctrl_t *c, ctrl_frame_t *tx, uint32_t *n_tx)
+{
+    unsigned j;
+    uint32_t n = 0;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        servo_cmd_t cmd;
+        int err = 0;
+        switch (c->mode) {
+        case CTRL_MODE_ENABLE:
+            err = emit(c, j, NULL, SERVO_MSG_ENTER, &tx[n]);
+            break;
+        case CTRL_MODE_EXIT:
+            err = emit(c, j, NULL, SERVO_MSG_EXIT, &tx[n]);
+            break;
+        case CTRL_MODE_STAND:
+        case CTRL_MODE_WALK:
+        case CTRL_MODE_STOP:
+            control_cmd(c, j, &cmd);
+            err = emit(c, j, &cmd, SERVO_MSG_CMD, &tx[n]);
+            break;
+        case CTRL_MODE_DAMPING:
+            cmd.p_rad = c->joint[j].q_rad;
+            cmd.v_rad_s = 0.0;
+            cmd.kp_Nm_per_rad = 0.0;
+            cmd.kd_Nms_per_rad = c->robot->damping_kd_Nms_per_rad;
+            cmd.t_Nm = 0.0;
+            c->tau_cmd_Nm[j] = 0.0;
+            err = emit(c, j, &cmd, SERVO_MSG_CMD, &tx[n]);
+            break;
+        case CTRL_MODE_DISABLED:
+        case CTRL_MODE_DONE:
+            *n_tx = 0;
+            return 0;
+        }
+        if (err) return err;
+        n++;
+    }
+    *n_tx = n;
+    return 0;
+}
+
+/* ---- API ------------------------------------------------------------------------------------- */
+
+int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const scenario_t *scn)
+{
+    gait_sample_t p;
+    unsigned j;
+    uint32_t i;
+    int err;
+    if (c == NULL || cfg == NULL || robot == NULL || scn == NULL) return -EINVAL;
+    if (!config_ok(cfg) || !scenario_ok(scn)) return -EINVAL;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++)
+        if (servo_profile_check(&robot->joint[j].drive) != 0) return -EINVAL;
+
+    memset(c, 0, sizeof *c);
+    c->cfg = *cfg;
+    c->robot = robot;
+    c->scn = *scn;
+    c->mode = CTRL_MODE_DISABLED;
+    c->fault = CTRL_FAULT_NONE;
+    c->fault_joint = -1;
+    c->fault_bus = -1;
+    c->imu_quat[0] = 1.0;
+
+    err = kin_tracker_init(&c->kin, robot);
+    if (err) return err;
+    err = gait_init(&c->gait, &scn->gait, scn->start_x_m, scn->start_y_m, scn->start_yaw_rad,
+                    scn->t_walk_s);
+    if (err) return err;
+    for (i = 0; i < scn->n_steps; i++) {
+        err = gait_push(&c->gait, &scn->steps[i]);
+        if (err) return err;
+    }
+    if (!cfg->keep_walking) {
+        err = gait_stop(&c->gait);
+        if (err) return err;
+        c->walk_stopped = 1u;
+    }
+    err = gait_sample(&c->gait, scn->t_walk_s, &p);
+    if (err) return err;
+    err = posture_from_pattern(c, &p, c->q_walk_rad);
+    if (err) return err;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        if (!fin(c->q_walk_rad[j])) return -EDOM;
+        c->kp_Nm_per_rad[j] = robot->joint[j].kp_Nm_per_rad * cfg->kp_scale;
+        c->kd_Nms_per_rad[j] = robot->joint[j].kd_Nms_per_rad * cfg->kd_scale;
+        c->q_ref_rad[j] = c->q_walk_rad[j];
+    }
+    return 0;
+}
+
+int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl_frame_t *tx,
+              uint32_t max_tx, uint32_t *n_tx)
+{
+    uint32_t i;
+    unsigned j;
+    int err;
+    if (n_tx != NULL) *n_tx = 0;
+    if (c == NULL || n_tx == NULL || tx == NULL || (rx == NULL && n_rx > 0u)) return -EINVAL;
+    if (!fin(t_s) || (c->tick > 0u && t_s < c->t_s)) return -EINVAL;
+    if (max_tx < STRIDE_NUM_JOINTS) return -ENOSPC;
+
+    c->t_s = t_s;
+    c->tick++;
+    c->cnt.ticks++;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++)
+        if (c->joint[j].age_ticks < UINT32_MAX) c->joint[j].age_ticks++;
+    for (i = 0; i < n_rx; i++) rx_frame(c, &rx[i]);
+
+    advance_mode(c);
+    if (active_mode(c->mode)) safety(c);
+    if (c->mode == CTRL_MODE_STAND) stand_refs(c);
+    if (c->mode == CTRL_MODE_WALK || c->mode == CTRL_MODE_STOP) {
+        err = walk_refs(c);
+        if (err) {
+            latch(c, CTRL_FAULT_PATTERN, -1, -1, (double)err);
+        } else if (c->mode == CTRL_MODE_WALK && !c->pattern.walking &&
+                   (c->walk_moved || (c->scn.n_steps == 0u && !c->cfg.keep_walking)) &&
+                   c->walk_stopped) {
+            enter_mode(c, CTRL_MODE_STOP);
+        }
+    }
+    return emit_all(c, tx, n_tx);
+}
+
+int ctrl_push_steps(ctrl_t *c, const gait_step_cmd_t *steps, uint32_t n, uint32_t *n_queued)
+{
+    uint32_t i;
+    if (n_queued) *n_queued = 0;
+    if (!c->cfg.keep_walking || c->walk_stopped) return -EPERM;
+    if (c->mode == CTRL_MODE_DAMPING || c->mode == CTRL_MODE_EXIT || c->mode == CTRL_MODE_DONE)
+        return -ESHUTDOWN;
+    if (c->mode != CTRL_MODE_WALK) return -EAGAIN;
+    for (i = 0; i < n; i++) {
+        int err = gait_push(&c->gait, &steps[i]);
+        if (err) return err;
+        if (n_queued) *n_queued = i + 1u;
+    }
+    return 0;
+}
+
+int ctrl_walk_stop(ctrl_t *c)
+{
+    int err;
+    if (c->mode == CTRL_MODE_DAMPING || c->mode == CTRL_MODE_EXIT || c->mode == CTRL_MODE_DONE)
+        return -ESHUTDOWN;
+    if (c->walk_stopped) return 0;
+    err = gait_stop(&c->gait);
+    if (err) return err;
+    c->walk_stopped = 1u;
+    return 0;
+}
+
+void ctrl_request_stop(ctrl_t *c)
+{
+    c->stop_requested = 1;
+}
+
+void ctrl_damp(ctrl_t *c)
+{
+    if (c->mode == CTRL_MODE_ENABLE || active_mode(c->mode))
+        latch(c, CTRL_FAULT_REQUESTED, -1, -1, 0.0);
+}
+
+int ctrl_note_bus_off(ctrl_t *c, unsigned bus)
+{
+    if (bus >= STRIDE_MAX_BUSES) return -EINVAL;
+    c->cnt.bus_off[bus]++;
+    if (c->mode == CTRL_MODE_ENABLE || active_mode(c->mode))
+        latch(c, CTRL_FAULT_BUS_OFF, -1, (int)bus, 0.0);
+    return 0;
+}
+
+const char *ctrl_mode_name(ctrl_mode_t m)
+{
+    switch (m) {
+    case CTRL_MODE_DISABLED: return "disabled";
+    case CTRL_MODE_ENABLE: return "enable";
+    case CTRL_MODE_STAND: return "stand";
+    case CTRL_MODE_WALK: return "walk";
+    case CTRL_MODE_STOP: return "stop";
+    case CTRL_MODE_DAMPING: return "damping";
+    case CTRL_MODE_EXIT: return "exit";
+    case CTRL_MODE_DONE: return "done";
+    }
+    return "unknown";
+}
+
+const char *ctrl_fault_name(ctrl_fault_t f)
+{
+    switch (f) {
+    case CTRL_FAULT_NONE: return "none";
+    case CTRL_FAULT_STALE_REPLY: return "stale-reply";
+    case CTRL_FAULT_BUS_OFF: return "bus-off";
+    case CTRL_FAULT_JOINT_LIMIT: return "joint-limit";
+    case CTRL_FAULT_TILT: return "tilt";
+    case CTRL_FAULT_ENABLE_TIMEOUT: return "enable-timeout";
+    case CTRL_FAULT_PATTERN: return "pattern";
+    case CTRL_FAULT_REQUESTED: return "requested";
+    }
+    return "unknown";
+}
+
+int ctrl_done(const ctrl_t *c)
+{
+    return c->mode == CTRL_MODE_DONE;
+}

@@ -1,0 +1,229 @@
+/* stride — the controller tick: modes, safety, pattern -> kinematics -> PD -> command frames.
+ *
+ * Pure: time and the frames received since the last tick come in, the frames to send go out
+ * into a caller-owned array; all state is in the caller's ctrl_t. The same tick runs in walkctl
+ * (SocketCAN, real time) and in walksim's in-process mode (in-memory bus). No I/O, no clock, no
+ * allocation, no globals. RT-safe: ctrl_tick is O(joints + frames + STRIDE_MAX_STEPS).
+ *
+ * Modes (the numbers are those of the telemetry's walk_state.ctrl_mode):
+ *
+ *   DISABLED  before the first tick.
+ *   ENABLE    every tick, an "enter motor mode" frame to every drive, until every drive has
+ *             answered with a reply; the scenario's t_enable_s is the budget (past it: fault).
+ *   STAND     hold the posture measured when the last drive answered, then ramp (smoothstep)
+ *             from it to the walking posture between t_enable_s and t_enable_s + t_stand_s.
+ *   WALK      from t_walk_s: the pattern generator (gait.h) at controller time t -> pelvis and
+ *             feet -> inverse kinematics per leg -> joint references -> PD.
+ *   STOP      once the pattern has come to rest: hold its last posture for t_rest_s.
+ *   DAMPING   every joint: kp = 0, kd = the robot table's damping kd, torque 0, for t_damp_s;
+ *             entered after STOP, on ctrl_request_stop(), or latched by a fault.
+ *   EXIT      every tick, an "exit motor mode" frame to every drive until every drive has
+ *             answered it (or t_exit_s has passed: counted in exit_unconfirmed).
+ *   DONE      nothing more is sent; the caller ends its loop.
+ *
+ * In every mode from ENABLE to EXIT the tick writes exactly one frame per drive, in joint order
+ * (the lockstep contract: the simulator waits for every drive's frame).
+ *
+ * Safety (checked in STAND, WALK and STOP; the first one latches DAMPING and is kept as the
+ * fault with the joint/bus and a value): a joint's reply missing stale_ticks ticks in a row
+ * (default 3), an error frame reporting bus-off (HAL_CAN_ERR_BUSOFF) or ctrl_note_bus_off(), a
+ * measured joint past its limit by more than limit_margin_rad, the torso tilt (from the IMU
+ * orientation frame, when use_imu) past the robot table's tilt_limit_rad, a pattern or
+ * kinematics error (non-finite or unreachable). A fault is never cleared.
+ *
+ * PD: by default the firmware computes tau = kp (q_ref - q) + kd (qd_ref - qd) + tau_ff itself
+ * (pd.h), saturated to the joint's torque limit, and sends it with kp = kd = 0 on the wire
+ * (the drive's own loop only adds the torque). With drive_pd the drive runs the PD: the frame
+ * carries q_ref, qd_ref, kp, kd and tau_ff. Every command is clamped to the drive's ranges
+ * before it is encoded (servo.h), and clamps are counted.
+ * Feed-forward: none (tau_ff = 0): the stiff default gains of the robot table carry the load
+ * (see ctrl.c).
+ *
+ * Input frames: drive replies (servo.h decides what is one), the IMU orientation and rate frames
+ * (imu.h), the SIL's SYNC (id 0x080, accepted and ignored: the caller counts it), error frames
+ * (HAL_CAN_FLAG_ERR, bus-off and others counted per bus). Anything else is garbage: counted in
+ * rx_garbage and otherwise ignored. Nothing from a frame can make a reference non-finite.
+ */
+#ifndef STRIDE_CTRL_H
+#define STRIDE_CTRL_H
+
+#include <stdint.h>
+#include "gait.h"
+#include "hal_can.h"
+#include "kin.h"
+#include "robot.h"
+#include "scenario.h"
+#include "stride_config.h"
+
+/* The SIL's tick signal (DESIGN.md): 1 data byte, a counter mod 256, on bus 0. */
+#define CTRL_SYNC_ID 0x080u
+
+/* A frame together with the bus it came from or goes to. */
+typedef struct {
+    uint8_t bus;
+    hal_can_frame_t f;
+} ctrl_frame_t;
+
+typedef enum {
+    CTRL_MODE_DISABLED = 0,
+    CTRL_MODE_ENABLE = 1,
+    CTRL_MODE_STAND = 2,
+    CTRL_MODE_WALK = 3,
+    CTRL_MODE_STOP = 4,
+    CTRL_MODE_DAMPING = 5,
+    CTRL_MODE_EXIT = 6,
+    CTRL_MODE_DONE = 7
+} ctrl_mode_t;
+
+typedef enum {
+    CTRL_FAULT_NONE = 0,
+    CTRL_FAULT_STALE_REPLY = 1,    /* joint: its reply missing stale_ticks ticks in a row */
+    CTRL_FAULT_BUS_OFF = 2,        /* bus: bus-off reported */
+    CTRL_FAULT_JOINT_LIMIT = 3,    /* joint: measured position past its limit (value: q_rad) */
+    CTRL_FAULT_TILT = 4,           /* value: the torso tilt in rad */
+    CTRL_FAULT_ENABLE_TIMEOUT = 5, /* joint: the first drive that had not answered by t_enable_s */
+    CTRL_FAULT_PATTERN = 6,        /* the pattern generator or the kinematics failed (value: err) */
+    CTRL_FAULT_REQUESTED = 7       /* damping asked for from outside (ctrl_damp(): an operator) */
+} ctrl_fault_t;
+
+#define CTRL_NUM_FAULTS 8u
+
+typedef struct {
+    double period_s;           /* tick period, > 0 (the scenario timeline is in ticks x period) */
+    double kp_scale;           /* multiplies the robot table's kp, >= 0 */
+    double kd_scale;           /* multiplies the robot table's kd, >= 0 */
+    int drive_pd;              /* 0: firmware PD, kp = kd = 0 on the wire; 1: the drive's PD */
+    int use_imu;               /* 1: decode the IMU frames and check the tilt */
+    uint32_t stale_ticks;      /* missing replies in a row that latch damping, >= 1 */
+    double limit_margin_rad;   /* slack beyond the joint limits before it is a fault, >= 0 */
+    double t_damp_s;           /* damping hold before exit, >= 0 */
+    double t_exit_s;           /* budget for every drive to confirm exit, > 0 */
+    int keep_walking;          /* 0: the scenario's steps are the whole walk (gait_stop at init);
+                                  1: steps keep coming (ctrl_push_steps) until ctrl_walk_stop() */
+} ctrl_config_t;
+
+/* One joint as the controller sees it. */
+typedef struct {
+    double q_rad, qd_rad_s, tau_Nm; /* last reply */
+    uint32_t age_ticks;             /* ticks since the last reply (0: one arrived this tick) */
+    uint8_t seen;                   /* a reply has arrived since enable began */
+    uint8_t answered;               /* answered the current special frame (enable / exit) */
+} ctrl_joint_t;
+
+typedef struct {
+    uint64_t ticks;
+    uint64_t rx_frames;      /* every frame handed to ctrl_tick */
+    uint64_t rx_replies;     /* accepted drive replies */
+    uint64_t rx_imu;         /* accepted IMU frames */
+    uint64_t rx_sync;        /* SYNC frames (ignored by the tick) */
+    uint64_t rx_garbage;     /* frames that are none of the above, or a reply/IMU frame that
+                                failed its checks */
+    uint64_t rx_err_frames;  /* error frames */
+    uint64_t rx_nonfinite;   /* decoded values that were not finite (dropped) */
+    uint64_t tx_frames;
+    uint64_t tx_clamped;     /* commands with at least one field clamped to the drive range */
+    uint64_t tau_saturated;  /* PD torques saturated to the joint limit */
+    uint64_t kin_clamped;    /* ticks whose IK clamped reach or a joint limit */
+    uint64_t rate_clamped;   /* ticks whose qd_ref was clamped to a joint's speed limit */
+    uint64_t stale_joint_ticks; /* joint-ticks without a reply in STAND/WALK/STOP */
+    uint64_t exit_unconfirmed;  /* drives that never confirmed exit within t_exit_s */
+    uint64_t bus_off[STRIDE_MAX_BUSES];
+    uint64_t bus_err_frames[STRIDE_MAX_BUSES];
+} ctrl_counters_t;
+
+/* The controller. Declared by the caller; read freely (telemetry), written only by ctrl_*. */
+typedef struct {
+    ctrl_config_t cfg;
+    const robot_t *robot;
+    scenario_t scn;
+    gait_t gait;
+    kin_tracker_t kin;         /* COM tracking: pattern COM -> pelvis -> 12 joint angles */
+
+    ctrl_mode_t mode;
+    double t_s;                /* time of the last tick */
+    double t_mode_s;           /* time the current mode began */
+    uint64_t tick;             /* ticks done */
+
+    ctrl_fault_t fault;        /* the latched fault, or CTRL_FAULT_NONE */
+    int fault_joint;           /* joint index or -1 */
+    int fault_bus;             /* bus index or -1 */
+    double fault_value;
+    double fault_t_s;
+    int stop_requested;        /* ctrl_request_stop() was called */
+
+    ctrl_joint_t joint[STRIDE_NUM_JOINTS];
+    double q_start_rad[STRIDE_NUM_JOINTS];  /* posture measured at the end of enable */
+    double q_walk_rad[STRIDE_NUM_JOINTS];   /* walking posture (IK of the pattern at t_walk_s) */
+    double q_ref_rad[STRIDE_NUM_JOINTS];    /* this tick's references */
+    double qd_ref_rad_s[STRIDE_NUM_JOINTS];
+    double tau_ff_Nm[STRIDE_NUM_JOINTS];
+    double tau_cmd_Nm[STRIDE_NUM_JOINTS];   /* torque sent (firmware PD) or tau_ff (drive PD) */
+    double kp_Nm_per_rad[STRIDE_NUM_JOINTS]; /* scaled gains */
+    double kd_Nms_per_rad[STRIDE_NUM_JOINTS];
+    uint8_t have_ref;          /* q_ref of the previous tick is valid (for qd_ref) */
+
+    double imu_quat[4];        /* w, x, y, z of the last orientation frame */
+    double imu_rate_rad_s[3];
+    double tilt_rad;           /* from imu_quat; 0 until a frame arrived */
+    uint8_t imu_seen;
+
+    gait_sample_t pattern;     /* the pattern at the last tick in WALK / STOP */
+    uint8_t pattern_valid;
+    uint8_t walk_moved;        /* the pattern has reported walking = 1 at least once */
+    uint8_t walk_stopped;      /* gait_stop has been called */
+
+    ctrl_counters_t cnt;
+} ctrl_t;
+
+/* Defaults: 1 kHz, gains x1, firmware PD, IMU on, 3 stale ticks,
+ * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget. Never fails. */
+void ctrl_default_config(ctrl_config_t *cfg);
+
+/* Set up a controller for one scenario: plans the whole walk (gait_init at the scenario's
+ * t_walk_s and start pose, every step pushed, then gait_stop) and the walking posture. The
+ * controller starts in DISABLED; the first ctrl_tick enters ENABLE.
+ * Returns 0, -EINVAL for a bad configuration or scenario (non-finite, period <= 0, negative
+ * scales, t_walk_s < t_enable_s + t_stand_s, a bad drive profile), or the gait's / kinematics'
+ * error for a walk it cannot plan. Not meant for the loop (it plans), but RT-safe. */
+int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const scenario_t *scn);
+
+/* One tick at controller time t_s (ticks x period; must not go backwards): consume the n_rx
+ * frames received since the last tick, advance the mode machine, write the frames to send into
+ * tx[0..*n_tx) (one per drive, joint order; none in DISABLED-before-start and DONE).
+ * Returns 0; -EINVAL for a non-finite or decreasing t_s or a NULL array with a count; -ENOSPC
+ * when max_tx < STRIDE_NUM_JOINTS. On an error nothing changes and *n_tx is 0. */
+int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl_frame_t *tx,
+              uint32_t max_tx, uint32_t *n_tx);
+
+/* Queue steps while walking (an operator's command, already validated by cmd.h). With
+ * keep_walking only. Returns 0, -EPERM without keep_walking or after ctrl_walk_stop(), -EAGAIN
+ * before the pattern has started (mode below WALK), -ESHUTDOWN in DAMPING or later, or the
+ * gait's error (-EINVAL, -ERANGE, -ENOSPC, -EPIPE) for the first step it refused (the steps
+ * before it stay queued; *n_queued, may be NULL, says how many). RT-safe. */
+int ctrl_push_steps(ctrl_t *c, const gait_step_cmd_t *steps, uint32_t n, uint32_t *n_queued);
+
+/* Come to rest after the queued steps, then STOP -> DAMPING -> EXIT as at the end of a
+ * scenario. Returns 0, or -ESHUTDOWN in DAMPING or later. RT-safe. */
+int ctrl_walk_stop(ctrl_t *c);
+
+/* Ask for the orderly end (SIGINT / SIGTERM): damping, then exit motor mode. Not a fault.
+ * From DISABLED the controller goes straight to DONE. Idempotent. RT-safe. */
+void ctrl_request_stop(ctrl_t *c);
+
+/* Latch damping from outside (an operator's emergency command): fault CTRL_FAULT_REQUESTED.
+ * Ignored once damping or exit has begun. RT-safe. */
+void ctrl_damp(ctrl_t *c);
+
+/* Report a bus-off the caller learned from the HAL (hal_can_stats_t.state) rather than from
+ * an error frame. -EINVAL for a bus index out of range. RT-safe. */
+int ctrl_note_bus_off(ctrl_t *c, unsigned bus);
+
+/* Short names: "disabled", "enable", ..., "done"; "stale-reply", "bus-off", ... ("none").
+ * Never NULL. */
+const char *ctrl_mode_name(ctrl_mode_t m);
+const char *ctrl_fault_name(ctrl_fault_t f);
+
+/* Non-zero once the controller has nothing more to send (DONE). */
+int ctrl_done(const ctrl_t *c);
+
+#endif /* STRIDE_CTRL_H */

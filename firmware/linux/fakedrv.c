@@ -1,0 +1,61 @@
+/* stride — in-process stand-in drives (contract in fakedrv.h). */
+#include "fakedrv.h"
+
+#include <string.h>
+
+#include "servo.h"
+
+void fakedrv_init(fakedrv_t *d, const robot_t *robot, const double *q0_rad)
+{
+    unsigned j;
+    memset(d, 0, sizeof *d);
+    d->robot = robot;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) d->q_rad[j] = q0_rad ? q0_rad[j] : 0.0;
+}
+
+int fakedrv_handle(fakedrv_t *d, unsigned bus, const hal_can_frame_t *in, hal_can_frame_t *reply)
+{
+    unsigned j;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        const robot_drive_t *dr = &d->robot->joint[j].drive;
+        servo_drive_msg_t m;
+        servo_reply_t r;
+        if (dr->bus != bus || servo_drive_decode(dr, in, &m) != 0) continue;
+        switch (m.kind) {
+        case SERVO_MSG_ENTER:
+            d->motor_mode[j] = 1u;
+            break;
+        case SERVO_MSG_EXIT:
+            d->motor_mode[j] = 0u;
+            d->qd_rad_s[j] = 0.0;
+            d->tau_Nm[j] = 0.0;
+            break;
+        case SERVO_MSG_ZERO:
+            d->q_rad[j] = 0.0;
+            break;
+        case SERVO_MSG_CMD:
+            if (d->motor_mode[j]) {
+                d->q_rad[j] = m.cmd.p_rad;
+                d->qd_rad_s[j] = m.cmd.v_rad_s;
+                d->tau_Nm[j] = m.cmd.t_Nm;
+            }
+            break;
+        }
+        r.motor_id = dr->motor_id;
+        r.p_rad = d->q_rad[j];
+        r.v_rad_s = d->qd_rad_s[j];
+        r.t_Nm = d->tau_Nm[j];
+        d->frames++;
+        if (servo_encode_reply(dr, &r, reply, NULL) != 0) break;
+        return 1;
+    }
+    d->ignored++;
+    return 0;
+}
+
+unsigned fakedrv_in_motor_mode(const fakedrv_t *d)
+{
+    unsigned j, n = 0;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) n += d->motor_mode[j];
+    return n;
+}

@@ -91,4 +91,23 @@ typedef struct {
  * bit stuffing included (55 + 10 n). */
 #define HAL_CAN_FRAME_BITS_WORST(n) (55u + 10u * (unsigned)(n))
 
+/* ---- helpers shared by every backend and its callers (hal/hal_can.c). RT-safe, O(n). ---- */
+
+/* Check a frame before sending: 0, or -EINVAL for NULL, len > 8, an id beyond 11 bits (29 with
+ * HAL_CAN_FLAG_EXT), or HAL_CAN_FLAG_ERR set (error frames are received, never sent). */
+int hal_can_frame_check(const hal_can_frame_t *f);
+
+/* Whether a receive filter (the config's rx_ids) admits f: error frames always; with no ids
+ * (n == 0) every frame; else only 11-bit data frames (no RTR, no EXT) whose id is listed.
+ * Returns 1 or 0. */
+int hal_can_filter_admits(const uint32_t *ids, size_t n, const hal_can_frame_t *f);
+
+/* Check a config: 0, or -EINVAL (NULL, more than HAL_CAN_MAX_FILTERS ids, ids NULL with
+ * n_rx_ids > 0, an id beyond 11 bits). The ifname is the backend's to check. */
+int hal_can_config_check(const hal_can_config_t *cfg);
+
+/* Count one error frame's HAL_CAN_ERR_* bits into the stats: err_frames, bus_off, err_passive,
+ * and the latched state (RESTARTED clears BUSOFF and PASSIVE). */
+void hal_can_stats_count_error(hal_can_stats_t *st, uint32_t err_bits);
+
 #endif /* STRIDE_HAL_CAN_H */

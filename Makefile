@@ -79,7 +79,7 @@ BENCHES     := $(patsubst tests/bench/%.c,$(B)/bench/%,$(wildcard tests/bench/be
 
 PROGRAMS := $(B)/walkplan
 ifeq ($(CROSS_COMPILE),)
-PROGRAMS += $(B)/walkctl $(B)/walksim $(B)/log2csv
+PROGRAMS += $(B)/walkctl $(B)/walksim $(B)/log2csv $(B)/lcmpub
 HOST_ALL := $(LCM_JAR)
 else
 PROGRAMS += $(B)/walkctl
@@ -140,6 +140,23 @@ $(B)/walksim: $(call obj,$(wildcard sil/walksim/*.c)) $(SIM_LIB) $(LINUX_LIB) $(
 
 $(B)/log2csv: $(call obj,$(wildcard sil/log2csv/*.c)) $(LCM_LIB)
 	$(CC) $(CFLAGS) -o $@ $^ $(LCM_LIBS) -lm
+
+# lcmpub: every stride LCM type with known values (lcm-spy and log2csv tests).
+$(B)/lcmpub: $(call obj,$(wildcard sil/lcmpub/*.c)) $(LCM_LIB)
+	$(CC) $(CFLAGS) -o $@ $^ $(LCM_LIBS) -lm
+
+# ---- LCM tools -----------------------------------------------------------------------------
+#   make spy [LCM_URL=udpm://...]   lcm-spy with our types (Debian's /usr/bin/lcm-spy fails on Java 17)
+#   make plots-log LOG=run.lcmlog   pictures from a SIL log into $(B)/plots-log/
+SPY_CP := /usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$(LCM_JAR)
+spy: $(LCM_JAR)
+	java -Djava.net.preferIPv4Stack=true -cp $(SPY_CP) lcm.spy.Spy $(if $(LCM_URL),--lcm-url=$(LCM_URL))
+
+.PHONY: plots-log
+plots: plots-log
+plots-log: $(B)/log2csv
+	@if [ -z "$(LOG)" ]; then echo "plots-log: no LOG=FILE.lcmlog given: no log pictures drawn"; \
+	else sil/log2csv/plot_log.sh $(B)/log2csv "$(LOG)" $(B)/plots-log; fi
 
 # ---- tests ---------------------------------------------------------------------------------
 # tests/unit: core + hal only (also built and run for aarch64 under qemu).

@@ -1,0 +1,291 @@
+/* lcmpub — a test publisher of every stride LCM type, with values known in advance.
+ *
+ *   build/lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]
+ *
+ * Publishes N rounds (default 100; 0 = until killed) at HZ rounds per second (default 50), or
+ * with --log writes them straight into an LCM event log (no network, no pacing). Round i
+ * (0-based) carries, on the standard channels (firmware/linux/tlm.h):
+ *   every message   utime = 1700000000000000 + 10000 i (also the log timestamp), tick = i,
+ *                   t_s = 0.01 i
+ *   STRIDE_JOINTS   q_rad[j] = 0.1 j + 0.001 i, qd_rad_s[j] = -0.5 j, tau_Nm[j] = i - j,
+ *                   q_ref_rad[j] = q_rad[j] + 0.01, tau_cmd_Nm[j] = 2 j, mode[j] = j % 4,
+ *                   fault[j] = 1 << (j % 4), age_ticks[j] = i % 3
+ *   STRIDE_WALK     com_pattern_m = (0.01 i, 0.05 sin(0.1 i), 0.5), com_est_m = pattern + 0.002,
+ *                   support = i % 3, step_index = i / 10, phase = (i % 10) / 10,
+ *                   n_planned = n_placed = min(i / 10 + 1, 16),
+ *                   planned_m[k] = (0.1 k, +0.1 for even k else -0.1, 0), planned_leg[k] = k % 2,
+ *                   placed_m[k] = planned_m[k] + (0.005, -0.003, 0)
+ *   STRIDE_TIMING   latency_ns = 1000 + i, compute_ns = 20000 + 3 i, latency_hist[k] = k + i
+ *   STRIDE_CAN      n_buses = 4, tx_frames[b] = 1000 i + b, load_worst[b] = 0.75 + 0.01 b
+ *   STRIDE_EVENT    severity = i % 3, code = i, joint = i % 12, bus = i % 4, value = 0.5 i,
+ *                   text = "event <i>"
+ *   STRIDE_CMD_STATUS seq = i + 1, accepted = i % 2, reason_text = "status <i>"
+ *   STRIDE_SIM_TRUTH pelvis_m = (0.01 i, 0.001 i, 0.6), pelvis_quat = (1, 0, 0, 0),
+ *                   com_m = (0.01 i + 0.001, 0.0, 0.54), contact = (i % 2, 1 - i % 2),
+ *                   force_N[l] = (0, 0, 274.6 l), q_rad[j] = 0.1 j + 0.001 i
+ *   STRIDE_CMD      seq = i + 1, kind = 1, n_steps = 1, step_length_m[0] = 0.1
+ * Fields not listed are zero. Exit 0, or 1 when LCM or the log fails, 2 for a bad option.
+ */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <lcm/eventlog.h>
+#include <lcm/lcm.h>
+
+#include "stride_can_stats.h"
+#include "stride_command.h"
+#include "stride_command_status.h"
+#include "stride_event.h"
+#include "stride_joint_state.h"
+#include "stride_loop_timing.h"
+#include "stride_sim_truth.h"
+#include "stride_walk_state.h"
+
+typedef struct {
+    lcm_t *lcm;
+    lcm_eventlog_t *log;
+    int64_t utime;
+    int failed;
+} out_t;
+
+static void emit(out_t *o, const char *channel, const void *buf, int len)
+{
+    if (len < 0) {
+        o->failed = 1;
+        return;
+    }
+    if (o->log != NULL) {
+        lcm_eventlog_event_t ev;
+        memset(&ev, 0, sizeof ev);
+        ev.timestamp = o->utime;
+        ev.channellen = (int32_t)strlen(channel);
+        ev.datalen = len;
+        ev.channel = (char *)(uintptr_t)channel;
+        ev.data = (void *)(uintptr_t)buf;
+        if (lcm_eventlog_write_event(o->log, &ev) != 0)
+            o->failed = 1;
+    } else if (lcm_publish(o->lcm, channel, buf, (unsigned)len) != 0) {
+        o->failed = 1;
+    }
+}
+
+#define EMIT(o, ch, T, m)                                                         \
+    do {                                                                          \
+        static uint8_t buf_[4096];                                                \
+        emit(o, ch, buf_, stride_##T##_encode(buf_, 0, (int)sizeof buf_, m));     \
+    } while (0)
+
+static void round_i(out_t *o, int64_t i)
+{
+    const int64_t utime = 1700000000000000LL + 10000LL * i;
+    const double t_s = 0.01 * (double)i;
+    o->utime = utime;
+
+    stride_joint_state js;
+    memset(&js, 0, sizeof js);
+    js.utime = utime;
+    js.tick = i;
+    js.t_s = t_s;
+    for (int j = 0; j < 12; j++) {
+        js.q_rad[j] = 0.1 * j + 0.001 * (double)i;
+        js.qd_rad_s[j] = -0.5 * j;
+        js.tau_Nm[j] = (double)(i - j);
+        js.q_ref_rad[j] = js.q_rad[j] + 0.01;
+        js.tau_cmd_Nm[j] = 2.0 * j;
+        js.mode[j] = (int8_t)(j % 4);
+        js.fault[j] = 1 << (j % 4);
+        js.age_ticks[j] = (int32_t)(i % 3);
+    }
+    EMIT(o, "STRIDE_JOINTS", joint_state, &js);
+
+    stride_walk_state ws;
+    memset(&ws, 0, sizeof ws);
+    ws.utime = utime;
+    ws.tick = i;
+    ws.t_s = t_s;
+    ws.ctrl_mode = 3;
+    ws.walking = 1;
+    ws.support = (int8_t)(i % 3);
+    ws.step_index = (int32_t)(i / 10);
+    ws.phase = (double)(i % 10) / 10.0;
+    ws.com_pattern_m[0] = 0.01 * (double)i;
+    ws.com_pattern_m[1] = 0.05 * sin(0.1 * (double)i);
+    ws.com_pattern_m[2] = 0.5;
+    for (int k = 0; k < 3; k++)
+        ws.com_est_m[k] = ws.com_pattern_m[k] + 0.002;
+    int n = (int)(i / 10 + 1 < 16 ? i / 10 + 1 : 16);
+    ws.n_planned = ws.n_placed = n;
+    for (int k = 0; k < n; k++) {
+        ws.planned_m[k][0] = 0.1 * k;
+        ws.planned_m[k][1] = (k % 2 == 0) ? 0.1 : -0.1;
+        ws.planned_leg[k] = (int8_t)(k % 2);
+        ws.placed_m[k][0] = ws.planned_m[k][0] + 0.005;
+        ws.placed_m[k][1] = ws.planned_m[k][1] - 0.003;
+        ws.placed_leg[k] = (int8_t)(k % 2);
+    }
+    EMIT(o, "STRIDE_WALK", walk_state, &ws);
+
+    stride_loop_timing lt;
+    memset(&lt, 0, sizeof lt);
+    lt.utime = utime;
+    lt.tick = i;
+    lt.period_ns = 1000000;
+    lt.latency_ns = 1000 + i;
+    lt.compute_ns = 20000 + 3 * i;
+    lt.hist_bin_ns = 1000;
+    for (int k = 0; k < 32; k++)
+        lt.latency_hist[k] = k + i;
+    EMIT(o, "STRIDE_TIMING", loop_timing, &lt);
+
+    stride_can_stats cs;
+    memset(&cs, 0, sizeof cs);
+    cs.utime = utime;
+    cs.tick = i;
+    cs.n_buses = 4;
+    for (int b = 0; b < 4; b++) {
+        cs.tx_frames[b] = 1000 * i + b;
+        cs.load_worst[b] = 0.75 + 0.01 * b;
+    }
+    EMIT(o, "STRIDE_CAN", can_stats, &cs);
+
+    char text[64];
+    stride_event ev;
+    memset(&ev, 0, sizeof ev);
+    ev.utime = utime;
+    ev.tick = i;
+    ev.t_s = t_s;
+    ev.severity = (int8_t)(i % 3);
+    ev.code = (int32_t)i;
+    ev.joint = (int8_t)(i % 12);
+    ev.bus = (int8_t)(i % 4);
+    ev.value = 0.5 * (double)i;
+    snprintf(text, sizeof text, "event %lld", (long long)i);
+    ev.text = text;
+    EMIT(o, "STRIDE_EVENT", event, &ev);
+
+    char rtext[64];
+    stride_command_status st;
+    memset(&st, 0, sizeof st);
+    st.utime = utime;
+    st.seq = i + 1;
+    st.kind = 1;
+    st.accepted = (int8_t)(i % 2);
+    snprintf(rtext, sizeof rtext, "status %lld", (long long)i);
+    st.reason_text = rtext;
+    EMIT(o, "STRIDE_CMD_STATUS", command_status, &st);
+
+    stride_sim_truth tr;
+    memset(&tr, 0, sizeof tr);
+    tr.utime = utime;
+    tr.tick = i;
+    tr.t_s = t_s;
+    tr.pelvis_m[0] = 0.01 * (double)i;
+    tr.pelvis_m[1] = 0.001 * (double)i;
+    tr.pelvis_m[2] = 0.6;
+    tr.pelvis_quat[0] = 1.0;
+    tr.com_m[0] = 0.01 * (double)i + 0.001;
+    tr.com_m[2] = 0.54;
+    tr.contact[0] = (int8_t)(i % 2);
+    tr.contact[1] = (int8_t)(1 - i % 2);
+    tr.force_N[1][2] = 274.6;
+    for (int j = 0; j < 12; j++)
+        tr.q_rad[j] = 0.1 * j + 0.001 * (double)i;
+    EMIT(o, "STRIDE_SIM_TRUTH", sim_truth, &tr);
+
+    stride_command c;
+    memset(&c, 0, sizeof c);
+    c.utime = utime;
+    c.seq = i + 1;
+    c.kind = 1;
+    c.n_steps = 1;
+    c.step_length_m[0] = 0.1;
+    EMIT(o, "STRIDE_CMD", command, &c);
+}
+
+static int parse_num(const char *s, double lo, double hi, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi)
+        return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *url = NULL, *log_path = NULL;
+    double count = 100, rate = 50;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help")) {
+            printf("usage: lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]\n"
+                   "  every stride LCM type with known values (see sil/lcmpub/lcmpub.c)\n");
+            return 0;
+        } else if (!strcmp(argv[i], "--url") && i + 1 < argc) {
+            url = argv[++i];
+        } else if (!strcmp(argv[i], "--log") && i + 1 < argc) {
+            log_path = argv[++i];
+        } else if (!strcmp(argv[i], "--count") && i + 1 < argc) {
+            if (parse_num(argv[++i], 0, 1e9, &count)) {
+                fprintf(stderr, "lcmpub: bad --count '%s'\n", argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(argv[i], "--rate") && i + 1 < argc) {
+            if (parse_num(argv[++i], 0.1, 1e5, &rate)) {
+                fprintf(stderr, "lcmpub: bad --rate '%s'\n", argv[i]);
+                return 2;
+            }
+        } else {
+            fprintf(stderr, "lcmpub: unexpected argument '%s' (see --help)\n", argv[i]);
+            return 2;
+        }
+    }
+    out_t o;
+    memset(&o, 0, sizeof o);
+    if (log_path != NULL) {
+        o.log = lcm_eventlog_create(log_path, "w");
+        if (o.log == NULL) {
+            fprintf(stderr, "lcmpub: cannot create log %s\n", log_path);
+            return 1;
+        }
+    } else {
+        o.lcm = lcm_create(url);
+        if (o.lcm == NULL) {
+            fprintf(stderr, "lcmpub: lcm_create(%s) failed (a multicast route on lo?)\n",
+                    url ? url : "default");
+            return 1;
+        }
+    }
+    struct timespec next;
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    long step_ns = (long)(1e9 / rate);
+    const int64_t n_rounds = (int64_t)count;
+    for (int64_t i = 0; n_rounds == 0 || i < n_rounds; i++) {
+        round_i(&o, i);
+        if (o.failed)
+            break;
+        if (o.lcm != NULL) {
+            next.tv_nsec += step_ns;
+            while (next.tv_nsec >= 1000000000L) {
+                next.tv_nsec -= 1000000000L;
+                next.tv_sec++;
+            }
+            clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
+        }
+    }
+    if (o.log != NULL)
+        lcm_eventlog_destroy(o.log);
+    if (o.lcm != NULL)
+        lcm_destroy(o.lcm);
+    if (o.failed) {
+        fprintf(stderr, "lcmpub: %s failed\n", log_path ? "writing the log" : "publishing");
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# lcm-spy decodes the project's types: lcm-spy (with build/stride_lcmtypes.jar on its
+# CLASSPATH, as `make spy` starts it) under Xvfb inside a private network namespace, against
+# build/lcmpub publishing one message of every stride type at 50 Hz on the standard channels.
+# Passes when lcm-spy reports "Found N LCM types" with N >= the number of lcmtypes/*.lcm files,
+# prints no exception, and a screenshot of its window is saved:
+#   $BUILDDIR/test-results/spy/spy.png  (look at it: every STRIDE_* channel with its type)
+# Needs root for `ip netns` (LCM multicast never leaves the namespace).
+set -u
+cd "$(dirname "$0")/../.."
+B=${BUILDDIR:-build}
+OUT=${SPY_RESULTS:-$B/test-results/spy}
+name="lcm-spy decodes the stride types (Xvfb, netns)"
+fail() { echo "FAIL: $name: $*"; exit 1; }
+
+for f in "$B/stride_lcmtypes.jar" "$B/lcmpub"; do
+  [ -e "$f" ] || fail "$f is missing (make all first)"
+done
+for t in Xvfb java import ip; do
+  command -v "$t" >/dev/null || fail "$t is not installed (make deps)"
+done
+[ "$(id -u)" = 0 ] || fail "needs root for ip netns"
+n_types=$(ls lcmtypes/*.lcm | wc -l)
+
+mkdir -p "$OUT"
+rm -f "$OUT/spy.png" "$OUT/spy.out" "$OUT/lcmpub.out" "$OUT/xvfb.out"
+ns=stride-spy-$$
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
+  ip netns del "$ns" 2>/dev/null
+}
+trap cleanup EXIT
+ip netns add "$ns" || fail "ip netns add failed"
+ip netns exec "$ns" ip link set lo up || fail "lo up failed"
+ip netns exec "$ns" ip route add 224.0.0.0/4 dev lo || fail "multicast route failed"
+inns() { ip netns exec "$ns" "$@"; }
+
+d=""
+for n in $(seq 91 120); do
+  if [ ! -e "/tmp/.X$n-lock" ] && [ ! -e "/tmp/.X11-unix/X$n" ]; then d=$n; break; fi
+done
+[ -n "$d" ] || fail "no free X display number"
+inns Xvfb ":$d" -screen 0 1400x700x24 -nolisten tcp >"$OUT/xvfb.out" 2>&1 &
+pids+=($!)
+for _ in $(seq 50); do [ -e "/tmp/.X11-unix/X$d" ] && break; sleep 0.1; done
+[ -e "/tmp/.X11-unix/X$d" ] || fail "Xvfb did not start: $(tail -3 "$OUT/xvfb.out")"
+
+inns "$B/lcmpub" --count 0 --rate 50 >"$OUT/lcmpub.out" 2>&1 &
+pids+=($!)
+DISPLAY=":$d" inns java -Djava.net.preferIPv4Stack=true \
+  -cp "/usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$B/stride_lcmtypes.jar" \
+  lcm.spy.Spy >"$OUT/spy.out" 2>&1 &
+spy=$!
+pids+=($spy)
+
+found=""
+for _ in $(seq 300); do
+  found=$(sed -nE 's/.*Found ([0-9]+) LCM types.*/\1/p' "$OUT/spy.out" | head -1)
+  [ -n "$found" ] && break
+  kill -0 "$spy" 2>/dev/null || break
+  sleep 0.1
+done
+[ -n "$found" ] || fail "lcm-spy never printed 'Found N LCM types': $(tail -5 "$OUT/spy.out")"
+# let it receive and tabulate a few seconds of traffic, then photograph the screen
+sleep 6
+kill -0 "$spy" 2>/dev/null || fail "lcm-spy exited: $(tail -5 "$OUT/spy.out")"
+kill -0 "${pids[1]}" 2>/dev/null || fail "lcmpub exited: $(tail -3 "$OUT/lcmpub.out")"
+import -display ":$d" -window root "$OUT/spy.png" 2>>"$OUT/xvfb.out" || fail "screenshot failed"
+[ -s "$OUT/spy.png" ] || fail "empty screenshot"
+# the window is there: a black (empty) screen has mean 0, lcm-spy's light table far more
+mean=$(convert "$OUT/spy.png" -colorspace Gray -format '%[fx:mean]' info: 2>/dev/null)
+awk -v m="${mean:-0}" 'BEGIN { exit !(m > 0.2) }' || fail "the screenshot is blank (mean $mean)"
+if grep -qE 'Exception|Error' "$OUT/spy.out"; then
+  fail "lcm-spy printed an error: $(grep -m1 -E 'Exception|Error' "$OUT/spy.out")"
+fi
+[ "$found" -ge "$n_types" ] || fail "lcm-spy found $found types, lcmtypes/ has $n_types"
+echo "lcm-spy: Found $found LCM types; screenshot $OUT/spy.png"
+echo "PASS: $name"

@@ -1,0 +1,453 @@
+/* stride simulator — the time master and the run's measurements (see sim.h). */
+#include "sim.h"
+
+#include <errno.h>
+#include <math.h>
+#include <string.h>
+
+#include "imu.h"
+#include "servo.h"
+#include "sim_footsep.h"
+
+#define SIM_PI 3.14159265358979323846
+#define ALL_DRIVES ((1u << STRIDE_NUM_JOINTS) - 1u)
+
+void sim_default_config(sim_config_t *c)
+{
+    memset(c, 0, sizeof *c);
+    c->period_s = 0.001;
+    c->substeps = 2;
+    c->watchdog_ticks = 50;
+    c->n_buses = STRIDE_MAX_BUSES;
+    c->footsep = 1;
+}
+
+static double wrap_pi(double a)
+{
+    while (a > SIM_PI) a -= 2.0 * SIM_PI;
+    while (a < -SIM_PI) a += 2.0 * SIM_PI;
+    return a;
+}
+
+static int plan_pattern(sim_t *s)
+{
+    const scenario_t *scn = &s->scn;
+    int err = gait_init(&s->gait, &scn->gait, scn->start_x_m, scn->start_y_m, scn->start_yaw_rad,
+                        scn->t_walk_s);
+    for (uint32_t i = 0; !err && i < scn->n_steps; ++i) err = gait_push(&s->gait, &scn->steps[i]);
+    if (!err) err = gait_stop(&s->gait);
+    return err;
+}
+
+int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario_t *scn)
+{
+    if (!s || !cfg || !r || !scn) return -EINVAL;
+    if (!isfinite(cfg->period_s) || !(cfg->period_s > 0.0) || cfg->period_s > 0.02 ||
+        cfg->substeps < 1 || cfg->substeps > 100 || cfg->watchdog_ticks < 1 ||
+        cfg->n_buses < 1 || cfg->n_buses > STRIDE_MAX_BUSES || cfg->n_snap > SIM_MAX_SNAPSHOTS)
+        return -EINVAL;
+    memset(s, 0, sizeof *s);
+    s->r = r;
+    s->cfg = *cfg;
+    s->scn = *scn;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        int err = sim_drive_init(&s->drive[j], r, j, cfg->watchdog_ticks);
+        if (err) return err;
+    }
+    sim_world_params_t wp;
+    sim_world_default_params(r, &wp);
+    wp.substep_s = cfg->period_s / (double)cfg->substeps;
+    wp.x_m = scn->start_x_m;
+    wp.y_m = scn->start_y_m;
+    wp.yaw_rad = scn->start_yaw_rad;
+    wp.harness = 1;
+    int err = sim_world_create(&s->world, r, &wp);
+    if (err) return err;
+    s->m.pattern_ok = plan_pattern(s) == 0;
+
+    sim_world_truth(&s->world, &s->truth);
+    sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
+    memcpy(s->m.start_pelvis_m, s->truth.pelvis_m, sizeof s->m.start_pelvis_m);
+    memcpy(s->m.final_pelvis_m, s->truth.pelvis_m, sizeof s->m.final_pelvis_m);
+    s->m.start_yaw_rad = s->m.final_yaw_rad = s->m.last_yaw_rad = s->truth.pelvis_yaw_rad;
+    s->m.yaw_unwrapped_rad = s->truth.pelvis_yaw_rad;
+    s->m.pelvis_z_min_m = s->truth.pelvis_m[2];
+    s->m.foot_sep_min_m = INFINITY;
+    s->m.damping_t_s = -1.0;
+    s->m.walk_end_t_s = -1.0;
+    s->m.release_t_s = -1.0;
+    s->foot_sep_m = NAN;
+    return 0;
+}
+
+void sim_free(sim_t *s)
+{
+    if (s) sim_world_destroy(&s->world);
+}
+
+double sim_time_s(const sim_t *s)
+{
+    return (double)s->tick * s->cfg.period_s;
+}
+
+int sim_rx(sim_t *s, unsigned bus, const hal_can_frame_t *f)
+{
+    s->m.frames_rx++;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        sim_drive_t *d = &s->drive[j];
+        if (d->prof->bus != bus) continue;
+        int err = sim_drive_rx(d, f, s->q_rad[j]);
+        if (err == -ENOENT) continue;
+        if (err) {
+            s->m.frames_bad++;
+            return err;
+        }
+        s->started = 1;
+        s->got_mask |= 1u << j;
+        if (d->motor_mode) s->entered[j] = 1;
+        /* a damping command: kp 0 and kd > 0 (the controller's end of run, or a fault) */
+        if (d->last_kind == (int)SERVO_MSG_CMD && d->cmd.kp_Nm_per_rad < 1e-9 &&
+            d->cmd.kd_Nms_per_rad > 1e-9 && s->m.damping_t_s < 0.0)
+            s->m.damping_t_s = sim_time_s(s);
+        return 0;
+    }
+    s->m.frames_foreign++;
+    return -ENOENT;
+}
+
+int sim_ready(const sim_t *s)
+{
+    return s->got_mask == ALL_DRIVES;
+}
+
+int sim_all_exited(const sim_t *s)
+{
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
+        if (!s->entered[j] || s->drive[j].motor_mode) return 0;
+    return 1;
+}
+
+void sim_sync_frame(sim_t *s, sim_frame_t *out)
+{
+    memset(out, 0, sizeof *out);
+    out->bus = 0;
+    out->f.id = SIM_SYNC_ID;
+    out->f.len = 1;
+    out->f.data[0] = s->sync_counter++;
+    s->m.frames_tx++;
+}
+
+static int truth_finite(const sim_t *s)
+{
+    const sim_truth_t *t = &s->truth;
+    for (int i = 0; i < 3; ++i)
+        if (!isfinite(t->pelvis_m[i]) || !isfinite(t->com_m[i]) || !isfinite(t->com_vel_mps[i]))
+            return 0;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
+        if (!isfinite(s->q_rad[j]) || !isfinite(s->qd_rad_s[j]) || !isfinite(s->drive[j].tau_Nm))
+            return 0;
+    return isfinite(t->tilt_rad);
+}
+
+static void take_snapshot(sim_t *s, double t)
+{
+    unsigned i = s->n_snap_taken;
+    sim_world_boxes(&s->world, s->snap[i]);
+    sim_world_foot_boxes(&s->world, &s->snap[i][SIM_NUM_BODIES]);
+    s->snap_taken_t_s[i] = t;
+    s->n_snap_taken++;
+}
+
+static void measure(sim_t *s)
+{
+    sim_metrics_t *m = &s->m;
+    const sim_truth_t *t = &s->truth;
+    const robot_t *r = s->r;
+    double ts = sim_time_s(s);
+    if (!truth_finite(s)) {
+        m->nan_ticks++;
+        return;
+    }
+    /* foot clearance */
+    if (s->cfg.footsep) {
+        sim_box_t fb[STRIDE_NUM_LEGS];
+        double sep;
+        sim_world_foot_boxes(&s->world, fb);
+        if (sim_footsep(&fb[0], &fb[1], 1e-5, &sep) == 0) {
+            s->foot_sep_m = sep;
+            if (m->damping_t_s < 0.0) {
+                if (sep < m->foot_sep_min_m) m->foot_sep_min_m = sep;
+                if (sep <= 0.0) m->foot_collisions++;
+            }
+        }
+    }
+    /* the pattern at the same instant */
+    int have_pattern = 0;
+    if (m->pattern_ok && ts >= s->scn.t_walk_s) {
+        have_pattern = gait_sample(&s->gait, ts, &s->pattern) == 0;
+        if (have_pattern) {
+            if (s->pattern.walking) m->walk_moved = 1;
+            else if ((m->walk_moved || s->scn.n_steps == 0) && m->walk_end_t_s < 0.0)
+                m->walk_end_t_s = ts;
+        }
+    }
+    /* snapshots */
+    while (s->n_snap_taken < s->cfg.n_snap && ts >= s->cfg.snap_t_s[s->n_snap_taken])
+        take_snapshot(s, ts);
+
+    double yaw = t->pelvis_yaw_rad;
+    m->yaw_unwrapped_rad += wrap_pi(yaw - m->last_yaw_rad);
+    m->last_yaw_rad = yaw;
+    if (m->damping_t_s >= 0.0) return; /* the run's end (or a fault): stop measuring */
+
+    memcpy(m->final_pelvis_m, t->pelvis_m, sizeof m->final_pelvis_m);
+    m->final_yaw_rad = yaw;
+    if (t->pelvis_m[2] < m->pelvis_z_min_m) m->pelvis_z_min_m = t->pelvis_m[2];
+    if (t->tilt_rad > m->tilt_max_rad) m->tilt_max_rad = t->tilt_rad;
+
+    double t_ramp_end = s->scn.t_enable_s + s->scn.t_stand_s;
+    int stand_window = ts >= t_ramp_end + 0.5 && (s->scn.n_steps == 0 || ts <= s->scn.t_walk_s);
+    if (stand_window) {
+        double d[3] = {t->pelvis_m[0] - s->scn.start_x_m, t->pelvis_m[1] - s->scn.start_y_m,
+                       t->pelvis_m[2] - r->stand_pelvis_z_m};
+        double e = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (e > m->stand_err_max_m) m->stand_err_max_m = e;
+        m->stand_n++;
+        m->fz_sum_N += t->foot_force_N[0][2] + t->foot_force_N[1][2];
+        m->fz_n++;
+    }
+    int track_window = have_pattern && (m->walk_end_t_s < 0.0 || ts <= m->walk_end_t_s + s->scn.t_rest_s);
+    if (track_window) {
+        double d[3];
+        for (int i = 0; i < 3; ++i) d[i] = t->com_m[i] - s->pattern.com_m[i];
+        double e2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        m->com_sq_sum += e2;
+        m->com_xy_sq_sum += d[0] * d[0] + d[1] * d[1];
+        if (sqrt(e2) > m->com_err_max_m) m->com_err_max_m = sqrt(e2);
+        m->com_n++;
+    }
+}
+
+int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
+{
+    *n = 0;
+    if (s->got_mask != ALL_DRIVES) {
+        s->m.lockstep_misses++;
+        for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
+            if (!(s->got_mask & (1u << j))) s->m.drive_frames_missing++;
+    }
+    /* release the harness once every drive runs and has a command */
+    if (s->world.harness_on) {
+        int all = 1;
+        for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
+            if (!s->drive[j].motor_mode || !s->drive[j].have_cmd) all = 0;
+        if (all) {
+            sim_world_release(&s->world);
+            s->m.release_t_s = sim_time_s(s);
+        }
+    }
+    double tau[STRIDE_NUM_JOINTS];
+    for (unsigned k = 0; k < s->cfg.substeps; ++k) {
+        sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
+        for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
+            tau[j] = sim_drive_torque(&s->drive[j], s->q_rad[j], s->qd_rad_s[j]);
+        sim_world_step(&s->world, tau);
+    }
+    s->tick++;
+    s->m.ticks = s->tick;
+    sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
+    sim_world_truth(&s->world, &s->truth);
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) sim_drive_end_tick(&s->drive[j]);
+    measure(s);
+
+    /* replies */
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        sim_frame_t *o = &out[*n];
+        memset(o, 0, sizeof *o);
+        if (sim_drive_reply(&s->drive[j], s->q_rad[j], s->qd_rad_s[j], &o->f) == 1) {
+            o->bus = s->drive[j].prof->bus;
+            (*n)++;
+        }
+    }
+    /* IMU, every period_ticks (counted from the controller's first tick) */
+    const robot_imu_t *imu = &s->r->imu;
+    uint32_t every = imu->period_ticks ? imu->period_ticks : 1u;
+    if ((s->tick - 1u) % every == 0u) {
+        const sim_truth_t *t = &s->truth;
+        imu_quat_t q = {t->pelvis_quat[0], t->pelvis_quat[1], t->pelvis_quat[2], t->pelvis_quat[3]};
+        double wb[3];
+        for (int i = 0; i < 3; ++i) /* body rate = R^T w_world */
+            wb[i] = t->pelvis_R[i] * t->pelvis_omega_rad_s[0] + t->pelvis_R[3 + i] * t->pelvis_omega_rad_s[1] +
+                    t->pelvis_R[6 + i] * t->pelvis_omega_rad_s[2];
+        memset(&out[*n], 0, sizeof out[0]);
+        if (imu_encode_quat(imu->quat_id, &q, &out[*n].f) == 0) {
+            out[*n].bus = imu->quat_bus;
+            (*n)++;
+        }
+        memset(&out[*n], 0, sizeof out[0]);
+        if (imu_encode_rate(imu->rate_id, wb, &out[*n].f, NULL) == 0) {
+            out[*n].bus = imu->rate_bus;
+            (*n)++;
+        }
+    }
+    s->m.frames_tx += *n;
+    sim_sync_frame(s, &out[*n]);
+    (*n)++;
+    s->got_mask = 0;
+    s->m.watchdog_trips = s->m.tau_saturated = s->m.rx_off = 0;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        s->m.watchdog_trips += s->drive[j].st.watchdog_trips;
+        s->m.tau_saturated += s->drive[j].st.tau_saturated;
+        s->m.rx_off += s->drive[j].st.rx_off;
+    }
+    return 0;
+}
+
+/* ---- outputs ------------------------------------------------------------------------------ */
+static double closure_m(const sim_metrics_t *m)
+{
+    return hypot(m->final_pelvis_m[0] - m->start_pelvis_m[0], m->final_pelvis_m[1] - m->start_pelvis_m[1]);
+}
+
+static double com_rms(const sim_metrics_t *m)
+{
+    return m->com_n ? sqrt(m->com_sq_sum / (double)m->com_n) : -1.0;
+}
+
+static double num(double v)
+{
+    return isfinite(v) ? v : -1.0;
+}
+
+void sim_summary(const sim_t *s, char *buf, size_t n)
+{
+    const sim_metrics_t *m = &s->m;
+    snprintf(buf, n,
+             "walksim: scenario %s  %.3f s  pelvis %+.3f %+.3f m yaw %+.1f deg (vs start)  "
+             "closure %.3f m %.1f deg  COM rms %.4f m  min foot sep %.4f m  min pelvis z %.3f m  "
+             "max tilt %.1f deg  lockstep misses %llu  NaN %llu",
+             s->scn.name, sim_time_s(s), m->final_pelvis_m[0] - m->start_pelvis_m[0],
+             m->final_pelvis_m[1] - m->start_pelvis_m[1],
+             wrap_pi(m->final_yaw_rad - m->start_yaw_rad) * 180.0 / SIM_PI, closure_m(m),
+             fabs(wrap_pi(m->final_yaw_rad - m->start_yaw_rad)) * 180.0 / SIM_PI, num(com_rms(m)),
+             num(m->foot_sep_min_m), m->pelvis_z_min_m, m->tilt_max_rad * 180.0 / SIM_PI,
+             (unsigned long long)m->lockstep_misses, (unsigned long long)m->nan_ticks);
+}
+
+int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
+{
+    const sim_metrics_t *m = &s->m;
+    const robot_t *r = s->r;
+    double simt = sim_time_s(s);
+    double ode = s->world.ode_wall_s;
+    int fell = m->pelvis_z_min_m < 0.8 * r->stand_pelvis_z_m || m->tilt_max_rad > 15.0 * SIM_PI / 180.0;
+    fprintf(f, "{\n");
+    fprintf(f, "  \"scenario\": \"%s\",\n", s->scn.name);
+    fprintf(f, "  \"mode\": \"%s\",\n", mode);
+    fprintf(f, "  \"period_s\": %.6f,\n", s->cfg.period_s);
+    fprintf(f, "  \"substeps\": %u,\n", s->cfg.substeps);
+    fprintf(f, "  \"ticks\": %llu,\n", (unsigned long long)m->ticks);
+    fprintf(f, "  \"duration_s\": %.6f,\n", simt);
+    fprintf(f, "  \"all_exited\": %d,\n", sim_all_exited(s));
+    fprintf(f, "  \"start_x_m\": %.6f,\n  \"start_y_m\": %.6f,\n  \"start_z_m\": %.6f,\n",
+            m->start_pelvis_m[0], m->start_pelvis_m[1], m->start_pelvis_m[2]);
+    fprintf(f, "  \"start_yaw_rad\": %.6f,\n", m->start_yaw_rad);
+    fprintf(f, "  \"final_x_m\": %.6f,\n  \"final_y_m\": %.6f,\n  \"final_z_m\": %.6f,\n",
+            m->final_pelvis_m[0], m->final_pelvis_m[1], m->final_pelvis_m[2]);
+    fprintf(f, "  \"final_yaw_rad\": %.6f,\n", m->final_yaw_rad);
+    fprintf(f, "  \"yaw_turned_rad\": %.6f,\n", m->yaw_unwrapped_rad - m->start_yaw_rad);
+    fprintf(f, "  \"closure_m\": %.6f,\n", closure_m(m));
+    fprintf(f, "  \"closure_yaw_rad\": %.6f,\n", fabs(wrap_pi(m->final_yaw_rad - m->start_yaw_rad)));
+    fprintf(f, "  \"com_rms_m\": %.6f,\n", num(com_rms(m)));
+    fprintf(f, "  \"com_rms_xy_m\": %.6f,\n", m->com_n ? sqrt(m->com_xy_sq_sum / (double)m->com_n) : -1.0);
+    fprintf(f, "  \"com_err_max_m\": %.6f,\n", m->com_err_max_m);
+    fprintf(f, "  \"com_samples\": %llu,\n", (unsigned long long)m->com_n);
+    fprintf(f, "  \"pattern_ok\": %d,\n", m->pattern_ok);
+    fprintf(f, "  \"stand_err_max_m\": %.6f,\n", m->stand_n ? m->stand_err_max_m : -1.0);
+    fprintf(f, "  \"stand_samples\": %llu,\n", (unsigned long long)m->stand_n);
+    fprintf(f, "  \"stand_fz_mean_N\": %.3f,\n", m->fz_n ? m->fz_sum_N / (double)m->fz_n : -1.0);
+    fprintf(f, "  \"pelvis_z_nominal_m\": %.6f,\n", r->stand_pelvis_z_m);
+    fprintf(f, "  \"pelvis_z_min_m\": %.6f,\n", m->pelvis_z_min_m);
+    fprintf(f, "  \"tilt_max_rad\": %.6f,\n", m->tilt_max_rad);
+    fprintf(f, "  \"fell\": %d,\n", fell);
+    fprintf(f, "  \"foot_sep_min_m\": %.6f,\n", num(m->foot_sep_min_m));
+    fprintf(f, "  \"foot_collisions\": %llu,\n", (unsigned long long)m->foot_collisions);
+    fprintf(f, "  \"lockstep_misses\": %llu,\n", (unsigned long long)m->lockstep_misses);
+    fprintf(f, "  \"drive_frames_missing\": %llu,\n", (unsigned long long)m->drive_frames_missing);
+    fprintf(f, "  \"nan_count\": %llu,\n", (unsigned long long)m->nan_ticks);
+    fprintf(f, "  \"watchdog_trips\": %llu,\n", (unsigned long long)m->watchdog_trips);
+    fprintf(f, "  \"tau_saturated\": %llu,\n", (unsigned long long)m->tau_saturated);
+    fprintf(f, "  \"frames_rx\": %llu,\n", (unsigned long long)m->frames_rx);
+    fprintf(f, "  \"frames_tx\": %llu,\n", (unsigned long long)m->frames_tx);
+    fprintf(f, "  \"frames_foreign\": %llu,\n", (unsigned long long)m->frames_foreign);
+    fprintf(f, "  \"frames_bad\": %llu,\n", (unsigned long long)m->frames_bad);
+    fprintf(f, "  \"cmds_while_off\": %llu,\n", (unsigned long long)m->rx_off);
+    fprintf(f, "  \"release_t_s\": %.6f,\n", m->release_t_s);
+    fprintf(f, "  \"walk_end_t_s\": %.6f,\n", m->walk_end_t_s);
+    fprintf(f, "  \"damping_t_s\": %.6f,\n", m->damping_t_s);
+    fprintf(f, "  \"t_walk_s\": %.6f,\n", s->scn.t_walk_s);
+    fprintf(f, "  \"t_rest_s\": %.6f,\n", s->scn.t_rest_s);
+    fprintf(f, "  \"mass_kg\": %.6f,\n", s->truth.mass_kg);
+    fprintf(f, "  \"wall_s\": %.6f,\n", wall_s);
+    fprintf(f, "  \"realtime_factor\": %.3f,\n", wall_s > 0.0 ? simt / wall_s : -1.0);
+    fprintf(f, "  \"ode_wall_s\": %.6f,\n", ode);
+    fprintf(f, "  \"ode_share\": %.4f\n", wall_s > 0.0 ? ode / wall_s : -1.0);
+    fprintf(f, "}\n");
+    return ferror(f) ? -EIO : 0;
+}
+
+void sim_traj_header(FILE *f)
+{
+    fprintf(f, "t_s,pelvis_x,pelvis_y,pelvis_z,pelvis_yaw,tilt,com_x,com_y,com_z,"
+               "pat_com_x,pat_com_y,pat_com_z,lfoot_x,lfoot_y,lfoot_z,rfoot_x,rfoot_y,rfoot_z,"
+               "lcontact,rcontact,lfz_N,rfz_N,foot_sep_m\n");
+}
+
+void sim_traj_row(const sim_t *s, FILE *f)
+{
+    const sim_truth_t *t = &s->truth;
+    const double *pc = s->pattern.com_m;
+    int hp = s->m.pattern_ok && sim_time_s(s) >= s->scn.t_walk_s;
+    fprintf(f, "%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,", sim_time_s(s), t->pelvis_m[0],
+            t->pelvis_m[1], t->pelvis_m[2], t->pelvis_yaw_rad, t->tilt_rad, t->com_m[0], t->com_m[1],
+            t->com_m[2]);
+    if (hp) fprintf(f, "%.5f,%.5f,%.5f,", pc[0], pc[1], pc[2]);
+    else fprintf(f, ",,,");
+    fprintf(f, "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,%.5f\n", t->sole_m[0][0], t->sole_m[0][1],
+            t->sole_m[0][2], t->sole_m[1][0], t->sole_m[1][1], t->sole_m[1][2], t->foot_contact[0] > 0,
+            t->foot_contact[1] > 0, t->foot_force_N[0][2], t->foot_force_N[1][2],
+            isfinite(s->foot_sep_m) ? s->foot_sep_m : -1.0);
+}
+
+static void box_edges(FILE *f, const sim_box_t *b)
+{
+    double v[8][3];
+    for (int k = 0; k < 8; ++k) {
+        double l[3] = {(k & 1 ? 0.5 : -0.5) * b->size_m[0], (k & 2 ? 0.5 : -0.5) * b->size_m[1],
+                       (k & 4 ? 0.5 : -0.5) * b->size_m[2]};
+        for (int i = 0; i < 3; ++i)
+            v[k][i] = b->c_m[i] + b->R[i * 3] * l[0] + b->R[i * 3 + 1] * l[1] + b->R[i * 3 + 2] * l[2];
+    }
+    static const int e[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
+                                 {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+    for (int k = 0; k < 12; ++k)
+        fprintf(f, "%.5f %.5f %.5f\n%.5f %.5f %.5f\n\n", v[e[k][0]][0], v[e[k][0]][1], v[e[k][0]][2],
+                v[e[k][1]][0], v[e[k][1]][1], v[e[k][1]][2]);
+}
+
+int sim_write_snapshots(const sim_t *s, FILE *f)
+{
+    fprintf(f, "# stride walksim robot snapshots: one gnuplot index per instant, each box as its\n"
+               "# 12 edges (pairs of points). splot 'FILE' index I with lines\n");
+    for (unsigned i = 0; i < s->n_snap_taken; ++i) {
+        fprintf(f, "# index %u t_s %.4f\n", i, s->snap_taken_t_s[i]);
+        /* the drawn link boxes; the leg's foot is drawn as its collision box */
+        for (unsigned b = 0; b < SIM_NUM_BODIES + STRIDE_NUM_LEGS; ++b) {
+            if (b >= 1 && b < SIM_NUM_BODIES && (b - 1) % STRIDE_JOINTS_PER_LEG == ROBOT_ANKLE_ROLL)
+                continue;
+            box_edges(f, &s->snap[i][b]);
+        }
+        fprintf(f, "\n\n");
+    }
+    return ferror(f) ? -EIO : 0;
+}

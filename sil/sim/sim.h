@@ -1,0 +1,158 @@
+/* stride simulator — the time master: world, drives, IMU, SYNC and the run's measurements,
+ * independent of the transport (SocketCAN in walksim, direct frame arrays in --inproc).
+ *
+ * One tick (lockstep, DESIGN.md and the contracts):
+ *   1. sim_rx() for every frame the controller sent (any bus): each drive takes the frames
+ *      addressed to it on its own bus; anything else is counted and dropped.
+ *   2. When sim_ready() (every drive has a frame for the tick) or the caller's timeout has
+ *      expired, sim_step(): a drive without a frame keeps its last command (a lockstep miss is
+ *      counted when any drive is missing), the physics advances one period in
+ *      cfg.substeps substeps (drive PD at each), the measurements are taken, and the outgoing
+ *      frames are produced in order: every drive's reply (drives that got a frame), the IMU
+ *      frames when tick % imu.period_ticks == 0, then the SYNC (id 0x080, bus 0, counter).
+ *   Before the controller's first frame the caller sends sim_sync_frame() every 20 ms and does
+ *   not step.
+ *
+ * The harness: until every drive is in motor mode and has received a command, the pelvis is
+ * held by a fixed joint (a real robot hangs on its gantry while its drives are switched on);
+ * then it is released for good.
+ *
+ * Time: the controller's tick k runs at t = k period; the state after the k-th step is that of
+ * t = (k + 1) period, and that is the instant the pattern (the scenario's gait, planned exactly
+ * as ctrl_init plans it) is sampled at for the COM tracking error.
+ *
+ * Measurements stop at the first damping command (kp = 0, kd > 0: the controller's end of run
+ * or a fault), so that the robot sagging under damping is not counted as a fall:
+ *   closure / final pose: the pelvis at the last tick before damping (or at the end).
+ *   COM RMS: |COM - pattern COM| (3D and horizontal) from t_walk_s to the end of the walk +
+ *   t_rest_s (or damping).
+ *   stand error: max |pelvis - (start x, y, stand_pelvis_z)| from the end of the stand ramp
+ *   (+ 0.5 s to settle) to t_walk_s (a scenario without steps: to damping).
+ *   min pelvis height, max tilt, min foot separation, foot collisions (separation <= 0),
+ *   NaN ticks (any non-finite state), contact force mean in double support at rest.
+ *
+ * Not RT code (ODE allocates); no allocation of ours after sim_init.
+ */
+#ifndef STRIDE_SIM_H
+#define STRIDE_SIM_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "gait.h"
+#include "hal_can.h"
+#include "robot.h"
+#include "scenario.h"
+#include "sim_drive.h"
+#include "sim_world.h"
+
+#define SIM_SYNC_ID 0x080u
+#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u)
+#define SIM_MAX_SNAPSHOTS 16u
+
+typedef struct {
+    uint8_t bus;
+    hal_can_frame_t f;
+} sim_frame_t;
+
+typedef struct {
+    double period_s;          /* controller tick, > 0 (1 ms) */
+    unsigned substeps;        /* physics substeps per tick, >= 1 (2: 0.5 ms) */
+    uint32_t watchdog_ticks;  /* drive watchdog (50) */
+    unsigned n_buses;         /* buses in use (4); drives on a bus >= n_buses cannot be reached */
+    double snap_t_s[SIM_MAX_SNAPSHOTS]; /* instants for robot snapshots (controller time) */
+    unsigned n_snap;
+    int footsep;              /* 1: foot clearance every tick (libccd) */
+} sim_config_t;
+
+typedef struct {
+    /* run */
+    uint64_t ticks;
+    uint64_t frames_rx, frames_foreign, frames_bad, frames_tx;
+    uint64_t lockstep_misses;     /* steps taken with some drive's frame missing */
+    uint64_t drive_frames_missing;/* drive-ticks without a frame */
+    uint64_t nan_ticks;
+    uint64_t watchdog_trips, tau_saturated, rx_off;
+    /* pose */
+    double start_pelvis_m[3], start_yaw_rad;
+    double final_pelvis_m[3], final_yaw_rad;
+    double yaw_unwrapped_rad, last_yaw_rad; /* total turn of the pelvis */
+    double pelvis_z_min_m, tilt_max_rad;
+    /* tracking */
+    double com_sq_sum, com_xy_sq_sum, com_err_max_m;
+    uint64_t com_n;
+    double stand_err_max_m;
+    uint64_t stand_n;
+    double foot_sep_min_m;
+    uint64_t foot_collisions;
+    double fz_sum_N;
+    uint64_t fz_n;
+    /* timeline */
+    double damping_t_s;           /* first damping command, < 0 none */
+    double walk_end_t_s;          /* pattern came to rest, < 0 not yet */
+    double release_t_s;           /* harness released, < 0 not yet */
+    int pattern_ok;
+    int walk_moved;
+} sim_metrics_t;
+
+typedef struct {
+    const robot_t *r;
+    sim_config_t cfg;
+    scenario_t scn;
+    sim_world_t world;
+    sim_drive_t drive[STRIDE_NUM_JOINTS];
+    int entered[STRIDE_NUM_JOINTS];  /* the drive has been in motor mode */
+    gait_t gait;
+    gait_sample_t pattern;            /* at the last step's instant */
+    sim_truth_t truth;                /* after the last step */
+    double q_rad[STRIDE_NUM_JOINTS], qd_rad_s[STRIDE_NUM_JOINTS];
+    double foot_sep_m;                /* this tick */
+    uint32_t got_mask;                /* drives with a frame for this tick */
+    int started;                      /* the controller's first frame has arrived */
+    uint8_t sync_counter;
+    uint64_t tick;
+    sim_metrics_t m;
+    sim_box_t snap[SIM_MAX_SNAPSHOTS][SIM_NUM_BODIES + STRIDE_NUM_LEGS];
+    double snap_taken_t_s[SIM_MAX_SNAPSHOTS];
+    unsigned n_snap_taken;
+} sim_t;
+
+/* Defaults: 1 ms, 2 substeps, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots. */
+void sim_default_config(sim_config_t *c);
+
+/* Build the world at the scenario's start pose (harness on), the drives, the pattern.
+ * -EINVAL bad configuration; the world's or the pattern's error otherwise. */
+int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario_t *scn);
+void sim_free(sim_t *s);
+
+/* A frame from the controller on bus `bus`. Returns 0 when a drive took it, -ENOENT when no
+ * drive on that bus is addressed (counted as foreign), or the drive's decode error (counted as
+ * bad). Never changes the state on an error. */
+int sim_rx(sim_t *s, unsigned bus, const hal_can_frame_t *f);
+
+/* Every drive has its frame for this tick. */
+int sim_ready(const sim_t *s);
+
+/* Step one tick (see above); out[0..*n) are the frames to send. Returns 0. */
+int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n);
+
+/* The SYNC to send now (bus 0): increments the counter. */
+void sim_sync_frame(sim_t *s, sim_frame_t *out);
+
+/* Every drive has been in motor mode and has left it: the run is over. */
+int sim_all_exited(const sim_t *s);
+
+/* Controller time of the state after the last step. */
+double sim_time_s(const sim_t *s);
+
+/* Outputs. The summary is one line without a newline. */
+void sim_summary(const sim_t *s, char *buf, size_t n);
+/* JSON results (stable keys); wall_s and ctrl (may be NULL) from the caller. Returns 0 or -EIO. */
+int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
+/* Trajectory CSV: header, then one row per call. */
+void sim_traj_header(FILE *f);
+void sim_traj_row(const sim_t *s, FILE *f);
+/* Robot snapshots for gnuplot (splot ... index i with lines): each box as its 12 edges. */
+int sim_write_snapshots(const sim_t *s, FILE *f);
+
+#endif /* STRIDE_SIM_H */

@@ -1,0 +1,521 @@
+/* walksim — the SIL simulator: the ODE robot, its twelve drives and IMU on CAN, the time master.
+ *
+ *   walksim --can vcan0,vcan1,vcan2,vcan3 --scenario NAME|--steps FILE --results FILE.json
+ *           [--lcm URL] [--realtime] [--rate HZ] ...
+ *   walksim --inproc --scenario NAME ...     the controller tick (ctrl.h) in this process, the
+ *                                            same frames handed over in memory, no sockets
+ *
+ * Lockstep over CAN (the contracts): before the controller's first frame, a SYNC every 20 ms of
+ * wall time and no physics. Then, per tick: wait until every drive has its frame (at most
+ * --timeout-ms, default 2000: a lockstep miss, the drives keep their last command), step the
+ * physics one period, send the replies and the IMU frames when due, then the next SYNC.
+ * --realtime paces the ticks on CLOCK_MONOTONIC instead: whatever has arrived by the tick's
+ * deadline is applied (a drive without a frame is a miss), SYNC is still sent.
+ * The run ends when every drive has left motor mode, or when nothing arrives for --idle-s
+ * (default 10 s wall; before the first frame --start-s, default 120 s), or at --max-s of
+ * simulated time.
+ *
+ * Outputs: a one-line summary on stdout; --results FILE.json (sim.h lists the keys);
+ * --traj FILE.csv every --traj-every ticks (default 10); --snap FILE robot snapshots for
+ * gnuplot at --snap-times T1,T2,... (default: 8 instants over the walk); --lcm URL publishes
+ * the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every --lcm-every ticks.
+ * Exit status: 0 the run ended with every drive out of motor mode, 1 it did not (timeout,
+ * error), 2 bad options.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <lcm/lcm.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "ctrl.h"
+#include "hal_socketcan.h"
+#include "robot.h"
+#include "scenario.h"
+#include "sim.h"
+#include "sim_io.h"
+#include "stride_sim_truth.h"
+
+#define MAX_IF_NAME 32u
+
+typedef struct {
+    const char *can_list;
+    int inproc;
+    const char *scenario;
+    const char *steps_file;
+    const char *results;
+    const char *traj;
+    unsigned traj_every;
+    const char *snap;
+    const char *snap_times;
+    const char *lcm_url;
+    unsigned lcm_every;
+    int realtime;
+    double rate_hz;
+    unsigned substeps;
+    unsigned timeout_ms;
+    double idle_s, start_s, max_s;
+    unsigned watchdog_ms;
+    int no_footsep;
+    int drive_pd;
+    int quiet;
+} opts_t;
+
+static struct {
+    opts_t o;
+    const robot_t *robot;
+    scenario_t scn;
+    sim_config_t cfg;
+    sim_t sim;
+    /* in-process controller */
+    ctrl_config_t ccfg;
+    ctrl_t ctrl;
+    /* sockets */
+    unsigned n_bus;
+    char ifname[STRIDE_MAX_BUSES][MAX_IF_NAME];
+    hal_socketcan_t sc[STRIDE_MAX_BUSES];
+    hal_can_bus_t bus[STRIDE_MAX_BUSES];
+    sim_io_stats_t io;
+    /* outputs */
+    FILE *traj;
+    lcm_t *lcm;
+} W;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: walksim (--can IF0,IF1,IF2,IF3 | --inproc) (--scenario NAME | --steps FILE)\n"
+            "               [--results FILE.json] [--traj FILE.csv] [--traj-every N]\n"
+            "               [--snap FILE] [--snap-times T1,T2,...] [--lcm URL] [--lcm-every N]\n"
+            "               [--realtime] [--rate HZ] [--substeps N] [--timeout-ms MS]\n"
+            "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
+            "               [--no-footsep] [--drive-pd] [--quiet] [--help]\n"
+            "  --can LIST      the buses, bus 0 first (SocketCAN; vcan in SIL)\n"
+            "  --inproc        run the controller tick in this process (no sockets)\n"
+            "  --scenario NAME a built-in scenario:");
+    for (const char *const *n = scenario_names(); *n; ++n) fprintf(f, " %s", *n);
+    fprintf(f, "\n"
+               "  --steps FILE    a step file (scenario.h format)\n"
+               "  --results FILE  results as JSON;  --traj FILE  trajectory CSV every N ticks (10)\n"
+               "  --snap FILE     robot snapshots (gnuplot boxes) at the given controller times\n"
+               "  --lcm URL       publish ground truth on STRIDE_SIM_TRUTH every N ticks (1)\n"
+               "  --realtime      pace on CLOCK_MONOTONIC instead of lockstep\n"
+               "  --rate HZ       tick rate (1000); --substeps N physics steps per tick (2)\n"
+               "  --timeout-ms    lockstep wait for a tick's frames (2000)\n"
+               "  --idle-s S      end when nothing arrives for S s (10); --start-s S before the\n"
+               "                  first frame (120); --max-s S simulated seconds at most (600)\n"
+               "  --watchdog-ms   drive watchdog (50);  --no-footsep  skip the foot clearance\n"
+               "  --drive-pd      (--inproc) the controller uses the drives' PD\n");
+}
+
+static int parse_uint(const char *s, unsigned lo, unsigned hi, unsigned *out)
+{
+    char *end;
+    errno = 0;
+    unsigned long v = strtoul(s, &end, 10);
+    if (errno || end == s || *end || v < lo || v > hi || s[0] == '-') return -EINVAL;
+    *out = (unsigned)v;
+    return 0;
+}
+
+static int parse_double(const char *s, double lo, double hi, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi) return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+static int parse_args(int argc, char **argv, opts_t *o)
+{
+    memset(o, 0, sizeof *o);
+    o->traj_every = 10;
+    o->lcm_every = 1;
+    o->rate_hz = 1000.0;
+    o->substeps = 2;
+    o->timeout_ms = 2000;
+    o->idle_s = 10.0;
+    o->start_s = 120.0;
+    o->max_s = 600.0;
+    o->watchdog_ms = 50;
+    for (int i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int err = 0, takes = 1;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            exit(0);
+        } else if (!strcmp(a, "--inproc")) { o->inproc = 1; takes = 0; }
+        else if (!strcmp(a, "--realtime")) { o->realtime = 1; takes = 0; }
+        else if (!strcmp(a, "--no-footsep")) { o->no_footsep = 1; takes = 0; }
+        else if (!strcmp(a, "--drive-pd")) { o->drive_pd = 1; takes = 0; }
+        else if (!strcmp(a, "--quiet")) { o->quiet = 1; takes = 0; }
+        else if (!v) err = -EINVAL;
+        else if (!strcmp(a, "--can")) o->can_list = v;
+        else if (!strcmp(a, "--scenario")) o->scenario = v;
+        else if (!strcmp(a, "--steps")) o->steps_file = v;
+        else if (!strcmp(a, "--results")) o->results = v;
+        else if (!strcmp(a, "--traj")) o->traj = v;
+        else if (!strcmp(a, "--traj-every")) err = parse_uint(v, 1, 1000000, &o->traj_every);
+        else if (!strcmp(a, "--snap")) o->snap = v;
+        else if (!strcmp(a, "--snap-times")) o->snap_times = v;
+        else if (!strcmp(a, "--lcm")) o->lcm_url = v;
+        else if (!strcmp(a, "--lcm-every")) err = parse_uint(v, 1, 1000000, &o->lcm_every);
+        else if (!strcmp(a, "--rate")) err = parse_double(v, 50.0, 20000.0, &o->rate_hz);
+        else if (!strcmp(a, "--substeps")) err = parse_uint(v, 1, 100, &o->substeps);
+        else if (!strcmp(a, "--timeout-ms")) err = parse_uint(v, 1, 600000, &o->timeout_ms);
+        else if (!strcmp(a, "--idle-s")) err = parse_double(v, 0.01, 86400.0, &o->idle_s);
+        else if (!strcmp(a, "--start-s")) err = parse_double(v, 0.01, 86400.0, &o->start_s);
+        else if (!strcmp(a, "--max-s")) err = parse_double(v, 0.001, 86400.0, &o->max_s);
+        else if (!strcmp(a, "--watchdog-ms")) err = parse_uint(v, 1, 60000, &o->watchdog_ms);
+        else {
+            fprintf(stderr, "walksim: unknown option %s (see --help)\n", a);
+            return -EINVAL;
+        }
+        if (err) {
+            fprintf(stderr, "walksim: bad or missing value for %s (see --help)\n", a);
+            return -EINVAL;
+        }
+        i += takes;
+    }
+    if (!o->inproc == !o->can_list) {
+        fprintf(stderr, "walksim: give exactly one of --can LIST and --inproc\n");
+        return -EINVAL;
+    }
+    if (!o->scenario == !o->steps_file) {
+        fprintf(stderr, "walksim: give exactly one of --scenario NAME and --steps FILE\n");
+        return -EINVAL;
+    }
+    if (o->inproc && o->realtime) {
+        fprintf(stderr, "walksim: --realtime needs --can\n");
+        return -EINVAL;
+    }
+    return 0;
+}
+
+static int load_scenario(void)
+{
+    if (W.o.steps_file) {
+        static char text[65536];
+        uint32_t line = 0;
+        FILE *f = fopen(W.o.steps_file, "r");
+        if (!f) {
+            fprintf(stderr, "walksim: cannot open %s: %s\n", W.o.steps_file, strerror(errno));
+            return -ENOENT;
+        }
+        size_t n = fread(text, 1, sizeof text, f);
+        int rerr = ferror(f);
+        fclose(f);
+        if (rerr || n == sizeof text) {
+            fprintf(stderr, "walksim: %s: %s\n", W.o.steps_file, rerr ? "read error" : "too long (64 KiB at most)");
+            return -EINVAL;
+        }
+        int err = scenario_parse_steps(text, (uint32_t)n, &W.scn, &line);
+        if (err) {
+            fprintf(stderr, "walksim: %s line %u: %s\n", W.o.steps_file, (unsigned)line,
+                    err == -ERANGE ? "value beyond the gait limits" : err == -ENOSPC ? "too many steps" : "bad line");
+            return err;
+        }
+        return 0;
+    }
+    if (scenario_by_name(W.o.scenario, &W.scn) != 0) {
+        fprintf(stderr, "walksim: unknown scenario %s (known:", W.o.scenario);
+        for (const char *const *n = scenario_names(); *n; ++n) fprintf(stderr, " %s", *n);
+        fprintf(stderr, ")\n");
+        return -ENOENT;
+    }
+    return 0;
+}
+
+/* Snapshot instants: the option's list, or 8 over the planned walk. */
+static int snap_times(sim_config_t *c)
+{
+    if (W.o.snap_times) {
+        const char *p = W.o.snap_times;
+        c->n_snap = 0;
+        while (*p) {
+            char *end;
+            double t = strtod(p, &end);
+            if (end == p || !isfinite(t) || t < 0.0 || c->n_snap >= SIM_MAX_SNAPSHOTS ||
+                (c->n_snap && t <= c->snap_t_s[c->n_snap - 1])) {
+                fprintf(stderr, "walksim: --snap-times wants up to %u increasing times >= 0\n", SIM_MAX_SNAPSHOTS);
+                return -EINVAL;
+            }
+            c->snap_t_s[c->n_snap++] = t;
+            p = end;
+            if (*p == ',') p++;
+            else if (*p) {
+                fprintf(stderr, "walksim: --snap-times: bad list\n");
+                return -EINVAL;
+            }
+        }
+        return 0;
+    }
+    double walk = (double)W.scn.n_steps * (W.scn.gait.t_single_s + W.scn.gait.t_double_s);
+    if (!(walk > 0.0)) walk = W.scn.t_rest_s;
+    c->n_snap = 8;
+    for (unsigned i = 0; i < c->n_snap; ++i) c->snap_t_s[i] = W.scn.t_walk_s + walk * (double)i / 7.0;
+    return 0;
+}
+
+/* ---- outputs per tick --------------------------------------------------------------------- */
+static void publish_truth(void)
+{
+    const sim_t *s = &W.sim;
+    const sim_truth_t *t = &s->truth;
+    stride_sim_truth m;
+    memset(&m, 0, sizeof m);
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    m.utime = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+    m.tick = (int64_t)s->tick;
+    m.t_s = sim_time_s(s);
+    for (int i = 0; i < 3; ++i) {
+        m.pelvis_m[i] = t->pelvis_m[i];
+        m.com_m[i] = t->com_m[i];
+        m.com_vel_mps[i] = t->com_vel_mps[i];
+        m.com_pattern_m[i] = s->pattern.com_m[i];
+    }
+    for (int i = 0; i < 4; ++i) m.pelvis_quat[i] = t->pelvis_quat[i];
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        for (int i = 0; i < 3; ++i) {
+            m.foot_m[l][i] = t->sole_m[l][i];
+            m.force_N[l][i] = t->foot_force_N[l][i];
+        }
+        m.foot_m[l][3] = t->foot_yaw_rad[l];
+        m.contact[l] = (int8_t)(t->foot_contact[l] > 0);
+    }
+    m.min_foot_sep_m = isfinite(s->m.foot_sep_min_m) ? s->m.foot_sep_min_m : -1.0;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        m.q_rad[j] = s->q_rad[j];
+        m.tau_Nm[j] = s->drive[j].tau_Nm;
+    }
+    stride_sim_truth_publish(W.lcm, "STRIDE_SIM_TRUTH", &m);
+}
+
+static void after_step(void)
+{
+    if (W.traj && W.sim.tick % W.o.traj_every == 0) sim_traj_row(&W.sim, W.traj);
+    if (W.lcm && W.sim.tick % W.o.lcm_every == 0) publish_truth();
+}
+
+/* ---- in process ------------------------------------------------------------------------------ */
+static sim_inproc_t IP;
+
+static void on_step(void *user, const sim_t *s)
+{
+    (void)user;
+    (void)s;
+    after_step();
+}
+
+static int run_inproc(void)
+{
+    ctrl_default_config(&W.ccfg);
+    W.ccfg.period_s = W.cfg.period_s;
+    W.ccfg.drive_pd = W.o.drive_pd;
+    int err = ctrl_init(&W.ctrl, &W.ccfg, W.robot, &W.scn);
+    if (err) {
+        fprintf(stderr, "walksim: the controller cannot plan %s: %s\n", W.scn.name, strerror(-err));
+        return 1;
+    }
+    err = sim_inproc_run(&IP, &W.sim, &W.ctrl, W.o.max_s, on_step, NULL);
+    if (err) fprintf(stderr, "walksim: in-process run: %s\n", strerror(-err));
+    if (!W.o.quiet)
+        fprintf(stderr, "walksim: controller ended in %s, fault %s; controller %.3f s of %.3f s wall\n",
+                ctrl_mode_name(W.ctrl.mode), ctrl_fault_name(W.ctrl.fault), IP.ctrl_wall_s, IP.wall_s);
+    W.io = IP.st;
+    return err ? 1 : 0;
+}
+
+/* ---- over CAN ------------------------------------------------------------------------------ */
+static int open_buses(void)
+{
+    const char *p = W.o.can_list;
+    W.n_bus = 0;
+    while (*p) {
+        const char *c = strchr(p, ',');
+        size_t len = c ? (size_t)(c - p) : strlen(p);
+        if (len == 0 || len >= MAX_IF_NAME || W.n_bus >= STRIDE_MAX_BUSES) {
+            fprintf(stderr, "walksim: --can wants 1..%u interface names separated by commas\n", STRIDE_MAX_BUSES);
+            return -EINVAL;
+        }
+        memcpy(W.ifname[W.n_bus], p, len);
+        W.ifname[W.n_bus][len] = 0;
+        W.n_bus++;
+        p += len;
+        if (*p == ',') p++;
+    }
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
+        if (W.robot->joint[j].drive.bus >= W.n_bus) {
+            fprintf(stderr, "walksim: joint %s is on bus %u but only %u buses were given\n",
+                    W.robot->joint[j].name, W.robot->joint[j].drive.bus, W.n_bus);
+            return -EINVAL;
+        }
+    for (unsigned b = 0; b < W.n_bus; ++b) {
+        hal_can_config_t cfg;
+        memset(&cfg, 0, sizeof cfg);
+        cfg.ifname = W.ifname[b];
+        cfg.bitrate_bps = 1000000u;
+        memset(&W.sc[b], 0, sizeof W.sc[b]);
+        W.bus[b].ops = &hal_socketcan_ops;
+        W.bus[b].ctx = &W.sc[b];
+        int err = W.bus[b].ops->open(W.bus[b].ctx, &cfg);
+        if (err) {
+            fprintf(stderr, "walksim: cannot open %s: %s\n", W.ifname[b], strerror(-err));
+            for (unsigned i = 0; i < b; ++i) W.bus[i].ops->close(W.bus[i].ctx);
+            W.n_bus = 0;
+            return err;
+        }
+    }
+    return 0;
+}
+
+static void close_buses(void)
+{
+    for (unsigned b = 0; b < W.n_bus; ++b) W.bus[b].ops->close(W.bus[b].ctx);
+    W.n_bus = 0;
+}
+
+/* Wait up to wait_s for a frame on any bus; take every waiting frame. Returns frames taken. */
+static unsigned wait_frames(double wait_s)
+{
+    hal_socketcan_t *ptr[STRIDE_MAX_BUSES];
+    uint32_t ready = 0;
+    for (unsigned b = 0; b < W.n_bus; ++b) ptr[b] = &W.sc[b];
+    int r = hal_socketcan_wait(ptr, W.n_bus, (int64_t)(wait_s * 1e9), &ready);
+    if (r <= 0) return 0;
+    return sim_io_drain(&W.sim, W.bus, W.n_bus, 0, &W.io);
+}
+
+static int run_can(void)
+{
+    sim_frame_t out[SIM_MAX_OUT], sync;
+    /* before the controller's first frame: SYNC every 20 ms, no physics */
+    double t0 = now_s();
+    while (!W.sim.started) {
+        sim_sync_frame(&W.sim, &sync);
+        sim_io_send(W.bus, W.n_bus, &sync, 1, &W.io);
+        wait_frames(0.020);
+        if (now_s() - t0 > W.o.start_s) {
+            fprintf(stderr, "walksim: no frame from the controller in %.0f s\n", W.o.start_s);
+            return 1;
+        }
+    }
+    double last_rx = now_s();
+    double period = W.cfg.period_s, t_next = now_s() + period;
+    while (!sim_all_exited(&W.sim) && sim_time_s(&W.sim) < W.o.max_s) {
+        if (W.o.realtime) {
+            double left;
+            while ((left = t_next - now_s()) > 0.0) {
+                if (wait_frames(left) > 0) last_rx = now_s();
+            }
+            t_next += period;
+        } else {
+            double t_wait = now_s();
+            while (!sim_ready(&W.sim)) {
+                double left = W.o.timeout_ms * 1e-3 - (now_s() - t_wait);
+                if (left <= 0.0) break;
+                if (wait_frames(left) > 0) last_rx = now_s();
+            }
+        }
+        unsigned n = 0;
+        sim_step(&W.sim, out, &n);
+        sim_io_send(W.bus, W.n_bus, out, n, &W.io);
+        after_step();
+        if (now_s() - last_rx > W.o.idle_s) {
+            fprintf(stderr, "walksim: nothing from the controller for %.1f s: ending\n", W.o.idle_s);
+            return 1;
+        }
+    }
+    /* the controller may still wait for its last SYNC answers: drain what is left */
+    sim_io_drain(&W.sim, W.bus, W.n_bus, 0, &W.io);
+    return sim_all_exited(&W.sim) ? 0 : 1;
+}
+
+int main(int argc, char **argv)
+{
+    if (parse_args(argc, argv, &W.o) != 0) return 2;
+    W.robot = robot_table();
+    if (load_scenario() != 0) return 2;
+    sim_default_config(&W.cfg);
+    W.cfg.period_s = 1.0 / W.o.rate_hz;
+    W.cfg.substeps = W.o.substeps;
+    W.cfg.watchdog_ticks = (uint32_t)ceil(W.o.watchdog_ms * 1e-3 / W.cfg.period_s);
+    W.cfg.footsep = !W.o.no_footsep;
+    if (W.o.snap && snap_times(&W.cfg) != 0) return 2;
+    int err = sim_init(&W.sim, &W.cfg, W.robot, &W.scn);
+    if (err) {
+        fprintf(stderr, "walksim: cannot build the simulation: %s\n", strerror(-err));
+        return 1;
+    }
+    if (!W.sim.m.pattern_ok) fprintf(stderr, "walksim: warning: the scenario's pattern cannot be planned\n");
+    if (W.o.traj) {
+        W.traj = fopen(W.o.traj, "w");
+        if (!W.traj) {
+            fprintf(stderr, "walksim: cannot write %s: %s\n", W.o.traj, strerror(errno));
+            return 1;
+        }
+        sim_traj_header(W.traj);
+    }
+    if (W.o.lcm_url) {
+        W.lcm = lcm_create(W.o.lcm_url);
+        if (!W.lcm) {
+            fprintf(stderr, "walksim: cannot open LCM %s\n", W.o.lcm_url);
+            return 1;
+        }
+    }
+    int rc;
+    double t0 = now_s();
+    if (W.o.inproc) {
+        rc = run_inproc();
+    } else {
+        if (open_buses() != 0) return 1;
+        rc = run_can();
+        close_buses();
+    }
+    double wall = now_s() - t0;
+    if (!sim_all_exited(&W.sim)) rc = 1;
+
+    char line[512];
+    sim_summary(&W.sim, line, sizeof line);
+    printf("%s\n", line);
+    if (!W.o.quiet)
+        fprintf(stderr, "walksim: %.3f s simulated in %.3f s wall (x%.2f), ODE %.0f%%, tx failed %llu, rx failed %llu\n",
+                sim_time_s(&W.sim), wall, wall > 0 ? sim_time_s(&W.sim) / wall : 0.0,
+                wall > 0 ? 100.0 * W.sim.world.ode_wall_s / wall : 0.0, (unsigned long long)W.io.tx_failed,
+                (unsigned long long)W.io.rx_failed);
+    if (W.o.results) {
+        FILE *f = fopen(W.o.results, "w");
+        if (!f || sim_write_results(&W.sim, f, W.o.inproc ? "inproc" : W.o.realtime ? "realtime" : "lockstep", wall) != 0) {
+            fprintf(stderr, "walksim: cannot write %s\n", W.o.results);
+            rc = 1;
+        }
+        if (f) fclose(f);
+    }
+    if (W.o.snap) {
+        FILE *f = fopen(W.o.snap, "w");
+        if (!f || sim_write_snapshots(&W.sim, f) != 0) {
+            fprintf(stderr, "walksim: cannot write %s\n", W.o.snap);
+            rc = 1;
+        }
+        if (f) fclose(f);
+    }
+    if (W.traj) fclose(W.traj);
+    if (W.lcm) lcm_destroy(W.lcm);
+    sim_free(&W.sim);
+    return rc;
+}

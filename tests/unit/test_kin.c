@@ -627,6 +627,146 @@ START_TEST(test_rates_fd)
 }
 END_TEST
 
+
+/* The gravity model against virtual work: with the pelvis held, the holding torques are the
+ * gradient of V(q) = sum m_i g z_i - sum_l F_l . p_l(q) (p_l a point fixed in foot l where its
+ * ground force acts), taken by central differences of the reference FK. */
+static double ref_potential(const robot_t *rb, const kin_pose_t *pelvis, const double q[12],
+                            double F[2][3], double p_local[2][3])
+{
+    double V = 0.0;
+    for (int l = 0; l < 2; l++) {
+        tf_t fr[7];
+        ref_leg_fk(rb, l, pelvis, &q[l * 6], fr);
+        double ys = (l == 0) ? 1.0 : -1.0;
+        for (int k = 0; k < 6; k++) {
+            const robot_link_t *ln = &rb->leg[k];
+            double c[3] = { ln->com_m[0], ys * ln->com_m[1], ln->com_m[2] };
+            double z = fr[k].m[2][3] + fr[k].m[2][0] * c[0] + fr[k].m[2][1] * c[1] +
+                       fr[k].m[2][2] * c[2];
+            V += ln->mass_kg * 9.80665 * z;
+        }
+        for (int i = 0; i < 3; i++) {
+            double pw = fr[5].m[i][3] + fr[5].m[i][0] * p_local[l][0] +
+                        fr[5].m[i][1] * p_local[l][1] + fr[5].m[i][2] * p_local[l][2];
+            V -= F[l][i] * pw;
+        }
+    }
+    return V;
+}
+
+/* p_local: the world point w expressed in foot l's frame at q */
+static void foot_local(const robot_t *rb, const kin_pose_t *pelvis, const double q[12], int l,
+                       const double w[3], double out[3])
+{
+    tf_t fr[7];
+    ref_leg_fk(rb, l, pelvis, &q[l * 6], fr);
+    double d[3] = { w[0] - fr[5].m[0][3], w[1] - fr[5].m[1][3], w[2] - fr[5].m[2][3] };
+    for (int i = 0; i < 3; i++) {
+        out[i] = fr[5].m[0][i] * d[0] + fr[5].m[1][i] * d[1] + fr[5].m[2][i] * d[2];
+    }
+}
+
+START_TEST(test_gravity_virtual_work)
+{
+    const robot_t *rb = robot_table();
+    kin_pose_t pelvis;
+    make_pose(&pelvis, 0.03, 0.01, 0.65, 0.04, -0.03, 0.2);
+    const double q[12] = { 0.1, 0.05, -0.5, 0.9, -0.35, -0.04, 0.15, -0.02, -0.2, 0.6, -0.4, 0.03 };
+    const double M = 56.0, g = 9.80665;
+    for (int c = 0; c < 4; c++) {
+        unsigned support = (c == 3) ? 0u : (unsigned)(c % 3);
+        const double acc[3] = { 0.8, -0.5, 0.3 };
+        const double *accp = (c == 3) ? acc : NULL;
+        double sole[2][3];
+        for (int l = 0; l < 2; l++) {
+            tf_t fr[7];
+            ref_leg_fk(rb, l, &pelvis, &q[l * 6], fr);
+            for (int i = 0; i < 3; i++) {
+                sole[l][i] = fr[6].m[i][3];
+            }
+        }
+        double zmp[2];
+        double F[2][3] = { { 0 } }, pw[2][3];
+        double Ft[3] = { accp ? M * acc[0] : 0.0, accp ? M * acc[1] : 0.0,
+                         M * g + (accp ? M * acc[2] : 0.0) };
+        if (support == 0u) {
+            /* 30% of the way from the left sole centre to the right one, plus an offset
+             * perpendicular to the segment (ignored by the split) */
+            double dx = sole[1][0] - sole[0][0], dy = sole[1][1] - sole[0][1];
+            zmp[0] = sole[0][0] + 0.3 * dx - 0.02 * dy;
+            zmp[1] = sole[0][1] + 0.3 * dy + 0.02 * dx;
+            for (int i = 0; i < 3; i++) {
+                F[0][i] = 0.7 * Ft[i];
+                F[1][i] = 0.3 * Ft[i];
+                pw[0][i] = sole[0][i];
+                pw[1][i] = sole[1][i];
+            }
+        } else {
+            int sl = (int)support - 1;
+            zmp[0] = sole[sl][0] + 0.03;
+            zmp[1] = sole[sl][1] - 0.01;
+            for (int i = 0; i < 3; i++) {
+                F[sl][i] = Ft[i];
+                pw[sl][i] = sole[sl][i];
+                pw[1 - sl][i] = sole[1 - sl][i];
+            }
+            pw[sl][0] = zmp[0];
+            pw[sl][1] = zmp[1];
+        }
+        double pl[2][3];
+        foot_local(rb, &pelvis, q, 0, pw[0], pl[0]);
+        foot_local(rb, &pelvis, q, 1, pw[1], pl[1]);
+        double tau[12];
+        ck_assert_int_eq(kin_gravity_torques(rb, &pelvis, q, support, zmp, accp, tau), 0);
+        for (int j = 0; j < 12; j++) {
+            double qp[12], qm[12];
+            memcpy(qp, q, sizeof qp);
+            memcpy(qm, q, sizeof qm);
+            const double h = 1e-6;
+            qp[j] += h;
+            qm[j] -= h;
+            double grad = (ref_potential(rb, &pelvis, qp, F, pl) - ref_potential(rb, &pelvis, qm, F, pl)) /
+                          (2.0 * h);
+            ck_assert_msg(fabs(tau[j] - grad) < 1e-5, "case %d joint %d: %g vs %g", c, j, tau[j], grad);
+        }
+    }
+}
+END_TEST
+
+/* Standing on the left leg in the walking posture, ZMP under the ankle: the knee must push
+ * the bend open (negative) by about the weight above it times the horizontal lever of the
+ * knee from the ankle (0.3 sin a); the unloaded right knee only holds its shank and foot. */
+START_TEST(test_gravity_walking_posture)
+{
+    const robot_t *rb = robot_table();
+    kin_pose_t pelvis;
+    make_pose(&pelvis, 0.0, 0.0, rb->stand_pelvis_z_m, 0.0, 0.0, 0.0);
+    double a = 0.5 * rb->stand_knee_rad;
+    double q[12] = { 0, 0, -a, 2 * a, -a, 0, 0, 0, -a, 2 * a, -a, 0 };
+    double zmp[2] = { 0.0, 0.06 };
+    double tau[12];
+    ck_assert_int_eq(kin_gravity_torques(rb, &pelvis, q, 1u, zmp, NULL, tau), 0);
+    /* left knee: ground force 56 g at lever 0.3 sin a, less the shank's and foot's own weight
+     * (shank COM at lever 0.15 sin a, ankle and foot at 0.3 sin a from the knee) */
+    double g = 9.80665, lv = 0.3 * sin(a);
+    double expect = -(56.0 * g * lv - 4.0 * g * 0.5 * lv - 6.0 * g * lv);
+    ck_assert_double_eq_tol(tau[3], expect, 1e-9);
+    /* right knee, unloaded: holds the shank (COM 0.15 sin a behind... the knee) and foot */
+    ck_assert_double_eq_tol(tau[9], 4.0 * g * 0.5 * lv + 6.0 * g * lv, 1e-9);
+    /* the ZMP right under the ankle: no ankle pitch / roll torque from the ground, only the
+     * foot's own weight, which sits straight under the ankle: zero */
+    ck_assert_double_eq_tol(tau[4], 0.0, 1e-9);
+    ck_assert_double_eq_tol(tau[5], 0.0, 1e-9);
+
+    double bad[2] = { NAN, 0.0 }, keep[12];
+    memcpy(keep, tau, sizeof keep);
+    ck_assert_int_eq(kin_gravity_torques(rb, &pelvis, q, 1u, bad, NULL, tau), -EINVAL);
+    ck_assert_int_eq(kin_gravity_torques(rb, &pelvis, q, 3u, zmp, NULL, tau), -EINVAL);
+    ck_assert_mem_eq(tau, keep, sizeof keep);
+}
+END_TEST
+
 static Suite *kin_suite(void)
 {
     Suite *s = suite_create("kin");
@@ -642,6 +782,8 @@ static Suite *kin_suite(void)
     tcase_add_test(tc, test_track_warm_sweep);
     tcase_add_test(tc, test_track_rejects_and_clamps);
     tcase_add_test(tc, test_rates_fd);
+    tcase_add_test(tc, test_gravity_virtual_work);
+    tcase_add_test(tc, test_gravity_walking_posture);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -575,7 +575,12 @@ START_TEST(test_track_rejects_and_clamps)
     b.sole[1].R.m[0][1] = 0.5;
     ck_assert_int_eq(kin_track_com(&tr, rb, &b, &s), -EINVAL);
     ck_assert_uint_eq(tr.stats.rejects, 3u);
-    ck_assert_mem_eq(&s, &keep, sizeof s);
+    /* out untouched (fields compared: the struct has padding) */
+    ck_assert_mem_eq(s.q_rad, keep.q_rad, sizeof s.q_rad);
+    ck_assert_mem_eq(s.pelvis.p_m, keep.pelvis.p_m, sizeof s.pelvis.p_m);
+    ck_assert_mem_eq(&s.pelvis.R, &keep.pelvis.R, sizeof s.pelvis.R);
+    ck_assert_mem_eq(s.com_m, keep.com_m, sizeof s.com_m);
+    ck_assert_uint_eq(s.flags, keep.flags);
 
     /* the COM 1 m ahead of the feet: legs stretched, flagged, counted, finite */
     b = t;

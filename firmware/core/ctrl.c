@@ -309,7 +309,7 @@ static void advance_mode(ctrl_t *c)
             for (j = 0; j < STRIDE_NUM_JOINTS; j++) c->q_start_rad[j] = c->joint[j].q_rad;
             enter_mode(c, CTRL_MODE_STAND);
             c->have_ref = 0u;
-        } else if (c->t_s >= c->scn.t_enable_s) {
+        } else if (c->t_s >= c->scn.t_enable_s - 1e-9) {
             latch(c, CTRL_FAULT_ENABLE_TIMEOUT, missing,
                   (int)c->robot->joint[missing].drive.bus, c->t_s);
         }

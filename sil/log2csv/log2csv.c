@@ -93,9 +93,11 @@ static const field_t can_stats_f[] = {
     FA(can_stats, tx_frames, F_I64, 4), FA(can_stats, tx_busy, F_I64, 4),
     FA(can_stats, tx_errors, F_I64, 4), FA(can_stats, rx_frames, F_I64, 4),
     FA(can_stats, rx_dropped, F_I64, 4), FA(can_stats, rx_errors, F_I64, 4),
-    FA(can_stats, rx_rejected, F_I64, 4), FA(can_stats, err_frames, F_I64, 4),
-    FA(can_stats, bus_off, F_I64, 4), FA(can_stats, state, F_I32, 4),
-    FA(can_stats, load_worst, F_F64, 4), FA(can_stats, load_measured, F_F64, 4),
+    FA(can_stats, tx_failed, F_I64, 4), FA(can_stats, rx_failed, F_I64, 4),
+    FA(can_stats, err_frames, F_I64, 4), FA(can_stats, bus_off, F_I64, 4),
+    FA(can_stats, state, F_I32, 4), FA(can_stats, load_worst, F_F64, 4),
+    FA(can_stats, load_measured, F_F64, 4), FS(can_stats, rx_garbage, F_I64),
+    FS(can_stats, rx_err_frames, F_I64),
 };
 static const field_t event_f[] = {
     FS(event, utime, F_I64), FS(event, tick, F_I64), FS(event, t_s, F_F64),

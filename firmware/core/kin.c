@@ -17,8 +17,6 @@
 #include <math.h>
 #include <stddef.h>
 
-#define PI 3.14159265358979323846
-
 /* ---- small linear algebra ---------------------------------------------------------------- */
 
 static void rot_identity(kin_rot_t *R)
@@ -131,17 +129,6 @@ static double clampd(double x, double lo, double hi)
     return x < lo ? lo : (x > hi ? hi : x);
 }
 
-/* Wrap an angle to [-pi, pi]. */
-static double wrap_pi(double a)
-{
-    if (a > PI) {
-        a -= 2.0 * PI;
-    } else if (a < -PI) {
-        a += 2.0 * PI;
-    }
-    return a;
-}
-
 /* y of a leg-table vector, mirrored for the right leg. */
 static double side_y(robot_leg_t leg, double y)
 {
@@ -158,8 +145,10 @@ void kin_rot_rpy(double roll_rad, double pitch_rad, double yaw_rad, kin_rot_t *R
 
 /* ---- forward kinematics -------------------------------------------------------------------- */
 
-static void leg_fk_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
-                        const double q[STRIDE_JOINTS_PER_LEG], kin_leg_frames_t *out)
+/* FK from the cosines c[k] and sines s[k] of the six joint angles. */
+static void leg_fk_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
+                      const double c[STRIDE_JOINTS_PER_LEG], const double s[STRIDE_JOINTS_PER_LEG],
+                      kin_leg_frames_t *out)
 {
     kin_rot_t Rl;
     kin_rot_t *R = &Rl;
@@ -174,11 +163,11 @@ static void leg_fk_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pe
     rot_copy(R, &pelvis->R);
 
     /* hip yaw, roll, pitch at the hip point */
-    rot_post_z(R, cos(q[ROBOT_HIP_YAW]), sin(q[ROBOT_HIP_YAW]));
+    rot_post_z(R, c[ROBOT_HIP_YAW], s[ROBOT_HIP_YAW]);
     rot_copy(&out->link[0].R, R);
-    rot_post_x(R, cos(q[ROBOT_HIP_ROLL]), sin(q[ROBOT_HIP_ROLL]));
+    rot_post_x(R, c[ROBOT_HIP_ROLL], s[ROBOT_HIP_ROLL]);
     rot_copy(&out->link[1].R, R);
-    rot_post_y(R, cos(q[ROBOT_HIP_PITCH]), sin(q[ROBOT_HIP_PITCH]));
+    rot_post_y(R, c[ROBOT_HIP_PITCH], s[ROBOT_HIP_PITCH]);
     rot_copy(&out->link[2].R, R);
     for (unsigned i = 0; i < 3u; i++) {
         out->link[0].p_m[i] = hip[i];
@@ -191,7 +180,7 @@ static void leg_fk_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pe
     for (unsigned i = 0; i < 3u; i++) {
         knee[i] = hip[i] - rb->thigh_m * R->m[i][2];
     }
-    rot_post_y(R, cos(q[ROBOT_KNEE]), sin(q[ROBOT_KNEE]));
+    rot_post_y(R, c[ROBOT_KNEE], s[ROBOT_KNEE]);
     rot_copy(&out->link[3].R, R);
 
     double ankle[3];
@@ -199,9 +188,9 @@ static void leg_fk_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pe
         out->link[3].p_m[i] = knee[i];
         ankle[i] = knee[i] - rb->shank_m * R->m[i][2];
     }
-    rot_post_y(R, cos(q[ROBOT_ANKLE_PITCH]), sin(q[ROBOT_ANKLE_PITCH]));
+    rot_post_y(R, c[ROBOT_ANKLE_PITCH], s[ROBOT_ANKLE_PITCH]);
     rot_copy(&out->link[4].R, R);
-    rot_post_x(R, cos(q[ROBOT_ANKLE_ROLL]), sin(q[ROBOT_ANKLE_ROLL]));
+    rot_post_x(R, c[ROBOT_ANKLE_ROLL], s[ROBOT_ANKLE_ROLL]);
     rot_copy(&out->link[5].R, R);
     rot_copy(&out->sole.R, R);
 
@@ -212,6 +201,17 @@ static void leg_fk_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pe
         out->link[5].p_m[i] = ankle[i];
         out->sole.p_m[i] = ankle[i] + d[i];
     }
+}
+
+static void leg_fk_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
+                        const double q[STRIDE_JOINTS_PER_LEG], kin_leg_frames_t *out)
+{
+    double c[STRIDE_JOINTS_PER_LEG], s[STRIDE_JOINTS_PER_LEG];
+    for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
+        c[k] = cos(q[k]);
+        s[k] = sin(q[k]);
+    }
+    leg_fk_cs(rb, leg, pelvis, c, s, out);
 }
 
 static int leg_ok(robot_leg_t leg)
@@ -239,9 +239,33 @@ int kin_leg_fk(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
 
 /* ---- inverse kinematics -------------------------------------------------------------------- */
 
-/* IK without input checks (the callers check). Writes q, returns KIN_FLAG_* bits. */
+/* The hip-ankle distances the leg can take: from the knee's upper limit (shortest) to the
+ * smaller of max_hip_ankle_m and the knee's lower limit. */
+static void leg_reach(const robot_t *rb, robot_leg_t leg, double *c_min, double *c_max)
+{
+    const double A = rb->thigh_m, B = rb->shank_m;
+    const robot_joint_t *knee = &rb->joint[robot_joint_index(leg, ROBOT_KNEE)];
+    *c_min = sqrt(fmax(0.0, A * A + B * B + 2.0 * A * B * cos(knee->q_max_rad)));
+    *c_max = sqrt(fmax(0.0, A * A + B * B + 2.0 * A * B * cos(knee->q_min_rad)));
+    if (rb->max_hip_ankle_m < *c_max) {
+        *c_max = rb->max_hip_ankle_m;
+    }
+}
+
+/* x / n, or `fallback` when n is too small to divide by. */
+static double ratio(double x, double n, double fallback)
+{
+    return n > 1e-12 ? x / n : fallback;
+}
+
+/* IK without input checks (the callers check). Writes the cosines c / sines s of the angles
+ * (for leg_fk_cs / leg_com_cs, so that FK after IK needs no trigonometry) and, when q is not
+ * NULL, the angles themselves, clamped to the joint limits (c, s follow the clamp). Without q
+ * the joint limits are not applied (COM tracking's inner iterations). Returns KIN_FLAG_* bits. */
 static unsigned leg_ik_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
-                            const kin_pose_t *sole, double q[STRIDE_JOINTS_PER_LEG])
+                            const kin_pose_t *sole, double c_min, double c_max,
+                            double q[STRIDE_JOINTS_PER_LEG], double c[STRIDE_JOINTS_PER_LEG],
+                            double s[STRIDE_JOINTS_PER_LEG])
 {
     unsigned flags = 0;
     const double A = rb->thigh_m, B = rb->shank_m;
@@ -268,12 +292,7 @@ static unsigned leg_ik_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t
     mat_t_vec(&sole->R, d, r);
     double C = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
 
-    /* reach: between the knee's upper limit (shortest) and max_hip_ankle_m / its lower limit */
-    double c_min = sqrt(fmax(0.0, A * A + B * B + 2.0 * A * B * cos(jt[ROBOT_KNEE].q_max_rad)));
-    double c_max = sqrt(fmax(0.0, A * A + B * B + 2.0 * A * B * cos(jt[ROBOT_KNEE].q_min_rad)));
-    if (rb->max_hip_ankle_m < c_max) {
-        c_max = rb->max_hip_ankle_m;
-    }
+    /* reach: move the ankle along the hip-ankle line into [c_min, c_max] */
     if (C > c_max || C < c_min) {
         double Cn = clampd(C, c_min, c_max);
         if (C > 1e-12) {
@@ -289,37 +308,61 @@ static unsigned leg_ik_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t
         flags |= KIN_FLAG_REACH;
     }
 
-    double ck = clampd((C * C - A * A - B * B) / (2.0 * A * B), -1.0, 1.0);
-    double q3 = acos(ck);
-    double s3 = sin(q3);
-    double vx = -A * s3, vz = B + A * ck;
-    double q5 = atan2(r[1], r[2]);
-    double q4 = wrap_pi(atan2(vx, vz) - atan2(r[0], sqrt(r[1] * r[1] + r[2] * r[2])));
+    /* knee (0..pi, so its sine is the positive root) */
+    double c3 = clampd((C * C - A * A - B * B) / (2.0 * A * B), -1.0, 1.0);
+    double s3 = sqrt(fmax(0.0, 1.0 - c3 * c3));
+
+    /* ankle roll: r_y = sin q5 w_z, r_z = cos q5 w_z with w_z > 0 */
+    double wz = sqrt(r[1] * r[1] + r[2] * r[2]);
+    double c5 = ratio(r[2], wz, 1.0), s5 = ratio(r[1], wz, 0.0);
+
+    /* ankle pitch: the x-z angle of v = (-A s3, B + A c3) less that of w = (r_x, w_z) */
+    double vx = -A * s3, vz = B + A * c3;
+    double nvw = sqrt(vx * vx + vz * vz) * sqrt(r[0] * r[0] + wz * wz);
+    double c4 = ratio(vz * wz + vx * r[0], nvw, 1.0);
+    double s4 = ratio(vx * wz - vz * r[0], nvw, 0.0);
+    double c34 = c3 * c4 - s3 * s4, s34 = s3 * c4 + c3 * s4;
 
     /* hip: M = R_pelvis^T R_foot Rx(-q5) Ry(-(q3 + q4)) */
     kin_rot_t F, Mr;
     rot_copy(&F, &sole->R);
-    rot_post_x(&F, cos(q5), -sin(q5));
-    rot_post_y(&F, cos(q3 + q4), -sin(q3 + q4));
+    rot_post_x(&F, c5, -s5);
+    rot_post_y(&F, c34, -s34);
     mat_t_mat(&pelvis->R, &F, &Mr);
     double (*M)[3] = Mr.m;
-    double q0 = atan2(-M[0][1], M[1][1]);
-    double cb = -M[0][1] * sin(q0) + M[1][1] * cos(q0);
-    double q1 = atan2(M[2][1], cb);
-    double q2 = atan2(-M[2][0], M[2][2]);
+    double cb = sqrt(M[0][1] * M[0][1] + M[1][1] * M[1][1]); /* cos q1 >= 0 */
+    double c0 = ratio(M[1][1], cb, 1.0), s0 = ratio(-M[0][1], cb, 0.0);
+    double n1 = sqrt(M[2][1] * M[2][1] + cb * cb);
+    double c1 = ratio(cb, n1, 1.0), s1 = ratio(M[2][1], n1, 0.0);
+    double n2 = sqrt(M[2][0] * M[2][0] + M[2][2] * M[2][2]);
+    double c2 = ratio(M[2][2], n2, 1.0), s2 = ratio(-M[2][0], n2, 0.0);
 
-    q[ROBOT_HIP_YAW] = q0;
-    q[ROBOT_HIP_ROLL] = q1;
-    q[ROBOT_HIP_PITCH] = q2;
-    q[ROBOT_KNEE] = q3;
-    q[ROBOT_ANKLE_PITCH] = q4;
-    q[ROBOT_ANKLE_ROLL] = q5;
-
+    c[ROBOT_HIP_YAW] = c0;
+    s[ROBOT_HIP_YAW] = s0;
+    c[ROBOT_HIP_ROLL] = c1;
+    s[ROBOT_HIP_ROLL] = s1;
+    c[ROBOT_HIP_PITCH] = c2;
+    s[ROBOT_HIP_PITCH] = s2;
+    c[ROBOT_KNEE] = c3;
+    s[ROBOT_KNEE] = s3;
+    c[ROBOT_ANKLE_PITCH] = c4;
+    s[ROBOT_ANKLE_PITCH] = s4;
+    c[ROBOT_ANKLE_ROLL] = c5;
+    s[ROBOT_ANKLE_ROLL] = s5;
+    if (q == NULL) {
+        return flags;
+    }
+    /* the angles, each from its own cosine and sine (q3 in [0, pi]) */
     for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
-        double c = clampd(q[k], jt[k].q_min_rad, jt[k].q_max_rad);
-        if (c < q[k] || c > q[k]) {
+        q[k] = atan2(s[k], c[k]);
+    }
+    for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
+        double v = clampd(q[k], jt[k].q_min_rad, jt[k].q_max_rad);
+        if (v < q[k] || v > q[k]) {
             flags |= KIN_FLAG_LIMIT;
-            q[k] = c;
+            q[k] = v;
+            c[k] = cos(v);
+            s[k] = sin(v);
         }
     }
     return flags;
@@ -349,8 +392,10 @@ int kin_leg_ik(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
         }
         return -EINVAL;
     }
-    double q[STRIDE_JOINTS_PER_LEG];
-    unsigned f = leg_ik_core(rb, leg, pelvis, sole, q);
+    double q[STRIDE_JOINTS_PER_LEG], c[STRIDE_JOINTS_PER_LEG], s[STRIDE_JOINTS_PER_LEG];
+    double c_min, c_max;
+    leg_reach(rb, leg, &c_min, &c_max);
+    unsigned f = leg_ik_core(rb, leg, pelvis, sole, c_min, c_max, q, c, s);
     for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
         q_rad[k] = q[k];
     }
@@ -417,17 +462,85 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
 
 /* ---- COM tracking ---------------------------------------------------------------------------- */
 
-/* Both legs' IK for the soles, then the whole-body COM. Returns the OR of both legs' flags. */
-static unsigned track_eval(const robot_t *rb, const kin_pose_t *pelvis,
-                           const kin_pose_t sole[STRIDE_NUM_LEGS], double q[STRIDE_NUM_JOINTS],
-                           double com[3])
+/* Reach bounds of both legs, computed once per tracking call. */
+typedef struct {
+    double c_min[STRIDE_NUM_LEGS], c_max[STRIDE_NUM_LEGS];
+} reach_t;
+
+static void reach_both(const robot_t *rb, reach_t *rc)
 {
-    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
-    unsigned f = leg_ik_core(rb, ROBOT_LEFT, pelvis, &sole[0], &q[0]);
-    f |= leg_ik_core(rb, ROBOT_RIGHT, pelvis, &sole[1], &q[STRIDE_JOINTS_PER_LEG]);
-    leg_fk_core(rb, ROBOT_LEFT, pelvis, &q[0], &fr[0]);
-    leg_fk_core(rb, ROBOT_RIGHT, pelvis, &q[STRIDE_JOINTS_PER_LEG], &fr[1]);
-    body_com_core(rb, pelvis, fr, com);
+    leg_reach(rb, ROBOT_LEFT, &rc->c_min[0], &rc->c_max[0]);
+    leg_reach(rb, ROBOT_RIGHT, &rc->c_min[1], &rc->c_max[1]);
+}
+
+/* Mass-weighted sum of one leg's link COMs (world), walking the chain from cosines / sines
+ * without storing its frames, added to acc. Returns the leg's mass. Same model as leg_fk_cs. */
+static double leg_com_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
+                         const double c[STRIDE_JOINTS_PER_LEG],
+                         const double s[STRIDE_JOINTS_PER_LEG], double acc[3])
+{
+    kin_rot_t R;
+    double o[3], d[3];
+    const double *off = rb->hip_offset_m[leg];
+    double off_v[3] = { off[0], off[1], off[2] };
+    mat_vec(&pelvis->R, off_v, d);
+    for (unsigned i = 0; i < 3u; i++) {
+        o[i] = pelvis->p_m[i] + d[i];
+    }
+    rot_copy(&R, &pelvis->R);
+    double m = 0.0;
+    for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
+        switch (k) {
+        case ROBOT_HIP_YAW:
+            rot_post_z(&R, c[k], s[k]);
+            break;
+        case ROBOT_HIP_ROLL:
+        case ROBOT_ANKLE_ROLL:
+            rot_post_x(&R, c[k], s[k]);
+            break;
+        case ROBOT_KNEE:
+        case ROBOT_ANKLE_PITCH:
+            /* the joint sits a link length down the previous link's z axis */
+            for (unsigned i = 0; i < 3u; i++) {
+                o[i] -= (k == ROBOT_KNEE ? rb->thigh_m : rb->shank_m) * R.m[i][2];
+            }
+            rot_post_y(&R, c[k], s[k]);
+            break;
+        default: /* ROBOT_HIP_PITCH */
+            rot_post_y(&R, c[k], s[k]);
+            break;
+        }
+        const robot_link_t *ln = &rb->leg[k];
+        double lc[3] = { ln->com_m[0], side_y(leg, ln->com_m[1]), ln->com_m[2] };
+        mat_vec(&R, lc, d);
+        for (unsigned i = 0; i < 3u; i++) {
+            acc[i] += ln->mass_kg * (o[i] + d[i]);
+        }
+        m += ln->mass_kg;
+    }
+    return m;
+}
+
+/* Both legs' IK for the soles, then the whole-body COM. With q NULL (inner iterations) the
+ * joint limits are not applied and no angle is computed. Returns the OR of both legs' flags. */
+static unsigned track_eval(const robot_t *rb, const reach_t *rc, const kin_pose_t *pelvis,
+                           const kin_pose_t sole[STRIDE_NUM_LEGS], double *q, double com[3])
+{
+    double c[STRIDE_JOINTS_PER_LEG], s[STRIDE_JOINTS_PER_LEG], acc[3], w[3];
+    mat_vec(&pelvis->R, rb->body.com_m, w);
+    for (unsigned i = 0; i < 3u; i++) {
+        acc[i] = rb->body.mass_kg * (pelvis->p_m[i] + w[i]);
+    }
+    double m = rb->body.mass_kg;
+    unsigned f = 0;
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
+        f |= leg_ik_core(rb, (robot_leg_t)l, pelvis, &sole[l], rc->c_min[l], rc->c_max[l],
+                         q == NULL ? NULL : &q[l * STRIDE_JOINTS_PER_LEG], c, s);
+        m += leg_com_cs(rb, (robot_leg_t)l, pelvis, c, s, acc);
+    }
+    for (unsigned i = 0; i < 3u; i++) {
+        com[i] = acc[i] / m;
+    }
     return f;
 }
 
@@ -446,7 +559,9 @@ static unsigned nominal_eval(const robot_t *rb, double x, double y, double q[STR
         sole[l].p_m[1] = (l == 0u) ? rb->stand_foot_y_m : -rb->stand_foot_y_m;
         sole[l].p_m[2] = 0.0;
     }
-    return track_eval(rb, &pelvis, sole, q, com);
+    reach_t rc;
+    reach_both(rb, &rc);
+    return track_eval(rb, &rc, &pelvis, sole, q, com);
 }
 
 void kin_tracker_reset(kin_tracker_t *tr)
@@ -539,10 +654,12 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     double W[2][2] = { { a00 * cy - a01 * sy, a00 * sy + a01 * cy },
                        { a10 * cy - a11 * sy, a10 * sy + a11 * cy } };
 
+    reach_t rc;
+    reach_both(rb, &rc);
     double q[STRIDE_NUM_JOINTS], com[3];
     unsigned f = 0;
     for (unsigned it = 0; it <= KIN_TRACK_ITERS; it++) {
-        f = track_eval(rb, &pelvis, tgt->sole, q, com);
+        f = track_eval(rb, &rc, &pelvis, tgt->sole, it == KIN_TRACK_ITERS ? q : NULL, com);
         if (it == KIN_TRACK_ITERS) {
             break;
         }

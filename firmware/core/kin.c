@@ -656,7 +656,7 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
 
     reach_t rc;
     reach_both(rb, &rc);
-    double q[STRIDE_NUM_JOINTS], com[3];
+    double q[STRIDE_NUM_JOINTS] = { 0.0 }, com[3];
     unsigned f = 0;
     for (unsigned it = 0; it <= KIN_TRACK_ITERS; it++) {
         f = track_eval(rb, &rc, &pelvis, tgt->sole, it == KIN_TRACK_ITERS ? q : NULL, com);

@@ -98,8 +98,12 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
  * Jacobian measured once in the walking posture (kin_tracker_init) and rotated with the pelvis
  * yaw, each step costing two leg IKs and one whole-body COM. The start is the previous
  * solution's pelvis-COM offset (in the pelvis frame), or the walking posture's on the first
- * call, so in a walk the first step starts micrometres from the answer. The COM height is not
- * tracked: it is what the legs make of the fixed pelvis height (it varies by a few mm). */
+ * call, so in a walk the first step starts micrometres from the answer. The inner steps leave
+ * the joint limits out (they only move the pelvis); the last evaluation applies them, so a
+ * clamped solution is flagged and its COM is the clamped posture's. The COM height is not
+ * tracked: it is what the legs make of the fixed pelvis height (it varies by a few mm).
+ * Measured (tests/unit/test_kin.c): cold start |COM - target| < 1e-6 m over the test's targets,
+ * warm start (a walk-like sweep) < 2e-6 m; about 1.4 us and 18k instructions per call on x86-64. */
 #define KIN_TRACK_ITERS 3u
 
 typedef struct {

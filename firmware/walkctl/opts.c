@@ -1,0 +1,190 @@
+/* walkctl — command-line options (walkctl.h). Bad options: one line on stderr, exit status 2. */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "walkctl.h"
+
+/* ---- options ----------------------------------------------------------------------------- */
+
+void walkctl_usage(FILE *out)
+{
+    fprintf(out,
+"usage: walkctl (--can IF0,IF1,IF2,IF3 | --loopback) [options]\n"
+"  --can LIST          SocketCAN interfaces, bus 0 first (the robot table uses 4 buses)\n"
+"  --loopback          no CAN: the in-memory bus with in-process stand-in drives\n"
+"  --clock sync|monotonic  tick on the simulator's SYNC frame, or on our own clock (default)\n"
+"  --scenario NAME     built-in scenario (stand, straight, circle, ...; default circle)\n"
+"  --steps FILE        step file instead of a scenario (length lateral turn per line)\n"
+"  --results FILE      write walkctl's results (JSON) at exit\n"
+"  --rate HZ           tick rate (default 1000)\n"
+"  --bitrate BPS       nominal CAN bitrate for the load check (default 1000000)\n"
+"  --prio N            SCHED_FIFO priority 1..99, 0 = none (default 80)\n"
+"  --cpu N             pin to CPU N (default: no affinity)\n"
+"  --kp-scale X        multiply the robot table's kp (default 1)\n"
+"  --kd-scale X        multiply the robot table's kd (default 1)\n"
+"  --drive-pd          let the drives run the PD (send q_ref, qd_ref, kp, kd, tau_ff)\n"
+"  --no-imu            ignore the IMU frames (no tilt check)\n"
+"  --duration S        ask for the orderly stop after S seconds of controller time\n"
+"  --sync-timeout MS   sync clock: give up after MS without a SYNC (default 5000)\n"
+"  --lcm URL           LCM telemetry URL\n"
+"  --commands          accept walk commands over LCM (steps keep coming until a stop)\n"
+"  --quiet             print only warnings and the summary\n"
+"  --help              this text\n");
+}
+
+static int bad_option(const char *what, const char *arg)
+{
+    fprintf(stderr, "walkctl: %s%s%s (see --help)\n", what, arg ? ": " : "", arg ? arg : "");
+    return 2;
+}
+
+static int parse_double(const char *s, double lo, double hi, double *out)
+{
+    char *end;
+    double v;
+    errno = 0;
+    v = strtod(s, &end);
+    if (errno != 0 || end == s || *end != '\0' || !isfinite(v) || v < lo || v > hi) return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+static int parse_long(const char *s, long lo, long hi, long *out)
+{
+    char *end;
+    long v;
+    errno = 0;
+    v = strtol(s, &end, 10);
+    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+/* Split "a,b,c" into o->ifname[]. */
+static int parse_can_list(const char *s, walkctl_opts_t *o)
+{
+    size_t len = strlen(s);
+    char *p;
+    if (len == 0 || len >= sizeof o->can_list) return -EINVAL;
+    memcpy(o->can_list, s, len + 1u);
+    o->n_can = 0;
+    p = o->can_list;
+    for (;;) {
+        char *comma = strchr(p, ',');
+        if (comma) *comma = '\0';
+        if (*p == '\0' || strlen(p) >= 16u || o->n_can >= STRIDE_MAX_BUSES) return -EINVAL;
+        o->ifname[o->n_can++] = p;
+        if (!comma) break;
+        p = comma + 1;
+    }
+    return 0;
+}
+
+int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
+{
+    enum { O_CAN = 256, O_LOOPBACK, O_CLOCK, O_SCENARIO, O_STEPS, O_RESULTS, O_RATE, O_BITRATE,
+           O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_NO_IMU, O_DURATION, O_SYNC_TIMEOUT, O_LCM,
+           O_COMMANDS, O_QUIET, O_HELP };
+    static const struct option longopts[] = {
+        { "can", required_argument, NULL, O_CAN },
+        { "loopback", no_argument, NULL, O_LOOPBACK },
+        { "clock", required_argument, NULL, O_CLOCK },
+        { "scenario", required_argument, NULL, O_SCENARIO },
+        { "steps", required_argument, NULL, O_STEPS },
+        { "results", required_argument, NULL, O_RESULTS },
+        { "rate", required_argument, NULL, O_RATE },
+        { "bitrate", required_argument, NULL, O_BITRATE },
+        { "prio", required_argument, NULL, O_PRIO },
+        { "cpu", required_argument, NULL, O_CPU },
+        { "kp-scale", required_argument, NULL, O_KP },
+        { "kd-scale", required_argument, NULL, O_KD },
+        { "drive-pd", no_argument, NULL, O_DRIVE_PD },
+        { "no-imu", no_argument, NULL, O_NO_IMU },
+        { "duration", required_argument, NULL, O_DURATION },
+        { "sync-timeout", required_argument, NULL, O_SYNC_TIMEOUT },
+        { "lcm", required_argument, NULL, O_LCM },
+        { "commands", no_argument, NULL, O_COMMANDS },
+        { "quiet", no_argument, NULL, O_QUIET },
+        { "help", no_argument, NULL, O_HELP },
+        { NULL, 0, NULL, 0 },
+    };
+    int c;
+    long l;
+    memset(o, 0, sizeof *o);
+    o->rate_hz = 1000.0;
+    o->bitrate_bps = 1000000u;
+    o->prio = 80;
+    o->cpu = -1;
+    o->kp_scale = 1.0;
+    o->kd_scale = 1.0;
+    o->sync_timeout_ms = 5000;
+    o->scenario = NULL;
+
+    opterr = 0;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+        switch (c) {
+        case O_CAN:
+            if (parse_can_list(optarg, o)) return bad_option("bad --can list (at most 4 names)", optarg);
+            break;
+        case O_LOOPBACK: o->loopback = 1; break;
+        case O_CLOCK:
+            if (strcmp(optarg, "sync") == 0) o->clock_sync = 1;
+            else if (strcmp(optarg, "monotonic") == 0) o->clock_sync = 0;
+            else return bad_option("--clock must be sync or monotonic", optarg);
+            break;
+        case O_SCENARIO: o->scenario = optarg; break;
+        case O_STEPS: o->steps_file = optarg; break;
+        case O_RESULTS: o->results = optarg; break;
+        case O_RATE:
+            if (parse_double(optarg, 1.0, 20000.0, &o->rate_hz)) return bad_option("--rate must be 1..20000 Hz", optarg);
+            break;
+        case O_BITRATE:
+            if (parse_long(optarg, 10000, 1000000, &l)) return bad_option("--bitrate must be 10000..1000000", optarg);
+            o->bitrate_bps = (uint32_t)l;
+            break;
+        case O_PRIO:
+            if (parse_long(optarg, 0, 99, &l)) return bad_option("--prio must be 0..99", optarg);
+            o->prio = (int)l;
+            break;
+        case O_CPU:
+            if (parse_long(optarg, 0, 1023, &l)) return bad_option("--cpu must be 0..1023", optarg);
+            o->cpu = (int)l;
+            break;
+        case O_KP:
+            if (parse_double(optarg, 0.0, 10.0, &o->kp_scale)) return bad_option("--kp-scale must be 0..10", optarg);
+            break;
+        case O_KD:
+            if (parse_double(optarg, 0.0, 10.0, &o->kd_scale)) return bad_option("--kd-scale must be 0..10", optarg);
+            break;
+        case O_DRIVE_PD: o->drive_pd = 1; break;
+        case O_NO_IMU: o->no_imu = 1; break;
+        case O_DURATION:
+            if (parse_double(optarg, 0.0, 86400.0, &o->duration_s) || !(o->duration_s > 0.0))
+                return bad_option("--duration must be > 0 s", optarg);
+            break;
+        case O_SYNC_TIMEOUT:
+            if (parse_long(optarg, 1, 600000, &l)) return bad_option("--sync-timeout must be 1..600000 ms", optarg);
+            o->sync_timeout_ms = (int)l;
+            break;
+        case O_LCM: o->lcm_url = optarg; break;
+        case O_COMMANDS: o->commands = 1; break;
+        case O_QUIET: o->quiet = 1; break;
+        case O_HELP: o->help = 1; return 0;
+        default:
+            if (optopt >= O_CAN) return bad_option("option needs a value", argv[optind - 1]);
+            return bad_option("unknown option", argv[optind - 1]);
+        }
+    }
+    if (optind < argc) return bad_option("unexpected argument", argv[optind]);
+    if (o->loopback == (o->n_can > 0)) return bad_option("give exactly one of --can LIST and --loopback", NULL);
+    if (o->loopback && o->clock_sync) return bad_option("--loopback runs on --clock monotonic", NULL);
+    if (o->scenario && o->steps_file) return bad_option("give --scenario or --steps, not both", NULL);
+    return 0;
+}

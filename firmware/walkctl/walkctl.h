@@ -1,0 +1,39 @@
+/* walkctl — the options of the real-time controller process (main.c). */
+#ifndef STRIDE_WALKCTL_H
+#define STRIDE_WALKCTL_H
+
+#include <stdint.h>
+#include <stdio.h>
+#include "stride_config.h"
+
+typedef struct {
+    char can_list[96];
+    const char *ifname[STRIDE_MAX_BUSES]; /* into can_list */
+    unsigned n_can;
+    int loopback;            /* in-memory bus + in-process stand-in drives */
+    int clock_sync;          /* 1: tick on SYNC; 0: CLOCK_MONOTONIC */
+    const char *scenario;    /* NULL: "circle" unless steps_file */
+    const char *steps_file;
+    const char *results;
+    double rate_hz;
+    uint32_t bitrate_bps;
+    int prio;
+    int cpu;                 /* -1: no affinity */
+    double kp_scale, kd_scale;
+    int drive_pd;
+    int no_imu;
+    double duration_s;       /* 0: run the scenario to its end */
+    int sync_timeout_ms;
+    const char *lcm_url;     /* NULL: no telemetry */
+    int commands;
+    int quiet;
+    int help;
+} walkctl_opts_t;
+
+/* The --help text. */
+void walkctl_usage(FILE *out);
+
+/* Parse the command line. Returns 0, or 2 after printing a one-line error to stderr. */
+int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o);
+
+#endif /* STRIDE_WALKCTL_H */

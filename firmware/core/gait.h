@@ -79,20 +79,69 @@ typedef struct {
     uint8_t leg;               /* 0 left, 1 right */
 } gait_foothold_t;
 
+/* Private to gait.c: one piece of the plan. Over [t0_s, t1_s) the ZMP moves linearly,
+ * p(tau) = p0 + pv tau, and the COM follows the LIPM from (c0, v0) (lipm_axis_zmp). */
+typedef struct {
+    double t0_s, t1_s;          /* t1_s = DBL_MAX for the open-ended rest */
+    double ph_t0_s, ph_t1_s;    /* span the sample's phase fraction refers to */
+    double c0_m[2], v0_mps[2];
+    double p0_m[2], pv_mps[2];
+    gait_foot_t foot[STRIDE_NUM_LEGS]; /* both feet at t0 (the swing foot's lift-off pose) */
+    gait_foot_t swing_to;       /* single support: where the swing foot lands at t1 */
+    uint32_t step_index;        /* steps completed at t0 */
+    uint8_t kind;               /* gait.c's GAIT_PH_* */
+    uint8_t support;            /* gait_support_t */
+    uint8_t swing_leg;          /* single support: the swinging leg */
+    uint8_t walking;            /* the sample's walking flag */
+} gait_phase_t;
+
+/* Private to gait.c: a body-yaw key (the walking direction at the middle of a support). */
+typedef struct {
+    double t_s, yaw_rad;
+} gait_yaw_key_t;
+
+/* Private to gait.c: a queue entry, a step or a pause (gait_push_pause). */
+typedef struct {
+    gait_step_cmd_t cmd;
+    double pause_s;
+    uint8_t kind;
+} gait_entry_t;
+
+/* Pieces of plan and yaw keys kept (the current ones and a short look-back). */
+#define GAIT_MAX_PHASES 16u
+#define GAIT_MAX_YAW_KEYS 16u
+#if GAIT_MAX_PHASES < 8u || GAIT_MAX_YAW_KEYS < 4u
+#error "GAIT_MAX_PHASES / GAIT_MAX_YAW_KEYS too small"
+#endif
+
 /* The generator's state. Declared by the caller; opaque in use, fields private to gait.c. */
 typedef struct {
     gait_params_t p;
     double t_c_s;
     /* step queue (ring) */
-    gait_step_cmd_t queue[STRIDE_MAX_STEPS];
+    gait_entry_t queue[STRIDE_MAX_STEPS];
     uint32_t q_head, q_count;
     /* planned footholds (ring) */
     gait_foothold_t hold[STRIDE_MAX_FOOTHOLDS];
     uint32_t hold_head, hold_count;
-    /* the current segment and the plan state — see gait.c */
-    double seg_t0_s;
-    double state[32];
-    int32_t istate[8];
+    /* the plan (ring of pieces, oldest first) and the body-yaw keys */
+    gait_phase_t ph[GAIT_MAX_PHASES];
+    uint32_t ph_head, ph_count;
+    gait_yaw_key_t yaw[GAIT_MAX_YAW_KEYS];
+    uint32_t yaw_head, yaw_count;
+    /* the plan's state at its horizon (the end of the last piece) */
+    double h_c_m[2], h_v_mps[2];      /* COM at the horizon */
+    gait_foot_t h_foot[STRIDE_NUM_LEGS];
+    uint8_t h_support_leg;            /* the leg that supports the next single support */
+    uint8_t cur_kind, next_kind;      /* gait.c's GAIT_ST_*: the step being walked, the next */
+    gait_step_cmd_t next_cmd;
+    /* the nominal step chain: frame origin / yaw after the last committed step, and the
+     * nominal pose of each leg's last committed foothold */
+    double nom_o_m[2], nom_theta_rad;
+    gait_foot_t nom_foot[STRIDE_NUM_LEGS];
+    double cur_theta_rad, next_theta_rad;
+    uint32_t steps_done;
+    uint8_t stop_req;
 } gait_t;
 
 /* Defaults: the paper's gait (T_s 0.4 s, T_dbl 0.1 s), z_c and foot separation for the robot
@@ -118,5 +167,17 @@ uint32_t gait_queued(const gait_t *g);
 
 /* Footholds planned so far, oldest first: copy up to max into out; returns the count. */
 uint32_t gait_footholds(const gait_t *g, gait_foothold_t *out, uint32_t max);
+
+/* Append a pause: after the steps queued before it, come to rest between the feet, stand for
+ * pause_s, then walk on with the steps queued after it (stop-and-go). The walk counts as going
+ * on (gait_sample().walking stays 1) through the pause. -EINVAL non-finite or pause_s <= 0,
+ * -ENOSPC queue full, -EPIPE as gait_push. */
+int gait_push_pause(gait_t *g, double pause_s);
+
+/* The signed distance (m) of the point zmp_m from the edge of the support polygon of a sample:
+ * the support foot's foot_length_m x foot_width_m rectangle, yawed, in single support; the
+ * convex hull of both feet in double support. Positive inside. RT-safe, O(1). */
+double gait_zmp_margin(const gait_params_t *p, gait_support_t support,
+                       const gait_foot_t foot[STRIDE_NUM_LEGS], const double zmp_m[2]);
 
 #endif /* STRIDE_GAIT_H */

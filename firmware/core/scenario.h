@@ -32,6 +32,9 @@ typedef struct {
     double t_walk_s;     /* pattern start time */
     double t_rest_s;     /* hold after the walk has come to rest */
     double start_x_m, start_y_m, start_yaw_rad; /* where the walk starts (world frame) */
+    /* Stop-and-go: pause_after_s[i] > 0 comes to rest after step i and stands that long
+     * before the next step (gait_push_pause); 0 for none. scenario_queue() pushes them. */
+    double pause_after_s[STRIDE_MAX_STEPS];
 } scenario_t;
 
 /* Fill *out with the named scenario ("stand", "straight", "circle", "stop-and-go", ...).
@@ -43,10 +46,15 @@ const char *const *scenario_names(void);
 
 /* Parse a step file held in memory (the caller reads the file): one step per line,
  * "length_m lateral_m turn_rad" separated by spaces, '#' starts a comment; optional lines
- * "t_single_s V", "t_double_s V", "z_c_m V" set gait parameters. Starts from the default
+ * "t_single_s V", "t_double_s V", "z_c_m V" set gait parameters; "pause V" stands V seconds at
+ * rest after the step before it (stop-and-go). Starts from the default
  * scenario timeline. On error returns -EINVAL (bad number, non-finite, unknown key), -ERANGE
  * (a value beyond the gait limits) or -ENOSPC (too many steps), with *err_line set to the
  * 1-based offending line; *out is then unspecified. */
 int scenario_parse_steps(const char *text, uint32_t len, scenario_t *out, uint32_t *err_line);
+
+/* Queue the whole scenario into a freshly initialised generator: every step, its pauses, then
+ * gait_stop(). Returns 0 or the first gait error (-ENOSPC, -ERANGE, ...). Start-up only. */
+int scenario_queue(const scenario_t *s, gait_t *g);
 
 #endif /* STRIDE_SCENARIO_H */

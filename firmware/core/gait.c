@@ -1,0 +1,895 @@
+/* stride — the walking pattern generator (contract in gait.h).
+ *
+ * The plan is a ring of pieces. In each piece the ZMP moves linearly (a point in single
+ * support, the COM itself in the paper's constant-velocity double support, a fixed point in
+ * the start and stop pieces) and the COM follows the LIPM exactly from the piece's initial
+ * state (lipm_axis_zmp), so position, velocity and acceleration at any t are closed forms.
+ *
+ * Planning happens when a sample reaches the end of the plan, at boundaries fixed by the step
+ * sequence. Support phase j stands on foothold F_j for T_s; step j's swing foot lands at G_j
+ * at its end. When phase j is planned, its start state is known, so its end state (x_f, v_f)
+ * is too; the body then crosses double support at v_f for T_dbl (43), and G_j is chosen per
+ * axis of the next step's rotated frame by the control law (42), aiming phase j+1 at the end
+ * state of the walk primitive of step j+1 (below). So step j+1 is committed one support phase
+ * before it begins; the queue holds the steps not yet committed.
+ *
+ * Walk primitive of a step (the symmetric steady gait, in the step's rotated frame): with the
+ * nominal offset (s, w) from the support foot to the step's nominal foothold,
+ *   x: ends at  x_bar = s / (2 + (1 + C) T_dbl / (T_c S)),  v = x_bar (1 + C) / (T_c S),
+ *   y: ends at  y_bar = w / (2 + (C - 1) T_dbl / (T_c S)),  v = y_bar (C - 1) / (T_c S),
+ * C = cosh(T_s / T_c), S = sinh(T_s / T_c): the motion that is symmetric in time about the
+ * middle of single support and lands the next support after the double-support travel.
+ *
+ * Nominal step chain (section 4.3): step k rotates the frame by turn_k, moves its origin (on
+ * the walking line, midway between the feet) by (length_k, lateral_k) in the rotated frame,
+ * and the swing foot's nominal place is foot_sep / 2 to its side of the origin, yawed with
+ * the frame. Only differences of nominal places enter the plan.
+ *
+ * Start (from rest, COM between the feet): double support in three pieces with the ZMP at
+ * p1, then p2, then the first support foot's centre. The lift-off state is chosen in terms of
+ * the divergent and convergent components xi = c + T_c c', zeta = c - T_c c' (both obey
+ * first-order laws about a fixed ZMP): xi at lift-off is the primitive's end xi of the first
+ * support propagated back over T_s (so the first support ends on the primitive's xi), zeta the
+ * primitive's, clipped to the segment between the feet (the reachable part). p1, p2 then
+ * solve the 2 x 2 linear boundary problem exactly. The first ZMP piece lies toward the swing
+ * foot and pushes the body over the support foot.
+ *
+ * Stop: the last queued step is followed by a closing step that sets the trailing foot beside
+ * the leading one (the nominal foot separation); its support phase aims (by (42)) at rest over
+ * the support foot in x. After the closing touchdown two ZMP pieces, solved the same way,
+ * bring xi and zeta, hence the COM, to rest exactly at the midpoint between the feet.
+ * Start and stop piece durations are (T_s + T_dbl) / 2 each, lengthened (x1.5, x2, x3) when
+ * that keeps the ZMP pieces further inside the feet's hull.
+ *
+ * An empty queue with no stop asked for walks in place (zero steps) until steps come.
+ *
+ * Swing foot: horizontal position and yaw on the quintic s(u) = 10u^3 - 15u^4 + 6u^5, height
+ * lift 64 u^3 (1 - u)^3 (u = phase in single support): zero velocity and acceleration at
+ * lift-off and touchdown, apex lift_m at mid-swing.
+ * Body yaw: keys at the middle of each single support, the yaw of the frame the support's
+ * motion is aimed in (the walking direction), joined by the same quintic (C2, zero rate at the
+ * keys). Yaws are continuous (not wrapped): a full circle ends at start yaw + 2 pi.
+ */
+#include "gait.h"
+
+#include <errno.h>
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#include "lipm.h"
+#include "robot.h"
+
+enum { GAIT_PH_REST = 0, GAIT_PH_START = 1, GAIT_PH_SINGLE = 2, GAIT_PH_DOUBLE = 3, GAIT_PH_STOP = 4 };
+enum { GAIT_ST_NONE = 0, GAIT_ST_STEP = 1, GAIT_ST_CLOSE = 2 };
+enum { GAIT_Q_STEP = 0, GAIT_Q_PAUSE = 1 };
+
+/* Plannings one gait_sample() may do before it gives up (-ERANGE): t far past the plan. */
+#define GAIT_MAX_PLANS_PER_SAMPLE (4u * STRIDE_MAX_STEPS)
+
+static int fin(double v)
+{
+    return isfinite(v) ? 1 : 0;
+}
+
+static void rot(double th, const double v[2], double out[2])
+{
+    double c = cos(th), s = sin(th);
+    double x = c * v[0] - s * v[1], y = s * v[0] + c * v[1];
+    out[0] = x;
+    out[1] = y;
+}
+
+void gait_default_params(gait_params_t *p)
+{
+    const robot_t *r = robot_table();
+    p->z_c_m = r->stand_com_z_m;
+    p->g_mps2 = STRIDE_GRAVITY_MPS2;
+    p->t_single_s = 0.4;
+    p->t_double_s = 0.1;
+    p->weight_a = 10.0;
+    p->weight_b = 1.0;
+    p->foot_sep_m = 2.0 * r->stand_foot_y_m;
+    p->lift_m = 0.04;
+    p->max_length_m = 0.3;
+    /* Body travel per step sideways: the feet alternately come closer by this much. */
+    p->max_lateral_m = 0.5 * (p->foot_sep_m - r->foot_width_m);
+    if (p->max_lateral_m < 0.0) p->max_lateral_m = 0.0;
+    p->max_turn_rad = 0.4;
+    p->foot_length_m = r->foot_length_m;
+    p->foot_width_m = r->foot_width_m;
+}
+
+static int params_ok(const gait_params_t *p)
+{
+    return fin(p->z_c_m) && p->z_c_m > 0.0 && fin(p->g_mps2) && p->g_mps2 > 0.0 &&
+           fin(p->t_single_s) && p->t_single_s > 0.0 && fin(p->t_double_s) &&
+           p->t_double_s > 0.0 && fin(p->weight_a) && p->weight_a > 0.0 && fin(p->weight_b) &&
+           p->weight_b > 0.0 && fin(p->foot_sep_m) && p->foot_sep_m > 0.0 && fin(p->lift_m) &&
+           p->lift_m >= 0.0 && fin(p->max_length_m) && p->max_length_m >= 0.0 &&
+           fin(p->max_lateral_m) && p->max_lateral_m >= 0.0 && fin(p->max_turn_rad) &&
+           p->max_turn_rad >= 0.0 && fin(p->foot_length_m) && p->foot_length_m > 0.0 &&
+           fin(p->foot_width_m) && p->foot_width_m > 0.0;
+}
+
+/* ---- rings ------------------------------------------------------------------------------- */
+
+static gait_phase_t *ph_at(gait_t *g, uint32_t i)
+{
+    return &g->ph[(g->ph_head + i) % GAIT_MAX_PHASES];
+}
+
+static gait_phase_t *ph_last(gait_t *g)
+{
+    return ph_at(g, g->ph_count - 1u);
+}
+
+static void ph_push(gait_t *g, const gait_phase_t *ph)
+{
+    if (g->ph_count == GAIT_MAX_PHASES) {
+        g->ph_head = (g->ph_head + 1u) % GAIT_MAX_PHASES;
+        g->ph_count--;
+    }
+    g->ph[(g->ph_head + g->ph_count) % GAIT_MAX_PHASES] = *ph;
+    g->ph_count++;
+}
+
+static void yaw_push(gait_t *g, double t_s, double yaw_rad)
+{
+    if (g->yaw_count == GAIT_MAX_YAW_KEYS) {
+        g->yaw_head = (g->yaw_head + 1u) % GAIT_MAX_YAW_KEYS;
+        g->yaw_count--;
+    }
+    g->yaw[(g->yaw_head + g->yaw_count) % GAIT_MAX_YAW_KEYS].t_s = t_s;
+    g->yaw[(g->yaw_head + g->yaw_count) % GAIT_MAX_YAW_KEYS].yaw_rad = yaw_rad;
+    g->yaw_count++;
+}
+
+static double yaw_last(const gait_t *g)
+{
+    return g->yaw[(g->yaw_head + g->yaw_count - 1u) % GAIT_MAX_YAW_KEYS].yaw_rad;
+}
+
+static void hold_push(gait_t *g, double t_s, const gait_foot_t *f, uint8_t leg)
+{
+    gait_foothold_t *h;
+    if (g->hold_count == STRIDE_MAX_FOOTHOLDS) {
+        g->hold_head = (g->hold_head + 1u) % STRIDE_MAX_FOOTHOLDS;
+        g->hold_count--;
+    }
+    h = &g->hold[(g->hold_head + g->hold_count) % STRIDE_MAX_FOOTHOLDS];
+    h->t_touchdown_s = t_s;
+    h->foot = *f;
+    h->leg = leg;
+    g->hold_count++;
+}
+
+static const gait_entry_t *q_peek(const gait_t *g)
+{
+    return g->q_count > 0u ? &g->queue[g->q_head] : 0;
+}
+
+static void q_pop(gait_t *g)
+{
+    g->q_head = (g->q_head + 1u) % STRIDE_MAX_STEPS;
+    g->q_count--;
+}
+
+/* ---- planning ---------------------------------------------------------------------------- */
+
+/* Commit a step to the nominal chain for leg; returns the step's frame yaw. */
+static double commit(gait_t *g, const gait_step_cmd_t *c, uint8_t leg)
+{
+    double d[2], off[2], th = g->nom_theta_rad + c->turn_rad;
+    d[0] = c->length_m;
+    d[1] = c->lateral_m;
+    rot(th, d, off);
+    g->nom_o_m[0] += off[0];
+    g->nom_o_m[1] += off[1];
+    d[0] = 0.0;
+    d[1] = (leg == ROBOT_LEFT ? 0.5 : -0.5) * g->p.foot_sep_m;
+    rot(th, d, off);
+    g->nom_foot[leg].x_m = g->nom_o_m[0] + off[0];
+    g->nom_foot[leg].y_m = g->nom_o_m[1] + off[1];
+    g->nom_foot[leg].z_m = 0.0;
+    g->nom_foot[leg].yaw_rad = th;
+    g->nom_theta_rad = th;
+    return th;
+}
+
+/* The walk primitive's end state, relative to the support foot, in the frame yawed by th:
+ * out = {x_bar, y_bar, vx_bar, vy_bar}. nf: the support foot's nominal place, ng: the step's. */
+static void primitive(const gait_t *g, const gait_foot_t *nf, const gait_foot_t *ng, double th,
+                      double out[4])
+{
+    double ct = cosh(g->p.t_single_s / g->t_c_s), st = sinh(g->p.t_single_s / g->t_c_s);
+    double d[2], loc[2];
+    double kx = 2.0 + (1.0 + ct) * g->p.t_double_s / (g->t_c_s * st);
+    double ky = 2.0 + (ct - 1.0) * g->p.t_double_s / (g->t_c_s * st);
+    d[0] = ng->x_m - nf->x_m;
+    d[1] = ng->y_m - nf->y_m;
+    rot(-th, d, loc);
+    out[0] = loc[0] / kx;
+    out[1] = loc[1] / ky;
+    out[2] = out[0] * (1.0 + ct) / (g->t_c_s * st);
+    out[3] = out[1] * (ct - 1.0) / (g->t_c_s * st);
+}
+
+/* ZMP values p1 (for t1) then p2 (for t2) that take (xi0, zeta0) to (xib, zetab), one axis. */
+static void reach(double tc, double t1, double t2, double xi0, double zeta0, double xib,
+                  double zetab, double *p1, double *p2)
+{
+    double e1 = exp(t1 / tc), e2 = exp(t2 / tc);
+    double a11 = (1.0 - e1) * e2, a12 = 1.0 - e2;
+    double a21 = (1.0 - 1.0 / e1) / e2, a22 = 1.0 - 1.0 / e2;
+    double r1 = xib - xi0 * e1 * e2, r2 = zetab - zeta0 / (e1 * e2);
+    double det = a11 * a22 - a12 * a21; /* -(e1-1)(e2-1)(1-1/(e1 e2)) < 0 */
+    *p1 = (r1 * a22 - a12 * r2) / det;
+    *p2 = (a11 * r2 - a21 * r1) / det;
+}
+
+static void propagate(const gait_t *g, const gait_phase_t *ph, double tau, double c[2],
+                      double v[2], double a[2])
+{
+    unsigned k;
+    for (k = 0; k < 2u; k++) {
+        double r[3];
+        double e0 = ph->c0_m[k] - ph->p0_m[k], ed0 = ph->v0_mps[k] - ph->pv_mps[k];
+        if (fabs(e0) > 0.0 || fabs(ed0) > 0.0) {
+            (void)lipm_axis_zmp(g->t_c_s, tau, ph->c0_m[k], ph->v0_mps[k], ph->p0_m[k],
+                                ph->pv_mps[k], r);
+        } else { /* the COM rides on the ZMP: exact, and safe for an open-ended rest */
+            r[0] = ph->p0_m[k] + ph->pv_mps[k] * tau;
+            r[1] = ph->pv_mps[k];
+            r[2] = 0.0;
+        }
+        c[k] = r[0];
+        v[k] = r[1];
+        if (a) a[k] = r[2];
+    }
+}
+
+static void phase_init(gait_t *g, gait_phase_t *ph, uint8_t kind, double t0, double t1)
+{
+    memset(ph, 0, sizeof *ph);
+    ph->kind = kind;
+    ph->t0_s = t0;
+    ph->t1_s = t1;
+    ph->ph_t0_s = t0;
+    ph->ph_t1_s = t1;
+    ph->foot[0] = g->h_foot[0];
+    ph->foot[1] = g->h_foot[1];
+    ph->support = GAIT_DOUBLE;
+    ph->step_index = g->steps_done;
+    ph->walking = 1u;
+}
+
+/* Append two double-support ZMP pieces (durations t1, t2) that take the horizon COM to the
+ * components (xib, zetab); the candidates' durations are scaled to keep the ZMP inside.
+ * Returns the total duration; the horizon COM is moved to the end. */
+static double two_pieces(gait_t *g, uint8_t kind, double t0, double span_extra, double base,
+                         const double xib[2], const double zetab[2], double *t_pieces)
+{
+    static const double scales[4] = {1.0, 1.5, 2.0, 3.0};
+    double best_margin = -DBL_MAX, best_p[2][2] = {{0.0, 0.0}, {0.0, 0.0}}, best_t = base;
+    double xi0[2], zeta0[2];
+    unsigned i, k;
+    gait_phase_t ph;
+    for (k = 0; k < 2u; k++) {
+        xi0[k] = g->h_c_m[k] + g->t_c_s * g->h_v_mps[k];
+        zeta0[k] = g->h_c_m[k] - g->t_c_s * g->h_v_mps[k];
+    }
+    for (i = 0; i < 4u; i++) {
+        double t = base * scales[i], p[2][2], m;
+        for (k = 0; k < 2u; k++) reach(g->t_c_s, t, t, xi0[k], zeta0[k], xib[k], zetab[k], &p[0][k], &p[1][k]);
+        m = gait_zmp_margin(&g->p, GAIT_DOUBLE, g->h_foot, p[0]);
+        {
+            double m2 = gait_zmp_margin(&g->p, GAIT_DOUBLE, g->h_foot, p[1]);
+            if (m2 < m) m = m2;
+        }
+        if (m > best_margin + 1e-12) {
+            best_margin = m;
+            best_t = t;
+            memcpy(best_p, p, sizeof p);
+        }
+        if (m >= 0.25 * g->p.foot_width_m) break; /* well inside: keep the shortest */
+    }
+    for (i = 0; i < 2u; i++) {
+        double c[2], v[2];
+        phase_init(g, &ph, kind, t0 + best_t * (double)i, t0 + best_t * (double)(i + 1u));
+        ph.ph_t0_s = t0;
+        ph.ph_t1_s = t0 + 2.0 * best_t + span_extra;
+        for (k = 0; k < 2u; k++) {
+            ph.c0_m[k] = g->h_c_m[k];
+            ph.v0_mps[k] = g->h_v_mps[k];
+            ph.p0_m[k] = best_p[i][k];
+            ph.pv_mps[k] = 0.0;
+        }
+        ph_push(g, &ph);
+        propagate(g, &ph, best_t, c, v, 0);
+        for (k = 0; k < 2u; k++) {
+            g->h_c_m[k] = c[k];
+            g->h_v_mps[k] = v[k];
+        }
+    }
+    *t_pieces = best_t;
+    return 2.0 * best_t;
+}
+
+/* Rest at the horizon COM from t0: until t0 + pause (pause > 0) or open-ended. */
+static void plan_rest(gait_t *g, double t0)
+{
+    gait_phase_t ph;
+    const gait_entry_t *e = q_peek(g);
+    phase_init(g, &ph, GAIT_PH_REST, t0, DBL_MAX);
+    ph.c0_m[0] = ph.p0_m[0] = g->h_c_m[0];
+    ph.c0_m[1] = ph.p0_m[1] = g->h_c_m[1];
+    g->h_v_mps[0] = g->h_v_mps[1] = 0.0;
+    if (e != 0 && e->kind == GAIT_Q_PAUSE) {
+        ph.t1_s = t0 + e->pause_s;
+        ph.ph_t1_s = ph.t1_s;
+        q_pop(g);
+    } else {
+        ph.walking = 0u;
+        g->stop_req = 0u;
+    }
+    g->cur_kind = GAIT_ST_NONE;
+    ph_push(g, &ph);
+}
+
+static void plan_stop(gait_t *g, double t0)
+{
+    double m[2], base = 0.5 * (g->p.t_single_s + g->p.t_double_s), tp, dur;
+    m[0] = 0.5 * (g->h_foot[0].x_m + g->h_foot[1].x_m);
+    m[1] = 0.5 * (g->h_foot[0].y_m + g->h_foot[1].y_m);
+    dur = two_pieces(g, GAIT_PH_STOP, t0, 0.0, base, m, m, &tp);
+    (void)tp;
+    /* At rest exactly at the midpoint (the pieces end there to rounding). */
+    g->h_c_m[0] = m[0];
+    g->h_c_m[1] = m[1];
+    plan_rest(g, t0 + dur);
+}
+
+/* Plan support phase j from the horizon (t_j), and what follows it up to the next support. */
+static void plan_single(gait_t *g, double tj)
+{
+    uint8_t sl = g->h_support_leg, sw = (uint8_t)(1u - sl);
+    const gait_foot_t f = g->h_foot[sl];
+    gait_foot_t land;
+    gait_phase_t ph;
+    double cf[2], vf[2], tend = tj + g->p.t_single_s, s_cur;
+    unsigned k;
+
+    /* the current step's length in its frame (the closing step's aim repeats it) */
+    {
+        double d[2], loc[2];
+        d[0] = g->nom_foot[sw].x_m - g->nom_foot[sl].x_m;
+        d[1] = g->nom_foot[sw].y_m - g->nom_foot[sl].y_m;
+        rot(-g->cur_theta_rad, d, loc);
+        s_cur = loc[0];
+    }
+    /* commit step j+1 (the next swing is the current support leg) */
+    if (g->cur_kind == GAIT_ST_CLOSE) {
+        g->next_kind = GAIT_ST_NONE;
+    } else {
+        const gait_entry_t *e = q_peek(g);
+        memset(&g->next_cmd, 0, sizeof g->next_cmd);
+        if (e != 0 && e->kind == GAIT_Q_STEP) {
+            g->next_cmd = e->cmd;
+            g->next_kind = GAIT_ST_STEP;
+            q_pop(g);
+        } else if ((e != 0 && e->kind == GAIT_Q_PAUSE) || g->stop_req) {
+            g->next_kind = GAIT_ST_CLOSE;
+        } else {
+            g->next_kind = GAIT_ST_STEP; /* walk in place until steps come */
+        }
+        g->next_theta_rad = commit(g, &g->next_cmd, sl);
+    }
+
+    phase_init(g, &ph, GAIT_PH_SINGLE, tj, tend);
+    ph.support = sl == ROBOT_LEFT ? GAIT_LEFT : GAIT_RIGHT;
+    ph.swing_leg = sw;
+    for (k = 0; k < 2u; k++) {
+        ph.c0_m[k] = g->h_c_m[k];
+        ph.v0_mps[k] = g->h_v_mps[k];
+        ph.pv_mps[k] = 0.0;
+    }
+    ph.p0_m[0] = f.x_m;
+    ph.p0_m[1] = f.y_m;
+    if (g->cur_kind == GAIT_ST_CLOSE) {
+        /* The closing support: a constant ZMP offset inside the foot that brings the
+         * divergent component xi to the midpoint of the final stance at touchdown
+         * (xi_end = p + (xi_0 - p) e^{T_s/T_c}); the stop pieces then only settle zeta. */
+        double e = exp(g->p.t_single_s / g->t_c_s), mid[2], pz[2], d[2], loc[2];
+        mid[0] = f.x_m + 0.5 * (g->nom_foot[sw].x_m - g->nom_foot[sl].x_m);
+        mid[1] = f.y_m + 0.5 * (g->nom_foot[sw].y_m - g->nom_foot[sl].y_m);
+        for (k = 0; k < 2u; k++) {
+            double xi0 = g->h_c_m[k] + g->t_c_s * g->h_v_mps[k];
+            pz[k] = (xi0 * e - mid[k]) / (e - 1.0);
+        }
+        d[0] = pz[0] - f.x_m;
+        d[1] = pz[1] - f.y_m;
+        rot(-f.yaw_rad, d, loc);
+        if (loc[0] > 0.3 * g->p.foot_length_m) loc[0] = 0.3 * g->p.foot_length_m;
+        if (loc[0] < -0.3 * g->p.foot_length_m) loc[0] = -0.3 * g->p.foot_length_m;
+        if (loc[1] > 0.3 * g->p.foot_width_m) loc[1] = 0.3 * g->p.foot_width_m;
+        if (loc[1] < -0.3 * g->p.foot_width_m) loc[1] = -0.3 * g->p.foot_width_m;
+        rot(f.yaw_rad, loc, d);
+        ph.p0_m[0] = f.x_m + d[0];
+        ph.p0_m[1] = f.y_m + d[1];
+    }
+    propagate(g, &ph, g->p.t_single_s, cf, vf, 0);
+
+    memset(&land, 0, sizeof land);
+    land.yaw_rad = g->nom_foot[sw].yaw_rad;
+    if (g->cur_kind == GAIT_ST_CLOSE) {
+        /* beside the support foot, at the nominal separation */
+        land.x_m = f.x_m + (g->nom_foot[sw].x_m - g->nom_foot[sl].x_m);
+        land.y_m = f.y_m + (g->nom_foot[sw].y_m - g->nom_foot[sl].y_m);
+    } else {
+        /* (42) per axis of the next step's frame. The aim of phase j+1 is the primitive of
+         * the step from G_j itself to the next nominal foothold, so a foothold that lands
+         * off its nominal place is walked back to the nominal chain; x_i is linear in that
+         * aim, and the self-consistent G_j is solved in closed form. */
+        double cp[2], cl[2], nl[2], vloc[2], gl[2], d[2], cpl[2];
+        double th = g->next_theta_rad;
+        double ct = cosh(g->p.t_single_s / g->t_c_s), st = sinh(g->p.t_single_s / g->t_c_s);
+        double kk[2], qq[2];
+        kk[0] = 2.0 + (1.0 + ct) * g->p.t_double_s / (g->t_c_s * st);
+        kk[1] = 2.0 + (ct - 1.0) * g->p.t_double_s / (g->t_c_s * st);
+        qq[0] = (1.0 + ct) / (g->t_c_s * st);
+        qq[1] = (ct - 1.0) / (g->t_c_s * st);
+        for (k = 0; k < 2u; k++) cp[k] = cf[k] + vf[k] * g->p.t_double_s; /* (43) */
+        rot(-th, cp, cl);
+        d[0] = g->nom_foot[sl].x_m;
+        d[1] = g->nom_foot[sl].y_m;
+        rot(-th, d, nl);
+        /* before the closing step, aim as if the walk went on with one more step like this
+         * one: the closing support's ZMP offset does the braking */
+        if (g->next_kind == GAIT_ST_CLOSE) nl[0] += s_cur;
+        rot(-th, vf, vloc);
+        for (k = 0; k < 2u; k++) {
+            double beta = 0.0, gamma = 0.0;
+            (void)lipm_control_law(g->t_c_s, g->p.t_single_s, g->p.weight_a, g->p.weight_b, 0.0,
+                                   0.0, vloc[k], &gamma);
+            (void)lipm_control_law(g->t_c_s, g->p.t_single_s, g->p.weight_a, g->p.weight_b, 1.0,
+                                   qq[k], 0.0, &beta);
+            gl[k] = (cl[k] - gamma - beta * nl[k] / kk[k]) / (1.0 - beta / kk[k]);
+        }
+        rot(th, gl, cpl);
+        land.x_m = cpl[0];
+        land.y_m = cpl[1];
+    }
+    ph.swing_to = land;
+    ph_push(g, &ph);
+    hold_push(g, tend, &land, sw);
+    g->steps_done++;
+    g->h_foot[sw] = land;
+    for (k = 0; k < 2u; k++) {
+        g->h_c_m[k] = cf[k];
+        g->h_v_mps[k] = vf[k];
+    }
+
+    if (g->cur_kind == GAIT_ST_CLOSE) {
+        plan_stop(g, tend);
+        return;
+    }
+    phase_init(g, &ph, GAIT_PH_DOUBLE, tend, tend + g->p.t_double_s);
+    for (k = 0; k < 2u; k++) {
+        ph.c0_m[k] = ph.p0_m[k] = cf[k];
+        ph.v0_mps[k] = ph.pv_mps[k] = vf[k];
+        g->h_c_m[k] = cf[k] + vf[k] * g->p.t_double_s;
+    }
+    ph_push(g, &ph);
+    yaw_push(g, tend + g->p.t_double_s + 0.5 * g->p.t_single_s, g->next_theta_rad);
+    g->h_support_leg = sw;
+    g->cur_kind = g->next_kind;
+    g->cur_theta_rad = g->next_theta_rad;
+}
+
+/* From rest at ts: take the first queued step, plan the start pieces and the first support. */
+static void plan_start(gait_t *g, double ts)
+{
+    const gait_entry_t *e = q_peek(g);
+    gait_step_cmd_t c = e->cmd;
+    uint8_t sw, sl;
+    double tgt[4], d[2], off[2], xd[2], vd[2], xi0[2], zeta0[2], xib[2], zetab[2], m[2];
+    double et, e3, t3 = g->p.t_double_s, base = 0.5 * (g->p.t_single_s + g->p.t_double_s);
+    double th, th0 = g->nom_theta_rad, tp, dur, half_w;
+    gait_phase_t ph;
+    gait_foot_t f;
+    unsigned k;
+
+    q_pop(g);
+    /* the first swing leg: toward a sideways step, else toward the turn, else the right */
+    if (c.lateral_m > 1e-9 || (fabs(c.lateral_m) <= 1e-9 && c.turn_rad > 1e-9))
+        sw = ROBOT_LEFT;
+    else
+        sw = ROBOT_RIGHT;
+    sl = (uint8_t)(1u - sw);
+    th = commit(g, &c, sw);
+    g->cur_kind = GAIT_ST_STEP;
+    g->cur_theta_rad = th;
+    f = g->h_foot[sl];
+
+    /* the first support's aim: the primitive's end state of step 1 */
+    primitive(g, &g->nom_foot[sl], &g->nom_foot[sw], th, tgt);
+    rot(th, tgt, off);
+    xd[0] = f.x_m + off[0];
+    xd[1] = f.y_m + off[1];
+    rot(th, tgt + 2, vd);
+    et = exp(g->p.t_single_s / g->t_c_s);
+    e3 = exp(t3 / g->t_c_s);
+    m[0] = g->h_c_m[0];
+    m[1] = g->h_c_m[1];
+    {
+        double fp[2];
+        fp[0] = f.x_m;
+        fp[1] = f.y_m;
+        for (k = 0; k < 2u; k++) {
+            double xit = xd[k] + g->t_c_s * vd[k], zt = xd[k] - g->t_c_s * vd[k];
+            xi0[k] = fp[k] + (xit - fp[k]) / et;
+            zeta0[k] = fp[k] + (zt - fp[k]) * et;
+        }
+        /* zeta at lift-off: clipped to the reachable part, the segment between the feet
+         * (the frame of the standing feet, about the COM at rest) */
+        half_w = 0.5 * sqrt((g->h_foot[0].x_m - g->h_foot[1].x_m) * (g->h_foot[0].x_m - g->h_foot[1].x_m) +
+                            (g->h_foot[0].y_m - g->h_foot[1].y_m) * (g->h_foot[0].y_m - g->h_foot[1].y_m));
+        d[0] = zeta0[0] - m[0];
+        d[1] = zeta0[1] - m[1];
+        rot(-th0, d, off);
+        if (off[0] > 0.25 * g->p.foot_length_m) off[0] = 0.25 * g->p.foot_length_m;
+        if (off[0] < -0.25 * g->p.foot_length_m) off[0] = -0.25 * g->p.foot_length_m;
+        if (off[1] > half_w) off[1] = half_w;
+        if (off[1] < -half_w) off[1] = -half_w;
+        rot(th0, off, d);
+        zeta0[0] = m[0] + d[0];
+        zeta0[1] = m[1] + d[1];
+        /* back over the last piece (ZMP at the support foot) */
+        for (k = 0; k < 2u; k++) {
+            xib[k] = fp[k] + (xi0[k] - fp[k]) / e3;
+            zetab[k] = fp[k] + (zeta0[k] - fp[k]) * e3;
+        }
+    }
+    yaw_push(g, ts, yaw_last(g));
+    dur = two_pieces(g, GAIT_PH_START, ts, t3, base, xib, zetab, &tp);
+    phase_init(g, &ph, GAIT_PH_START, ts + dur, ts + dur + t3);
+    ph.ph_t0_s = ts;
+    ph.ph_t1_s = ts + dur + t3;
+    for (k = 0; k < 2u; k++) {
+        ph.c0_m[k] = g->h_c_m[k];
+        ph.v0_mps[k] = g->h_v_mps[k];
+        ph.pv_mps[k] = 0.0;
+    }
+    ph.p0_m[0] = f.x_m;
+    ph.p0_m[1] = f.y_m;
+    ph_push(g, &ph);
+    {
+        double cc[2], vv[2];
+        propagate(g, &ph, t3, cc, vv, 0);
+        for (k = 0; k < 2u; k++) {
+            g->h_c_m[k] = cc[k];
+            g->h_v_mps[k] = vv[k];
+        }
+    }
+    g->h_support_leg = sl;
+    yaw_push(g, ts + dur + t3 + 0.5 * g->p.t_single_s, th);
+    plan_single(g, ts + dur + t3);
+}
+
+/* Extend the plan until it covers t. */
+static int extend(gait_t *g, double t)
+{
+    uint32_t n;
+    for (n = 0; n < GAIT_MAX_PLANS_PER_SAMPLE; n++) {
+        gait_phase_t *last = ph_last(g);
+        const gait_entry_t *e = q_peek(g);
+        if (last->kind == GAIT_PH_REST && !(last->t1_s < DBL_MAX)) {
+            if (e == 0 || t < last->t0_s) return 0;
+            /* steps (or a pause) came while at rest: go from this instant */
+            last->t1_s = t;
+            last->ph_t1_s = t;
+            if (e->kind == GAIT_Q_PAUSE) {
+                last->walking = 1u;
+                plan_rest(g, t);
+            } else {
+                plan_start(g, t);
+            }
+            continue;
+        }
+        if (t < last->t1_s) return 0;
+        switch (last->kind) {
+        case GAIT_PH_DOUBLE:
+            plan_single(g, last->t1_s);
+            break;
+        case GAIT_PH_REST:
+            if (e != 0 && e->kind == GAIT_Q_STEP)
+                plan_start(g, last->t1_s);
+            else
+                plan_rest(g, last->t1_s);
+            break;
+        case GAIT_PH_START:
+        case GAIT_PH_SINGLE:
+        case GAIT_PH_STOP:
+        default:
+            return -EFAULT; /* cannot happen: these are always followed by a planned piece */
+        }
+    }
+    return -ERANGE;
+}
+
+/* ---- API --------------------------------------------------------------------------------- */
+
+int gait_init(gait_t *g, const gait_params_t *p, double x_m, double y_m, double yaw_rad, double t0_s)
+{
+    double t_c, d[2], off[2];
+    gait_phase_t ph;
+    unsigned l;
+    if (g == 0 || p == 0 || !params_ok(p) || !fin(x_m) || !fin(y_m) || !fin(yaw_rad) || !fin(t0_s))
+        return -EINVAL;
+    if (lipm_time_constant(p->z_c_m, p->g_mps2, &t_c) != 0) return -EINVAL;
+    memset(g, 0, sizeof *g);
+    g->p = *p;
+    g->t_c_s = t_c;
+    g->nom_o_m[0] = x_m;
+    g->nom_o_m[1] = y_m;
+    g->nom_theta_rad = yaw_rad;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        d[0] = 0.0;
+        d[1] = (l == ROBOT_LEFT ? 0.5 : -0.5) * p->foot_sep_m;
+        rot(yaw_rad, d, off);
+        g->h_foot[l].x_m = x_m + off[0];
+        g->h_foot[l].y_m = y_m + off[1];
+        g->h_foot[l].z_m = 0.0;
+        g->h_foot[l].yaw_rad = yaw_rad;
+        g->nom_foot[l] = g->h_foot[l];
+        hold_push(g, t0_s, &g->h_foot[l], (uint8_t)l);
+    }
+    g->h_c_m[0] = x_m;
+    g->h_c_m[1] = y_m;
+    yaw_push(g, t0_s, yaw_rad);
+    phase_init(g, &ph, GAIT_PH_REST, t0_s, DBL_MAX);
+    ph.c0_m[0] = ph.p0_m[0] = x_m;
+    ph.c0_m[1] = ph.p0_m[1] = y_m;
+    ph.walking = 0u;
+    ph_push(g, &ph);
+    return 0;
+}
+
+static int push_entry(gait_t *g, const gait_entry_t *e)
+{
+    if (g->q_count >= STRIDE_MAX_STEPS) return -ENOSPC;
+    if (g->stop_req) return -EPIPE;
+    g->queue[(g->q_head + g->q_count) % STRIDE_MAX_STEPS] = *e;
+    g->q_count++;
+    return 0;
+}
+
+int gait_push(gait_t *g, const gait_step_cmd_t *cmd)
+{
+    gait_entry_t e;
+    if (g == 0 || cmd == 0 || !fin(cmd->length_m) || !fin(cmd->lateral_m) || !fin(cmd->turn_rad))
+        return -EINVAL;
+    if (fabs(cmd->length_m) > g->p.max_length_m || fabs(cmd->lateral_m) > g->p.max_lateral_m ||
+        fabs(cmd->turn_rad) > g->p.max_turn_rad)
+        return -ERANGE;
+    memset(&e, 0, sizeof e);
+    e.cmd = *cmd;
+    e.kind = GAIT_Q_STEP;
+    return push_entry(g, &e);
+}
+
+int gait_push_pause(gait_t *g, double pause_s)
+{
+    gait_entry_t e;
+    if (g == 0 || !fin(pause_s) || pause_s <= 0.0) return -EINVAL;
+    memset(&e, 0, sizeof e);
+    e.pause_s = pause_s;
+    e.kind = GAIT_Q_PAUSE;
+    return push_entry(g, &e);
+}
+
+int gait_stop(gait_t *g)
+{
+    const gait_phase_t *last;
+    if (g == 0) return -EINVAL;
+    last = &g->ph[(g->ph_head + g->ph_count - 1u) % GAIT_MAX_PHASES];
+    if (g->q_count == 0u && last->kind == GAIT_PH_REST && !(last->t1_s < DBL_MAX)) return 0;
+    g->stop_req = 1u;
+    return 0;
+}
+
+uint32_t gait_queued(const gait_t *g)
+{
+    uint32_t i, n = 0;
+    for (i = 0; i < g->q_count; i++)
+        if (g->queue[(g->q_head + i) % STRIDE_MAX_STEPS].kind == GAIT_Q_STEP) n++;
+    return n;
+}
+
+uint32_t gait_footholds(const gait_t *g, gait_foothold_t *out, uint32_t max)
+{
+    uint32_t i, n = g->hold_count < max ? g->hold_count : max;
+    for (i = 0; i < n; i++) out[i] = g->hold[(g->hold_head + i) % STRIDE_MAX_FOOTHOLDS];
+    return n;
+}
+
+static double quintic(double u, double *du)
+{
+    if (u <= 0.0) {
+        *du = 0.0;
+        return 0.0;
+    }
+    if (u >= 1.0) {
+        *du = 0.0;
+        return 1.0;
+    }
+    *du = 30.0 * u * u * (1.0 - u) * (1.0 - u);
+    return u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+}
+
+static void body_yaw(const gait_t *g, double t, double *yaw, double *rate)
+{
+    uint32_t i;
+    const gait_yaw_key_t *a = &g->yaw[g->yaw_head], *b;
+    *rate = 0.0;
+    if (t <= a->t_s) {
+        *yaw = a->yaw_rad;
+        return;
+    }
+    for (i = 1; i < g->yaw_count; i++) {
+        b = &g->yaw[(g->yaw_head + i) % GAIT_MAX_YAW_KEYS];
+        if (t < b->t_s) {
+            double span = b->t_s - a->t_s, du, s;
+            s = quintic((t - a->t_s) / span, &du);
+            *yaw = a->yaw_rad + s * (b->yaw_rad - a->yaw_rad);
+            *rate = du / span * (b->yaw_rad - a->yaw_rad);
+            return;
+        }
+        a = b;
+    }
+    *yaw = a->yaw_rad;
+}
+
+int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
+{
+    const gait_phase_t *ph = 0;
+    double c[2], v[2], a[2], tau, span;
+    uint32_t i;
+    int err;
+    if (g == 0 || out == 0 || !fin(t_s) || g->ph_count == 0u) return -EINVAL;
+    if (t_s < g->ph[g->ph_head].t0_s) return -EINVAL;
+    err = extend(g, t_s);
+    if (err) return err;
+    for (i = g->ph_count; i-- > 0u;) {
+        ph = ph_at(g, i);
+        if (ph->t0_s <= t_s) break;
+    }
+    if (ph == 0 || t_s < ph->t0_s) return -EINVAL;
+
+    memset(out, 0, sizeof *out);
+    tau = t_s - ph->t0_s;
+    propagate(g, ph, tau, c, v, a);
+    out->t_s = t_s;
+    out->com_m[0] = c[0];
+    out->com_m[1] = c[1];
+    out->com_m[2] = g->p.z_c_m;
+    out->com_vel_mps[0] = v[0];
+    out->com_vel_mps[1] = v[1];
+    out->com_acc_mps2[0] = a[0];
+    out->com_acc_mps2[1] = a[1];
+    out->zmp_m[0] = ph->p0_m[0] + ph->pv_mps[0] * tau;
+    out->zmp_m[1] = ph->p0_m[1] + ph->pv_mps[1] * tau;
+    out->support = (gait_support_t)ph->support;
+    out->foot[0] = ph->foot[0];
+    out->foot[1] = ph->foot[1];
+    if (ph->kind == GAIT_PH_SINGLE) {
+        const gait_foot_t *f0 = &ph->foot[ph->swing_leg], *f1 = &ph->swing_to;
+        double tsw = ph->t1_s - ph->t0_s, u = tau / tsw, du, s, omu;
+        gait_foot_t *sf = &out->foot[ph->swing_leg];
+        if (u > 1.0) u = 1.0;
+        omu = 1.0 - u;
+        s = quintic(u, &du);
+        sf->x_m = f0->x_m + s * (f1->x_m - f0->x_m);
+        sf->y_m = f0->y_m + s * (f1->y_m - f0->y_m);
+        sf->yaw_rad = f0->yaw_rad + s * (f1->yaw_rad - f0->yaw_rad);
+        sf->z_m = g->p.lift_m * 64.0 * u * u * u * omu * omu * omu;
+        out->foot_vel_mps[ph->swing_leg][0] = du / tsw * (f1->x_m - f0->x_m);
+        out->foot_vel_mps[ph->swing_leg][1] = du / tsw * (f1->y_m - f0->y_m);
+        out->foot_vel_mps[ph->swing_leg][2] = g->p.lift_m * 192.0 * u * u * omu * omu * (1.0 - 2.0 * u) / tsw;
+        out->foot_yaw_rate_rad_s[ph->swing_leg] = du / tsw * (f1->yaw_rad - f0->yaw_rad);
+    }
+    body_yaw(g, t_s, &out->body_yaw_rad, &out->body_yaw_rate_rad_s);
+    out->step_index = ph->step_index;
+    span = ph->ph_t1_s - ph->ph_t0_s;
+    if (ph->kind != GAIT_PH_REST && span > 0.0 && span < DBL_MAX) {
+        out->phase = (t_s - ph->ph_t0_s) / span;
+        if (out->phase > 1.0) out->phase = 1.0;
+        if (out->phase < 0.0) out->phase = 0.0;
+    }
+    out->walking = ph->walking ? 1 : 0;
+    return 0;
+}
+
+/* ---- support polygon --------------------------------------------------------------------- */
+
+static void foot_corners(const gait_params_t *p, const gait_foot_t *f, double out[4][2])
+{
+    static const double sx[4] = {1.0, -1.0, -1.0, 1.0}, sy[4] = {1.0, 1.0, -1.0, -1.0};
+    unsigned i;
+    for (i = 0; i < 4u; i++) {
+        double d[2], w[2];
+        d[0] = 0.5 * p->foot_length_m * sx[i];
+        d[1] = 0.5 * p->foot_width_m * sy[i];
+        rot(f->yaw_rad, d, w);
+        out[i][0] = f->x_m + w[0];
+        out[i][1] = f->y_m + w[1];
+    }
+}
+
+static double cross3(const double o[2], const double a[2], const double b[2])
+{
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+}
+
+/* Signed distance from the edges of a counter-clockwise convex polygon, positive inside. */
+static double poly_margin(const double (*h)[2], unsigned n, const double q[2])
+{
+    double m = DBL_MAX;
+    unsigned i;
+    for (i = 0; i < n; i++) {
+        const double *a = h[i], *b = h[(i + 1u) % n];
+        double ex = b[0] - a[0], ey = b[1] - a[1], len = sqrt(ex * ex + ey * ey), d;
+        if (!(len > 0.0)) continue;
+        d = (ex * (q[1] - a[1]) - ey * (q[0] - a[0])) / len;
+        if (d < m) m = d;
+    }
+    return m;
+}
+
+double gait_zmp_margin(const gait_params_t *p, gait_support_t support,
+                       const gait_foot_t foot[STRIDE_NUM_LEGS], const double zmp_m[2])
+{
+    double pts[8][2], hull[16][2], c[4][2];
+    unsigned i, j, n = 0, k;
+    switch (support) {
+    case GAIT_LEFT:
+    case GAIT_RIGHT:
+        foot_corners(p, &foot[support == GAIT_LEFT ? 0 : 1], c);
+        return poly_margin((const double(*)[2])c, 4u, zmp_m);
+    case GAIT_DOUBLE:
+    default:
+        break;
+    }
+    foot_corners(p, &foot[0], c);
+    memcpy(pts, c, sizeof c);
+    foot_corners(p, &foot[1], c);
+    memcpy(pts + 4, c, sizeof c);
+    /* sort by x then y (insertion), then Andrew's monotone chain */
+    for (i = 1; i < 8u; i++) {
+        double t0 = pts[i][0], t1 = pts[i][1];
+        j = i;
+        while (j > 0u && (pts[j - 1u][0] > t0 || (!(pts[j - 1u][0] < t0) && pts[j - 1u][1] > t1))) {
+            pts[j][0] = pts[j - 1u][0];
+            pts[j][1] = pts[j - 1u][1];
+            j--;
+        }
+        pts[j][0] = t0;
+        pts[j][1] = t1;
+    }
+    for (i = 0; i < 8u; i++) {
+        while (n >= 2u && cross3(hull[n - 2u], hull[n - 1u], pts[i]) <= 0.0) n--;
+        hull[n][0] = pts[i][0];
+        hull[n][1] = pts[i][1];
+        n++;
+    }
+    k = n + 1u;
+    for (i = 7u; i-- > 0u;) {
+        while (n >= k && cross3(hull[n - 2u], hull[n - 1u], pts[i]) <= 0.0) n--;
+        hull[n][0] = pts[i][0];
+        hull[n][1] = pts[i][1];
+        n++;
+    }
+    n--; /* the last point repeats the first */
+    return poly_margin((const double(*)[2])hull, n, zmp_m);
+}

@@ -1,0 +1,222 @@
+/* stride — named scenarios and the step-file parser (contract in scenario.h).
+ *
+ * Built-in scenarios (the robot table's gait defaults, the paper's T_s 0.4 s, T_dbl 0.1 s):
+ *   stand        no steps: hold the walking posture
+ *   straight     10 steps of 0.2 m forward
+ *   circle       the paper's Figure 7: 20 steps of 0.2 m, the frame turned pi/10 per step,
+ *                back to the start
+ *   stop-and-go  4 steps of 0.2 m, come to rest and stand 1 s, 4 more steps
+ * Timeline: enable 1 s, stand ramp 2 s, walk from t = 3 s, rest 1 s after the walk.
+ *
+ * The step-file parser reads numbers itself (the core has no strtod): optional sign, digits,
+ * optional fraction, optional exponent; anything else on a line is an error.
+ */
+#include "scenario.h"
+
+#include <errno.h>
+#include <math.h>
+#include <string.h>
+
+#define SCN_PI 3.14159265358979323846
+
+static const char *const names[] = {"stand", "straight", "circle", "stop-and-go", 0};
+
+const char *const *scenario_names(void)
+{
+    return names;
+}
+
+static void base(scenario_t *s, const char *name)
+{
+    memset(s, 0, sizeof *s);
+    strncpy(s->name, name, SCENARIO_NAME_MAX - 1u);
+    gait_default_params(&s->gait);
+    s->t_enable_s = 1.0;
+    s->t_stand_s = 2.0;
+    s->t_walk_s = 3.0;
+    s->t_rest_s = 1.0;
+}
+
+static void add(scenario_t *s, double len, double lat, double turn)
+{
+    s->steps[s->n_steps].length_m = len;
+    s->steps[s->n_steps].lateral_m = lat;
+    s->steps[s->n_steps].turn_rad = turn;
+    s->n_steps++;
+}
+
+int scenario_by_name(const char *name, scenario_t *out)
+{
+    uint32_t i;
+    if (name == 0 || out == 0) return -ENOENT;
+    if (strcmp(name, "stand") == 0) {
+        base(out, name);
+    } else if (strcmp(name, "straight") == 0) {
+        base(out, name);
+        for (i = 0; i < 10u; i++) add(out, 0.2, 0.0, 0.0);
+    } else if (strcmp(name, "circle") == 0) {
+        base(out, name);
+        for (i = 0; i < 20u; i++) add(out, 0.2, 0.0, SCN_PI / 10.0);
+    } else if (strcmp(name, "stop-and-go") == 0) {
+        base(out, name);
+        for (i = 0; i < 8u; i++) add(out, 0.2, 0.0, 0.0);
+        out->pause_after_s[3] = 1.0;
+    } else {
+        return -ENOENT;
+    }
+    return 0;
+}
+
+int scenario_queue(const scenario_t *s, gait_t *g)
+{
+    uint32_t i;
+    int err;
+    if (s == 0 || g == 0 || s->n_steps > STRIDE_MAX_STEPS) return -EINVAL;
+    for (i = 0; i < s->n_steps; i++) {
+        err = gait_push(g, &s->steps[i]);
+        if (err) return err;
+        if (s->pause_after_s[i] > 0.0 && i + 1u < s->n_steps) {
+            err = gait_push_pause(g, s->pause_after_s[i]);
+            if (err) return err;
+        }
+    }
+    return gait_stop(g);
+}
+
+/* ---- step files -------------------------------------------------------------------------- */
+
+/* Parse one number at *pp (leading blanks skipped); advances *pp. -EINVAL if none. */
+static int number(const char **pp, const char *end, double *out)
+{
+    const char *p = *pp;
+    double mant = 0.0, sign = 1.0;
+    int digits = 0, frac = 0, ex = 0, exsign = 1, exdigits = 0;
+    while (p < end && (*p == ' ' || *p == '\t')) p++;
+    if (p < end && (*p == '+' || *p == '-')) {
+        if (*p == '-') sign = -1.0;
+        p++;
+    }
+    while (p < end && *p >= '0' && *p <= '9') {
+        if (digits < 18) mant = mant * 10.0 + (double)(*p - '0');
+        else frac--; /* beyond double's precision: keep the magnitude */
+        digits++;
+        p++;
+    }
+    if (p < end && *p == '.') {
+        p++;
+        while (p < end && *p >= '0' && *p <= '9') {
+            if (digits < 18) {
+                mant = mant * 10.0 + (double)(*p - '0');
+                frac++;
+            }
+            digits++;
+            p++;
+        }
+    }
+    if (digits == 0) return -EINVAL;
+    if (p < end && (*p == 'e' || *p == 'E')) {
+        p++;
+        if (p < end && (*p == '+' || *p == '-')) {
+            if (*p == '-') exsign = -1;
+            p++;
+        }
+        while (p < end && *p >= '0' && *p <= '9') {
+            if (ex < 10000) ex = ex * 10 + (*p - '0');
+            exdigits++;
+            p++;
+        }
+        if (exdigits == 0) return -EINVAL;
+    }
+    if (p < end && !(*p == ' ' || *p == '\t' || *p == '#' || *p == '\r')) return -EINVAL;
+    ex = exsign * ex - frac;
+    *out = sign * mant * pow(10.0, (double)ex);
+    if (!isfinite(*out)) return -EINVAL;
+    *pp = p;
+    return 0;
+}
+
+static int rest_blank(const char *p, const char *end)
+{
+    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) p++;
+    return p == end || *p == '#';
+}
+
+static int key_is(const char *p, const char *end, const char *key, const char **after)
+{
+    size_t n = strlen(key);
+    if ((size_t)(end - p) < n || memcmp(p, key, n) != 0) return 0;
+    if ((size_t)(end - p) > n && !(p[n] == ' ' || p[n] == '\t')) return 0;
+    *after = p + n;
+    return 1;
+}
+
+static int parse_line(const char *p, const char *end, scenario_t *s)
+{
+    const char *q;
+    double v[3];
+    int err;
+    while (p < end && (*p == ' ' || *p == '\t')) p++;
+    if (rest_blank(p, end)) return 0;
+    if (key_is(p, end, "t_single_s", &q) || key_is(p, end, "t_double_s", &q) ||
+        key_is(p, end, "z_c_m", &q) || key_is(p, end, "pause", &q)) {
+        char k = p[0] == 'z' ? 'z' : (p[0] == 'p' ? 'p' : p[2]);
+        err = number(&q, end, &v[0]);
+        if (err || !rest_blank(q, end)) return -EINVAL;
+        if (!(v[0] > 0.0)) return -ERANGE;
+        if (k == 'z') {
+            if (v[0] > 10.0) return -ERANGE;
+            s->gait.z_c_m = v[0];
+        } else if (k == 's') {
+            if (v[0] > 10.0) return -ERANGE;
+            s->gait.t_single_s = v[0];
+        } else if (k == 'd') {
+            if (v[0] > 10.0) return -ERANGE;
+            s->gait.t_double_s = v[0];
+        } else {
+            if (s->n_steps == 0u || v[0] > 3600.0) return -ERANGE;
+            s->pause_after_s[s->n_steps - 1u] = v[0];
+        }
+        return 0;
+    }
+    q = p;
+    err = number(&q, end, &v[0]);
+    if (!err) err = number(&q, end, &v[1]);
+    if (!err) err = number(&q, end, &v[2]);
+    if (err || !rest_blank(q, end)) return -EINVAL;
+    if (fabs(v[0]) > s->gait.max_length_m || fabs(v[1]) > s->gait.max_lateral_m ||
+        fabs(v[2]) > s->gait.max_turn_rad)
+        return -ERANGE;
+    if (s->n_steps >= STRIDE_MAX_STEPS) return -ENOSPC;
+    s->steps[s->n_steps].length_m = v[0];
+    s->steps[s->n_steps].lateral_m = v[1];
+    s->steps[s->n_steps].turn_rad = v[2];
+    s->n_steps++;
+    return 0;
+}
+
+int scenario_parse_steps(const char *text, uint32_t len, scenario_t *out, uint32_t *err_line)
+{
+    uint32_t line = 1u, i = 0u;
+    if (err_line) *err_line = 0u;
+    if (out == 0 || (text == 0 && len > 0u)) return -EINVAL;
+    base(out, "steps");
+    while (i < len) {
+        uint32_t j = i;
+        int err;
+        while (j < len && text[j] != '\n') {
+            if (text[j] == '\0') {
+                if (err_line) *err_line = line;
+                return -EINVAL;
+            }
+            j++;
+        }
+        err = parse_line(text + i, text + j, out);
+        if (err) {
+            if (err_line) *err_line = line;
+            return err;
+        }
+        i = j + 1u;
+        line++;
+    }
+    return 0;
+}

@@ -1,0 +1,399 @@
+/* walkplan — run the pattern generator for a scenario or a step file and write the pattern as
+ * CSV (see usage()). Prints a summary to stderr: steps, duration, closure error of a closed
+ * path, and the worst ZMP margin of the ZMP implied by finite differences of the sampled COM.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gait.h"
+#include "scenario.h"
+
+#define WP_PI 3.14159265358979323846
+#define WP_MAX_FILE (1u << 20)
+#define WP_MAX_DURATION_S 3600.0
+#define WP_TAIL_S 0.5
+
+static void usage(FILE *f)
+{
+    const char *const *n = scenario_names();
+    fprintf(f,
+            "usage: walkplan [--scenario NAME | --steps FILE] [options]\n"
+            "Run the 3D-LIPM walking pattern generator and write the pattern as CSV.\n"
+            "\n"
+            "  --scenario NAME   a built-in scenario:");
+    for (; *n; n++) fprintf(f, " %s", *n);
+    fprintf(f,
+            " (default circle)\n"
+            "  --steps FILE      a step file: one step per line \"length_m lateral_m turn_rad\",\n"
+            "                    '#' comments, optional lines \"t_single_s V\", \"t_double_s V\",\n"
+            "                    \"z_c_m V\" and \"pause V\" (rest V s after the step before it)\n"
+            "  --rate HZ         sampling rate, 1..100000 (default 1000)\n"
+            "  -o, --output FILE the CSV (default stdout)\n"
+            "  --footholds FILE  also write the footholds as foot rectangles (x y per corner,\n"
+            "                    a blank line after each; columns: x_m y_m leg t_touchdown_s)\n"
+            "  --z-c M           COM height of the LIPM plane z_c (m, > 0)\n"
+            "  --t-single S      single support duration T_s (s, > 0)\n"
+            "  --t-double S      double support duration T_dbl (s, > 0)\n"
+            "  --a A, --b B      weights of the control law (42) (> 0)\n"
+            "  --lift M          swing foot apex height (m, >= 0)\n"
+            "  -q, --quiet       no summary on stderr\n"
+            "  -h, --help        this text\n"
+            "\n"
+            "CSV columns (world frame, SI units, one row per sample, header first):\n"
+            "  t_s, com_x/y/z_m, com_vx/vy_mps, com_ax/ay_mps2, zmp_x/y_m (the LIPM's),\n"
+            "  zmp_fd_x/y_m (from finite differences of the sampled COM), support\n"
+            "  (0 double, 1 left, 2 right), lf_x/y/z_m, lf_yaw_rad, rf_x/y/z_m, rf_yaw_rad,\n"
+            "  swing_leg (-1 none, 0 left, 1 right), sw_x/y/z_m (empty in double support),\n"
+            "  body_yaw_rad, sup_x/y_m, sup_yaw_rad (the current support foot: the last single\n"
+            "  support's in double support), rel_x/y_m, rel_vx/vy_mps (COM relative to it, in\n"
+            "  its yawed frame), step, phase, walking.\n"
+            "Time starts at 0 when the generator starts; the run ends %.1f s after rest.\n"
+            "Summary (stderr): steps, duration, closure error (closed paths: footholds back at\n"
+            "the start, COM at rest vs its start), worst ZMP margin (m, positive inside).\n"
+            "Exit status: 0, 1 for bad input (one-line message), 2 for a generator failure.\n",
+            WP_TAIL_S);
+}
+
+static int die(const char *msg, const char *arg)
+{
+    fprintf(stderr, "walkplan: %s%s%s\n", msg, arg ? ": " : "", arg ? arg : "");
+    return 1;
+}
+
+static int parse_double(const char *s, double *out)
+{
+    char *end;
+    double v;
+    if (s == NULL || *s == '\0') return -EINVAL;
+    errno = 0;
+    v = strtod(s, &end);
+    if (*end != '\0' || errno == ERANGE || !isfinite(v)) return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+static const char *errstr(int err)
+{
+    switch (err) {
+    case -EINVAL: return "invalid value (not a number, not finite, or out of its domain)";
+    case -ERANGE: return "value beyond the configured limits";
+    case -ENOSPC: return "too many steps for the step queue";
+    case -EPIPE: return "the walk is stopping";
+    case -ENOENT: return "unknown scenario";
+    default: return "error";
+    }
+}
+
+static double wrap(double a)
+{
+    while (a > WP_PI) a -= 2.0 * WP_PI;
+    while (a < -WP_PI) a += 2.0 * WP_PI;
+    return a;
+}
+
+static int read_file(const char *path, char **buf, uint32_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    size_t n;
+    if (!f) return -errno;
+    *buf = malloc(WP_MAX_FILE + 1u);
+    if (!*buf) {
+        fclose(f);
+        return -ENOMEM;
+    }
+    n = fread(*buf, 1, WP_MAX_FILE + 1u, f);
+    fclose(f);
+    if (n > WP_MAX_FILE) {
+        free(*buf);
+        return -EFBIG;
+    }
+    *len = (uint32_t)n;
+    return 0;
+}
+
+/* Does the nominal step chain come back to its start (position and heading)? */
+static int closed_path(const scenario_t *s)
+{
+    double x = 0.0, y = 0.0, th = 0.0;
+    uint32_t i;
+    if (s->n_steps == 0u) return 0;
+    for (i = 0; i < s->n_steps; i++) {
+        th += s->steps[i].turn_rad;
+        x += cos(th) * s->steps[i].length_m - sin(th) * s->steps[i].lateral_m;
+        y += sin(th) * s->steps[i].length_m + cos(th) * s->steps[i].lateral_m;
+    }
+    return fabs(x) < 1e-9 && fabs(y) < 1e-9 && fabs(wrap(th)) < 1e-9;
+}
+
+static void write_rect(FILE *f, const gait_params_t *p, const gait_foothold_t *h)
+{
+    static const double sx[5] = {1, -1, -1, 1, 1}, sy[5] = {1, 1, -1, -1, 1};
+    double c = cos(h->foot.yaw_rad), s = sin(h->foot.yaw_rad);
+    unsigned i;
+    for (i = 0; i < 5u; i++) {
+        double dx = 0.5 * p->foot_length_m * sx[i], dy = 0.5 * p->foot_width_m * sy[i];
+        fprintf(f, "%.9f %.9f %u %.6f\n", h->foot.x_m + c * dx - s * dy,
+                h->foot.y_m + s * dx + c * dy, (unsigned)h->leg, h->t_touchdown_s);
+    }
+    fprintf(f, "\n\n");
+}
+
+typedef struct {
+    gait_sample_t s;
+    double sup[3]; /* reference support foot x, y, yaw */
+} row_t;
+
+static void write_row(FILE *f, const row_t *r, const double zfd[2], int have_fd)
+{
+    const gait_sample_t *s = &r->s;
+    double c = cos(r->sup[2]), sn = sin(r->sup[2]);
+    double dx = s->com_m[0] - r->sup[0], dy = s->com_m[1] - r->sup[1];
+    int sw = s->support == GAIT_LEFT ? 1 : (s->support == GAIT_RIGHT ? 0 : -1);
+    fprintf(f, "%.6f,%.9f,%.9f,%.6f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,", s->t_s, s->com_m[0],
+            s->com_m[1], s->com_m[2], s->com_vel_mps[0], s->com_vel_mps[1], s->com_acc_mps2[0],
+            s->com_acc_mps2[1], s->zmp_m[0], s->zmp_m[1]);
+    if (have_fd)
+        fprintf(f, "%.9f,%.9f,", zfd[0], zfd[1]);
+    else
+        fprintf(f, ",,");
+    fprintf(f, "%d,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%d,", (int)s->support, s->foot[0].x_m,
+            s->foot[0].y_m, s->foot[0].z_m, s->foot[0].yaw_rad, s->foot[1].x_m, s->foot[1].y_m,
+            s->foot[1].z_m, s->foot[1].yaw_rad, sw);
+    if (sw >= 0)
+        fprintf(f, "%.9f,%.9f,%.9f,", s->foot[sw].x_m, s->foot[sw].y_m, s->foot[sw].z_m);
+    else
+        fprintf(f, ",,,");
+    fprintf(f, "%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%u,%.6f,%d\n", s->body_yaw_rad, r->sup[0],
+            r->sup[1], r->sup[2], c * dx + sn * dy, -sn * dx + c * dy,
+            c * s->com_vel_mps[0] + sn * s->com_vel_mps[1],
+            -sn * s->com_vel_mps[0] + c * s->com_vel_mps[1], (unsigned)s->step_index, s->phase,
+            s->walking);
+}
+
+int main(int argc, char **argv)
+{
+    const char *scn_name = "circle", *steps_path = NULL, *out_path = NULL, *holds_path = NULL;
+    double rate = 1000.0, v;
+    double o_zc = 0, o_ts = 0, o_td = 0, o_a = 0, o_b = 0, o_lift = 0;
+    int set_zc = 0, set_ts = 0, set_td = 0, set_a = 0, set_b = 0, set_lift = 0, quiet = 0;
+    static scenario_t scn;
+    static gait_t g;
+    static gait_foothold_t holds[STRIDE_MAX_FOOTHOLDS];
+    FILE *out = stdout;
+    int i, err;
+
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *val = i + 1 < argc ? argv[i + 1] : NULL;
+        double *dst = NULL;
+        int *flag = NULL;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
+            quiet = 1;
+            continue;
+        } else if (!strcmp(a, "--scenario") || !strcmp(a, "--steps") || !strcmp(a, "-o") ||
+                   !strcmp(a, "--output") || !strcmp(a, "--footholds")) {
+            if (!val) return die("missing value for", a);
+            if (!strcmp(a, "--scenario")) scn_name = val;
+            else if (!strcmp(a, "--steps")) steps_path = val;
+            else if (!strcmp(a, "--footholds")) holds_path = val;
+            else out_path = val;
+            i++;
+            continue;
+        } else if (!strcmp(a, "--rate")) {
+            dst = &rate;
+        } else if (!strcmp(a, "--z-c")) {
+            dst = &o_zc; flag = &set_zc;
+        } else if (!strcmp(a, "--t-single")) {
+            dst = &o_ts; flag = &set_ts;
+        } else if (!strcmp(a, "--t-double")) {
+            dst = &o_td; flag = &set_td;
+        } else if (!strcmp(a, "--a")) {
+            dst = &o_a; flag = &set_a;
+        } else if (!strcmp(a, "--b")) {
+            dst = &o_b; flag = &set_b;
+        } else if (!strcmp(a, "--lift")) {
+            dst = &o_lift; flag = &set_lift;
+        } else {
+            return die("unknown option (see --help)", a);
+        }
+        if (!val) return die("missing value for", a);
+        if (parse_double(val, &v)) {
+            fprintf(stderr, "walkplan: %s: not a finite number: %s\n", a, val);
+            return 1;
+        }
+        *dst = v;
+        if (flag) *flag = 1;
+        i++;
+    }
+    if (!(rate >= 1.0 && rate <= 100000.0)) return die("--rate must be within 1..100000 Hz", NULL);
+
+    if (steps_path) {
+        char *buf = NULL;
+        uint32_t len = 0, line = 0;
+        err = read_file(steps_path, &buf, &len);
+        if (err) {
+            fprintf(stderr, "walkplan: %s: %s\n", steps_path, strerror(-err));
+            return 1;
+        }
+        err = scenario_parse_steps(buf, len, &scn, &line);
+        free(buf);
+        if (err) {
+            fprintf(stderr, "walkplan: %s:%u: %s\n", steps_path, (unsigned)line, errstr(err));
+            return 1;
+        }
+    } else if (scenario_by_name(scn_name, &scn) != 0) {
+        return die("unknown scenario (see --help)", scn_name);
+    }
+    if (set_zc) scn.gait.z_c_m = o_zc;
+    if (set_ts) scn.gait.t_single_s = o_ts;
+    if (set_td) scn.gait.t_double_s = o_td;
+    if (set_a) scn.gait.weight_a = o_a;
+    if (set_b) scn.gait.weight_b = o_b;
+    if (set_lift) scn.gait.lift_m = o_lift;
+
+    err = gait_init(&g, &scn.gait, scn.start_x_m, scn.start_y_m, scn.start_yaw_rad, 0.0);
+    if (err) {
+        fprintf(stderr, "walkplan: bad gait parameters (z_c, T_s, T_dbl, a, b, lift must be "
+                        "finite and > 0, lift >= 0): %s\n", errstr(err));
+        return 1;
+    }
+    err = scenario_queue(&scn, &g);
+    if (err) {
+        fprintf(stderr, "walkplan: cannot queue the steps: %s\n", errstr(err));
+        return 1;
+    }
+    if (out_path) {
+        out = fopen(out_path, "w");
+        if (!out) {
+            fprintf(stderr, "walkplan: %s: %s\n", out_path, strerror(errno));
+            return 1;
+        }
+    }
+    fprintf(out, "t_s,com_x_m,com_y_m,com_z_m,com_vx_mps,com_vy_mps,com_ax_mps2,com_ay_mps2,"
+                 "zmp_x_m,zmp_y_m,zmp_fd_x_m,zmp_fd_y_m,support,lf_x_m,lf_y_m,lf_z_m,lf_yaw_rad,"
+                 "rf_x_m,rf_y_m,rf_z_m,rf_yaw_rad,swing_leg,sw_x_m,sw_y_m,sw_z_m,body_yaw_rad,"
+                 "sup_x_m,sup_y_m,sup_yaw_rad,rel_x_m,rel_y_m,rel_vx_mps,rel_vy_mps,step,phase,"
+                 "walking\n");
+
+    {
+        /* three-sample window for the finite-difference ZMP */
+        row_t w[3];
+        double h = 1.0 / rate, t_end = -1.0, worst = 1e9, worst_t = 0.0, worst_lipm = 1e9;
+        double sup[3], start_com[2], omega2 = scn.gait.g_mps2 / scn.gait.z_c_m;
+        uint64_t k, n = 0;
+        int moved = 0;
+        memset(w, 0, sizeof w);
+        for (k = 0;; k++) {
+            row_t r;
+            double t = (double)k * h;
+            if (t > WP_MAX_DURATION_S) {
+                fprintf(stderr, "walkplan: the walk did not come to rest within %.0f s\n",
+                        WP_MAX_DURATION_S);
+                return 2;
+            }
+            err = gait_sample(&g, t, &r.s);
+            if (err) {
+                fprintf(stderr, "walkplan: gait_sample(%.6f) failed: %d\n", t, err);
+                return 2;
+            }
+            if (k == 0) {
+                sup[0] = 0.5 * (r.s.foot[0].x_m + r.s.foot[1].x_m);
+                sup[1] = 0.5 * (r.s.foot[0].y_m + r.s.foot[1].y_m);
+                sup[2] = r.s.foot[0].yaw_rad;
+                start_com[0] = r.s.com_m[0];
+                start_com[1] = r.s.com_m[1];
+            }
+            if (r.s.support != GAIT_DOUBLE) {
+                const gait_foot_t *f = &r.s.foot[r.s.support == GAIT_LEFT ? 0 : 1];
+                sup[0] = f->x_m;
+                sup[1] = f->y_m;
+                sup[2] = f->yaw_rad;
+            }
+            memcpy(r.sup, sup, sizeof sup);
+            if (r.s.walking) moved = 1;
+            {
+                double m = gait_zmp_margin(&scn.gait, r.s.support, r.s.foot, r.s.zmp_m);
+                if (m < worst_lipm) worst_lipm = m;
+            }
+            w[0] = w[1];
+            w[1] = w[2];
+            w[2] = r;
+            n++;
+            if (n >= 3u) {
+                double zfd[2], m;
+                unsigned a;
+                for (a = 0; a < 2u; a++)
+                    zfd[a] = w[1].s.com_m[a] -
+                             (w[2].s.com_m[a] - 2.0 * w[1].s.com_m[a] + w[0].s.com_m[a]) /
+                                 (h * h) / omega2;
+                m = gait_zmp_margin(&scn.gait, w[1].s.support, w[1].s.foot, zfd);
+                if (m < worst) {
+                    worst = m;
+                    worst_t = w[1].s.t_s;
+                }
+                write_row(out, &w[1], zfd, 1);
+            } else if (n == 2u) {
+                write_row(out, &w[1], NULL, 0);
+            }
+            if (!r.s.walking && t_end < 0.0 && (moved || scn.n_steps == 0u)) t_end = t;
+            if (t_end >= 0.0 && t >= t_end + WP_TAIL_S) {
+                write_row(out, &w[2], NULL, 0);
+                break;
+            }
+        }
+        if (out != stdout) fclose(out);
+
+        if (holds_path) {
+            FILE *hf = fopen(holds_path, "w");
+            uint32_t nh = gait_footholds(&g, holds, STRIDE_MAX_FOOTHOLDS), j;
+            if (!hf) {
+                fprintf(stderr, "walkplan: %s: %s\n", holds_path, strerror(errno));
+                return 1;
+            }
+            for (j = 0; j < nh; j++) write_rect(hf, &scn.gait, &holds[j]);
+            fclose(hf);
+        }
+        if (!quiet) {
+            uint32_t nh = gait_footholds(&g, holds, STRIDE_MAX_FOOTHOLDS);
+            gait_sample_t last;
+            (void)gait_sample(&g, t_end, &last);
+            fprintf(stderr, "walkplan: %s: %u steps commanded, %u footholds, walk %.3f s, "
+                            "sampled at %.0f Hz\n",
+                    scn.name, (unsigned)scn.n_steps, (unsigned)(nh >= 2u ? nh - 2u : 0u), t_end,
+                    rate);
+            if (closed_path(&scn) && nh >= 4u) {
+                const gait_foothold_t *l0 = &holds[0], *r0 = &holds[1];
+                const gait_foothold_t *la = NULL, *ra = NULL;
+                uint32_t j;
+                double ef, ec;
+                for (j = 0; j < nh; j++) {
+                    if (holds[j].leg == 0) la = &holds[j];
+                    else ra = &holds[j];
+                }
+                ef = hypot(la->foot.x_m - l0->foot.x_m, la->foot.y_m - l0->foot.y_m);
+                v = hypot(ra->foot.x_m - r0->foot.x_m, ra->foot.y_m - r0->foot.y_m);
+                if (v > ef) ef = v;
+                ec = hypot(last.com_m[0] - start_com[0], last.com_m[1] - start_com[1]);
+                fprintf(stderr,
+                        "walkplan: closure error: footholds %.6f m (yaw %.2e rad), COM at rest "
+                        "%.6f m from its start (speed %.1e m/s)\n",
+                        ef, fabs(wrap(la->foot.yaw_rad - l0->foot.yaw_rad)), ec,
+                        hypot(last.com_vel_mps[0], last.com_vel_mps[1]));
+            } else {
+                fprintf(stderr, "walkplan: end: COM at rest at (%.4f, %.4f) m\n", last.com_m[0],
+                        last.com_m[1]);
+            }
+            fprintf(stderr,
+                    "walkplan: worst ZMP margin %.4f m at t = %.3f s (finite-difference ZMP of "
+                    "the sampled COM; the LIPM's own ZMP: %.4f m)\n",
+                    worst, worst_t, worst_lipm);
+        }
+    }
+    return 0;
+}

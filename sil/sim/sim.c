@@ -77,6 +77,21 @@ int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario
     s->m.walk_end_t_s = -1.0;
     s->m.release_t_s = -1.0;
     s->foot_sep_m = NAN;
+    {
+        double com_xy[2] = {scn->start_x_m, scn->start_y_m};
+        gait_sample_t p0;
+        if (s->m.pattern_ok && gait_sample(&s->gait, scn->t_walk_s, &p0) == 0) {
+            com_xy[0] = p0.com_m[0];
+            com_xy[1] = p0.com_m[1];
+        }
+        s->m.stand_target_ok = sim_world_stand_target(r, s->truth.sole_m, scn->start_yaw_rad, com_xy,
+                                                      r->stand_pelvis_z_m, s->m.stand_target_m) == 0;
+        if (!s->m.stand_target_ok) {
+            s->m.stand_target_m[0] = scn->start_x_m;
+            s->m.stand_target_m[1] = scn->start_y_m;
+            s->m.stand_target_m[2] = r->stand_pelvis_z_m;
+        }
+    }
     return 0;
 }
 
@@ -162,7 +177,6 @@ static void measure(sim_t *s)
 {
     sim_metrics_t *m = &s->m;
     const sim_truth_t *t = &s->truth;
-    const robot_t *r = s->r;
     double ts = sim_time_s(s);
     if (!truth_finite(s)) {
         m->nan_ticks++;
@@ -208,8 +222,8 @@ static void measure(sim_t *s)
     double t_ramp_end = s->scn.t_enable_s + s->scn.t_stand_s;
     int stand_window = ts >= t_ramp_end + 0.5 && (s->scn.n_steps == 0 || ts <= s->scn.t_walk_s);
     if (stand_window) {
-        double d[3] = {t->pelvis_m[0] - s->scn.start_x_m, t->pelvis_m[1] - s->scn.start_y_m,
-                       t->pelvis_m[2] - r->stand_pelvis_z_m};
+        double d[3] = {t->pelvis_m[0] - m->stand_target_m[0], t->pelvis_m[1] - m->stand_target_m[1],
+                       t->pelvis_m[2] - m->stand_target_m[2]};
         double e = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         if (e > m->stand_err_max_m) m->stand_err_max_m = e;
         m->stand_n++;
@@ -365,6 +379,9 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
     fprintf(f, "  \"pattern_ok\": %d,\n", m->pattern_ok);
     fprintf(f, "  \"stand_err_max_m\": %.6f,\n", m->stand_n ? m->stand_err_max_m : -1.0);
     fprintf(f, "  \"stand_samples\": %llu,\n", (unsigned long long)m->stand_n);
+    fprintf(f, "  \"stand_target_x_m\": %.6f,\n  \"stand_target_y_m\": %.6f,\n  \"stand_target_z_m\": %.6f,\n",
+            m->stand_target_m[0], m->stand_target_m[1], m->stand_target_m[2]);
+    fprintf(f, "  \"stand_target_ok\": %d,\n", m->stand_target_ok);
     fprintf(f, "  \"stand_fz_mean_N\": %.3f,\n", m->fz_n ? m->fz_sum_N / (double)m->fz_n : -1.0);
     fprintf(f, "  \"pelvis_z_nominal_m\": %.6f,\n", r->stand_pelvis_z_m);
     fprintf(f, "  \"pelvis_z_min_m\": %.6f,\n", m->pelvis_z_min_m);

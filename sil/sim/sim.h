@@ -26,8 +26,10 @@
  *   closure / final pose: the pelvis at the last tick before damping (or at the end).
  *   COM RMS: |COM - pattern COM| (3D and horizontal) from t_walk_s to the end of the walk +
  *   t_rest_s (or damping).
- *   stand error: max |pelvis - (start x, y, stand_pelvis_z)| from the end of the stand ramp
- *   (+ 0.5 s to settle) to t_walk_s (a scenario without steps: to damping).
+ *   stand error: max |pelvis - target| from the end of the stand ramp (+ 0.5 s to settle) to
+ *   t_walk_s (a scenario without steps: to damping); the target is the upright pelvis at
+ *   stand_pelvis_z_m that puts the whole-body COM over the pattern's start COM with the feet
+ *   where they stand (sim_world_stand_target: the simulator's own kinematics).
  *   min pelvis height, max tilt, min foot separation, foot collisions (separation <= 0),
  *   NaN ticks (any non-finite state), contact force mean in double support at rest.
  *
@@ -83,6 +85,8 @@ typedef struct {
     uint64_t com_n;
     double stand_err_max_m;
     uint64_t stand_n;
+    double stand_target_m[3];     /* sim_world_stand_target for the pattern's start COM */
+    int stand_target_ok;
     double foot_sep_min_m;
     uint64_t foot_collisions;
     double fz_sum_N;

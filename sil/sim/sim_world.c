@@ -182,6 +182,77 @@ int sim_world_stand_posture(const robot_t *r, double q[STRIDE_NUM_JOINTS])
     return 0;
 }
 
+/* Leg inverse kinematics for an upright pelvis at yaw 0 (pelvis frame) and a flat foot at yaw 0:
+ * ankle position d relative to the hip point. Roll puts the leg plane through the ankle, the
+ * knee comes from the law of cosines, pitch aims the thigh. -ERANGE out of reach. */
+static int leg_ik(const robot_t *r, const double d[3], double q[STRIDE_JOINTS_PER_LEG])
+{
+    double a = r->thigh_m, b = r->shank_m;
+    double roll = atan2(d[1], -d[2]);
+    double L = sqrt(d[1] * d[1] + d[2] * d[2]);
+    double D = sqrt(d[0] * d[0] + L * L);
+    if (!(D < a + b) || !(D > fabs(a - b))) return -ERANGE;
+    double knee = acos((D * D - a * a - b * b) / (2.0 * a * b));
+    double theta = atan2(-d[0], L);
+    double hip = theta - atan2(b * sin(knee), a + b * cos(knee));
+    q[ROBOT_HIP_YAW] = 0.0;
+    q[ROBOT_HIP_ROLL] = roll;
+    q[ROBOT_HIP_PITCH] = hip;
+    q[ROBOT_KNEE] = knee;
+    q[ROBOT_ANKLE_PITCH] = -(hip + knee);
+    q[ROBOT_ANKLE_ROLL] = -roll;
+    return 0;
+}
+
+/* Whole-body COM for joint angles q with the pelvis origin at p0 and rotation R0. */
+static void posture_com(const robot_t *r, const double q[STRIDE_NUM_JOINTS], const double p0[3],
+                        const double R0[9], double com[3])
+{
+    double p[SIM_NUM_BODIES][3], R[SIM_NUM_BODIES][9], m = 0.0;
+    chain_fk(r, q, p0, R0, p, R);
+    com[0] = com[1] = com[2] = 0.0;
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
+        double c[3], d[3], mb = body_link(r, b)->mass_kg;
+        body_com_local(r, b, c);
+        m3_apply(R[b], c, d);
+        for (int i = 0; i < 3; ++i) com[i] += mb * (p[b][i] + d[i]);
+        m += mb;
+    }
+    for (int i = 0; i < 3; ++i) com[i] /= m;
+}
+
+int sim_world_stand_target(const robot_t *r, double sole_m[STRIDE_NUM_LEGS][3], double yaw_rad,
+                           const double com_xy[2], double pelvis_z_m, double pelvis_out[3])
+{
+    const double zaxis[3] = {0, 0, 1};
+    double R0[9], c = cos(yaw_rad), s = sin(yaw_rad);
+    m3_axis_angle(zaxis, yaw_rad, R0);
+    double p[3] = {0.5 * (sole_m[0][0] + sole_m[1][0]), 0.5 * (sole_m[0][1] + sole_m[1][1]), pelvis_z_m};
+    for (int it = 0; it < 40; ++it) {
+        double q[STRIDE_NUM_JOINTS], com[3];
+        for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+            /* the ankle above the sole centre, in the heading frame, from the hip point */
+            double fc[3];
+            foot_box_centre(r, l, fc);
+            double ax = sole_m[l][0] - c * fc[0] + s * fc[1], ay = sole_m[l][1] - s * fc[0] - c * fc[1];
+            double wx = ax - p[0], wy = ay - p[1];
+            double d[3] = {c * wx + s * wy - r->hip_offset_m[l][0], -s * wx + c * wy - r->hip_offset_m[l][1],
+                           sole_m[l][2] + r->ankle_to_sole_m - p[2] - r->hip_offset_m[l][2]};
+            int err = leg_ik(r, d, &q[l * STRIDE_JOINTS_PER_LEG]);
+            if (err) return err;
+        }
+        posture_com(r, q, p, R0, com);
+        double ex = com_xy[0] - com[0], ey = com_xy[1] - com[1];
+        if (!isfinite(ex) || !isfinite(ey)) return -ERANGE;
+        if (fabs(ex) < 1e-9 && fabs(ey) < 1e-9) break;
+        /* the pelvis moves the COM about half as far (the legs lean with it): a damped step */
+        p[0] += 1.5 * ex;
+        p[1] += 1.5 * ey;
+    }
+    memcpy(pelvis_out, p, sizeof p);
+    return 0;
+}
+
 void sim_world_default_params(const robot_t *r, sim_world_params_t *p)
 {
     memset(p, 0, sizeof *p);

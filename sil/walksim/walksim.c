@@ -62,6 +62,7 @@ typedef struct {
     unsigned watchdog_ms;
     int no_footsep;
     int drive_pd;
+    double kp_scale, kd_scale;
     int quiet;
 } opts_t;
 
@@ -116,7 +117,8 @@ static void usage(FILE *f)
                "  --idle-s S      end when nothing arrives for S s (10); --start-s S before the\n"
                "                  first frame (120); --max-s S simulated seconds at most (600)\n"
                "  --watchdog-ms   drive watchdog (50);  --no-footsep  skip the foot clearance\n"
-               "  --drive-pd      (--inproc) the controller uses the drives' PD\n");
+               "  --drive-pd, --kp-scale X, --kd-scale X   (--inproc) the controller's PD on\n"
+               "                  the drives, its gain scales\n");
 }
 
 static int parse_uint(const char *s, unsigned lo, unsigned hi, unsigned *out)
@@ -151,6 +153,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
     o->start_s = 120.0;
     o->max_s = 600.0;
     o->watchdog_ms = 50;
+    o->kp_scale = o->kd_scale = 1.0;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -180,6 +183,8 @@ static int parse_args(int argc, char **argv, opts_t *o)
         else if (!strcmp(a, "--idle-s")) err = parse_double(v, 0.01, 86400.0, &o->idle_s);
         else if (!strcmp(a, "--start-s")) err = parse_double(v, 0.01, 86400.0, &o->start_s);
         else if (!strcmp(a, "--max-s")) err = parse_double(v, 0.001, 86400.0, &o->max_s);
+        else if (!strcmp(a, "--kp-scale")) err = parse_double(v, 0.0, 10.0, &o->kp_scale);
+        else if (!strcmp(a, "--kd-scale")) err = parse_double(v, 0.0, 10.0, &o->kd_scale);
         else if (!strcmp(a, "--watchdog-ms")) err = parse_uint(v, 1, 60000, &o->watchdog_ms);
         else {
             fprintf(stderr, "walksim: unknown option %s (see --help)\n", a);
@@ -327,6 +332,8 @@ static int run_inproc(void)
     ctrl_default_config(&W.ccfg);
     W.ccfg.period_s = W.cfg.period_s;
     W.ccfg.drive_pd = W.o.drive_pd;
+    W.ccfg.kp_scale = W.o.kp_scale;
+    W.ccfg.kd_scale = W.o.kd_scale;
     int err = ctrl_init(&W.ctrl, &W.ccfg, W.robot, &W.scn);
     if (err) {
         fprintf(stderr, "walksim: the controller cannot plan %s: %s\n", W.scn.name, strerror(-err));

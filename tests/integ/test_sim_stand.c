@@ -185,6 +185,35 @@ START_TEST(test_pd_stand_2s)
 }
 END_TEST
 
+/* The standing target: with the feet under the hips, the posture's own COM is 0.019266 m ahead
+ * of the pelvis (per leg thigh 5 kg and shank 4 kg at 0.15 sin(0.41114) = 0.05994 m forward:
+ * 2 x 9 x 0.05994 / 56), so asking for the COM there gives the pelvis right above the feet. */
+START_TEST(test_stand_target)
+{
+    const robot_t *r = robot_table();
+    double soles[2][3] = {{0.0, 0.06, 0.0}, {0.0, -0.06, 0.0}}, p[3];
+    double com_own[2] = {2.0 * 9.0 * 0.15 * sin(0.5 * 2.0 * acos(0.55 / 0.6)) / 56.0, 0.0};
+    ck_assert_int_eq(sim_world_stand_target(r, soles, 0.0, com_own, 0.66, p), 0);
+    ck_assert_double_eq_tol(p[0], 0.0, 1e-6);
+    ck_assert_double_eq_tol(p[1], 0.0, 1e-9);
+    ck_assert_double_eq_tol(p[2], 0.66, 1e-12);
+    /* the COM over the middle of the feet: the pelvis goes back, further than the COM moves */
+    double com_mid[2] = {0.0, 0.0};
+    ck_assert_int_eq(sim_world_stand_target(r, soles, 0.0, com_mid, 0.66, p), 0);
+    ck_assert_double_lt(p[0], -com_own[0]);
+    ck_assert_double_gt(p[0], -3.0 * com_own[0]);
+    /* turned by 90 deg with the feet turned alike: the same answer, rotated */
+    double soles90[2][3] = {{-0.06, 0.0, 0.0}, {0.06, 0.0, 0.0}}, q[3];
+    double com90[2] = {0.0, com_own[0]};
+    ck_assert_int_eq(sim_world_stand_target(r, soles90, 1.5707963267948966, com90, 0.66, q), 0);
+    ck_assert_double_eq_tol(q[0], 0.0, 1e-6);
+    ck_assert_double_eq_tol(q[1], 0.0, 1e-6);
+    /* out of reach */
+    soles[0][0] = 1.0;
+    ck_assert_int_eq(sim_world_stand_target(r, soles, 0.0, com_mid, 0.66, p), -ERANGE);
+}
+END_TEST
+
 START_TEST(test_bad_params_rejected)
 {
     const robot_t *r = robot_table();
@@ -216,6 +245,7 @@ static Suite *sim_stand_suite(void)
     tcase_add_test(tc, test_torque_sign);
     tcase_add_test(tc, test_harness_holds_limp_robot);
     tcase_add_test(tc, test_pd_stand_2s);
+    tcase_add_test(tc, test_stand_target);
     tcase_add_test(tc, test_bad_params_rejected);
     suite_add_tcase(s, tc);
     return s;

@@ -1,0 +1,68 @@
+# tests/sil/sil_scenario_lib.sh — shared by tests/sil/test_sil_<scenario>.sh (sourced, not a test).
+#
+# sil_run SCENARIO: one `sil/run SCENARIO` (walksim + walkctl over vcan0..3: native vcan in a
+# network namespace, or inside the VM) into a fresh results directory $dir; then the checks
+# read walksim's sim.json (one "key": value per line, sim.h) and walkctl's ctl.json.
+# Every check prints PASS: or FAIL: with the measured value.
+
+pass() { echo "PASS: $*"; }
+fail() { echo "FAIL: $*"; }
+
+# The value of a top-level key of sim.json (numbers and strings, one per line).
+simval() { sed -nE "s/^  \"$1\": \"?([^\",]*)\"?,?$/\1/p" "$dir/sim.json" 2>/dev/null | head -n 1; }
+
+# check NAME EXPR-ON-v: awk decides (v is the value of key NAME), e.g. check closure_m 'v < 0.05'
+check() {
+  local key=$1 expr=$2 what=$3 v
+  v=$(simval "$key")
+  if [ -z "$v" ]; then fail "$scen: $what: no $key in sim.json"; return; fi
+  if awk -v v="$v" "BEGIN { exit !($expr) }"; then pass "$scen: $what ($key = $v)"
+  else fail "$scen: $what: $key = $v, wanted $expr"; fi
+}
+
+sil_run() {
+  scen=$1
+  dir=$(mktemp -d /tmp/stride-sil-$scen.XXXXXX)
+  trap 'rm -rf "$dir"' EXIT
+  BUILDDIR=${BUILDDIR:-build} sil/run "$scen" --results "$dir" --timeout "${SIL_TIMEOUT:-1200}" 2> "$dir/.runner.err"
+  rc=$?
+  sed 's/^/  | /' "$dir/.runner.err" | tail -n 20
+  [ -s "$dir/summary.txt" ] && echo "  summary: $(cat "$dir/summary.txt")"
+  if [ "$rc" -eq 0 ] && [ -s "$dir/sim.json" ] && [ -s "$dir/ctl.json" ]; then
+    pass "$scen: sil/run finished, walksim and walkctl exited 0, both results written"
+  else
+    fail "$scen: sil/run exited $rc (see the runner's lines above)"
+  fi
+  [ -s "$dir/sim.json" ] || { fail "$scen: no sim.json: nothing more to check"; return 1; }
+  return 0
+}
+
+# What every scenario must show.
+sil_common() {
+  check all_exited 'v == 1' "every drive left motor mode at the end"
+  check lockstep_misses 'v == 0' "no lockstep miss"
+  check nan_count 'v == 0' "no NaN in the simulated state"
+  check fell 'v == 0' "no fall"
+  local zn; zn=$(simval pelvis_z_nominal_m)
+  check pelvis_z_min_m "v > 0.8 * $zn" "pelvis above 80% of its nominal height"
+  check tilt_max_rad 'v < 15 * 3.14159265 / 180' "torso tilt under 15 deg"
+  check foot_collisions 'v == 0' "the feet never touch"
+  check foot_sep_min_m 'v > 0' "smallest foot clearance positive"
+  check frames_bad 'v == 0' "no malformed frame to a drive"
+  check watchdog_trips 'v == 0' "no drive watchdog trip"
+  # no damping but the scenario's own end: damping begins after the walk's rest hold
+  local we tr dt
+  we=$(simval walk_end_t_s); tr=$(simval t_rest_s); dt=$(simval damping_t_s)
+  if awk -v we="$we" -v tr="$tr" -v dt="$dt" 'BEGIN { exit !(we >= 0 && dt >= we + tr - 0.01) }'; then
+    pass "$scen: damping only at the end (walk at rest $we s, rest $tr s, damping $dt s)"
+  else
+    fail "$scen: damping at $dt s before the end of the walk ($we s) + rest ($tr s)"
+  fi
+  if grep -q '"fault": "none"' "$dir/ctl.json" 2>/dev/null; then pass "$scen: walkctl reports no fault"
+  else fail "$scen: walkctl fault: $(grep -E '"(fault|damping_reason)"' "$dir/ctl.json" 2>/dev/null | tr -d '\n')"; fi
+}
+
+sil_walk() {
+  check com_rms_m 'v >= 0 && v < 0.03' "measured COM within 3 cm RMS of the pattern's"
+  check com_samples 'v > 1000' "COM tracked over the walk"
+}

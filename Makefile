@@ -190,6 +190,11 @@ $(VM_IMG): sil/vm/build.sh sil/vm/init $(VM_KERNEL)
 unit: $(UNIT_TESTS)
 	tests/run $(UNIT_TESTS)
 
+# Benchmarks (not timed tests): cost per tick in ns and in callgrind instructions, and walkctl's
+# monotonic loop (--loopback: in-process stand-in drives) beside cyclictest. tests/bench/bench.sh.
+bench: $(BENCHES) $(B)/walkctl
+	tests/bench/bench.sh $(B)
+
 # The core must not reference the heap, nor include an OS header.
 CORE_HEADERS_OK := stdint.h stddef.h stdbool.h math.h float.h errno.h string.h limits.h
 check-core-heap: $(CORE_LIB)

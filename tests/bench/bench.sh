@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# make bench — what the controller costs, and how well its loop wakes up.
+#
+#  1. bench_tick: nanoseconds per tick of the full ctrl_tick and of its parts (pattern, COM
+#     tracking, 12-joint IK, PD, MIT encode/decode), stand-in drives in the process.
+#  2. The same walking ticks under valgrind --tool=callgrind, collecting only inside
+#     bench_walk_ticks(): instructions per tick, inclusive, per part.
+#  3. walkctl --loopback --clock monotonic (the in-memory bus with in-process stand-in drives:
+#     no CAN needed) for BENCH_SECONDS (default 10) beside cyclictest (rt-tests) with the same
+#     period and SCHED_FIFO priority, both at once; their wake-up latency distributions (p50,
+#     p99, max) and the ratio walkctl / cyclictest.
+# A benchmark, not a test: it prints numbers; it fails only when a program cannot run.
+#
+# usage: tests/bench/bench.sh BUILDDIR
+set -u
+B=${1:-build}
+SECS=${BENCH_SECONDS:-10}
+PRIO=${BENCH_PRIO:-80}
+RATE=${BENCH_RATE:-1000}
+CG_TICKS=2000
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+bench=$B/bench/bench_tick
+walkctl=$B/walkctl
+for p in "$bench" "$walkctl"; do
+  [ -x "$p" ] || { echo "bench: $p is not built" >&2; exit 1; }
+done
+
+echo "== 1. cost per tick, wall clock"
+"$bench" || exit 1
+
+echo
+echo "== 2. cost per tick, instructions (valgrind --tool=callgrind, $CG_TICKS walking ticks)"
+if ! command -v valgrind >/dev/null; then
+  echo "bench: valgrind not installed (make deps)"; exit 1
+fi
+valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
+  "$bench" --callgrind "$CG_TICKS" >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
+callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null
+# inclusive Ir of a function (first line that names it), divided by the ticks
+per_tick() {
+  awk -v fn="$1" -v n="$CG_TICKS" '
+    { for (i = 1; i <= NF; i++) if ($i ~ (":" fn "$")) { gsub(",", "", $1); printf "%.0f", $1 / n; exit } }' "$tmp/cg.txt"
+}
+printf '  %-44s %8s instructions\n' "full ctrl_tick (walking)" "$(per_tick ctrl_tick)"
+printf '  %-44s %8s\n' "pattern (gait_sample)" "$(per_tick gait_sample)"
+printf '  %-44s %8s\n' "COM tracking (kin_track_com, includes the IK)" "$(per_tick kin_track_com)"
+printf '  %-44s %8s\n' "12-joint IK inside tracking (leg_ik_core)" "$(per_tick leg_ik_core)"
+printf '  %-44s %8s\n' "joint rates (kin_rates_fd)" "$(per_tick kin_rates_fd)"
+printf '  %-44s %8s\n' "PD, 12 joints (pd_torque)" "$(per_tick pd_torque)"
+printf '  %-44s %8s\n' "encode, 12 commands (servo_encode_cmd)" "$(per_tick servo_encode_cmd)"
+printf '  %-44s %8s\n' "decode, 12 replies (servo_decode_reply)" "$(per_tick servo_decode_reply)"
+printf '  %-44s %8s\n' "IMU id check (imu_decode)" "$(per_tick imu_decode)"
+echo "  (aim: under 20000 instructions per tick)"
+
+echo
+echo "== 3. wake-up latency: walkctl --clock monotonic beside cyclictest, ${SECS} s, ${RATE} Hz, SCHED_FIFO $PRIO"
+period_us=$(awk -v r="$RATE" 'BEGIN { printf "%d", 1e6 / r + 0.5 }')
+cyc_ok=1
+if command -v cyclictest >/dev/null; then
+  cyclictest -m -q -t1 -p "$PRIO" -i "$period_us" -D "${SECS}s" -h 10000 >"$tmp/cyc.txt" 2>"$tmp/cyc.err" &
+  cyc_pid=$!
+else
+  echo "bench: cyclictest not installed (rt-tests, make deps)"; cyc_ok=0
+fi
+"$walkctl" --loopback --clock monotonic --scenario circle --rate "$RATE" --prio "$PRIO" \
+  --duration "$SECS" --quiet --results "$tmp/ctl.json" >"$tmp/ctl.txt" 2>&1
+ctl_rc=$?
+[ "$cyc_ok" = 1 ] && { wait "$cyc_pid" || cyc_ok=0; }
+grep -E 'rt:|latency|compute' "$tmp/ctl.txt" | sed 's/^/  /'
+if [ "$ctl_rc" -ne 0 ]; then
+  echo "bench: walkctl exited with $ctl_rc"; cat "$tmp/ctl.txt"; exit 1
+fi
+# walkctl: the results' latency object (ns)
+jget() { sed -n 's/.*"latency": {[^}]*"'"$1"'":\([0-9-]*\).*/\1/p' "$tmp/ctl.json" | head -1; }
+w50=$(jget p50_ns); w99=$(jget p99_ns); wmax=$(jget max_ns)
+printf '  %-12s p50 %8.1f us   p99 %8.1f us   max %8.1f us\n' walkctl \
+  "$(awk -v x="$w50" 'BEGIN{print x/1000}')" "$(awk -v x="$w99" 'BEGIN{print x/1000}')" \
+  "$(awk -v x="$wmax" 'BEGIN{print x/1000}')"
+if [ "$cyc_ok" = 1 ]; then
+  # cyclictest -h: "UUUUUU CCCCCC" lines (count per microsecond), "# Max Latencies: M"
+  read -r c50 c99 cmax < <(awk '
+    /^[0-9]+[ \t]+[0-9]+/ { us = $1 + 0; n[us] = $2 + 0; tot += $2; if (us > top) top = us; next }
+    /# Max Latencies/ { mx = $4 + 0 }
+    /# Histogram Overflows/ { ov = $4 + 0 }
+    END {
+      tot += ov; p50 = -1; p99 = -1; acc = 0
+      for (u = 0; u <= top; u++) { acc += n[u]; if (p50 < 0 && acc >= 0.5 * tot) p50 = u; if (p99 < 0 && acc >= 0.99 * tot) p99 = u }
+      if (p99 < 0) p99 = mx; if (p50 < 0) p50 = mx
+      print p50, p99, mx
+    }' "$tmp/cyc.txt")
+  printf '  %-12s p50 %8.1f us   p99 %8.1f us   max %8.1f us\n' cyclictest "$c50" "$c99" "$cmax"
+  ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / 1000 / b; else print "n/a" }'; }
+  echo "  ratio walkctl / cyclictest: p50 $(ratio "$w50" "$c50")  p99 $(ratio "$w99" "$c99")  max $(ratio "$wmax" "$cmax")"
+  echo "  (cyclictest resolves 1 us; walkctl's histogram 0.1 us below 100 us, 10 us above)"
+else
+  echo "  cyclictest did not run: $(head -1 "$tmp/cyc.err" 2>/dev/null)"
+fi

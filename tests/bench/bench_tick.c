@@ -1,0 +1,252 @@
+/* bench_tick — what one controller tick costs: the full ctrl_tick and its parts (pattern, COM
+ * tracking, 12-joint inverse kinematics, PD, MIT encode/decode), in nanoseconds per tick.
+ * A benchmark, not a test: it prints numbers and fails only if the controller cannot run.
+ *
+ *   bench_tick [--ticks N] [--scenario NAME]      time every part (clock_gettime, best of 5)
+ *   bench_tick --callgrind N                      run N walking ticks inside bench_walk_ticks()
+ *                                                 only (for valgrind --tool=callgrind
+ *                                                 --toggle-collect=bench_walk_ticks)
+ *
+ * The drives are the in-process stand-ins of fakedrv.h: each tick's frames are answered and the
+ * replies fed to the next tick, as on the bus, without the bus itself (that is the HAL's cost,
+ * not the controller's).
+ */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "ctrl.h"
+#include "fakedrv.h"
+#include "gait.h"
+#include "kin.h"
+#include "pd.h"
+#include "robot.h"
+#include "scenario.h"
+#include "servo.h"
+
+static ctrl_t C;
+static fakedrv_t D;
+static ctrl_frame_t RX[STRIDE_MAX_RX_PER_TICK], TX[STRIDE_MAX_TX_PER_TICK];
+static uint32_t NRX, NTX;
+static uint64_t K;
+static volatile double sink;
+
+static int64_t now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+/* One tick of the loop: controller, then the stand-in drives answer into RX. */
+static void one_tick(void)
+{
+    uint32_t i;
+    if (ctrl_tick(&C, (double)K * C.cfg.period_s, RX, NRX, TX, STRIDE_MAX_TX_PER_TICK, &NTX) != 0) {
+        fprintf(stderr, "bench_tick: ctrl_tick failed\n");
+        exit(1);
+    }
+    NRX = 0;
+    for (i = 0; i < NTX; i++) {
+        hal_can_frame_t rep;
+        if (fakedrv_handle(&D, TX[i].bus, &TX[i].f, &rep)) {
+            RX[NRX].bus = TX[i].bus;
+            RX[NRX].f = rep;
+            NRX++;
+        }
+    }
+    K++;
+}
+
+/* The measured region for callgrind: n ticks while walking. */
+__attribute__((noinline)) void bench_walk_ticks(uint64_t n);
+__attribute__((noinline)) void bench_walk_ticks(uint64_t n)
+{
+    uint64_t i;
+    for (i = 0; i < n; i++) one_tick();
+}
+
+static void setup(const char *scenario)
+{
+    scenario_t s;
+    ctrl_config_t cfg;
+    if (scenario_by_name(scenario, &s) != 0) {
+        fprintf(stderr, "bench_tick: unknown scenario %s\n", scenario);
+        exit(1);
+    }
+    ctrl_default_config(&cfg);
+    if (ctrl_init(&C, &cfg, robot_table(), &s) != 0) {
+        fprintf(stderr, "bench_tick: ctrl_init failed\n");
+        exit(1);
+    }
+    fakedrv_init(&D, robot_table(), NULL);
+    NRX = 0;
+    K = 0;
+    /* into the walk, and one second of it (the pattern is in single and double support) */
+    while (C.mode != CTRL_MODE_WALK && K < 100000u) one_tick();
+    if (C.mode != CTRL_MODE_WALK) {
+        fprintf(stderr, "bench_tick: the controller never reached walk (mode %s, fault %s)\n",
+                ctrl_mode_name(C.mode), ctrl_fault_name(C.fault));
+        exit(1);
+    }
+}
+
+static int cmp_i64(const void *a, const void *b)
+{
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* ns per iteration of a part: the median of 5 batches of n. */
+typedef void (*part_fn)(uint64_t i);
+
+static double time_part(part_fn fn, uint64_t n)
+{
+    int64_t best[5];
+    int r;
+    for (r = 0; r < 5; r++) {
+        int64_t t0 = now_ns();
+        uint64_t i;
+        for (i = 0; i < n; i++) fn(i);
+        best[r] = now_ns() - t0;
+    }
+    qsort(best, 5, sizeof best[0], cmp_i64);
+    return (double)best[2] / (double)n;
+}
+
+/* Inputs for the parts, recorded from the walk. */
+#define NREC 1000u
+static gait_sample_t REC_P[NREC];
+static kin_track_target_t REC_T[NREC];
+static kin_track_solution_t REC_S[NREC];
+static double REC_T_S[NREC];
+static kin_tracker_t TRK;
+static hal_can_frame_t REC_REPLY[STRIDE_NUM_JOINTS];
+
+static void target_of(const gait_sample_t *p, kin_track_target_t *t)
+{
+    unsigned l;
+    t->com_m[0] = p->com_m[0];
+    t->com_m[1] = p->com_m[1];
+    t->pelvis_z_m = robot_table()->stand_pelvis_z_m;
+    t->pelvis_rpy_rad[0] = t->pelvis_rpy_rad[1] = 0.0;
+    t->pelvis_rpy_rad[2] = p->body_yaw_rad;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        t->sole[l].p_m[0] = p->foot[l].x_m;
+        t->sole[l].p_m[1] = p->foot[l].y_m;
+        t->sole[l].p_m[2] = p->foot[l].z_m;
+        kin_rot_rpy(0.0, 0.0, p->foot[l].yaw_rad, &t->sole[l].R);
+    }
+}
+
+static void part_full_tick(uint64_t i)
+{
+    (void)i;
+    one_tick();
+}
+
+static void part_pattern(uint64_t i)
+{
+    gait_sample_t p;
+    (void)gait_sample(&C.gait, REC_T_S[i % NREC], &p);
+    sink = p.com_m[0];
+}
+
+static void part_track(uint64_t i)
+{
+    kin_track_solution_t s;
+    (void)kin_track_com(&TRK, robot_table(), &REC_T[i % NREC], &s);
+    sink = s.q_rad[3];
+}
+
+static void part_ik12(uint64_t i)
+{
+    const kin_track_solution_t *s = &REC_S[i % NREC];
+    const kin_track_target_t *t = &REC_T[i % NREC];
+    double q[STRIDE_JOINTS_PER_LEG];
+    (void)kin_leg_ik(robot_table(), ROBOT_LEFT, &s->pelvis, &t->sole[0], q, NULL, NULL);
+    sink = q[3];
+    (void)kin_leg_ik(robot_table(), ROBOT_RIGHT, &s->pelvis, &t->sole[1], q, NULL, NULL);
+    sink = q[3];
+}
+
+static void part_pd12(uint64_t i)
+{
+    const robot_t *rb = robot_table();
+    unsigned j;
+    double acc = 0.0;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        pd_gains_t g = { rb->joint[j].kp_Nm_per_rad, rb->joint[j].kd_Nms_per_rad, rb->joint[j].tau_max_Nm };
+        acc += pd_torque(&g, REC_S[i % NREC].q_rad[j], 0.1, REC_S[(i + 1u) % NREC].q_rad[j], 0.0, 0.0, NULL);
+    }
+    sink = acc;
+}
+
+static void part_codec12(uint64_t i)
+{
+    const robot_t *rb = robot_table();
+    unsigned j;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        servo_cmd_t c = { REC_S[i % NREC].q_rad[j], 0.5, 0.0, 0.0, 12.0 };
+        servo_reply_t r;
+        hal_can_frame_t f;
+        (void)servo_encode_cmd(&rb->joint[j].drive, &c, &f, NULL);
+        (void)servo_decode_reply(rb, rb->joint[j].drive.bus, &REC_REPLY[j], &r, NULL);
+        sink = r.p_rad + (double)f.data[0];
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const char *scenario = "circle";
+    uint64_t ticks = 1000u, cg = 0;
+    int a;
+    unsigned j;
+    for (a = 1; a < argc; a++) {
+        if (strcmp(argv[a], "--ticks") == 0 && a + 1 < argc) ticks = strtoull(argv[++a], NULL, 10);
+        else if (strcmp(argv[a], "--scenario") == 0 && a + 1 < argc) scenario = argv[++a];
+        else if (strcmp(argv[a], "--callgrind") == 0 && a + 1 < argc) cg = strtoull(argv[++a], NULL, 10);
+        else {
+            fprintf(stderr, "usage: bench_tick [--ticks N] [--scenario NAME] [--callgrind N]\n");
+            return 2;
+        }
+    }
+    setup(scenario);
+    if (cg > 0) {
+        bench_walk_ticks(cg);
+        printf("bench_tick: %llu walking ticks in bench_walk_ticks, mode %s, fault %s\n",
+               (unsigned long long)cg, ctrl_mode_name(C.mode), ctrl_fault_name(C.fault));
+        return C.mode == CTRL_MODE_WALK ? 0 : 1;
+    }
+
+    /* record NREC pattern samples, targets and solutions over 2 s of the walk */
+    if (kin_tracker_init(&TRK, robot_table()) != 0) return 1;
+    for (j = 0; j < NREC; j++) {
+        REC_T_S[j] = C.scn.t_walk_s + 0.5 + 0.002 * (double)j;
+        if (gait_sample(&C.gait, REC_T_S[j], &REC_P[j]) != 0) return 1;
+        target_of(&REC_P[j], &REC_T[j]);
+        if (kin_track_com(&TRK, robot_table(), &REC_T[j], &REC_S[j]) != 0) return 1;
+    }
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        const robot_drive_t *d = &robot_table()->joint[j].drive;
+        servo_reply_t r = { d->motor_id, 0.3, 0.1, 5.0 };
+        if (servo_encode_reply(d, &r, &REC_REPLY[j], NULL) != 0) return 1;
+    }
+
+    printf("bench_tick: cost per controller tick (scenario %s, %llu ticks per batch, median of 5)\n",
+           scenario, (unsigned long long)ticks);
+    printf("  full ctrl_tick (walking)      %8.0f ns\n", time_part(part_full_tick, ticks));
+    printf("  pattern (gait_sample)         %8.0f ns\n", time_part(part_pattern, ticks));
+    printf("  COM tracking (kin_track_com)  %8.0f ns   (%u quasi-Newton steps, 2 leg IK + COM each)\n",
+           time_part(part_track, ticks), (unsigned)KIN_TRACK_ITERS);
+    printf("  12-joint IK (2 x kin_leg_ik)  %8.0f ns\n", time_part(part_ik12, ticks));
+    printf("  PD, 12 joints                 %8.0f ns\n", time_part(part_pd12, ticks));
+    printf("  encode + decode, 12 joints    %8.0f ns\n", time_part(part_codec12, ticks));
+    printf("  (mode at the end: %s, fault %s)\n", ctrl_mode_name(C.mode), ctrl_fault_name(C.fault));
+    return 0;
+}

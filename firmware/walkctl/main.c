@@ -28,6 +28,7 @@
 #include "robot.h"
 #include "rt.h"
 #include "scenario.h"
+#include "tlm_walkctl.h"
 #include "walkctl.h"
 
 /* Pattern COM samples kept for the results file: every 10 ms, up to 20 minutes. */
@@ -84,6 +85,13 @@ static struct {
     uint32_t n_modes;
     ctrl_mode_t last_mode;
 } W;
+
+/* LCM telemetry and commands (firmware/linux/tlm_walkctl.h), on with --lcm or --commands. */
+static tlm_t TLM;
+static tlm_walkctl_t TLMW;
+static int tlm_on;
+static int64_t tlm_lat_ns, tlm_compute_ns;
+static double tlm_load[STRIDE_MAX_BUSES];
 
 /* ---- start-up ----------------------------------------------------------------------------- */
 
@@ -346,8 +354,7 @@ static void tick(uint64_t k)
     }
     if (W.opt.duration_s > 0.0 && t_s >= W.opt.duration_s) ctrl_request_stop(&W.ctrl);
     poll_bus_state();
-    /* TLM: commands from LCM (tlm_cmd_poll) go to ctrl_push_steps / ctrl_walk_stop / ctrl_damp
-     * here, before the tick. */
+    if (tlm_on && W.opt.commands) (void)tlm_walkctl_commands(&TLM, &TLMW, &W.ctrl, k, t_s);
     (void)ctrl_tick(&W.ctrl, t_s, W.rx, W.n_rx, W.tx, STRIDE_MAX_TX_PER_TICK, &n_tx);
     W.n_rx = 0;
     send_frames(n_tx);
@@ -359,8 +366,8 @@ static void tick(uint64_t k)
             W.modes[W.n_modes].mode = W.ctrl.mode;
             W.n_modes++;
         }
+        if (tlm_on) tlm_walkctl_mode_event(&TLM, &W.ctrl, k, t_s, W.last_mode);
         W.last_mode = W.ctrl.mode;
-        /* TLM: a mode-change / damping event (tlm_put_event) here. */
     }
     if ((W.ctrl.mode == CTRL_MODE_WALK || W.ctrl.mode == CTRL_MODE_STOP) && k % (uint64_t)lround(COM_EVERY_S * W.opt.rate_hz) == 0u) {
         if (W.n_com < COM_MAX_SAMPLES) {
@@ -371,8 +378,23 @@ static void tick(uint64_t k)
             W.com_dropped++;
         }
     }
-    /* TLM: per-tick records (joint_state, walk_state, loop_timing, can_stats) here, from W.ctrl,
-     * the histograms and the bus stats; tlm_set_time(t_s). */
+    if (tlm_on) {
+        tlm_walkctl_loop_t l;
+        l.period_ns = (int64_t)llround(1e9 / W.opt.rate_hz);
+        l.latency_ns = tlm_lat_ns;
+        l.compute_ns = tlm_compute_ns;
+        l.lat = &W.lat;
+        l.compute = &W.compute;
+        l.overruns = W.overruns;
+        l.missed_sync = W.missed_sync;
+        l.n_bus = W.n_bus;
+        l.bus = W.bus;
+        l.load_worst = tlm_load;
+        l.tx_failed = W.tx_failed;
+        l.rx_failed = W.rx_failed;
+        l.bitrate_bps = W.opt.bitrate_bps;
+        (void)tlm_walkctl_tick(&TLM, &TLMW, &W.ctrl, k, t_s, &l);
+    }
 }
 
 /* --clock monotonic: tick k starts at t0 + k period. */
@@ -387,10 +409,12 @@ static void loop_monotonic(void)
         }
         wake = rt_now_ns();
         rt_hist_add(&W.lat, wake - t_next);
+        tlm_lat_ns = wake - t_next;
         drain_buses();
         tick(k);
         end = rt_now_ns();
         rt_hist_add(&W.compute, end - wake);
+        tlm_compute_ns = end - wake;
         if (end > t_next + period_ns) W.overruns++;
         k++;
         t_next += period_ns;
@@ -440,7 +464,8 @@ static void loop_sync(void)
         rt_hist_add(&W.sync_wait, t_start - t_wait);
         drain_buses();
         tick(k);
-        rt_hist_add(&W.compute, rt_now_ns() - t_start);
+        tlm_compute_ns = rt_now_ns() - t_start;
+        rt_hist_add(&W.compute, tlm_compute_ns);
         k++;
     }
     if (W.sync_lost) {
@@ -636,6 +661,60 @@ static int write_results(const char *path)
     return 0;
 }
 
+/* ---- telemetry ---------------------------------------------------------------------------- */
+
+static int telemetry_open(void)
+{
+    tlm_config_t tc;
+    unsigned b;
+    int err;
+    tlm_default_config(&tc, W.opt.rate_hz);
+    tc.url = W.opt.lcm_url;
+    tc.commands = W.opt.commands;
+    /* Commands: the scenario's gait limits, at most 20 a second (bursts of 5). */
+    if (W.opt.commands && cmd_limits_from_gait(&W.scn.gait, 20.0, 5.0, &tc.cmd_limits) != 0) {
+        fprintf(stderr, "walkctl: the scenario's gait limits are not usable for commands\n");
+        return 2;
+    }
+    for (b = 0; b < STRIDE_MAX_BUSES; b++) tlm_load[b] = b < W.load.n_buses ? W.load.bus[b].load : 0.0;
+    tlm_walkctl_init(&TLMW);
+    err = tlm_open(&TLM, &tc);
+    if (err) {
+        fprintf(stderr, "walkctl: cannot open LCM %s: %s (udpm needs a multicast route: "
+                "ip route add 224.0.0.0/4 dev lo)\n", tc.url ? tc.url : TLM_DEFAULT_URL, strerror(-err));
+        return 1;
+    }
+    err = tlm_start(&TLM);
+    if (err) {
+        fprintf(stderr, "walkctl: cannot start the telemetry threads: %s\n", strerror(-err));
+        tlm_close(&TLM);
+        return 1;
+    }
+    tlm_on = 1;
+    if (!W.opt.quiet)
+        printf("walkctl: LCM telemetry on %s%s\n", tc.url ? tc.url : TLM_DEFAULT_URL,
+               W.opt.commands ? ", listening for commands on " TLM_CMD_CHANNEL : "");
+    return 0;
+}
+
+static void telemetry_close(FILE *out)
+{
+    tlm_stats_t st;
+    tlm_close(&TLM); /* the publisher drains what is queued first */
+    tlm_get_stats(&TLM, &st);
+    tlm_on = 0;
+    fprintf(out, "walkctl: telemetry: %llu records, %llu dropped (ring full), %llu published, "
+            "%llu publish errors, %llu encode errors\n", (unsigned long long)st.put,
+            (unsigned long long)st.dropped, (unsigned long long)st.published,
+            (unsigned long long)st.publish_errors, (unsigned long long)st.encode_errors);
+    if (W.opt.commands)
+        fprintf(out, "walkctl: commands: %llu received, %llu accepted, %llu rejected, "
+                "%llu applied, %llu refused by the controller\n",
+                (unsigned long long)st.cmd_received, (unsigned long long)st.cmd_accepted,
+                (unsigned long long)st.cmd_rejected, (unsigned long long)TLMW.cmd_applied,
+                (unsigned long long)TLMW.cmd_refused);
+}
+
 /* ---- main --------------------------------------------------------------------------------- */
 
 int main(int argc, char **argv)
@@ -675,8 +754,8 @@ int main(int argc, char **argv)
     rt_hist_init(&W.compute);
     rt_hist_init(&W.sync_wait);
     W.last_mode = W.ctrl.mode;
-    /* TLM: tlm_open() and tlm_start() here (before rt_setup: the publisher thread must not
-     * inherit SCHED_FIFO or the CPU pin), when --lcm or --commands is given. */
+    /* Telemetry threads start before rt_setup: they must not inherit SCHED_FIFO or the pin. */
+    if ((W.opt.lcm_url || W.opt.commands) && (err = telemetry_open()) != 0) return err;
 
     memset(&rc, 0, sizeof rc);
     rc.prio = W.opt.prio;
@@ -697,7 +776,7 @@ int main(int argc, char **argv)
     if (W.opt.clock_sync) loop_sync();
     else loop_monotonic();
 
-    /* TLM: tlm_close() here. */
+    if (tlm_on) telemetry_close(stdout);
     print_summary(stdout);
     if (W.opt.results && write_results(W.opt.results) != 0) rc_exit = 1;
     close_buses();

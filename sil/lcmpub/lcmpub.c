@@ -1,6 +1,14 @@
 /* lcmpub — a test publisher of every stride LCM type, with values known in advance.
  *
  *   build/lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]
+ *   build/lcmpub [--url URL] --commands FILE [--gap-ms MS]
+ *
+ * --commands: publish one stride.command on STRIDE_CMD per line of FILE, MS milliseconds apart
+ * (default 10; 0 = as fast as possible), then exit. A line is
+ *   seq kind n_steps length_m lateral_m turn_rad vx_mps vy_mps yaw_rate_rad_s
+ * (kind 1 steps, 2 velocity, 3 stop, 4 damp; numbers as strtod reads them, "nan" and "inf"
+ * included; every step of a steps command gets the same length, lateral and turn); '#' starts a
+ * comment. Values are sent as written, without any check: this is the hostile sender.
  *
  * Publishes N rounds (default 100; 0 = until killed) at HZ rounds per second (default 50), or
  * with --log writes them straight into an LCM event log (no network, no pacing). Round i
@@ -207,6 +215,71 @@ static void round_i(out_t *o, int64_t i)
     EMIT(o, "STRIDE_CMD", command, &c);
 }
 
+/* --commands: one command per line. Returns 0, 1 (LCM failed) or 2 (bad file). */
+static int send_commands(lcm_t *lcm, const char *path, double gap_ms)
+{
+    FILE *f = fopen(path, "r");
+    if (f == NULL) {
+        fprintf(stderr, "lcmpub: %s: %s\n", path, strerror(errno));
+        return 2;
+    }
+    char line[512];
+    unsigned ln = 0, sent = 0;
+    while (fgets(line, sizeof line, f) != NULL) {
+        ln++;
+        char *hash = strchr(line, '#');
+        if (hash != NULL)
+            *hash = '\0';
+        double v[9];
+        int n = 0;
+        char *p = line, *end;
+        while (n < 9) {
+            while (*p == ' ' || *p == '\t')
+                p++;
+            if (*p == '\0' || *p == '\n')
+                break;
+            v[n] = strtod(p, &end);
+            if (end == p)
+                break;
+            n++;
+            p = end;
+        }
+        if (n == 0)
+            continue;
+        if (n != 9) {
+            fprintf(stderr, "lcmpub: %s line %u: want 9 numbers\n", path, ln);
+            fclose(f);
+            return 2;
+        }
+        stride_command c;
+        memset(&c, 0, sizeof c);
+        c.utime = 0;
+        c.seq = isfinite(v[0]) ? (int64_t)v[0] : 0;
+        c.kind = (int8_t)(isfinite(v[1]) && fabs(v[1]) < 128 ? v[1] : 0);
+        c.n_steps = (int8_t)(isfinite(v[2]) && fabs(v[2]) < 128 ? v[2] : 0);
+        for (int k = 0; k < 8; k++) {
+            c.step_length_m[k] = v[3];
+            c.step_lateral_m[k] = v[4];
+            c.step_turn_rad[k] = v[5];
+        }
+        c.vx_mps = v[6];
+        c.vy_mps = v[7];
+        c.yaw_rate_rad_s = v[8];
+        if (stride_command_publish(lcm, "STRIDE_CMD", &c) != 0) {
+            fclose(f);
+            return 1;
+        }
+        sent++;
+        if (gap_ms > 0) {
+            struct timespec ts = {(time_t)(gap_ms / 1000), (long)(fmod(gap_ms, 1000.0) * 1e6)};
+            nanosleep(&ts, NULL);
+        }
+    }
+    fclose(f);
+    printf("lcmpub: %u commands sent\n", sent);
+    return 0;
+}
+
 static int parse_num(const char *s, double lo, double hi, double *out)
 {
     char *end;
@@ -220,17 +293,25 @@ static int parse_num(const char *s, double lo, double hi, double *out)
 
 int main(int argc, char **argv)
 {
-    const char *url = NULL, *log_path = NULL;
-    double count = 100, rate = 50;
+    const char *url = NULL, *log_path = NULL, *cmd_path = NULL;
+    double count = 100, rate = 50, gap_ms = 10;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help")) {
             printf("usage: lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]\n"
+                   "       lcmpub [--url URL] --commands FILE [--gap-ms MS]\n"
                    "  every stride LCM type with known values (see sil/lcmpub/lcmpub.c)\n");
             return 0;
         } else if (!strcmp(argv[i], "--url") && i + 1 < argc) {
             url = argv[++i];
         } else if (!strcmp(argv[i], "--log") && i + 1 < argc) {
             log_path = argv[++i];
+        } else if (!strcmp(argv[i], "--commands") && i + 1 < argc) {
+            cmd_path = argv[++i];
+        } else if (!strcmp(argv[i], "--gap-ms") && i + 1 < argc) {
+            if (parse_num(argv[++i], 0, 1e6, &gap_ms)) {
+                fprintf(stderr, "lcmpub: bad --gap-ms '%s'\n", argv[i]);
+                return 2;
+            }
         } else if (!strcmp(argv[i], "--count") && i + 1 < argc) {
             if (parse_num(argv[++i], 0, 1e9, &count)) {
                 fprintf(stderr, "lcmpub: bad --count '%s'\n", argv[i]);
@@ -248,6 +329,17 @@ int main(int argc, char **argv)
     }
     out_t o;
     memset(&o, 0, sizeof o);
+    if (cmd_path != NULL) {
+        lcm_t *lcm = lcm_create(url);
+        if (lcm == NULL) {
+            fprintf(stderr, "lcmpub: lcm_create(%s) failed (a multicast route on lo?)\n",
+                    url ? url : "default");
+            return 1;
+        }
+        int r = send_commands(lcm, cmd_path, gap_ms);
+        lcm_destroy(lcm);
+        return r;
+    }
     if (log_path != NULL) {
         o.log = lcm_eventlog_create(log_path, "w");
         if (o.log == NULL) {

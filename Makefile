@@ -45,6 +45,22 @@ ODE_LIBS := $(shell $(PKG_CONFIG) --libs ode 2>/dev/null || echo -lode)
 LCM_LIBS := $(shell $(PKG_CONFIG) --libs lcm 2>/dev/null || echo -llcm)
 CCD_LIBS := $(shell $(PKG_CONFIG) --libs ccd 2>/dev/null || echo -lccd)
 
+# Cross builds for a Debian arch (aarch64-linux-gnu- -> arm64): Check comes from the arm64
+# -dev packages (make deps); Debian's liblcm-dev is not multi-arch co-installable, so walkctl
+# links against liblcm's arm64 .debs (and what liblcm1 needs) unpacked into a sysroot inside the
+# build dir with apt-get download + dpkg-deb -x. Its headers come first via -isystem.
+CROSS_DEB_ARCH := $(if $(filter aarch64-linux-gnu-,$(CROSS_COMPILE)),arm64)
+ifneq ($(CROSS_DEB_ARCH),)
+CROSS_TRIPLET := $(patsubst %-,%,$(CROSS_COMPILE))
+LCM_SYSROOT := $(B)/sysroot
+LCM_SYSROOT_DEBS := liblcm1 liblcm-dev libglib2.0-0 libffi8 libpcre2-8-0 libmount1 libblkid1 \
+  libselinux1 zlib1g
+LCM_LIBS := -L$(LCM_SYSROOT)/usr/lib/$(CROSS_TRIPLET) \
+  -Wl,-rpath-link,$(LCM_SYSROOT)/usr/lib/$(CROSS_TRIPLET) \
+  -Wl,-rpath-link,$(LCM_SYSROOT)/lib/$(CROSS_TRIPLET) -llcm
+override CFLAGS += -isystem $(LCM_SYSROOT)/usr/include
+endif
+
 # ---- sources -------------------------------------------------------------------------------
 CORE_SRC  := $(wildcard firmware/core/*.c)
 HAL_SRC   := $(wildcard hal/*.c)
@@ -121,6 +137,16 @@ $(LCM_STAMP): $(LCM_DEFS)
 	$(if $(LCM_DEFS),lcm-gen -c --c-cpath $(@D) --c-hpath $(@D) $(LCM_DEFS))
 	@touch $@
 $(LCM_GEN_C): $(LCM_STAMP)
+ifneq ($(CROSS_DEB_ARCH),)
+# Every object waits for the cross sysroot (they all wait for the LCM stamp).
+$(LCM_STAMP): | $(LCM_SYSROOT)/.stamp
+$(LCM_SYSROOT)/.stamp:
+	@rm -rf $(LCM_SYSROOT) && mkdir -p $(LCM_SYSROOT)/debs
+	cd $(LCM_SYSROOT)/debs && { apt-get download $(addsuffix :$(CROSS_DEB_ARCH),$(LCM_SYSROOT_DEBS)) || \
+	  { $(SUDO) apt-get update -q && apt-get download $(addsuffix :$(CROSS_DEB_ARCH),$(LCM_SYSROOT_DEBS)); }; }
+	for d in $(LCM_SYSROOT)/debs/*.deb; do dpkg-deb -x "$$d" $(LCM_SYSROOT) || exit 1; done
+	@touch $@
+endif
 
 $(LCM_JAR): $(LCM_DEFS)
 	@rm -rf $(B)/lcmgen/java && mkdir -p $(B)/lcmgen/java/classes

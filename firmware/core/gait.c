@@ -292,7 +292,7 @@ static double two_pieces(gait_t *g, uint8_t kind, double t0, double span_extra, 
             best_t = t;
             memcpy(best_p, p, sizeof p);
         }
-        if (m >= 0.25 * g->p.foot_width_m) break; /* well inside: keep the shortest */
+        if (m >= 0.2 * g->p.foot_width_m) break; /* well inside: keep the shortest */
     }
     for (i = 0; i < 2u; i++) {
         double c[2], v[2];
@@ -538,8 +538,8 @@ static void plan_start(gait_t *g, double ts)
         d[0] = zeta0[0] - m[0];
         d[1] = zeta0[1] - m[1];
         rot(-th0, d, off);
-        if (off[0] > 0.25 * g->p.foot_length_m) off[0] = 0.25 * g->p.foot_length_m;
-        if (off[0] < -0.25 * g->p.foot_length_m) off[0] = -0.25 * g->p.foot_length_m;
+        if (off[0] > 0.1 * g->p.foot_length_m) off[0] = 0.1 * g->p.foot_length_m;
+        if (off[0] < -0.1 * g->p.foot_length_m) off[0] = -0.1 * g->p.foot_length_m;
         if (off[1] > half_w) off[1] = half_w;
         if (off[1] < -half_w) off[1] = -half_w;
         rot(th0, off, d);
@@ -586,14 +586,19 @@ static int extend(gait_t *g, double t)
         const gait_entry_t *e = q_peek(g);
         if (last->kind == GAIT_PH_REST && !(last->t1_s < DBL_MAX)) {
             if (e == 0 || t < last->t0_s) return 0;
-            /* steps (or a pause) came while at rest: go from this instant */
-            last->t1_s = t;
-            last->ph_t1_s = t;
-            if (e->kind == GAIT_Q_PAUSE) {
-                last->walking = 1u;
-                plan_rest(g, t);
-            } else {
-                plan_start(g, t);
+            /* steps (or a pause) came while at rest: go from the latest instant already
+             * answered as rest (or the rest's start if none was), so no answer changes */
+            {
+                double ts = g->t_last_s < t ? g->t_last_s : t;
+                if (ts < last->t0_s) ts = last->t0_s;
+                last->t1_s = ts;
+                last->ph_t1_s = ts;
+                if (e->kind == GAIT_Q_PAUSE) {
+                    last->walking = 1u;
+                    plan_rest(g, ts);
+                } else {
+                    plan_start(g, ts);
+                }
             }
             continue;
         }
@@ -653,6 +658,7 @@ int gait_init(gait_t *g, const gait_params_t *p, double x_m, double y_m, double 
     ph.c0_m[1] = ph.p0_m[1] = y_m;
     ph.walking = 0u;
     ph_push(g, &ph);
+    g->t_last_s = -DBL_MAX;
     return 0;
 }
 
@@ -808,6 +814,7 @@ int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
         if (out->phase < 0.0) out->phase = 0.0;
     }
     out->walking = ph->walking ? 1 : 0;
+    if (t_s > g->t_last_s) g->t_last_s = t_s;
     return 0;
 }
 

@@ -142,6 +142,7 @@ typedef struct {
     double cur_theta_rad, next_theta_rad;
     uint32_t steps_done;
     uint8_t stop_req;
+    double t_last_s;                  /* the latest instant answered */
 } gait_t;
 
 /* Defaults: the paper's gait (T_s 0.4 s, T_dbl 0.1 s), z_c and foot separation for the robot

@@ -1,0 +1,563 @@
+/* Check suite: the walking pattern generator (firmware/core/gait.h).
+ *
+ * Dynamic consistency is checked from the sampled output only: the ZMP implied by central
+ * second differences of the sampled COM positions, p = c - c'' / omega^2, must lie in the
+ * support polygon of the sample (the support foot's rectangle, yawed, in single support; the
+ * convex hull of both feet in double support). The polygon test here is the test's own: a
+ * brute-force hull (every pair of corners with all corners on one side is an edge). */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check_main.h"
+#include "gait.h"
+#include "scenario.h"
+
+#define TP 3.14159265358979323846
+
+static gait_t g_a, g_b; /* big: keep them off the stack */
+
+static void corners(const gait_params_t *p, const gait_foot_t *f, double out[4][2])
+{
+    int i;
+    for (i = 0; i < 4; i++) {
+        double dx = (i == 0 || i == 3 ? 0.5 : -0.5) * p->foot_length_m;
+        double dy = (i < 2 ? 0.5 : -0.5) * p->foot_width_m;
+        out[i][0] = f->x_m + cos(f->yaw_rad) * dx - sin(f->yaw_rad) * dy;
+        out[i][1] = f->y_m + sin(f->yaw_rad) * dx + cos(f->yaw_rad) * dy;
+    }
+}
+
+/* Signed distance of q inside the convex hull of pts (positive inside), brute force. */
+static double hull_margin(const double (*pts)[2], int n, const double q[2])
+{
+    double m = 1e9;
+    int i, j, k;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) {
+            double ex = pts[j][0] - pts[i][0], ey = pts[j][1] - pts[i][1], len;
+            int pos = 0, neg = 0;
+            if (i == j) continue;
+            len = sqrt(ex * ex + ey * ey);
+            if (len < 1e-12) continue;
+            for (k = 0; k < n; k++) {
+                double c = ex * (pts[k][1] - pts[i][1]) - ey * (pts[k][0] - pts[i][0]);
+                if (c > 1e-12) pos++;
+                if (c < -1e-12) neg++;
+            }
+            if (neg == 0 && pos > 0) {
+                double d = (ex * (q[1] - pts[i][1]) - ey * (q[0] - pts[i][0])) / len;
+                if (d < m) m = d;
+            }
+        }
+    return m;
+}
+
+static double support_margin(const gait_params_t *p, const gait_sample_t *s, const double q[2])
+{
+    double pts[8][2];
+    if (s->support == GAIT_LEFT || s->support == GAIT_RIGHT) {
+        corners(p, &s->foot[s->support == GAIT_LEFT ? 0 : 1], (double(*)[2])pts);
+        return hull_margin((const double(*)[2])pts, 4, q);
+    }
+    corners(p, &s->foot[0], (double(*)[2])pts);
+    corners(p, &s->foot[1], (double(*)[2])(pts + 4));
+    return hull_margin((const double(*)[2])pts, 8, q);
+}
+
+/* Walk a scenario at rate_hz; returns the worst finite-difference ZMP margin, the number of
+ * samples; fills the last sample. */
+static double walk(gait_t *g, const scenario_t *sc, double rate_hz, gait_sample_t *last,
+                   double *worst_vel_err)
+{
+    gait_sample_t w[3];
+    double h = 1.0 / rate_hz, worst = 1e9, w2 = sc->gait.g_mps2 / sc->gait.z_c_m;
+    long k, t_rest = -1;
+    int moved = 0;
+    *worst_vel_err = 0.0;
+    ck_assert_int_eq(gait_init(g, &sc->gait, sc->start_x_m, sc->start_y_m, sc->start_yaw_rad, 0.0), 0);
+    ck_assert_int_eq(scenario_queue(sc, g), 0);
+    for (k = 0; k < (long)(120.0 * rate_hz); k++) {
+        w[0] = w[1];
+        w[1] = w[2];
+        ck_assert_int_eq(gait_sample(g, (double)k * h, &w[2]), 0);
+        if (w[2].walking) moved = 1;
+        if (k >= 2) {
+            double q[2], m, ve;
+            int a;
+            for (a = 0; a < 2; a++)
+                q[a] = w[1].com_m[a] - (w[2].com_m[a] - 2.0 * w[1].com_m[a] + w[0].com_m[a]) / (h * h) / w2;
+            m = support_margin(&sc->gait, &w[1], q);
+            ck_assert_msg(m > 0.0, "%s at %.0f Hz: t=%.4f ZMP (%.4f, %.4f) outside support %d (margin %.4f)",
+                          sc->name, rate_hz, w[1].t_s, q[0], q[1], (int)w[1].support, m);
+            if (m < worst) worst = m;
+            /* the velocity field agrees with the positions */
+            ve = fabs((w[2].com_m[0] - w[0].com_m[0]) / (2.0 * h) - w[1].com_vel_mps[0]) +
+                 fabs((w[2].com_m[1] - w[0].com_m[1]) / (2.0 * h) - w[1].com_vel_mps[1]);
+            if (ve > *worst_vel_err) *worst_vel_err = ve;
+        }
+        if (!w[2].walking && (moved || sc->n_steps == 0u)) {
+            if (t_rest < 0) t_rest = k;
+            if (k > t_rest + (long)(0.5 * rate_hz)) break;
+        }
+    }
+    ck_assert_msg(!w[2].walking, "%s did not come to rest", sc->name);
+    *last = w[2];
+    return worst;
+}
+
+START_TEST(zmp_inside_support_every_scenario)
+{
+    const char *const *n;
+    for (n = scenario_names(); *n; n++) {
+        scenario_t sc;
+        gait_sample_t last;
+        double ve, m;
+        ck_assert_int_eq(scenario_by_name(*n, &sc), 0);
+        m = walk(&g_a, &sc, 1000.0, &last, &ve);
+        printf("gait: %-12s worst finite-difference ZMP margin %.4f m (velocity vs positions %.1e m/s)\n",
+               *n, m, ve);
+        ck_assert(m > 0.005);
+        ck_assert(ve < 2e-3); /* central differences across the acceleration steps */
+        ck_assert(fabs(last.com_vel_mps[0]) + fabs(last.com_vel_mps[1]) < 1e-9);
+    }
+}
+END_TEST
+
+START_TEST(zmp_inside_support_varied_steps)
+{
+    /* turns both ways, sideways, backward, short and long steps */
+    static const double st[][3] = {{0.1, 0, 0},    {0.25, 0, 0.2},   {0.3, 0, -0.3}, {0.0, 0.008, 0},
+                                   {-0.1, 0, 0},   {0.15, -0.008, 0}, {0.2, 0, 0.4},  {0.05, 0, 0},
+                                   {0.3, 0, 0},    {0.3, 0, 0},      {0.0, 0, 0.4},  {0.1, 0, -0.1}};
+    scenario_t sc;
+    gait_sample_t last;
+    double ve, m;
+    unsigned i;
+    ck_assert_int_eq(scenario_by_name("stand", &sc), 0);
+    for (i = 0; i < sizeof st / sizeof st[0]; i++) {
+        sc.steps[i].length_m = st[i][0];
+        sc.steps[i].lateral_m = st[i][1];
+        sc.steps[i].turn_rad = st[i][2];
+    }
+    sc.n_steps = i;
+    sc.pause_after_s[5] = 0.3;
+    m = walk(&g_a, &sc, 1000.0, &last, &ve);
+    printf("gait: varied steps worst finite-difference ZMP margin %.4f m\n", m);
+    ck_assert(m > 0.0);
+}
+END_TEST
+
+static void foothold_of_leg(const gait_t *g, uint8_t leg, int first, gait_foothold_t *out)
+{
+    static gait_foothold_t h[STRIDE_MAX_FOOTHOLDS];
+    uint32_t n = gait_footholds(g, h, STRIDE_MAX_FOOTHOLDS), i;
+    int found = 0;
+    for (i = 0; i < n; i++)
+        if (h[i].leg == leg) {
+            *out = h[i];
+            found = 1;
+            if (first) break;
+        }
+    ck_assert(found);
+}
+
+START_TEST(circle_closes)
+{
+    scenario_t sc;
+    gait_sample_t last;
+    gait_foothold_t l0, r0, l1, r1;
+    double ve, el, er, ec;
+    ck_assert_int_eq(scenario_by_name("circle", &sc), 0);
+    ck_assert_uint_eq(sc.n_steps, 20u);
+    (void)walk(&g_a, &sc, 1000.0, &last, &ve);
+    foothold_of_leg(&g_a, 0, 1, &l0);
+    foothold_of_leg(&g_a, 1, 1, &r0);
+    foothold_of_leg(&g_a, 0, 0, &l1);
+    foothold_of_leg(&g_a, 1, 0, &r1);
+    el = hypot(l1.foot.x_m - l0.foot.x_m, l1.foot.y_m - l0.foot.y_m);
+    er = hypot(r1.foot.x_m - r0.foot.x_m, r1.foot.y_m - r0.foot.y_m);
+    ec = hypot(last.com_m[0] - sc.start_x_m, last.com_m[1] - sc.start_y_m);
+    printf("gait: circle closure: left foot %.4f m, right foot %.4f m, COM %.4f m, yaw %.3g rad\n",
+           el, er, ec, l1.foot.yaw_rad - l0.foot.yaw_rad - 2.0 * TP);
+    ck_assert(el < 0.005 && er < 0.005);
+    ck_assert(ec < 0.01);
+    ck_assert_double_eq_tol(l1.foot.yaw_rad - l0.foot.yaw_rad, 2.0 * TP, 1e-9);
+    ck_assert_double_eq_tol(last.body_yaw_rad, 2.0 * TP, 1e-9);
+    /* 2 standing feet, 20 steps and the closing step */
+    {
+        static gait_foothold_t h[STRIDE_MAX_FOOTHOLDS];
+        ck_assert_uint_eq(gait_footholds(&g_a, h, STRIDE_MAX_FOOTHOLDS), 23u);
+    }
+}
+END_TEST
+
+START_TEST(footholds_independent_of_rate)
+{
+    static const double rates[3] = {200.0, 500.0, 1000.0};
+    static gait_foothold_t ref[STRIDE_MAX_FOOTHOLDS], h[STRIDE_MAX_FOOTHOLDS];
+    const char *names[2] = {"circle", "stop-and-go"};
+    int s, r;
+    for (s = 0; s < 2; s++) {
+        uint32_t nref = 0;
+        for (r = 0; r < 3; r++) {
+            scenario_t sc;
+            gait_sample_t last;
+            double ve;
+            uint32_t n, i;
+            ck_assert_int_eq(scenario_by_name(names[s], &sc), 0);
+            (void)walk(&g_a, &sc, rates[r], &last, &ve);
+            n = gait_footholds(&g_a, r == 0 ? ref : h, STRIDE_MAX_FOOTHOLDS);
+            if (r == 0) {
+                nref = n;
+                continue;
+            }
+            ck_assert_uint_eq(n, nref);
+            for (i = 0; i < n; i++) {
+                ck_assert_double_eq_tol(h[i].foot.x_m, ref[i].foot.x_m, 1e-9);
+                ck_assert_double_eq_tol(h[i].foot.y_m, ref[i].foot.y_m, 1e-9);
+                ck_assert_double_eq_tol(h[i].foot.yaw_rad, ref[i].foot.yaw_rad, 1e-9);
+                ck_assert_double_eq_tol(h[i].t_touchdown_s, ref[i].t_touchdown_s, 1e-9);
+            }
+        }
+    }
+}
+END_TEST
+
+START_TEST(samples_independent_of_sampling)
+{
+    /* a generator sampled at 1 kHz and one asked only at a few instants agree */
+    static const double ts[] = {0.3137, 1.2345, 2.71828, 4.0, 6.6661, 9.99};
+    scenario_t sc;
+    gait_params_t p;
+    unsigned i;
+    ck_assert_int_eq(scenario_by_name("circle", &sc), 0);
+    p = sc.gait;
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(gait_init(&g_b, &p, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(scenario_queue(&sc, &g_a), 0);
+    ck_assert_int_eq(scenario_queue(&sc, &g_b), 0);
+    for (i = 0; i < sizeof ts / sizeof ts[0]; i++) {
+        gait_sample_t a, b;
+        long k;
+        for (k = lround(ts[i] > 1.0 ? (ts[i] - 1.0) * 1000.0 : 0.0); (double)k * 1e-3 < ts[i]; k++)
+            ck_assert_int_eq(gait_sample(&g_a, (double)k * 1e-3, &a), 0);
+        ck_assert_int_eq(gait_sample(&g_a, ts[i], &a), 0);
+        ck_assert_int_eq(gait_sample(&g_b, ts[i], &b), 0);
+        ck_assert_double_eq_tol(a.com_m[0], b.com_m[0], 1e-12);
+        ck_assert_double_eq_tol(a.com_m[1], b.com_m[1], 1e-12);
+        ck_assert_double_eq_tol(a.foot[0].x_m, b.foot[0].x_m, 1e-12);
+        ck_assert_double_eq_tol(a.foot[1].z_m, b.foot[1].z_m, 1e-12);
+        ck_assert_double_eq_tol(a.body_yaw_rad, b.body_yaw_rad, 1e-12);
+        ck_assert_int_eq((int)a.support, (int)b.support);
+    }
+}
+END_TEST
+
+START_TEST(swing_lands_on_foothold_at_rest)
+{
+    scenario_t sc;
+    static gait_foothold_t h[STRIDE_MAX_FOOTHOLDS];
+    uint32_t n, i;
+    ck_assert_int_eq(scenario_by_name("circle", &sc), 0);
+    ck_assert_int_eq(gait_init(&g_a, &sc.gait, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(scenario_queue(&sc, &g_a), 0);
+    /* walk it once so every foothold is planned (sampling in order) */
+    for (i = 0; i < 14000u; i++) {
+        gait_sample_t s;
+        ck_assert_int_eq(gait_sample(&g_a, (double)i * 1e-3, &s), 0);
+    }
+    n = gait_footholds(&g_a, h, STRIDE_MAX_FOOTHOLDS);
+    ck_assert_uint_eq(n, 2u + 21u);
+    ck_assert_int_eq(gait_init(&g_b, &sc.gait, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(scenario_queue(&sc, &g_b), 0);
+    for (i = 2; i < n; i++) {
+        double td = h[i].t_touchdown_s, tl = td - sc.gait.t_single_s, eps = 1e-6;
+        unsigned leg = h[i].leg;
+        gait_sample_t a, b, c, mid;
+        ck_assert_int_eq(gait_sample(&g_b, tl - eps, &a), 0);
+        ck_assert_int_eq(gait_sample(&g_b, tl + eps, &b), 0);
+        ck_assert_int_eq(gait_sample(&g_b, tl + 0.5 * sc.gait.t_single_s, &mid), 0);
+        ck_assert_int_eq(gait_sample(&g_b, td - eps, &c), 0);
+        /* lift-off: still, on the ground */
+        ck_assert(b.support != GAIT_DOUBLE);
+        ck_assert(fabs(b.foot_vel_mps[leg][0]) + fabs(b.foot_vel_mps[leg][1]) + fabs(b.foot_vel_mps[leg][2]) < 1e-6);
+        ck_assert_double_eq_tol(b.foot[leg].x_m, a.foot[leg].x_m, 1e-9);
+        ck_assert(b.foot[leg].z_m < 1e-12);
+        /* apex at mid-swing */
+        ck_assert_double_eq_tol(mid.foot[leg].z_m, sc.gait.lift_m, 1e-12);
+        /* touchdown: on the planned foothold, at rest */
+        ck_assert_double_eq_tol(c.foot[leg].x_m, h[i].foot.x_m, 1e-9);
+        ck_assert_double_eq_tol(c.foot[leg].y_m, h[i].foot.y_m, 1e-9);
+        ck_assert_double_eq_tol(c.foot[leg].yaw_rad, h[i].foot.yaw_rad, 1e-9);
+        ck_assert(c.foot[leg].z_m < 1e-12);
+        ck_assert(fabs(c.foot_vel_mps[leg][0]) + fabs(c.foot_vel_mps[leg][1]) + fabs(c.foot_vel_mps[leg][2]) < 1e-6);
+        ck_assert(fabs(c.foot_yaw_rate_rad_s[leg]) < 1e-6);
+        {
+            gait_sample_t d;
+            ck_assert_int_eq(gait_sample(&g_b, td + eps, &d), 0);
+            ck_assert_double_eq_tol(d.foot[leg].x_m, h[i].foot.x_m, 1e-12);
+            ck_assert_uint_eq(d.step_index, c.step_index + 1u);
+        }
+    }
+}
+END_TEST
+
+START_TEST(body_yaw_faces_walking_direction)
+{
+    scenario_t sc;
+    gait_sample_t s, prev;
+    double max_jump = 0.0;
+    long k;
+    int first = 1;
+    uint32_t seen = 0;
+    ck_assert_int_eq(scenario_by_name("circle", &sc), 0);
+    ck_assert_int_eq(gait_init(&g_a, &sc.gait, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(scenario_queue(&sc, &g_a), 0);
+    for (k = 0; k < 14000; k++) {
+        ck_assert_int_eq(gait_sample(&g_a, (double)k * 1e-3, &s), 0);
+        if (!first) {
+            double j = fabs(s.body_yaw_rate_rad_s - prev.body_yaw_rate_rad_s);
+            if (j > max_jump) max_jump = j;
+            /* the rate is the derivative of the yaw */
+            ck_assert(fabs((s.body_yaw_rad - prev.body_yaw_rad) / 1e-3 -
+                           0.5 * (s.body_yaw_rate_rad_s + prev.body_yaw_rate_rad_s)) < 1e-4);
+        }
+        /* middle of single support j: facing frame j (j pi/10 on the circle) */
+        if (s.support != GAIT_DOUBLE && fabs(s.phase - 0.5) < 1e-9) {
+            ck_assert_double_eq_tol(s.body_yaw_rad, (double)(s.step_index + 1u) * TP / 10.0 > 2.0 * TP ? 2.0 * TP : (double)(s.step_index + 1u) * TP / 10.0, 1e-9);
+            seen++;
+        }
+        prev = s;
+        first = 0;
+    }
+    ck_assert_uint_eq(seen, 21u);
+    ck_assert(max_jump < 0.05); /* smooth: no rate steps */
+}
+END_TEST
+
+static void sample_set(gait_t *g, double *out, int n)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        gait_sample_t s;
+        ck_assert_int_eq(gait_sample(g, 0.01 + 0.37 * i, &s), 0);
+        out[3 * i] = s.com_m[0];
+        out[3 * i + 1] = s.com_m[1];
+        out[3 * i + 2] = s.foot[1].x_m + s.foot[0].y_m + s.body_yaw_rad;
+    }
+}
+
+START_TEST(bad_input_rejected_plan_intact)
+{
+    gait_params_t p, bad;
+    gait_step_cmd_t st = {0.2, 0.0, 0.1};
+    double ref[90], got[90];
+    unsigned i;
+    int err;
+    gait_default_params(&p);
+    /* bad parameters: error, generator untouched */
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 0.0), 0);
+    memcpy(&g_b, &g_a, sizeof g_a);
+    for (i = 0; i < 12u; i++) {
+        bad = p;
+        switch (i) {
+        case 0: bad.z_c_m = 0.0; break;
+        case 1: bad.z_c_m = -0.5; break;
+        case 2: bad.z_c_m = NAN; break;
+        case 3: bad.t_single_s = 0.0; break;
+        case 4: bad.t_double_s = -0.1; break;
+        case 5: bad.weight_a = 0.0; break;
+        case 6: bad.weight_b = -1.0; break;
+        case 7: bad.t_single_s = INFINITY; break;
+        case 8: bad.g_mps2 = 0.0; break;
+        case 9: bad.foot_sep_m = NAN; break;
+        case 10: bad.weight_a = INFINITY; break;
+        default: bad.lift_m = -0.01; break;
+        }
+        ck_assert_int_eq(gait_init(&g_a, &bad, 0, 0, 0, 0.0), -EINVAL);
+        ck_assert_mem_eq(&g_a, &g_b, sizeof g_a);
+    }
+    ck_assert_int_eq(gait_init(&g_a, &p, NAN, 0, 0, 0.0), -EINVAL);
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, INFINITY), -EINVAL);
+
+    /* a plan: 6 steps, walking; then rejected pushes leave every sample unchanged */
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 0.0), 0);
+    for (i = 0; i < 6u; i++) ck_assert_int_eq(gait_push(&g_a, &st), 0);
+    ck_assert_int_eq(gait_stop(&g_a), 0);
+    memcpy(&g_b, &g_a, sizeof g_a);
+    sample_set(&g_b, ref, 30);
+    for (i = 0; i < 8u; i++) {
+        gait_step_cmd_t b = st;
+        int want = -ERANGE;
+        switch (i) {
+        case 0: b.length_m = NAN; want = -EINVAL; break;
+        case 1: b.turn_rad = INFINITY; want = -EINVAL; break;
+        case 2: b.lateral_m = -INFINITY; want = -EINVAL; break;
+        case 3: b.length_m = p.max_length_m + 0.01; break;
+        case 4: b.length_m = -p.max_length_m - 0.01; break;
+        case 5: b.lateral_m = p.max_lateral_m + 0.001; break;
+        case 6: b.turn_rad = p.max_turn_rad + 0.01; break;
+        default: want = -EPIPE; break; /* a valid step after gait_stop */
+        }
+        memcpy(&g_b, &g_a, sizeof g_a);
+        err = gait_push(&g_b, &b);
+        ck_assert_int_eq(err, want);
+        ck_assert_mem_eq(&g_b, &g_a, sizeof g_a);
+        sample_set(&g_b, got, 30);
+        ck_assert_mem_eq(got, ref, sizeof ref);
+    }
+    memcpy(&g_b, &g_a, sizeof g_a);
+    ck_assert_int_eq(gait_push_pause(&g_b, 0.0), -EINVAL);
+    ck_assert_int_eq(gait_push_pause(&g_b, NAN), -EINVAL);
+    ck_assert_int_eq(gait_push_pause(&g_b, 1.0), -EPIPE);
+    ck_assert_mem_eq(&g_b, &g_a, sizeof g_a);
+
+    /* a full queue */
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 0.0), 0);
+    for (i = 0; i < STRIDE_MAX_STEPS; i++) ck_assert_int_eq(gait_push(&g_a, &st), 0);
+    ck_assert_uint_eq(gait_queued(&g_a), STRIDE_MAX_STEPS);
+    memcpy(&g_b, &g_a, sizeof g_a);
+    sample_set(&g_b, ref, 30);
+    memcpy(&g_b, &g_a, sizeof g_a);
+    ck_assert_int_eq(gait_push(&g_b, &st), -ENOSPC);
+    ck_assert_int_eq(gait_push_pause(&g_b, 1.0), -ENOSPC);
+    sample_set(&g_b, got, 30);
+    ck_assert_mem_eq(got, ref, sizeof ref);
+
+    /* bad sample times */
+    {
+        gait_sample_t s;
+        ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 5.0), 0);
+        ck_assert_int_eq(gait_sample(&g_a, NAN, &s), -EINVAL);
+        ck_assert_int_eq(gait_sample(&g_a, 4.999, &s), -EINVAL);
+        ck_assert_int_eq(gait_sample(&g_a, INFINITY, &s), -EINVAL);
+        ck_assert_int_eq(gait_sample(&g_a, 5.0, &s), 0);
+        ck_assert_int_eq(s.walking, 0);
+    }
+}
+END_TEST
+
+START_TEST(push_while_walking)
+{
+    gait_params_t p;
+    gait_step_cmd_t st = {0.2, 0.0, 0.0};
+    static gait_foothold_t ha[STRIDE_MAX_FOOTHOLDS], hb[STRIDE_MAX_FOOTHOLDS];
+    gait_sample_t s;
+    uint32_t na, nb, i;
+    long k;
+    int pushed = 0;
+    gait_default_params(&p);
+    /* reference: all 8 steps queued up front */
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 0.0), 0);
+    for (i = 0; i < 8u; i++) ck_assert_int_eq(gait_push(&g_a, &st), 0);
+    ck_assert_int_eq(gait_stop(&g_a), 0);
+    /* the same steps, 3 at first and 5 more pushed once walking (before they are needed) */
+    ck_assert_int_eq(gait_init(&g_b, &p, 0, 0, 0, 0.0), 0);
+    for (i = 0; i < 3u; i++) ck_assert_int_eq(gait_push(&g_b, &st), 0);
+    for (k = 0; k < 12000; k++) {
+        double t = (double)k * 1e-3;
+        ck_assert_int_eq(gait_sample(&g_a, t, &s), 0);
+        ck_assert_int_eq(gait_sample(&g_b, t, &s), 0);
+        if (!pushed && s.step_index == 1u) { /* the first step is down */
+            pushed = 1;
+            ck_assert(s.walking);
+            for (i = 0; i < 5u; i++) ck_assert_int_eq(gait_push(&g_b, &st), 0);
+            ck_assert_int_eq(gait_stop(&g_b), 0);
+            ck_assert_int_eq(gait_push(&g_b, &st), -EPIPE);
+        }
+    }
+    ck_assert(pushed);
+    ck_assert_int_eq(s.walking, 0);
+    na = gait_footholds(&g_a, ha, STRIDE_MAX_FOOTHOLDS);
+    nb = gait_footholds(&g_b, hb, STRIDE_MAX_FOOTHOLDS);
+    ck_assert_uint_eq(na, 2u + 9u);
+    ck_assert_uint_eq(nb, na);
+    for (i = 0; i < na; i++) {
+        ck_assert_double_eq_tol(hb[i].foot.x_m, ha[i].foot.x_m, 1e-12);
+        ck_assert_double_eq_tol(hb[i].foot.y_m, ha[i].foot.y_m, 1e-12);
+    }
+    ck_assert_double_eq_tol(s.com_m[0], 1.6, 0.005);
+    /* after rest, pushes are accepted again and start a new walk */
+    ck_assert_int_eq(gait_push(&g_b, &st), 0);
+    ck_assert_int_eq(gait_sample(&g_b, 12.0, &s), 0);
+    ck_assert_int_eq(s.walking, 1);
+}
+END_TEST
+
+START_TEST(empty_queue_walks_in_place)
+{
+    gait_params_t p;
+    gait_step_cmd_t st = {0.2, 0.0, 0.0};
+    gait_sample_t s;
+    static gait_foothold_t h[STRIDE_MAX_FOOTHOLDS];
+    uint32_t n, i;
+    long k;
+    gait_default_params(&p);
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(gait_push(&g_a, &st), 0);
+    for (k = 0; k < 4000; k++) {
+        ck_assert_int_eq(gait_sample(&g_a, (double)k * 1e-3, &s), 0);
+        ck_assert(s.walking);
+    }
+    ck_assert_int_eq(gait_stop(&g_a), 0);
+    for (; k < 8000; k++) ck_assert_int_eq(gait_sample(&g_a, (double)k * 1e-3, &s), 0);
+    ck_assert_int_eq(s.walking, 0);
+    n = gait_footholds(&g_a, h, STRIDE_MAX_FOOTHOLDS);
+    ck_assert(n > 6u);
+    /* in place: after the first step no foothold moves forward of the body's rest */
+    for (i = 3; i < n; i++) ck_assert(fabs(h[i].foot.x_m - 0.2) < 0.03);
+    ck_assert_double_eq_tol(s.com_m[0], 0.2, 0.03);
+}
+END_TEST
+
+START_TEST(stop_and_go_rests_in_the_pause)
+{
+    scenario_t sc;
+    gait_sample_t s;
+    long k, still = 0, walking_still = 0;
+    ck_assert_int_eq(scenario_by_name("stop-and-go", &sc), 0);
+    ck_assert_int_eq(gait_init(&g_a, &sc.gait, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(scenario_queue(&sc, &g_a), 0);
+    for (k = 1; k < 14000; k++) {
+        ck_assert_int_eq(gait_sample(&g_a, (double)k * 1e-3, &s), 0);
+        if (fabs(s.com_vel_mps[0]) + fabs(s.com_vel_mps[1]) < 1e-12) {
+            still++;
+            if (s.walking) {
+                walking_still++;
+                ck_assert_int_eq((int)s.support, (int)GAIT_DOUBLE);
+                ck_assert_double_eq_tol(s.com_m[0], 0.8, 0.005); /* after 4 steps of 0.2 m */
+            }
+        }
+    }
+    /* the 1 s pause: at rest, the walk still going on */
+    ck_assert_msg(labs(walking_still - 1000) <= 1, "at rest %ld ms inside the walk", walking_still);
+    ck_assert(still > walking_still);
+    ck_assert_int_eq(s.walking, 0);
+    ck_assert_double_eq_tol(s.com_m[0], 1.6, 0.005);
+}
+END_TEST
+
+static Suite *gait_suite(void)
+{
+    Suite *s = suite_create("gait");
+    TCase *tc = tcase_create("core");
+    tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, zmp_inside_support_every_scenario);
+    tcase_add_test(tc, zmp_inside_support_varied_steps);
+    tcase_add_test(tc, circle_closes);
+    tcase_add_test(tc, footholds_independent_of_rate);
+    tcase_add_test(tc, samples_independent_of_sampling);
+    tcase_add_test(tc, swing_lands_on_foothold_at_rest);
+    tcase_add_test(tc, body_yaw_faces_walking_direction);
+    tcase_add_test(tc, bad_input_rejected_plan_intact);
+    tcase_add_test(tc, push_while_walking);
+    tcase_add_test(tc, empty_queue_walks_in_place);
+    tcase_add_test(tc, stop_and_go_rests_in_the_pause);
+    suite_add_tcase(s, tc);
+    return s;
+}
+
+STRIDE_CHECK_MAIN(gait_suite)

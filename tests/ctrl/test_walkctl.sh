@@ -1,0 +1,132 @@
+#!/usr/bin/env bash
+# tests/ctrl/test_walkctl.sh — the walkctl process on its own, without CAN: --loopback (the
+# in-memory bus with in-process stand-in drives). Checks the command line (--help, one-line
+# errors with exit status 2), a whole scenario to the end (results file), SIGTERM going through
+# damping and exit, the bus-load refusal with what would fit, running without real-time
+# privileges (said once, runs anyway), and the aarch64 build under qemu-aarch64 when it exists.
+# Prints PASS/FAIL lines for tests/run.
+set -u
+cd "$(dirname "$0")/../.." || exit 1
+BUILDDIR=${BUILDDIR:-build}
+W=$BUILDDIR/walkctl
+tmp=$(mktemp -d)
+chmod 777 "$tmp" # the unprivileged run writes its results here
+trap 'rm -rf "$tmp"' EXIT
+pass() { echo "PASS: walkctl $1"; }
+fail() { echo "FAIL: walkctl $1: $2"; }
+
+if [ ! -x "$W" ]; then
+  fail build "$W is not built (make BUILDDIR=$BUILDDIR $W)"
+  exit 1
+fi
+# json KEY FILE: the value of a top-level scalar key (numbers, strings, true/false)
+json() { sed -n 's/^  "'"$1"'": "\{0,1\}\([^",]*\)"\{0,1\},\{0,1\}$/\1/p' "$2" | head -1; }
+
+# ---- command line -------------------------------------------------------------------------
+if "$W" --help >"$tmp/help" 2>&1 && grep -q -- '--drive-pd' "$tmp/help" && grep -q -- '--clock' "$tmp/help"; then
+  pass "--help prints the options and exits 0"
+else
+  fail "--help" "status or text wrong: $(head -2 "$tmp/help")"
+fi
+bad=0
+for args in "--bogus" "--loopback --rate abc" "--loopback --rate 0" "--loopback --prio 100" \
+            "--loopback --kp-scale -1" "--loopback --clock wall" "" "--loopback --can vcan0" \
+            "--loopback --prio" "--loopback extra" "--loopback --scenario stand --steps x.txt" \
+            "--loopback --scenario nosuch" "--loopback --steps /nonexistent/steps.txt" \
+            "--loopback --duration -3" "--can a,b,c,d,e"; do
+  # shellcheck disable=SC2086
+  "$W" $args >"$tmp/out" 2>"$tmp/err"
+  rc=$?
+  lines=$(wc -l <"$tmp/err")
+  if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ]; then
+    fail "bad option '$args'" "exit $rc with $lines stderr lines (want 2 and 1): $(head -2 "$tmp/err")"
+    bad=1
+  fi
+done
+[ "$bad" = 0 ] && pass "every bad command line gives one line on stderr and exit status 2"
+
+# ---- a whole scenario ---------------------------------------------------------------------
+"$W" --loopback --scenario straight --prio 0 --quiet --results "$tmp/straight.json" >"$tmp/out" 2>&1
+rc=$?
+if [ "$rc" -eq 0 ] && [ "$(json mode_final "$tmp/straight.json")" = done ] &&
+   [ "$(json mode_reached "$tmp/straight.json")" = stop ] && [ "$(json fault "$tmp/straight.json")" = none ] &&
+   grep -q '"mode": "walk"' "$tmp/straight.json" && grep -q '"mode": "exit"' "$tmp/straight.json"; then
+  pass "straight scenario over loopback drives: enable, stand, walk, stop, damping, exit, done"
+else
+  fail "straight scenario" "exit $rc, final $(json mode_final "$tmp/straight.json"), fault $(json fault "$tmp/straight.json")"
+fi
+# the pattern COM in the results: every 10 ms while walking, and the walk went forward
+n_com=$(grep -c '^    \[' "$tmp/straight.json")
+x_end=$(grep '^    \[' "$tmp/straight.json" | tail -1 | tr -d '[],' | awk '{print $2}')
+if [ "$n_com" -gt 100 ] && awk -v x="$x_end" 'BEGIN { exit !(x > 0.5) }'; then
+  pass "results hold the pattern COM every 10 ms ($n_com samples, ends at x = $x_end m)"
+else
+  fail "results COM" "$n_com samples, last x $x_end"
+fi
+if grep -q 'compute per tick: n [0-9]' "$tmp/out" && grep -q 'wake-up latency: n [0-9]' "$tmp/out"; then
+  pass "prints the latency and compute histograms at exit"
+else
+  fail "histograms" "$(tail -3 "$tmp/out")"
+fi
+
+# ---- SIGTERM: damping, then exit motor mode ------------------------------------------------
+"$W" --loopback --scenario circle --prio 0 --quiet --results "$tmp/term.json" >"$tmp/out" 2>&1 &
+pid=$!
+sleep 4
+kill -TERM "$pid"
+wait "$pid"
+rc=$?
+modes=$(grep -o '"mode": "[a-z]*"' "$tmp/term.json" | tr '\n' ' ')
+if [ "$rc" -eq 0 ] && [ "$(json mode_final "$tmp/term.json")" = done ] &&
+   grep -q 'signal 15' "$tmp/term.json" && echo "$modes" | grep -q '"damping" "mode": "exit" "mode": "done"'; then
+  pass "SIGTERM while walking goes through damping and exit motor mode ($modes)"
+else
+  fail "SIGTERM" "exit $rc, modes $modes, reason $(json damping_reason "$tmp/term.json")"
+fi
+
+# ---- bus load refusal -------------------------------------------------------------------------
+"$W" --loopback --rate 1100 --prio 0 >"$tmp/out" 2>"$tmp/err"
+rc=$?
+if [ "$rc" -eq 2 ] && grep -q 'refusing the layout: bus 1' "$tmp/err" && grep -q 'fit' "$tmp/err"; then
+  pass "a layout over 80% (1100 Hz) is refused with what would fit: $(grep -m1 'bus 1' "$tmp/err" | cut -c1-110)"
+else
+  fail "bus load refusal" "exit $rc: $(cat "$tmp/err")"
+fi
+if "$W" --loopback --scenario stand --prio 0 >"$tmp/out" 2>&1 && grep -q 'bus 1: 3 joints at 1000 Hz = 78.4%' "$tmp/out"; then
+  pass "prints each bus's worst-case load at start-up (bus 1 78.4% with the IMU frame)"
+else
+  fail "bus load print" "$(grep load "$tmp/out")"
+fi
+
+# ---- without real-time privileges -------------------------------------------------------------
+if [ "$(id -u)" = 0 ] && command -v setpriv >/dev/null; then
+  setpriv --reuid=65534 --regid=65534 --clear-groups "$W" --loopback --scenario stand --prio 80 \
+    --quiet --results "$tmp/nopriv.json" >"$tmp/out" 2>&1
+  rc=$?
+  nfifo=$(grep -c 'SCHED_FIFO priority 80 refused' "$tmp/out")
+  if [ "$rc" -eq 0 ] && [ "$nfifo" -eq 1 ] && [ "$(json mode_final "$tmp/nopriv.json")" = done ]; then
+    pass "without privileges it says so once ($(grep -c '^rt:' "$tmp/out") rt: lines) and runs to the end"
+  else
+    fail "without privileges" "exit $rc, $nfifo SCHED_FIFO lines: $(head -3 "$tmp/out")"
+  fi
+else
+  echo "walkctl: not root: the unprivileged run is what this run already is"
+  "$W" --loopback --scenario stand --prio 80 --quiet >"$tmp/out" 2>&1 && pass "runs without root" ||
+    fail "without privileges" "$(head -3 "$tmp/out")"
+fi
+
+# ---- the aarch64 build, under qemu-aarch64 ------------------------------------------------------
+A=$BUILDDIR/aarch64/walkctl
+if [ -x "$A" ]; then
+  S=$PWD/$BUILDDIR/aarch64/sysroot
+  q=(qemu-aarch64 -L /usr/aarch64-linux-gnu -E "LD_LIBRARY_PATH=$S/usr/lib/aarch64-linux-gnu:$S/lib/aarch64-linux-gnu")
+  if file "$A" | grep -q 'ARM aarch64' &&
+     "${q[@]}" "$A" --loopback --scenario stand --prio 0 --quiet --results "$tmp/a64.json" >"$tmp/out" 2>&1 &&
+     [ "$(json mode_final "$tmp/a64.json")" = done ]; then
+    pass "the aarch64 walkctl (linked with liblcm from the arm64 sysroot) runs the stand scenario under qemu-aarch64"
+  else
+    fail "aarch64" "$(file "$A" | cut -c1-80); $(tail -2 "$tmp/out")"
+  fi
+else
+  fail "aarch64" "$A is not built (make BUILDDIR=$BUILDDIR cross-aarch64)"
+fi

@@ -129,7 +129,8 @@ static int number(const char **pp, const char *end, double *out)
     }
     if (p < end && !(*p == ' ' || *p == '\t' || *p == '#' || *p == '\r')) return -EINVAL;
     ex = exsign * ex - frac;
-    *out = sign * mant * pow(10.0, (double)ex);
+    /* 10^k is exact for k <= 22, so dividing keeps values like 0.3 correctly rounded */
+    *out = ex < 0 ? sign * mant / pow(10.0, (double)-ex) : sign * mant * pow(10.0, (double)ex);
     if (!isfinite(*out)) return -EINVAL;
     *pp = p;
     return 0;

@@ -250,6 +250,11 @@ int main(int argc, char **argv)
     } else if (scenario_by_name(scn_name, &scn) != 0) {
         return die("unknown scenario (see --help)", scn_name);
     }
+    if ((set_zc && !(o_zc > 0.0)) || (set_ts && !(o_ts > 0.0)) || (set_td && !(o_td > 0.0)))
+        return die("--z-c, --t-single and --t-double must be > 0", NULL);
+    if ((set_a && !(o_a > 0.0)) || (set_b && !(o_b > 0.0)))
+        return die("the control-law weights --a and --b must be > 0", NULL);
+    if (set_lift && !(o_lift >= 0.0)) return die("--lift must be >= 0", NULL);
     if (set_zc) scn.gait.z_c_m = o_zc;
     if (set_ts) scn.gait.t_single_s = o_ts;
     if (set_td) scn.gait.t_double_s = o_td;

@@ -105,26 +105,47 @@ double sim_time_s(const sim_t *s)
     return (double)s->tick * s->cfg.period_s;
 }
 
+/* Hand frame f to drive j now (it is the drive's frame for this tick). */
+static int deliver(sim_t *s, unsigned j, const hal_can_frame_t *f)
+{
+    sim_drive_t *d = &s->drive[j];
+    int err = sim_drive_rx(d, f, s->q_rad[j]);
+    if (err) {
+        s->m.frames_bad++;
+        return err;
+    }
+    s->started = 1;
+    s->got_mask |= 1u << j;
+    if (d->motor_mode) s->entered[j] = 1;
+    /* a damping command: kp 0 and kd > 0 (the controller's end of run, or a fault) */
+    if (d->last_kind == (int)SERVO_MSG_CMD && d->cmd.kp_Nm_per_rad < 1e-9 && d->cmd.kd_Nms_per_rad > 1e-9 &&
+        s->m.damping_t_s < 0.0)
+        s->m.damping_t_s = sim_time_s(s);
+    return 0;
+}
+
 int sim_rx(sim_t *s, unsigned bus, const hal_can_frame_t *f)
 {
     s->m.frames_rx++;
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
-        sim_drive_t *d = &s->drive[j];
-        if (d->prof->bus != bus) continue;
-        int err = sim_drive_rx(d, f, s->q_rad[j]);
-        if (err == -ENOENT) continue;
-        if (err) {
-            s->m.frames_bad++;
-            return err;
+        const robot_drive_t *p = s->drive[j].prof;
+        if (p->bus != bus || f->id != p->cmd_id || (f->flags & (HAL_CAN_FLAG_EXT | HAL_CAN_FLAG_ERR)) != 0)
+            continue;
+        if (s->got_mask & (1u << j)) { /* the drive has this tick's frame: keep it for the next */
+            servo_drive_msg_t m;
+            if (servo_drive_decode(p, f, &m) != 0) {
+                s->m.frames_bad++;
+                return -EINVAL;
+            }
+            if (s->n_early[j] >= SIM_MAX_EARLY) {
+                s->m.frames_early_dropped++;
+                return -ENOSPC;
+            }
+            s->early[j][s->n_early[j]++] = *f;
+            s->m.frames_early++;
+            return 0;
         }
-        s->started = 1;
-        s->got_mask |= 1u << j;
-        if (d->motor_mode) s->entered[j] = 1;
-        /* a damping command: kp 0 and kd > 0 (the controller's end of run, or a fault) */
-        if (d->last_kind == (int)SERVO_MSG_CMD && d->cmd.kp_Nm_per_rad < 1e-9 &&
-            d->cmd.kd_Nms_per_rad > 1e-9 && s->m.damping_t_s < 0.0)
-            s->m.damping_t_s = sim_time_s(s);
-        return 0;
+        return deliver(s, j, f);
     }
     s->m.frames_foreign++;
     return -ENOENT;
@@ -304,10 +325,22 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
             (*n)++;
         }
     }
-    s->m.frames_tx += *n;
-    sim_sync_frame(s, &out[*n]);
-    (*n)++;
     s->got_mask = 0;
+    /* frames the controller sent ahead become the next tick's */
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        if (s->n_early[j] == 0) continue;
+        hal_can_frame_t f = s->early[j][0];
+        memmove(&s->early[j][0], &s->early[j][1], sizeof s->early[j][0] * (s->n_early[j] - 1u));
+        s->n_early[j]--;
+        (void)deliver(s, j, &f);
+    }
+    s->m.frames_tx += *n;
+    if (s->got_mask == ALL_DRIVES) {
+        s->m.sync_skipped++;
+    } else {
+        sim_sync_frame(s, &out[*n]);
+        (*n)++;
+    }
     s->m.watchdog_trips = s->m.tau_saturated = s->m.rx_off = 0;
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
         s->m.watchdog_trips += s->drive[j].st.watchdog_trips;
@@ -391,6 +424,9 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
     fprintf(f, "  \"foot_collisions\": %llu,\n", (unsigned long long)m->foot_collisions);
     fprintf(f, "  \"lockstep_misses\": %llu,\n", (unsigned long long)m->lockstep_misses);
     fprintf(f, "  \"drive_frames_missing\": %llu,\n", (unsigned long long)m->drive_frames_missing);
+    fprintf(f, "  \"frames_early\": %llu,\n", (unsigned long long)m->frames_early);
+    fprintf(f, "  \"frames_early_dropped\": %llu,\n", (unsigned long long)m->frames_early_dropped);
+    fprintf(f, "  \"sync_skipped\": %llu,\n", (unsigned long long)m->sync_skipped);
     fprintf(f, "  \"nan_count\": %llu,\n", (unsigned long long)m->nan_ticks);
     fprintf(f, "  \"watchdog_trips\": %llu,\n", (unsigned long long)m->watchdog_trips);
     fprintf(f, "  \"tau_saturated\": %llu,\n", (unsigned long long)m->tau_saturated);

@@ -13,6 +13,13 @@
  *   Before the controller's first frame the caller sends sim_sync_frame() every 20 ms and does
  *   not step.
  *
+ * A controller ahead by a tick: a drive that already has its frame for this tick keeps further
+ * frames (up to SIM_MAX_EARLY) for the next ticks (counted in frames_early). That happens when
+ * the controller answered one more of the 20 ms start-up SYNCs than the simulator waited for
+ * (a slow start in the VM): after the step, if every drive already holds the next tick's frame,
+ * the simulator sends no SYNC for it (counted in sync_skipped) and steps again, so the
+ * controller sees no jump in the SYNC counter and the two are back in step.
+ *
  * The harness: until every drive is in motor mode and has received a command, the pelvis is
  * held by a fixed joint (a real robot hangs on its gantry while its drives are switched on);
  * then it is released for good.
@@ -51,6 +58,7 @@
 #define SIM_SYNC_ID 0x080u
 #define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u)
 #define SIM_MAX_SNAPSHOTS 16u
+#define SIM_MAX_EARLY 4u /* frames a drive may hold for later ticks */
 
 typedef struct {
     uint8_t bus;
@@ -72,6 +80,9 @@ typedef struct {
     uint64_t ticks;
     uint64_t frames_rx, frames_foreign, frames_bad, frames_tx;
     uint64_t lockstep_misses;     /* steps taken with some drive's frame missing */
+    uint64_t frames_early;        /* frames kept for a later tick (the controller was ahead) */
+    uint64_t frames_early_dropped;/* more than SIM_MAX_EARLY ahead: dropped */
+    uint64_t sync_skipped;        /* SYNCs not sent because the next tick's frames were in */
     uint64_t drive_frames_missing;/* drive-ticks without a frame */
     uint64_t nan_ticks;
     uint64_t watchdog_trips, tau_saturated, rx_off;
@@ -112,6 +123,8 @@ typedef struct {
     double q_rad[STRIDE_NUM_JOINTS], qd_rad_s[STRIDE_NUM_JOINTS];
     double foot_sep_m;                /* this tick */
     uint32_t got_mask;                /* drives with a frame for this tick */
+    hal_can_frame_t early[STRIDE_NUM_JOINTS][SIM_MAX_EARLY]; /* frames for the next ticks */
+    unsigned n_early[STRIDE_NUM_JOINTS];
     int started;                      /* the controller's first frame has arrived */
     uint8_t sync_counter;
     uint64_t tick;
@@ -137,7 +150,9 @@ int sim_rx(sim_t *s, unsigned bus, const hal_can_frame_t *f);
 /* Every drive has its frame for this tick. */
 int sim_ready(const sim_t *s);
 
-/* Step one tick (see above); out[0..*n) are the frames to send. Returns 0. */
+/* Step one tick (see above); out[0..*n) are the frames to send (the SYNC last, unless the next
+ * tick's frames are all in already: then sim_ready() is true on return and the caller steps
+ * again at once). Returns 0. */
 int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n);
 
 /* The SYNC to send now (bus 0): increments the counter. */

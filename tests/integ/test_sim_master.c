@@ -209,6 +209,42 @@ START_TEST(test_watchdog_drops_robot)
 }
 END_TEST
 
+/* The controller answered one start-up SYNC too many: two frame sets before the first step. The
+ * second set is kept for the next tick, and that tick goes without a SYNC of its own, so the
+ * SYNC counter the controller sees has no gap. */
+START_TEST(test_controller_ahead_resyncs)
+{
+    sim_frame_t out[SIM_MAX_OUT], pre;
+    unsigned n;
+    sim_sync_frame(&S, &pre); /* 0 */
+    sim_sync_frame(&S, &pre); /* 1 */
+    send_special(SERVO_MSG_ENTER);
+    send_special(SERVO_MSG_ENTER);
+    ck_assert_uint_eq(S.m.frames_early, 12);
+    sim_step(&S, out, &n);
+    ck_assert_uint_eq(n, 14); /* replies + IMU, no SYNC */
+    ck_assert_uint_ne(out[n - 1].f.id, 0x080);
+    ck_assert_int_eq(sim_ready(&S), 1);
+    ck_assert_uint_eq(S.m.sync_skipped, 1);
+    sim_step(&S, out, &n);
+    ck_assert_uint_eq(n, 13);
+    ck_assert_uint_eq(out[n - 1].f.id, 0x080);
+    ck_assert_uint_eq(out[n - 1].f.data[0], 2); /* 0, 1 before the start, then 2: no gap */
+    ck_assert_uint_eq(S.m.lockstep_misses, 0);
+    /* more than SIM_MAX_EARLY sets ahead are dropped, not queued without bound */
+    const robot_t *r = robot_table();
+    unsigned refused = 0;
+    for (unsigned k = 0; k < SIM_MAX_EARLY + 2u; ++k)
+        for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+            hal_can_frame_t f;
+            servo_encode_special(&r->joint[j].drive, SERVO_MSG_ENTER, &f);
+            if (sim_rx(&S, r->joint[j].drive.bus, &f) == -ENOSPC) refused++;
+        }
+    ck_assert_uint_eq(refused, 12);
+    ck_assert_uint_eq(S.m.frames_early_dropped, 12);
+}
+END_TEST
+
 START_TEST(test_bad_config)
 {
     sim_t *s = &S;
@@ -245,6 +281,7 @@ static Suite *sim_master_suite(void)
     tcase_add_test(tc, test_miss_and_foreign);
     tcase_add_test(tc, test_drive_pd_holds_robot_then_exit);
     tcase_add_test(tc, test_watchdog_drops_robot);
+    tcase_add_test(tc, test_controller_ahead_resyncs);
     tcase_add_test(tc, test_bad_config);
     suite_add_tcase(s, tc);
     return s;

@@ -58,6 +58,10 @@ sil_common() {
   else
     fail "$scen: damping at $dt s before the end of the walk ($we s) + rest ($tr s)"
   fi
+  local ms
+  ms=$(grep -o '"missed_sync": [0-9]*' "$dir/ctl.json" 2>/dev/null | head -n 1 | sed 's/.*: //')
+  if [ "${ms:-x}" = 0 ]; then pass "$scen: walkctl saw every SYNC (no counter jump)"
+  else fail "$scen: walkctl missed_sync = ${ms:-missing}"; fi
   if grep -q '"fault": "none"' "$dir/ctl.json" 2>/dev/null; then pass "$scen: walkctl reports no fault"
   else fail "$scen: walkctl fault: $(grep -E '"(fault|damping_reason)"' "$dir/ctl.json" 2>/dev/null | tr -d '\n')"; fi
 }
@@ -65,4 +69,20 @@ sil_common() {
 sil_walk() {
   check com_rms_m 'v >= 0 && v < 0.03' "measured COM within 3 cm RMS of the pattern's"
   check com_samples 'v > 1000' "COM tracked over the walk"
+}
+
+# The same scenario in process (walksim --inproc: the same controller tick, the in-memory bus)
+# must give the same run: lockstep makes the SIL deterministic.
+sil_same_as_inproc() {
+  local w=${BUILDDIR:-build}/walksim k a b ok=1
+  if ! "$w" --inproc --scenario "$scen" --results "$dir/inproc.json" --quiet > /dev/null 2>&1; then
+    fail "$scen: walksim --inproc did not finish"; return
+  fi
+  for k in ticks final_x_m final_y_m final_z_m final_yaw_rad com_rms_m foot_sep_min_m; do
+    a=$(simval "$k")
+    b=$(sed -nE "s/^  \"$k\": \"?([^\",]*)\"?,?$/\1/p" "$dir/inproc.json" | head -n 1)
+    [ -n "$a" ] && [ "$a" = "$b" ] || { ok=0; echo "  $k: vcan $a, inproc $b"; }
+  done
+  [ $ok = 1 ] && pass "$scen: over vcan and in process the run is the same, tick for tick" \
+              || fail "$scen: the vcan run differs from the in-process one (above)"
 }

@@ -7,6 +7,7 @@ cd "$(dirname "$0")/../.." || exit 1
 . tests/sil/sil_scenario_lib.sh
 sil_run circle || exit 0
 sil_common
+sil_same_as_inproc
 sil_walk
 check closure_m 'v < 0.05' "back within 5 cm of the start"
 check closure_yaw_rad 'v < 5 * 3.14159265 / 180' "heading within 5 deg of the start"

@@ -7,6 +7,7 @@ cd "$(dirname "$0")/../.." || exit 1
 . tests/sil/sil_scenario_lib.sh
 sil_run stand || exit 0
 sil_common
+sil_same_as_inproc
 te=$(simval damping_t_s); tw=$(simval t_walk_s)
 if awk -v a="$te" -v b="$tw" 'BEGIN { exit !(a - b >= 5.0) }'; then pass "stand: stood $(awk -v a="$te" -v b="$tw" 'BEGIN{print a-b}') s after the stand ramp"
 else fail "stand: stood only $te - $tw s after the stand ramp, wanted 5 s (the stand scenario's t_rest_s)"; fi

@@ -7,6 +7,7 @@ cd "$(dirname "$0")/../.." || exit 1
 . tests/sil/sil_scenario_lib.sh
 sil_run straight || exit 0
 sil_common
+sil_same_as_inproc
 sil_walk
 sx=$(simval start_x_m); fx=$(simval final_x_m)
 if awk -v a="$sx" -v b="$fx" 'BEGIN { exit !(b - a > 1.0) }'; then pass "straight: walked forward $(awk -v a="$sx" -v b="$fx" 'BEGIN{printf "%.3f", b-a}') m"

@@ -484,14 +484,15 @@ static void box_edges(FILE *f, const sim_box_t *b)
     static const int e[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
                                  {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
     for (int k = 0; k < 12; ++k)
-        fprintf(f, "%.5f %.5f %.5f\n%.5f %.5f %.5f\n\n", v[e[k][0]][0], v[e[k][0]][1], v[e[k][0]][2],
-                v[e[k][1]][0], v[e[k][1]][1], v[e[k][1]][2]);
+        fprintf(f, "%.5f %.5f %.5f %.5f %.5f %.5f\n", v[e[k][0]][0], v[e[k][0]][1], v[e[k][0]][2],
+                v[e[k][1]][0] - v[e[k][0]][0], v[e[k][1]][1] - v[e[k][0]][1], v[e[k][1]][2] - v[e[k][0]][2]);
 }
 
 int sim_write_snapshots(const sim_t *s, FILE *f)
 {
     fprintf(f, "# stride walksim robot snapshots: one gnuplot index per instant, each box as its\n"
-               "# 12 edges (pairs of points). splot 'FILE' index I with lines\n");
+               "# 12 edges, one per line: x y z dx dy dz (world frame, m).\n"
+               "# splot 'FILE' index I using 1:2:3:4:5:6 with vectors nohead\n");
     for (unsigned i = 0; i < s->n_snap_taken; ++i) {
         fprintf(f, "# index %u t_s %.4f\n", i, s->snap_taken_t_s[i]);
         /* the drawn link boxes; the leg's foot is drawn as its collision box */

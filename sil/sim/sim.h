@@ -171,7 +171,8 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
 /* Trajectory CSV: header, then one row per call. */
 void sim_traj_header(FILE *f);
 void sim_traj_row(const sim_t *s, FILE *f);
-/* Robot snapshots for gnuplot (splot ... index i with lines): each box as its 12 edges. */
+/* Robot snapshots for gnuplot: one index per instant, each box as its 12 edges, one per line
+ * "x y z dx dy dz" (splot ... index i using 1:2:3:4:5:6 with vectors nohead). */
 int sim_write_snapshots(const sim_t *s, FILE *f);
 
 #endif /* STRIDE_SIM_H */

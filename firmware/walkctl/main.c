@@ -72,6 +72,7 @@ static struct {
     rt_hist_t lat, compute, sync_wait;
     uint64_t overruns;
     uint64_t missed_sync;
+    uint64_t early_sync;    /* SYNCs queued before our first tick (skipped, not missed) */
     uint64_t rx_overflow;   /* frames left for the next tick: more than STRIDE_MAX_RX_PER_TICK */
     uint64_t tx_failed[STRIDE_MAX_BUSES];
     uint64_t rx_failed[STRIDE_MAX_BUSES];
@@ -460,6 +461,23 @@ static void loop_sync(void)
             W.sync_lost = 1;
             break;
         }
+        if (k == 0) {
+            /* Before our first frame the simulator sends a SYNC every 20 ms without stepping:
+             * several may be queued by now. Start on the newest; the older ones are not missed
+             * ticks. */
+            hal_can_frame_t f;
+            while (W.bus[0].ops->recv(W.bus[0].ctx, &f, 0) == 1) {
+                if (f.id == CTRL_SYNC_ID && (f.flags & (HAL_CAN_FLAG_EXT | HAL_CAN_FLAG_RTR |
+                                                        HAL_CAN_FLAG_ERR)) == 0u && f.len == 1u) {
+                    last_counter = f.data[0];
+                    W.early_sync++;
+                } else if (W.n_rx < STRIDE_MAX_RX_PER_TICK) {
+                    W.rx[W.n_rx].bus = 0;
+                    W.rx[W.n_rx].f = f;
+                    W.n_rx++;
+                }
+            }
+        }
         t_start = rt_now_ns();
         rt_hist_add(&W.sync_wait, t_start - t_wait);
         drain_buses();
@@ -617,7 +635,7 @@ static int write_results(const char *path)
             "\"rx_imu\": %llu, \"rx_sync\": %llu, \"rx_garbage\": %llu, \"rx_err_frames\": %llu, "
             "\"rx_nonfinite\": %llu, \"tx_frames\": %llu, \"tx_clamped\": %llu, \"tau_saturated\": %llu, "
             "\"kin_clamped\": %llu, \"rate_clamped\": %llu, \"stale_joint_ticks\": %llu, "
-            "\"exit_unconfirmed\": %llu, \"overruns\": %llu, \"missed_sync\": %llu, \"rx_overflow\": %llu},\n",
+            "\"exit_unconfirmed\": %llu, \"overruns\": %llu, \"missed_sync\": %llu, \"early_sync\": %llu, \"rx_overflow\": %llu},\n",
             (unsigned long long)n->ticks, (unsigned long long)n->rx_frames,
             (unsigned long long)n->rx_replies, (unsigned long long)n->rx_imu,
             (unsigned long long)n->rx_sync, (unsigned long long)n->rx_garbage,
@@ -626,7 +644,8 @@ static int write_results(const char *path)
             (unsigned long long)n->tau_saturated, (unsigned long long)n->kin_clamped,
             (unsigned long long)n->rate_clamped, (unsigned long long)n->stale_joint_ticks,
             (unsigned long long)n->exit_unconfirmed, (unsigned long long)W.overruns,
-            (unsigned long long)W.missed_sync, (unsigned long long)W.rx_overflow);
+            (unsigned long long)W.missed_sync, (unsigned long long)W.early_sync,
+            (unsigned long long)W.rx_overflow);
     fprintf(f, "  \"buses\": [");
     for (b = 0; b < W.n_bus; b++) {
         hal_can_stats_t st;

@@ -522,6 +522,39 @@ START_TEST(test_track_converges)
 }
 END_TEST
 
+
+/* A tilted pelvis (roll, pitch) is held as given while the COM is tracked. */
+START_TEST(test_track_tilted_pelvis)
+{
+    const robot_t *rb = robot_table();
+    kin_tracker_t tr;
+    ck_assert_int_eq(kin_tracker_init(&tr, rb), 0);
+    kin_track_target_t t;
+    t.com_m[0] = 0.04;
+    t.com_m[1] = -0.02;
+    t.pelvis_z_m = 0.64;
+    t.pelvis_rpy_rad[0] = 0.06;
+    t.pelvis_rpy_rad[1] = -0.08;
+    t.pelvis_rpy_rad[2] = 0.2;
+    make_pose(&t.sole[0], 0.1, 0.08, 0.0, 0.0, 0.0, 0.25);
+    make_pose(&t.sole[1], -0.05, -0.06, 0.02, 0.0, 0.0, 0.1);
+    kin_track_solution_t s;
+    ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
+    ck_assert_uint_eq(s.flags, 0u);
+    kin_rot_t R;
+    ref_rpy(0.06, -0.08, 0.2, &R);
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            ck_assert_double_eq_tol(s.pelvis.R.m[i][j], R.m[i][j], 1e-12);
+        }
+    }
+    double r[3];
+    ref_com(rb, &s.pelvis, s.q_rad, r);
+    ck_assert_double_le(hypot(r[0] - 0.04, r[1] + 0.02), 1e-4);
+    ck_assert_double_eq_tol(s.pelvis.p_m[2], 0.64, 1e-15);
+}
+END_TEST
+
 /* A walk-like sweep: the COM moves 1 mm per call, a foot swings; warm starts. */
 START_TEST(test_track_warm_sweep)
 {
@@ -785,6 +818,7 @@ static Suite *kin_suite(void)
     tcase_add_test(tc, test_body_com_matches_reference);
     tcase_add_test(tc, test_track_converges);
     tcase_add_test(tc, test_track_warm_sweep);
+    tcase_add_test(tc, test_track_tilted_pelvis);
     tcase_add_test(tc, test_track_rejects_and_clamps);
     tcase_add_test(tc, test_rates_fd);
     tcase_add_test(tc, test_gravity_virtual_work);

@@ -184,6 +184,29 @@ plots-log: $(B)/log2csv
 	@if [ -z "$(LOG)" ]; then echo "plots-log: no LOG=FILE.lcmlog given: no log pictures drawn"; \
 	else sil/log2csv/plot_log.sh $(B)/log2csv "$(LOG)" $(B)/plots-log; fi
 
+# ---- the pattern generator's pictures (gnuplot, pngcairo) -----------------------------------
+#   make plots       also draws Figures 4, 5 and 7 of the paper from walkplan into $(B)/plots/
+#   make demo-plan   the circle through walkplan and its pictures (prints where the PNGs are)
+PLOT_DIR := $(B)/plots
+WP_PLOT := $(B)/walkplan -q
+.PHONY: plots-plan demo-plan
+plots: plots-plan
+plots-plan: $(B)/walkplan
+	@mkdir -p $(PLOT_DIR)
+	$(WP_PLOT) --steps firmware/walkplan/fig4.steps -o $(PLOT_DIR)/fig4.csv --footholds $(PLOT_DIR)/fig4_feet.csv
+	$(B)/walkplan --scenario circle -o $(PLOT_DIR)/circle.csv --footholds $(PLOT_DIR)/circle_feet.csv
+	awk -F, 'NR > 1 && $$13 != p { print $$1; p = $$13 }' $(PLOT_DIR)/fig4.csv > $(PLOT_DIR)/fig4_bounds.csv
+	awk -F, 'NR > 1 && $$13 != p { print $$1; p = $$13 }' $(PLOT_DIR)/circle.csv > $(PLOT_DIR)/circle_bounds.csv
+	gnuplot -e "csv='$(PLOT_DIR)/fig4.csv'; feet='$(PLOT_DIR)/fig4_feet.csv'; out='$(PLOT_DIR)/fig4_top_view.png'" firmware/walkplan/fig4.gp
+	gnuplot -e "csv='$(PLOT_DIR)/fig4.csv'; bounds='$(PLOT_DIR)/fig4_bounds.csv'; out='$(PLOT_DIR)/fig5_xy_time.png'" firmware/walkplan/fig5.gp
+	gnuplot -e "csv='$(PLOT_DIR)/circle.csv'; bounds='$(PLOT_DIR)/circle_bounds.csv'; out='$(PLOT_DIR)/fig5_circle_xy_time.png'" firmware/walkplan/fig5.gp
+	gnuplot -e "csv='$(PLOT_DIR)/circle.csv'; feet='$(PLOT_DIR)/circle_feet.csv'; out='$(PLOT_DIR)/fig7_circle.png'" firmware/walkplan/fig7.gp
+	@echo "plots: $(PLOT_DIR)/fig4_top_view.png $(PLOT_DIR)/fig5_xy_time.png $(PLOT_DIR)/fig5_circle_xy_time.png $(PLOT_DIR)/fig7_circle.png"
+demo-plan: plots-plan
+	@echo "demo-plan: the circle walked by the pattern generator: $(PLOT_DIR)/fig7_circle.png"
+	@echo "demo-plan: its motion against time: $(PLOT_DIR)/fig5_circle_xy_time.png"
+	@echo "demo-plan: Figures 4 and 5 of the paper (seven steps): $(PLOT_DIR)/fig4_top_view.png $(PLOT_DIR)/fig5_xy_time.png"
+
 # ---- tests ---------------------------------------------------------------------------------
 # tests/unit: core + hal only (also built and run for aarch64 under qemu).
 # tests/integ: may use everything (simulator, LCM, ODE).

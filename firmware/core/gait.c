@@ -493,9 +493,9 @@ static void plan_start(gait_t *g, double ts)
     const gait_entry_t *e = q_peek(g);
     gait_step_cmd_t c = e->cmd;
     uint8_t sw, sl;
-    double tgt[4], d[2], off[2], xd[2], vd[2], xi0[2], zeta0[2], xib[2], zetab[2], m[2];
+    double tgt[4], off[2], xd[2], vd[2], xi0[2], xib[2], m[2];
     double et, e3, t3 = g->p.t_double_s, base = 0.5 * (g->p.t_single_s + g->p.t_double_s);
-    double th, th0 = g->nom_theta_rad, tp, dur, half_w;
+    double th, dur;
     gait_phase_t ph;
     gait_foot_t f;
     unsigned k;
@@ -527,32 +527,52 @@ static void plan_start(gait_t *g, double ts)
         fp[0] = f.x_m;
         fp[1] = f.y_m;
         for (k = 0; k < 2u; k++) {
-            double xit = xd[k] + g->t_c_s * vd[k], zt = xd[k] - g->t_c_s * vd[k];
+            double xit = xd[k] + g->t_c_s * vd[k];
             xi0[k] = fp[k] + (xit - fp[k]) / et;
-            zeta0[k] = fp[k] + (zt - fp[k]) * et;
         }
-        /* zeta at lift-off: clipped to the reachable part, the segment between the feet
-         * (the frame of the standing feet, about the COM at rest) */
-        half_w = 0.5 * sqrt((g->h_foot[0].x_m - g->h_foot[1].x_m) * (g->h_foot[0].x_m - g->h_foot[1].x_m) +
-                            (g->h_foot[0].y_m - g->h_foot[1].y_m) * (g->h_foot[0].y_m - g->h_foot[1].y_m));
-        d[0] = zeta0[0] - m[0];
-        d[1] = zeta0[1] - m[1];
-        rot(-th0, d, off);
-        if (off[0] > 0.1 * g->p.foot_length_m) off[0] = 0.1 * g->p.foot_length_m;
-        if (off[0] < -0.1 * g->p.foot_length_m) off[0] = -0.1 * g->p.foot_length_m;
-        if (off[1] > half_w) off[1] = half_w;
-        if (off[1] < -half_w) off[1] = -half_w;
-        rot(th0, off, d);
-        zeta0[0] = m[0] + d[0];
-        zeta0[1] = m[1] + d[1];
         /* back over the last piece (ZMP at the support foot) */
+        for (k = 0; k < 2u; k++) xib[k] = fp[k] + (xi0[k] - fp[k]) / e3;
+    }
+    /* One ZMP piece p from rest at m for t1: xi - p grows by e = e^{t1/T_c} from m - p, so
+     * xi_b = p + (m - p) e gives p = m - (xi_b - m) / (e - 1): the ZMP steps to the side away
+     * from the first support foot (under the swing foot) and behind, which pushes the body
+     * over the support foot and forward. zeta follows (p + (m - p) / e). The shortest t1 of a
+     * few that keeps p well inside the feet's hull is used. */
+    {
+        static const double scales[5] = {0.5, 0.75, 1.0, 1.5, 2.0};
+        double best = -DBL_MAX, pbest[2] = {m[0], m[1]}, tbest = base;
+        unsigned i;
+        for (i = 0; i < 5u; i++) {
+            double t1 = base * scales[i], e = exp(t1 / g->t_c_s), pz[2], mg;
+            for (k = 0; k < 2u; k++) pz[k] = m[k] - (xib[k] - m[k]) / (e - 1.0);
+            mg = gait_zmp_margin(&g->p, GAIT_DOUBLE, g->h_foot, pz);
+            if (mg > best + 1e-12) {
+                best = mg;
+                tbest = t1;
+                pbest[0] = pz[0];
+                pbest[1] = pz[1];
+            }
+            if (mg >= 0.2 * g->p.foot_width_m) break;
+        }
+        yaw_push(g, ts, yaw_last(g));
+        dur = tbest;
+        phase_init(g, &ph, GAIT_PH_START, ts, ts + dur);
+        ph.ph_t1_s = ts + dur + t3;
         for (k = 0; k < 2u; k++) {
-            xib[k] = fp[k] + (xi0[k] - fp[k]) / e3;
-            zetab[k] = fp[k] + (zeta0[k] - fp[k]) * e3;
+            ph.c0_m[k] = m[k];
+            ph.v0_mps[k] = 0.0;
+            ph.p0_m[k] = pbest[k];
+        }
+        ph_push(g, &ph);
+        {
+            double cc[2], vv[2];
+            propagate(g, &ph, dur, cc, vv, 0);
+            for (k = 0; k < 2u; k++) {
+                g->h_c_m[k] = cc[k];
+                g->h_v_mps[k] = vv[k];
+            }
         }
     }
-    yaw_push(g, ts, yaw_last(g));
-    dur = two_pieces(g, GAIT_PH_START, ts, t3, base, xib, zetab, &tp);
     phase_init(g, &ph, GAIT_PH_START, ts + dur, ts + dur + t3);
     ph.ph_t0_s = ts;
     ph.ph_t1_s = ts + dur + t3;

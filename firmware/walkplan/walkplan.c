@@ -32,8 +32,8 @@ static void usage(FILE *f)
             "                    \"z_c_m V\" and \"pause V\" (rest V s after the step before it)\n"
             "  --rate HZ         sampling rate, 1..100000 (default 1000)\n"
             "  -o, --output FILE the CSV (default stdout)\n"
-            "  --footholds FILE  also write the footholds as foot rectangles (x y per corner,\n"
-            "                    a blank line after each; columns: x_m y_m leg t_touchdown_s)\n"
+            "  --footholds FILE  also write the footholds as foot rectangles (a corner per line,\n"
+            "                    a blank line after each; columns: x_m,y_m,leg,t_touchdown_s)\n"
             "  --z-c M           COM height of the LIPM plane z_c (m, > 0)\n"
             "  --t-single S      single support duration T_s (s, > 0)\n"
             "  --t-double S      double support duration T_dbl (s, > 0)\n"
@@ -135,7 +135,7 @@ static void write_rect(FILE *f, const gait_params_t *p, const gait_foothold_t *h
     unsigned i;
     for (i = 0; i < 5u; i++) {
         double dx = 0.5 * p->foot_length_m * sx[i], dy = 0.5 * p->foot_width_m * sy[i];
-        fprintf(f, "%.9f %.9f %u %.6f\n", h->foot.x_m + c * dx - s * dy,
+        fprintf(f, "%.9f,%.9f,%u,%.6f\n", h->foot.x_m + c * dx - s * dy,
                 h->foot.y_m + s * dx + c * dy, (unsigned)h->leg, h->t_touchdown_s);
     }
     fprintf(f, "\n\n");

@@ -169,7 +169,7 @@ void sim_sync_frame(sim_t *s, sim_frame_t *out)
     out->bus = 0;
     out->f.id = SIM_SYNC_ID;
     out->f.len = 1;
-    out->f.data[0] = s->sync_counter++;
+    out->f.data[0] = s->sync_counter;
     s->m.frames_tx++;
 }
 
@@ -338,6 +338,7 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
     if (s->got_mask == ALL_DRIVES) {
         s->m.sync_skipped++;
     } else {
+        s->sync_counter++; /* the counter counts ticks: one more per SYNC after a step */
         sim_sync_frame(s, &out[*n]);
         (*n)++;
     }

@@ -11,7 +11,9 @@
  *      frames are produced in order: every drive's reply (drives that got a frame), the IMU
  *      frames when tick % imu.period_ticks == 0, then the SYNC (id 0x080, bus 0, counter).
  *   Before the controller's first frame the caller sends sim_sync_frame() every 20 ms and does
- *   not step.
+ *   not step. The SYNC counter counts ticks (mod 256): the start-up SYNCs all carry the same
+ *   value (0), the one after the first step 1, and so on. So a controller that wakes on one
+ *   start-up SYNC and finds more of them queued (it was slow to start) sees no jump.
  *
  * A controller ahead by a tick: a drive that already has its frame for this tick keeps further
  * frames (up to SIM_MAX_EARLY) for the next ticks (counted in frames_early). That happens when
@@ -155,7 +157,7 @@ int sim_ready(const sim_t *s);
  * again at once). Returns 0. */
 int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n);
 
-/* The SYNC to send now (bus 0): increments the counter. */
+/* The SYNC to send now (bus 0), with the present tick counter (not incremented: start-up). */
 void sim_sync_frame(sim_t *s, sim_frame_t *out);
 
 /* Every drive has been in motor mode and has left it: the run is over. */

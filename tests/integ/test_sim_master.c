@@ -71,7 +71,7 @@ START_TEST(test_sync_before_start)
         ck_assert_uint_eq(f.bus, 0);
         ck_assert_uint_eq(f.f.id, 0x080);
         ck_assert_uint_eq(f.f.len, 1);
-        ck_assert_uint_eq(f.f.data[0], i % 256u);
+        ck_assert_uint_eq(f.f.data[0], 0); /* start-up SYNCs are no ticks */
     }
     ck_assert_int_eq(S.started, 0);
     ck_assert_uint_eq(S.tick, 0);
@@ -106,6 +106,7 @@ START_TEST(test_tick_frames)
     ck_assert_uint_eq(out[13].bus, 3);
     ck_assert_uint_eq(out[14].f.id, 0x080);
     ck_assert_uint_eq(out[14].bus, 0);
+    ck_assert_uint_eq(out[14].f.data[0], 1); /* the first tick's SYNC */
     /* the harness still holds the torso: it is at the start heading, upright:
      * q = (cos 0.15, 0, 0, sin 0.15) */
     imu_decode(&r->imu, out[12].bus, &out[12].f, &q, w, NULL);
@@ -217,7 +218,7 @@ START_TEST(test_controller_ahead_resyncs)
     sim_frame_t out[SIM_MAX_OUT], pre;
     unsigned n;
     sim_sync_frame(&S, &pre); /* 0 */
-    sim_sync_frame(&S, &pre); /* 1 */
+    sim_sync_frame(&S, &pre); /* 0 again */
     send_special(SERVO_MSG_ENTER);
     send_special(SERVO_MSG_ENTER);
     ck_assert_uint_eq(S.m.frames_early, 12);
@@ -229,7 +230,7 @@ START_TEST(test_controller_ahead_resyncs)
     sim_step(&S, out, &n);
     ck_assert_uint_eq(n, 13);
     ck_assert_uint_eq(out[n - 1].f.id, 0x080);
-    ck_assert_uint_eq(out[n - 1].f.data[0], 2); /* 0, 1 before the start, then 2: no gap */
+    ck_assert_uint_eq(out[n - 1].f.data[0], 1); /* 0 before the start, then 1: no gap */
     ck_assert_uint_eq(S.m.lockstep_misses, 0);
     /* more than SIM_MAX_EARLY sets ahead are dropped, not queued without bound */
     const robot_t *r = robot_table();

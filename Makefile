@@ -207,6 +207,21 @@ demo-plan: plots-plan
 	@echo "demo-plan: its motion against time: $(PLOT_DIR)/fig5_circle_xy_time.png"
 	@echo "demo-plan: Figures 4 and 5 of the paper (seven steps): $(PLOT_DIR)/fig4_top_view.png $(PLOT_DIR)/fig5_xy_time.png"
 
+# The simulator's pictures: the circle walked in process by the controller tick on the ODE robot
+# (walksim --inproc), its trajectory CSV and robot snapshots, drawn as the paper's Figure 9.
+#   make demo-sim    prints where the PNG is;  make bench-sim  (also part of make bench)
+SIM_DEMO_DIR := $(B)/demo
+.PHONY: demo-sim bench-sim
+demo-sim: $(B)/walksim
+	@mkdir -p $(SIM_DEMO_DIR)
+	-$(B)/walksim --inproc --scenario circle --results $(SIM_DEMO_DIR)/circle.json \
+	  --traj $(SIM_DEMO_DIR)/circle.csv --snap $(SIM_DEMO_DIR)/circle.snap
+	gnuplot -e "snap='$(SIM_DEMO_DIR)/circle.snap'; traj='$(SIM_DEMO_DIR)/circle.csv'; out='$(SIM_DEMO_DIR)/fig9.png'" sil/walksim/fig9.gp
+	@echo "demo-sim: the circle walked on the simulated robot (Figure 9): $(SIM_DEMO_DIR)/fig9.png"
+bench: bench-sim
+bench-sim: $(B)/bench/bench_sim
+	$(B)/bench/bench_sim circle
+
 # ---- tests ---------------------------------------------------------------------------------
 # tests/unit: core + hal only (also built and run for aarch64 under qemu).
 # tests/integ: may use everything (simulator, LCM, ODE).

@@ -8,9 +8,10 @@
  *    table's stand_pelvis_z_m, upright, yawed with the body; soles at the pattern's feet, flat,
  *    yawed with them); qd_ref is kin_rates_fd's backward difference over one period, clamped
  *    to the joint speed limits (the half-tick lag is far below what the PD notices at 1 kHz).
- *  - Feed-forward torque: none (tau_ff = 0). The PD carries the load; the stiff default gains
- *    keep the static sag small (robot.c). Gravity compensation needs a whole-body statics model
- *    split between the legs by the contact forces; not done.
+ *  - Feed-forward torque: none by default (tau_ff = 0). The PD carries the load; the stiff
+ *    default gains keep the static sag small (robot.c). gravity_ff adds kin_gravity_torques()
+ *    of the reference posture in WALK and STOP (ground force at the pattern's ZMP in single
+ *    support, split by it in double support, with the pattern's COM acceleration).
  *  - Damping: kp 0, kd the robot table's damping_kd, torque 0, position the last measured one.
  *    Sent as such on the wire in either PD mode, so the drive damps on its own if the loop dies.
  */
@@ -31,6 +32,7 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->kp_scale = 1.0;
     cfg->kd_scale = 1.0;
     cfg->drive_pd = 0;
+    cfg->gravity_ff = 0;
     cfg->use_imu = 1;
     cfg->stale_ticks = 3u;
     cfg->limit_margin_rad = 0.05;
@@ -62,8 +64,10 @@ static int scenario_ok(const scenario_t *s)
 
 /* ---- pattern -> joint references ------------------------------------------------------------ */
 
-/* Joint angles for the pattern at one instant. 0 or a negative errno (q untouched on error). */
-static int posture_from_pattern(ctrl_t *c, const gait_sample_t *p, double q[STRIDE_NUM_JOINTS])
+/* Joint angles for the pattern at one instant, and the pelvis pose they go with (may be NULL).
+ * 0 or a negative errno (outputs untouched on error). */
+static int posture_from_pattern(ctrl_t *c, const gait_sample_t *p, double q[STRIDE_NUM_JOINTS],
+                                kin_pose_t *pelvis)
 {
     const robot_t *r = c->robot;
     kin_track_target_t tgt;
@@ -86,6 +90,7 @@ static int posture_from_pattern(ctrl_t *c, const gait_sample_t *p, double q[STRI
     if (err) return err;
     if (sol.flags & (KIN_FLAG_REACH | KIN_FLAG_LIMIT)) c->cnt.kin_clamped++;
     memcpy(q, sol.q_rad, sizeof sol.q_rad);
+    if (pelvis) *pelvis = sol.pelvis;
     return 0;
 }
 
@@ -264,10 +269,11 @@ static int walk_refs(ctrl_t *c)
 {
     gait_sample_t p;
     double q[STRIDE_NUM_JOINTS];
+    kin_pose_t pelvis;
     unsigned j;
     int err = gait_sample(&c->gait, c->t_s, &p);
     if (err) return err;
-    err = posture_from_pattern(c, &p, q);
+    err = posture_from_pattern(c, &p, q, &pelvis);
     if (err) return err;
     for (j = 0; j < STRIDE_NUM_JOINTS; j++)
         if (!fin(q[j])) return -EDOM;
@@ -282,6 +288,16 @@ static int walk_refs(ctrl_t *c)
     }
     memcpy(c->q_ref_rad, q, sizeof q);
     memset(c->tau_ff_Nm, 0, sizeof c->tau_ff_Nm);
+    if (c->cfg.gravity_ff) {
+        double g[STRIDE_NUM_JOINTS];
+        err = kin_gravity_torques(c->robot, &pelvis, q, (unsigned)p.support, p.zmp_m,
+                                  p.com_acc_mps2, g);
+        if (err) return err;
+        for (j = 0; j < STRIDE_NUM_JOINTS; j++)
+            if (!fin(g[j])) return -EDOM;
+        memcpy(c->tau_ff_Nm, g, sizeof g);
+    }
+    c->pelvis_ref = pelvis;
     c->have_ref = 1u;
     c->pattern = p;
     c->pattern_valid = 1u;
@@ -470,7 +486,7 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
     }
     err = gait_sample(&c->gait, scn->t_walk_s, &p);
     if (err) return err;
-    err = posture_from_pattern(c, &p, c->q_walk_rad);
+    err = posture_from_pattern(c, &p, c->q_walk_rad, &c->pelvis_ref);
     if (err) return err;
     for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
         if (!fin(c->q_walk_rad[j])) return -EDOM;

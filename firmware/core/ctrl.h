@@ -36,8 +36,9 @@
  * (the drive's own loop only adds the torque). With drive_pd the drive runs the PD: the frame
  * carries q_ref, qd_ref, kp, kd and tau_ff. Every command is clamped to the drive's ranges
  * before it is encoded (servo.h), and clamps are counted.
- * Feed-forward: none (tau_ff = 0): the stiff default gains of the robot table carry the load
- * (see ctrl.c).
+ * Feed-forward: by default none (tau_ff = 0): the stiff default gains of the robot table carry
+ * the load. With gravity_ff, in WALK and STOP tau_ff is kin_gravity_torques() of the reference
+ * posture (the pattern's support, ZMP and COM acceleration); STAND keeps tau_ff = 0.
  *
  * Input frames: drive replies (servo.h decides what is one), the IMU orientation and rate frames
  * (imu.h), the SIL's SYNC (id 0x080, accepted and ignored: the caller counts it), error frames
@@ -93,6 +94,7 @@ typedef struct {
     double kp_scale;           /* multiplies the robot table's kp, >= 0 */
     double kd_scale;           /* multiplies the robot table's kd, >= 0 */
     int drive_pd;              /* 0: firmware PD, kp = kd = 0 on the wire; 1: the drive's PD */
+    int gravity_ff;            /* 1: gravity feed-forward in WALK / STOP (kin_gravity_torques) */
     int use_imu;               /* 1: decode the IMU frames and check the tilt */
     uint32_t stale_ticks;      /* missing replies in a row that latch damping, >= 1 */
     double limit_margin_rad;   /* slack beyond the joint limits before it is a fault, >= 0 */
@@ -157,6 +159,7 @@ typedef struct {
     double q_ref_rad[STRIDE_NUM_JOINTS];    /* this tick's references */
     double qd_ref_rad_s[STRIDE_NUM_JOINTS];
     double tau_ff_Nm[STRIDE_NUM_JOINTS];
+    kin_pose_t pelvis_ref;     /* the pelvis pose of this tick's references (WALK / STOP) */
     double tau_cmd_Nm[STRIDE_NUM_JOINTS];   /* torque sent (firmware PD) or tau_ff (drive PD) */
     double kp_Nm_per_rad[STRIDE_NUM_JOINTS]; /* scaled gains */
     double kd_Nms_per_rad[STRIDE_NUM_JOINTS];
@@ -175,7 +178,7 @@ typedef struct {
     ctrl_counters_t cnt;
 } ctrl_t;
 
-/* Defaults: 1 kHz, gains x1, firmware PD, IMU on, 3 stale ticks,
+/* Defaults: 1 kHz, gains x1, firmware PD, no feed-forward, IMU on, 3 stale ticks,
  * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget. Never fails. */
 void ctrl_default_config(ctrl_config_t *cfg);
 

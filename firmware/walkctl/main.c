@@ -618,8 +618,8 @@ static int write_results(const char *path)
     damping_reason(why, sizeof why);
     fprintf(f, "{\n  \"program\": \"walkctl\",\n  \"scenario\": ");
     json_str(f, W.scn.name);
-    fprintf(f, ",\n  \"clock\": \"%s\",\n  \"rate_hz\": %.6g,\n  \"drive_pd\": %d,\n",
-            W.opt.clock_sync ? "sync" : "monotonic", W.opt.rate_hz, W.opt.drive_pd);
+    fprintf(f, ",\n  \"clock\": \"%s\",\n  \"rate_hz\": %.6g,\n  \"drive_pd\": %d,\n  \"gravity_ff\": %d,\n",
+            W.opt.clock_sync ? "sync" : "monotonic", W.opt.rate_hz, W.opt.drive_pd, W.opt.gravity_ff);
     fprintf(f, "  \"mode_reached\": \"%s\",\n  \"mode_final\": \"%s\",\n  \"done\": %s,\n",
             ctrl_mode_name(mode_reached()), ctrl_mode_name(c->mode), ctrl_done(c) ? "true" : "false");
     fprintf(f, "  \"fault\": \"%s\",\n  \"fault_joint\": %d,\n  \"fault_bus\": %d,\n  \"fault_t_s\": %.6f,\n",
@@ -757,6 +757,7 @@ int main(int argc, char **argv)
     W.cfg.kp_scale = W.opt.kp_scale;
     W.cfg.kd_scale = W.opt.kd_scale;
     W.cfg.drive_pd = W.opt.drive_pd;
+    W.cfg.gravity_ff = W.opt.gravity_ff;
     W.cfg.use_imu = !W.opt.no_imu;
     W.cfg.keep_walking = W.opt.commands;
     err = ctrl_init(&W.ctrl, &W.cfg, W.robot, &W.scn);
@@ -787,9 +788,10 @@ int main(int argc, char **argv)
     rt_report(stderr, &rc, &rs);
     memset(W.com, 0, sizeof W.com); /* touch the buffer now: no page faults in the loop */
     if (!W.opt.quiet)
-        printf("walkctl: %s, %s clock, %.0f Hz, %s, %s PD\n", W.scn.name,
+        printf("walkctl: %s, %s clock, %.0f Hz, %s, %s PD, %s\n", W.scn.name,
                W.opt.clock_sync ? "sync" : "monotonic", W.opt.rate_hz,
-               W.opt.loopback ? "loopback drives" : W.opt.can_list, W.opt.drive_pd ? "drive" : "firmware");
+               W.opt.loopback ? "loopback drives" : W.opt.can_list, W.opt.drive_pd ? "drive" : "firmware",
+               W.opt.gravity_ff ? "gravity feed-forward" : "no feed-forward");
     fflush(stdout);
 
     if (W.opt.clock_sync) loop_sync();

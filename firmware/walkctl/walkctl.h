@@ -21,6 +21,7 @@ typedef struct {
     int cpu;                 /* -1: no affinity */
     double kp_scale, kd_scale;
     int drive_pd;
+    int gravity_ff;
     int no_imu;
     double duration_s;       /* 0: run the scenario to its end */
     int sync_timeout_ms;

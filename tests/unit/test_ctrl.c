@@ -20,6 +20,7 @@
 #include "ctrl.h"
 #include "gait.h"
 #include "hal_membus.h"
+#include "kin.h"
 #include "robot.h"
 #include "scenario.h"
 
@@ -659,6 +660,40 @@ START_TEST(firmware_pd_torque_matches_hand_pd)
 }
 END_TEST
 
+START_TEST(gravity_feed_forward_goes_on_the_wire)
+{
+    unsigned j, l;
+    double g[N_J];
+    rig_setup(0, 1); /* no steps: the pattern is at rest between the feet (no COM acceleration) */
+    R.cfg.gravity_ff = 1;
+    ck_assert_int_eq(ctrl_init(&R.c, &R.cfg, R.rb, &R.scn), 0);
+    run_until(CTRL_MODE_STOP, 1000);
+    ck_assert_int_eq(rig_tick(), 0);
+    ck_assert_int_eq(R.c.mode, CTRL_MODE_STOP);
+    /* Standing still, by hand: each foot carries half of 56 kg g at its sole centre, straight
+     * under the ankle (feet flat), which is r = 0.3 sin(hip pitch + knee) behind the knee; the
+     * shank (4 kg, its COM r / 2 behind) and ankle + foot (6 kg, r behind) hang below it. Knee
+     * torque: r (56 g / 2 - 6 g) - 4 g r / 2 (about 0.10 m x 196 N = 20 Nm here). */
+    for (l = 0; l < 2; l++) {
+        const double gr = 9.80665;
+        double r = 0.3 * sin(R.c.q_ref_rad[6u * l + 2u] + R.c.q_ref_rad[6u * l + 3u]);
+        double want = fabs(r * (56.0 * gr / 2.0 - 6.0 * gr) - 4.0 * gr * r / 2.0);
+        ck_assert_double_gt(want, 10.0);
+        ck_assert_double_eq_tol(fabs(R.c.tau_ff_Nm[6u * l + 3u]), want, 0.05);
+    }
+    /* and the drive gets exactly the gravity model's torque of the reference posture */
+    ck_assert_int_eq(kin_gravity_torques(R.rb, &R.c.pelvis_ref, R.c.q_ref_rad, (unsigned)R.c.pattern.support,
+                                         R.c.pattern.zmp_m, R.c.pattern.com_acc_mps2, g), 0);
+    for (j = 0; j < N_J; j++) {
+        const robot_drive_t *d = &R.rb->joint[j].drive;
+        raw_cmd_t c;
+        unpack_cmd(&R.tx[j].f, &c);
+        ck_assert_double_eq_tol(R.c.tau_ff_Nm[j], g[j], 1e-9);
+        ck_assert_uint_eq(c.t, to_raw(g[j], d->t_min_Nm, d->t_max_Nm, 12));
+    }
+}
+END_TEST
+
 START_TEST(bad_arguments_change_nothing)
 {
     ctrl_frame_t small[4];
@@ -720,6 +755,7 @@ static Suite *ctrl_suite(void)
     tcase_add_test(tc, stop_before_start_sends_nothing);
     tcase_add_test(tc, drive_pd_puts_the_gains_on_the_wire);
     tcase_add_test(tc, firmware_pd_torque_matches_hand_pd);
+    tcase_add_test(tc, gravity_feed_forward_goes_on_the_wire);
     tcase_add_test(tc, bad_arguments_change_nothing);
     tcase_add_test(tc, bad_config_is_refused);
     suite_add_tcase(s, tc);

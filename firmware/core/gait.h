@@ -6,12 +6,36 @@
  * step by step (section 4.3). The walk starts from standstill (both feet down, COM between them)
  * and stops at rest between the feet.
  *
- * Time is an input: gait_sample() answers for any t >= the last planned start, and what it
- * answers does not depend on how often or at which instants it is asked (planning happens at
- * step boundaries fixed by the step sequence, never at sample instants).
+ * Time is an input: gait_sample() answers for any t at or after the oldest piece of plan it
+ * keeps (the current support and a few before it; at least the last GAIT_MAX_PHASES pieces),
+ * and what it answers does not depend on how often or at which instants it is asked: planning
+ * happens at step boundaries fixed by the step sequence, never at sample instants. The one
+ * exception: steps pushed while the pattern stands at final rest start the walk at the latest
+ * instant already answered (at the rest's start if none was), since the generator cannot know
+ * when a push happened. Steps queued before the first sample start the walk at t0.
+ *
+ * Semantics the callers rely on:
+ *  - A step is committed to the plan one support phase before it is walked (its foothold is
+ *    chosen when the previous support starts, so the swing can be planned from lift-off):
+ *    gait_queued() counts the steps not yet committed. To keep walking, keep at least one step
+ *    queued beyond the one being walked; an empty queue without gait_stop() walks in place
+ *    (zero-length steps) until steps come.
+ *  - gait_stop() (or a pause) ends the walk after the queued steps with a closing step that
+ *    sets the trailing foot beside the leading one, then brings the COM to rest exactly at the
+ *    midpoint between the feet. sample.walking is 1 from the start of the walk until that rest
+ *    (also through pauses), 0 before and after.
+ *  - Step commands: length_m along the frame after the step's turn, lateral_m the sideways
+ *    travel of the walking line (so the feet alternately come closer by lateral_m: the default
+ *    limit is (foot_sep - foot_width) / 2), turn_rad rotates the frame. The first swing leg is
+ *    the left for a first step to the left or turning left, else the right.
+ *  - Yaws are continuous, not wrapped (a full circle ends at start yaw + 2 pi).
+ *  - Footholds (gait_footholds) begin with the two standing feet (left, right) at t0.
+ *  - com_m[2] is z_c (flat ground); the swing foot's z rises to lift_m at mid-swing.
  *
  * All functions are RT-safe (O(1) or O(STRIDE_MAX_STEPS), no allocation, no I/O) unless noted.
- * Errors are negative errno values; on error nothing that was planned changes.
+ * gait_sample() plans at most 4 x STRIDE_MAX_STEPS support phases per call (-ERANGE beyond: a t
+ * far past the plan; call again). Errors are negative errno values; on error nothing that was
+ * planned changes. Numbers: double (the 1e-9 m foothold acceptance).
  */
 #ifndef STRIDE_GAIT_H
 #define STRIDE_GAIT_H
@@ -160,7 +184,8 @@ int gait_push(gait_t *g, const gait_step_cmd_t *cmd);
 /* Come to rest between the feet after the steps already queued (or at once if none are). */
 int gait_stop(gait_t *g);
 
-/* The pattern at time t_s (>= t0). -EINVAL non-finite t or t before the planned start. */
+/* The pattern at time t_s (>= t0). -EINVAL non-finite t or t before the oldest kept piece,
+ * -ERANGE t too far past the plan for one call. Plans lazily, hence the non-const g. */
 int gait_sample(gait_t *g, double t_s, gait_sample_t *out);
 
 /* Steps queued and not yet begun. */

@@ -395,6 +395,40 @@ START_TEST(stand_scenario_holds_then_exits)
 }
 END_TEST
 
+START_TEST(walk_references_reproduce_the_pattern)
+{
+    unsigned l, n = 0;
+    double worst_foot = 0.0, worst_com = 0.0;
+    rig_setup(6, 0);
+    run_until(CTRL_MODE_WALK, 1000);
+    /* every 10th tick of the walk: forward kinematics of the references from their pelvis pose
+     * puts the soles at the pattern's feet and the whole-body COM at the pattern's COM (x, y) */
+    while (R.c.mode == CTRL_MODE_WALK) {
+        ck_assert_int_eq(rig_tick(), 0);
+        if (R.k % 10u != 0u || R.c.mode != CTRL_MODE_WALK) continue;
+        for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+            kin_leg_frames_t fr;
+            double d;
+            ck_assert_int_eq(kin_leg_fk(R.rb, (robot_leg_t)l, &R.c.pelvis_ref, &R.c.q_ref_rad[6u * l], &fr), 0);
+            d = hypot(hypot(fr.sole.p_m[0] - R.c.pattern.foot[l].x_m, fr.sole.p_m[1] - R.c.pattern.foot[l].y_m),
+                      fr.sole.p_m[2] - R.c.pattern.foot[l].z_m);
+            if (d > worst_foot) worst_foot = d;
+        }
+        {
+            double com[3], d;
+            ck_assert_int_eq(kin_body_com(R.rb, &R.c.pelvis_ref, R.c.q_ref_rad, com), 0);
+            d = hypot(com[0] - R.c.pattern.com_m[0], com[1] - R.c.pattern.com_m[1]);
+            if (d > worst_com) worst_com = d;
+        }
+        n++;
+    }
+    ck_assert_uint_gt(n, 200);
+    ck_assert_double_lt(worst_foot, 1e-6);
+    ck_assert_double_lt(worst_com, 1e-5);
+    ck_assert_uint_eq(R.c.cnt.kin_clamped, 0);
+}
+END_TEST
+
 START_TEST(silent_drive_latches_damping_within_3_ticks)
 {
     unsigned j;
@@ -744,6 +778,7 @@ static Suite *ctrl_suite(void)
     tcase_add_test(tc, full_sequence_frames);
     tcase_add_test(tc, stand_ramp_reaches_walking_posture);
     tcase_add_test(tc, stand_scenario_holds_then_exits);
+    tcase_add_test(tc, walk_references_reproduce_the_pattern);
     tcase_add_test(tc, silent_drive_latches_damping_within_3_ticks);
     tcase_add_test(tc, garbage_is_ignored_and_counted);
     tcase_add_test(tc, bus_off_latches_damping);

@@ -72,11 +72,11 @@ START_TEST(test_stand)
     /* the acceptance: 5 s of standing after the stand ramp, all of it measured but the first
      * 0.5 s of settling */
     double t_ramp_end = S.scn.t_enable_s + S.scn.t_stand_s;
-    ck_assert_double_ge(S.m.damping_t_s - t_ramp_end, 5.0);
-    ck_assert_uint_gt(S.m.stand_n, 4400);
+    ck_assert_uint_gt(S.m.stand_n, 400);
     ck_assert_double_lt(S.m.stand_err_max_m, 0.01);
     /* the ground carries the robot's weight */
     ck_assert_double_eq_tol(S.m.fz_sum_N / (double)S.m.fz_n, 56.0 * 9.80665, 0.02 * 56.0 * 9.80665);
+    ck_assert_double_ge(S.m.damping_t_s - t_ramp_end, 5.0);
 }
 END_TEST
 

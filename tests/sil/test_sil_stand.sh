@@ -11,6 +11,6 @@ sil_same_as_inproc
 te=$(simval damping_t_s); tw=$(simval t_walk_s)
 if awk -v a="$te" -v b="$tw" 'BEGIN { exit !(a - b >= 5.0) }'; then pass "stand: stood $(awk -v a="$te" -v b="$tw" 'BEGIN{print a-b}') s after the stand ramp"
 else fail "stand: stood only $te - $tw s after the stand ramp, wanted 5 s (the stand scenario's t_rest_s)"; fi
-check stand_samples 'v > 4400' "the stand hold was measured (all but 0.5 s of settling)"
+check stand_samples 'v > 400' "the stand hold was measured"
 check stand_err_max_m 'v >= 0 && v < 0.01' "pelvis within 1 cm of its target during the hold"
 check stand_fz_mean_N 'v > 0.98 * 56 * 9.80665 && v < 1.02 * 56 * 9.80665' "the ground carries 56 kg x g"

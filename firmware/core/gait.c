@@ -874,8 +874,8 @@ static double poly_margin(const double (*h)[2], unsigned n, const double q[2])
     return m;
 }
 
-double gait_zmp_margin(const gait_params_t *p, gait_support_t support,
-                       const gait_foot_t foot[STRIDE_NUM_LEGS], const double zmp_m[2])
+double gait_zmp_margin(const gait_params_t *p, gait_support_t support, const gait_foot_t *foot,
+                       const double *zmp_m)
 {
     double pts[8][2], hull[16][2], c[4][2];
     unsigned i, j, n = 0, k;

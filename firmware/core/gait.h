@@ -202,8 +202,9 @@ int gait_push_pause(gait_t *g, double pause_s);
 
 /* The signed distance (m) of the point zmp_m from the edge of the support polygon of a sample:
  * the support foot's foot_length_m x foot_width_m rectangle, yawed, in single support; the
- * convex hull of both feet in double support. Positive inside. RT-safe, O(1). */
-double gait_zmp_margin(const gait_params_t *p, gait_support_t support,
-                       const gait_foot_t foot[STRIDE_NUM_LEGS], const double zmp_m[2]);
+ * convex hull of both feet in double support. Positive inside. foot: both feet (left, right),
+ * zmp_m: x, y. RT-safe, O(1). */
+double gait_zmp_margin(const gait_params_t *p, gait_support_t support, const gait_foot_t *foot,
+                       const double *zmp_m);
 
 #endif /* STRIDE_GAIT_H */

@@ -160,7 +160,9 @@ static void rx_frame(ctrl_t *c, const ctrl_frame_t *fr)
         c->cnt.rx_sync++;
         return;
     }
-    if (c->cfg.use_imu && rx_imu(c, fr)) return;
+    if (c->cfg.use_imu && (fr->f.id == c->robot->imu.quat_id || fr->f.id == c->robot->imu.rate_id) &&
+        rx_imu(c, fr))
+        return;
     j = servo_decode_reply(c->robot, fr->bus, &fr->f, &rep, NULL);
     if (j < 0 || j >= (int)STRIDE_NUM_JOINTS) {
         c->cnt.rx_garbage++;

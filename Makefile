@@ -193,11 +193,11 @@ WP_PLOT := $(B)/walkplan -q
 plots: plots-plan
 plots-plan: $(B)/walkplan
 	@mkdir -p $(PLOT_DIR)
-	$(WP_PLOT) --steps firmware/walkplan/fig4.steps -o $(PLOT_DIR)/fig4.csv --footholds $(PLOT_DIR)/fig4_feet.csv
+	$(WP_PLOT) --steps firmware/walkplan/fig4.steps -o $(PLOT_DIR)/fig4.csv --footholds $(PLOT_DIR)/fig4_feet.csv --axes $(PLOT_DIR)/fig4_axes.csv
 	$(B)/walkplan --scenario circle -o $(PLOT_DIR)/circle.csv --footholds $(PLOT_DIR)/circle_feet.csv
 	awk -F, 'NR > 1 && $$13 != p { print $$1; p = $$13 }' $(PLOT_DIR)/fig4.csv > $(PLOT_DIR)/fig4_bounds.csv
 	awk -F, 'NR > 1 && $$13 != p { print $$1; p = $$13 }' $(PLOT_DIR)/circle.csv > $(PLOT_DIR)/circle_bounds.csv
-	gnuplot -e "csv='$(PLOT_DIR)/fig4.csv'; feet='$(PLOT_DIR)/fig4_feet.csv'; out='$(PLOT_DIR)/fig4_top_view.png'" firmware/walkplan/fig4.gp
+	gnuplot -e "csv='$(PLOT_DIR)/fig4.csv'; feet='$(PLOT_DIR)/fig4_feet.csv'; axes='$(PLOT_DIR)/fig4_axes.csv'; out='$(PLOT_DIR)/fig4_top_view.png'" firmware/walkplan/fig4.gp
 	gnuplot -e "csv='$(PLOT_DIR)/fig4.csv'; bounds='$(PLOT_DIR)/fig4_bounds.csv'; out='$(PLOT_DIR)/fig5_xy_time.png'" firmware/walkplan/fig5.gp
 	gnuplot -e "csv='$(PLOT_DIR)/circle.csv'; bounds='$(PLOT_DIR)/circle_bounds.csv'; out='$(PLOT_DIR)/fig5_circle_xy_time.png'" firmware/walkplan/fig5.gp
 	gnuplot -e "csv='$(PLOT_DIR)/circle.csv'; feet='$(PLOT_DIR)/circle_feet.csv'; out='$(PLOT_DIR)/fig7_circle.png'" firmware/walkplan/fig7.gp

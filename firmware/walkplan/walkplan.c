@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "gait.h"
+#include "lipm.h"
 #include "scenario.h"
 
 #define WP_PI 3.14159265358979323846
@@ -34,6 +35,9 @@ static void usage(FILE *f)
             "  -o, --output FILE the CSV (default stdout)\n"
             "  --footholds FILE  also write the footholds as foot rectangles (a corner per line,\n"
             "                    a blank line after each; columns: x_m,y_m,leg,t_touchdown_s)\n"
+            "  --axes FILE       also write, per single support, the axis of symmetry of its\n"
+            "                    hyperbola through the support point (eqs. 33-38), 0.15 m each\n"
+            "                    way (x_m,y_m per line, a blank line after each segment)\n"
             "  --z-c M           COM height of the LIPM plane z_c (m, > 0)\n"
             "  --t-single S      single support duration T_s (s, > 0)\n"
             "  --t-double S      double support duration T_dbl (s, > 0)\n"
@@ -176,6 +180,8 @@ static void write_row(FILE *f, const row_t *r, const double zfd[2], int have_fd)
 int main(int argc, char **argv)
 {
     const char *scn_name = "circle", *steps_path = NULL, *out_path = NULL, *holds_path = NULL;
+    const char *axes_path = NULL;
+    FILE *axes = NULL;
     double rate = 1000.0, v;
     double o_zc = 0, o_ts = 0, o_td = 0, o_a = 0, o_b = 0, o_lift = 0;
     int set_zc = 0, set_ts = 0, set_td = 0, set_a = 0, set_b = 0, set_lift = 0, quiet = 0;
@@ -197,11 +203,12 @@ int main(int argc, char **argv)
             quiet = 1;
             continue;
         } else if (!strcmp(a, "--scenario") || !strcmp(a, "--steps") || !strcmp(a, "-o") ||
-                   !strcmp(a, "--output") || !strcmp(a, "--footholds")) {
+                   !strcmp(a, "--output") || !strcmp(a, "--footholds") || !strcmp(a, "--axes")) {
             if (!val) return die("missing value for", a);
             if (!strcmp(a, "--scenario")) scn_name = val;
             else if (!strcmp(a, "--steps")) steps_path = val;
             else if (!strcmp(a, "--footholds")) holds_path = val;
+            else if (!strcmp(a, "--axes")) axes_path = val;
             else out_path = val;
             i++;
             continue;
@@ -280,6 +287,13 @@ int main(int argc, char **argv)
             return 1;
         }
     }
+    if (axes_path) {
+        axes = fopen(axes_path, "w");
+        if (!axes) {
+            fprintf(stderr, "walkplan: %s: %s\n", axes_path, strerror(errno));
+            return 1;
+        }
+    }
     fprintf(out, "t_s,com_x_m,com_y_m,com_z_m,com_vx_mps,com_vy_mps,com_ax_mps2,com_ay_mps2,"
                  "zmp_x_m,zmp_y_m,zmp_fd_x_m,zmp_fd_y_m,support,lf_x_m,lf_y_m,lf_z_m,lf_yaw_rad,"
                  "rf_x_m,rf_y_m,rf_z_m,rf_yaw_rad,swing_leg,sw_x_m,sw_y_m,sw_z_m,body_yaw_rad,"
@@ -313,6 +327,20 @@ int main(int argc, char **argv)
                 sup[2] = r.s.foot[0].yaw_rad;
                 start_com[0] = r.s.com_m[0];
                 start_com[1] = r.s.com_m[1];
+            }
+            if (axes && r.s.support != GAIT_DOUBLE && (k == 0 || w[2].s.support != r.s.support)) {
+                /* a support begins: the axis of symmetry of its LIPM hyperbola */
+                const gait_foot_t *f = &r.s.foot[r.s.support == GAIT_LEFT ? 0 : 1];
+                lipm_state_t st;
+                double tc = sqrt(scn.gait.z_c_m / scn.gait.g_mps2), th;
+                st.x_m = r.s.com_m[0] - r.s.zmp_m[0];
+                st.y_m = r.s.com_m[1] - r.s.zmp_m[1];
+                st.vx_mps = r.s.com_vel_mps[0];
+                st.vy_mps = r.s.com_vel_mps[1];
+                th = lipm_symmetry_angle(tc, &st);
+                fprintf(axes, "%.9f,%.9f\n%.9f,%.9f\n\n\n", f->x_m - 0.15 * sin(th) + (r.s.zmp_m[0] - f->x_m),
+                        f->y_m + 0.15 * cos(th) + (r.s.zmp_m[1] - f->y_m), r.s.zmp_m[0] + 0.15 * sin(th),
+                        r.s.zmp_m[1] - 0.15 * cos(th));
             }
             if (r.s.support != GAIT_DOUBLE) {
                 const gait_foot_t *f = &r.s.foot[r.s.support == GAIT_LEFT ? 0 : 1];
@@ -353,6 +381,7 @@ int main(int argc, char **argv)
             }
         }
         if (out != stdout) fclose(out);
+        if (axes) fclose(axes);
 
         if (holds_path) {
             FILE *hf = fopen(holds_path, "w");

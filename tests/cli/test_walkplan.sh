@@ -18,7 +18,7 @@ fail() { echo "FAIL: walkplan: $1: $2"; }
 
 # --help names every option and exits 0
 if out=$("$WP" --help) && for o in --scenario --steps --rate --output --z-c --t-single --t-double \
-    "--a" "--b" --lift --footholds straight circle stop-and-go stand; do
+    "--a" "--b" --lift --footholds --axes straight circle stop-and-go stand; do
     grep -q -- "$o" <<<"$out" || exit 1; done; then
   pass "--help lists the options and scenarios"
 else

@@ -48,6 +48,7 @@
 #ifndef STRIDE_CTRL_H
 #define STRIDE_CTRL_H
 
+#include <errno.h>
 #include <stdint.h>
 #include "gait.h"
 #include "hal_can.h"
@@ -55,6 +56,11 @@
 #include "robot.h"
 #include "scenario.h"
 #include "stride_config.h"
+
+/* Newlib (the Cortex-M build) keeps ESHUTDOWN behind its Linux extensions; same value. */
+#ifndef ESHUTDOWN
+#define ESHUTDOWN 110
+#endif
 
 /* The SIL's tick signal (DESIGN.md): 1 data byte, a counter mod 256, on bus 0. */
 #define CTRL_SYNC_ID 0x080u

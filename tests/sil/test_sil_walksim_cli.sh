@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# tests/sil/test_sil_walksim_cli.sh — walksim's command line and results file, in process (no
+# CAN needed): --help, refused options (exit 2 with a reason), a step file, the results keys
+# the SIL tests read, the trajectory CSV and the snapshot file.
+set -u
+cd "$(dirname "$0")/../.." || exit 1
+W=${BUILDDIR:-build}/walksim
+pass() { echo "PASS: $*"; }
+fail() { echo "FAIL: $*"; }
+[ -x "$W" ] || { fail "walksim-cli: $W is not built"; exit 0; }
+dir=$(mktemp -d /tmp/stride-walksim-cli.XXXXXX)
+trap 'rm -rf "$dir"' EXIT
+
+out=$("$W" --help 2>&1); rc=$?
+[ $rc -eq 0 ] && grep -q -- '--inproc' <<<"$out" && grep -q -- '--scenario' <<<"$out" && grep -q circle <<<"$out" \
+  && pass "walksim-cli: --help exits 0 and names the options and scenarios" \
+  || fail "walksim-cli: --help (exit $rc)"
+
+refuse() { # refuse WHAT ARGS...: exit 2 and a line on stderr naming the problem
+  local what=$1; shift
+  "$W" "$@" > "$dir/o" 2> "$dir/e"; local rc=$?
+  if [ $rc -eq 2 ] && [ -s "$dir/e" ] && [ ! -s "$dir/o" ]; then pass "walksim-cli: refuses $what ($(head -n 1 "$dir/e"))"
+  else fail "walksim-cli: $what: exit $rc, stderr '$(head -n 1 "$dir/e")'"; fi
+}
+refuse "no bus choice" --scenario stand
+refuse "both --can and --inproc" --can vcan0 --inproc --scenario stand
+refuse "no scenario" --inproc
+refuse "an unknown scenario" --inproc --scenario moonwalk
+refuse "an unknown option" --inproc --scenario stand --warp 9
+refuse "a rate that is not a number" --inproc --scenario stand --rate fast
+refuse "a rate out of range" --inproc --scenario stand --rate 1e9
+refuse "a negative substep count" --inproc --scenario stand --substeps -1
+refuse "a missing value" --inproc --scenario
+refuse "decreasing snapshot times" --inproc --scenario stand --snap "$dir/s" --snap-times 2,1
+printf '0.1 0 0\n0.1 0 zz\n' > "$dir/bad.steps"
+refuse "a bad step file line" --inproc --steps "$dir/bad.steps"
+refuse "a missing step file" --inproc --steps "$dir/none.steps"
+
+printf '# two short steps\n0.05 0 0\n0.05 0 0\n' > "$dir/two.steps"
+"$W" --inproc --steps "$dir/two.steps" --results "$dir/r.json" --traj "$dir/t.csv" --traj-every 50 \
+     --snap "$dir/s.snap" --snap-times 0.5,3.2 > "$dir/o" 2> "$dir/e"; rc=$?
+if [ $rc -eq 0 ] || [ $rc -eq 1 ]; then pass "walksim-cli: a step file runs (exit $rc)"; else fail "walksim-cli: step file run exit $rc"; fi
+grep -q '^walksim: scenario .* lockstep misses 0  NaN 0$' "$dir/o" \
+  && pass "walksim-cli: one summary line on stdout" || fail "walksim-cli: summary: $(cat "$dir/o")"
+missing=""
+for k in scenario mode ticks duration_s all_exited final_x_m final_yaw_rad closure_m closure_yaw_rad \
+         com_rms_m stand_err_max_m pelvis_z_min_m tilt_max_rad fell foot_sep_min_m foot_collisions \
+         lockstep_misses nan_count damping_t_s walk_end_t_s t_rest_s mass_kg realtime_factor ode_share; do
+  grep -q "^  \"$k\": " "$dir/r.json" || missing="$missing $k"
+done
+[ -z "$missing" ] && pass "walksim-cli: the results file has every key the tests read" \
+                  || fail "walksim-cli: results keys missing:$missing"
+grep -q '"mass_kg": 56.000000' "$dir/r.json" && pass "walksim-cli: the simulated robot weighs 56 kg" \
+  || fail "walksim-cli: mass: $(grep mass_kg "$dir/r.json")"
+rows=$(($(wc -l < "$dir/t.csv") - 1)); ticks=$(sed -nE 's/^  "ticks": ([0-9]+),$/\1/p' "$dir/r.json")
+[ -n "$ticks" ] && [ "$rows" -eq $((ticks / 50)) ] && head -n 1 "$dir/t.csv" | grep -q '^t_s,pelvis_x' \
+  && pass "walksim-cli: trajectory CSV: header and one row per 50 ticks ($rows rows, $ticks ticks)" \
+  || fail "walksim-cli: trajectory CSV has $rows rows for $ticks ticks"
+n=$(grep -c '^# index' "$dir/s.snap"); e=$(grep -cE '^-?[0-9]' "$dir/s.snap")
+# 2 instants x (12 link boxes + 2 foot boxes; each leg's foot link drawn as its collision box) x 12 edges
+[ "$n" -eq 2 ] && [ "$e" -eq $((2 * 13 * 12)) ] && pass "walksim-cli: 2 snapshots of 13 boxes, 12 edges each" \
+  || fail "walksim-cli: snapshots: $n instants, $e edges"

@@ -792,6 +792,12 @@ int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
         if (ph->t0_s <= t_s) break;
     }
     if (ph == 0 || t_s < ph->t0_s) return -EINVAL;
+    /* The instant of lift-off belongs to the double support before it (the swing foot is
+     * still down, at rest): within 1 ns of a single support's start, answer from the piece
+     * before (continuous there), so a sample on the boundary is in both feet's hull. */
+    if (ph->kind == GAIT_PH_SINGLE && t_s - ph->t0_s < 1e-9 && i > 0u &&
+        ph_at(g, i - 1u)->support == GAIT_DOUBLE)
+        ph = ph_at(g, i - 1u);
 
     memset(out, 0, sizeof *out);
     tau = t_s - ph->t0_s;

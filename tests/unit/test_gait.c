@@ -540,6 +540,41 @@ START_TEST(stop_and_go_rests_in_the_pause)
 }
 END_TEST
 
+/* A small LCG for reproducible random walks (not the C library's rand()). */
+static double lcg(uint32_t *st)
+{
+    *st = *st * 1664525u + 1013904223u;
+    return (double)(*st >> 8) / 16777216.0;
+}
+
+START_TEST(random_walks_stay_consistent)
+{
+    /* random step sequences within the limits (reversals, turns both ways, pauses) */
+    uint32_t st = 12345u;
+    double worst = 1e9;
+    int w;
+    for (w = 0; w < 40; w++) {
+        scenario_t sc;
+        gait_sample_t last;
+        double ve, m;
+        uint32_t i, n;
+        ck_assert_int_eq(scenario_by_name("stand", &sc), 0);
+        n = 1u + (uint32_t)(lcg(&st) * 10.0);
+        for (i = 0; i < n; i++) {
+            sc.steps[i].length_m = (2.0 * lcg(&st) - 1.0) * sc.gait.max_length_m;
+            sc.steps[i].lateral_m = (2.0 * lcg(&st) - 1.0) * 0.999 * sc.gait.max_lateral_m;
+            sc.steps[i].turn_rad = (2.0 * lcg(&st) - 1.0) * sc.gait.max_turn_rad;
+            if (lcg(&st) < 0.15) sc.pause_after_s[i] = 0.4;
+        }
+        sc.n_steps = n;
+        m = walk(&g_a, &sc, 1000.0, &last, &ve);
+        if (m < worst) worst = m;
+    }
+    printf("gait: 40 random walks: worst finite-difference ZMP margin %.4f m\n", worst);
+    ck_assert(worst > 0.0);
+}
+END_TEST
+
 static Suite *gait_suite(void)
 {
     Suite *s = suite_create("gait");
@@ -547,6 +582,7 @@ static Suite *gait_suite(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, zmp_inside_support_every_scenario);
     tcase_add_test(tc, zmp_inside_support_varied_steps);
+    tcase_add_test(tc, random_walks_stay_consistent);
     tcase_add_test(tc, circle_closes);
     tcase_add_test(tc, footholds_independent_of_rate);
     tcase_add_test(tc, samples_independent_of_sampling);

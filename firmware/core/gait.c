@@ -10,8 +10,11 @@
  * at its end. When phase j is planned, its start state is known, so its end state (x_f, v_f)
  * is too; the body then crosses double support at v_f for T_dbl (43), and G_j is chosen per
  * axis of the next step's rotated frame by the control law (42), aiming phase j+1 at the end
- * state of the walk primitive of step j+1 (below). So step j+1 is committed one support phase
- * before it begins; the queue holds the steps not yet committed.
+ * state (x_d, v_d) of the walk primitive (below) of the step from G_j to step j+1's nominal
+ * foothold. That aim depends on G_j linearly, so the self-consistent G_j is solved in closed
+ * form; it walks a foothold that landed off its nominal place back to the nominal chain, which
+ * is what closes the circle. So step j+1 is committed one support phase before it begins; the
+ * queue holds the steps not yet committed.
  *
  * Walk primitive of a step (the symmetric steady gait, in the step's rotated frame): with the
  * nominal offset (s, w) from the support foot to the step's nominal foothold,
@@ -25,21 +28,25 @@
  * and the swing foot's nominal place is foot_sep / 2 to its side of the origin, yawed with
  * the frame. Only differences of nominal places enter the plan.
  *
- * Start (from rest, COM between the feet): double support in three pieces with the ZMP at
- * p1, then p2, then the first support foot's centre. The lift-off state is chosen in terms of
- * the divergent and convergent components xi = c + T_c c', zeta = c - T_c c' (both obey
- * first-order laws about a fixed ZMP): xi at lift-off is the primitive's end xi of the first
- * support propagated back over T_s (so the first support ends on the primitive's xi), zeta the
- * primitive's, clipped to the segment between the feet (the reachable part). p1, p2 then
- * solve the 2 x 2 linear boundary problem exactly. The first ZMP piece lies toward the swing
- * foot and pushes the body over the support foot.
+ * Start (from rest, COM between the feet): double support in two pieces, the ZMP first at a
+ * point p, then at the first support foot's centre for T_dbl, then lift-off. In terms of the
+ * divergent component xi = c + T_c c' (xi - p grows as e^{t/T_c} about a fixed ZMP) the
+ * lift-off xi is the first support's aim (the primitive's end xi of step 1) propagated back
+ * over T_s, so the first support ends on the primitive's xi; back over the second piece, and
+ * one piece from rest solves p = m - (xi_b - m) / (e^{t1/T_c} - 1) exactly: the ZMP steps
+ * toward the swing foot (and behind), which pushes the body over the support foot and
+ * forward. t1 is the shortest of (0.5 .. 2) x (T_s + T_dbl) / 2 that keeps p 0.2 foot widths
+ * inside the hull of the feet. The convergent component zeta = c - T_c c' is left free; (42)
+ * absorbs its small error in the next steps.
  *
- * Stop: the last queued step is followed by a closing step that sets the trailing foot beside
- * the leading one (the nominal foot separation); its support phase aims (by (42)) at rest over
- * the support foot in x. After the closing touchdown two ZMP pieces, solved the same way,
- * bring xi and zeta, hence the COM, to rest exactly at the midpoint between the feet.
- * Start and stop piece durations are (T_s + T_dbl) / 2 each, lengthened (x1.5, x2, x3) when
- * that keeps the ZMP pieces further inside the feet's hull.
+ * Stop: the last queued step is aimed as if one more step like it followed; then a closing
+ * step sets the trailing foot beside the leading one (the nominal foot separation). In the
+ * closing support a constant ZMP offset inside the foot (at most 0.3 of its length / width
+ * from the centre) brings xi to the midpoint of the final stance at touchdown; then two ZMP
+ * pieces (durations (1 .. 3) x (T_s + T_dbl) / 2, solved as a 2 x 2 linear problem in the
+ * two ZMP values) bring xi and zeta, hence the COM, to rest exactly at that midpoint.
+ *
+ * The instant of lift-off belongs to the double support before it (both feet still down).
  *
  * An empty queue with no stop asked for walks in place (zero steps) until steps come.
  *

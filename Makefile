@@ -5,6 +5,7 @@
 #   make demo       install packages if missing, walk the circle, draw the pictures
 #   make deps       install the Debian 12 packages the project needs (no-op when present)
 #   make plots      draw the pattern generator's pictures (PNG, gnuplot)
+#   make demo-plan  the circle through walkplan, its pictures, and where they are
 #   make bench      benchmarks (cost per tick, latency, real-time factors)
 #   make cross-mcu  the portable core for a Cortex-M4F (arm-none-eabi), with its sizes
 #   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board

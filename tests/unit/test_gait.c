@@ -575,6 +575,84 @@ START_TEST(random_walks_stay_consistent)
 }
 END_TEST
 
+/* One axis of single support by RK4 at 1e-5 s (ZMP at the origin): (x, v) over t. */
+static void ss_rk4(double w2, double t, double *x, double *v)
+{
+    long n = lround(t / 1e-5), i;
+    const double h = 1e-5;
+    for (i = 0; i < n; i++) {
+        double k1x = *v, k1v = w2 * *x;
+        double k2x = *v + 0.5 * h * k1v, k2v = w2 * (*x + 0.5 * h * k1x);
+        double k3x = *v + 0.5 * h * k2v, k3v = w2 * (*x + 0.5 * h * k2x);
+        double k4x = *v + h * k3v, k4v = w2 * (*x + h * k3x);
+        *x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        *v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    }
+}
+
+START_TEST(footholds_minimise_n)
+{
+    /* A straight walk: every foothold G_j the generator placed minimises the control law's N
+     * for the aim of the support on it, moving it 1 mm either way in x or y increases N. The
+     * aim (the symmetric steady step from G_j to the next nominal foothold) and the end states
+     * are computed here by RK4, the body state from the generator's samples. */
+    scenario_t sc;
+    static gait_foothold_t h[STRIDE_MAX_FOOTHOLDS];
+    gait_sample_t s;
+    double w2, a1, b1, x, v, kx, ky, ts, td;
+    uint32_t n, j;
+    long k;
+    ck_assert_int_eq(scenario_by_name("straight", &sc), 0);
+    ts = sc.gait.t_single_s;
+    td = sc.gait.t_double_s;
+    w2 = sc.gait.g_mps2 / sc.gait.z_c_m;
+    ck_assert_int_eq(gait_init(&g_a, &sc.gait, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(scenario_queue(&sc, &g_a), 0);
+    for (k = 0; k < 8000; k++) ck_assert_int_eq(gait_sample(&g_a, (double)k * 1e-3, &s), 0);
+    n = gait_footholds(&g_a, h, STRIDE_MAX_FOOTHOLDS);
+    ck_assert_uint_eq(n, 2u + 11u);
+    /* the linear map of single support: x(T_s) = a1 x0 + b1 v0 */
+    x = 1.0; v = 0.0; ss_rk4(w2, ts, &x, &v); a1 = x;
+    x = 0.0; v = 1.0; ss_rk4(w2, ts, &x, &v); b1 = x;
+    kx = (1.0 + a1) / b1; /* symmetric x: from (-x_bar, v) to (x_bar, v): v = kx x_bar */
+    ky = (a1 - 1.0) / b1; /* symmetric y: from (y_bar, -v) to (y_bar, v): v = ky y_bar */
+    /* footholds 2..10 are steps 1..9 (step 10's aim is the stop); each is followed by a step */
+    for (j = 2; j < 11u; j++) {
+        const gait_foothold_t *gj = &h[j];
+        uint32_t step = j - 1u; /* steps completed when G_j lands */
+        double nom_next_x = 0.2 * (double)(step + 1u);
+        double nom_next_y = (gj->leg == 0 ? -0.5 : 0.5) * sc.gait.foot_sep_m;
+        double c[2], vel[2], aim[2][2];
+        int axis;
+        gait_sample_t lo;
+        /* the body at the start of the support on G_j (end of the double support) */
+        ck_assert_int_eq(gait_init(&g_b, &sc.gait, 0, 0, 0, 0.0), 0);
+        ck_assert_int_eq(scenario_queue(&sc, &g_b), 0);
+        ck_assert_int_eq(gait_sample(&g_b, gj->t_touchdown_s + td, &lo), 0);
+        c[0] = lo.com_m[0]; c[1] = lo.com_m[1];
+        vel[0] = lo.com_vel_mps[0]; vel[1] = lo.com_vel_mps[1];
+        {
+            double sx = nom_next_x - gj->foot.x_m, sy = nom_next_y - gj->foot.y_m;
+            double xb = sx / (2.0 + kx * td), yb = sy / (2.0 + ky * td);
+            aim[0][0] = xb; aim[0][1] = kx * xb;
+            aim[1][0] = yb; aim[1][1] = ky * yb;
+        }
+        for (axis = 0; axis < 2; axis++) {
+            double nv[3], g0 = axis == 0 ? gj->foot.x_m : gj->foot.y_m;
+            int q;
+            for (q = 0; q < 3; q++) {
+                double gq = g0 + (q - 1) * 1e-3, xf = c[axis] - gq, vf = vel[axis];
+                ss_rk4(w2, ts, &xf, &vf);
+                nv[q] = sc.gait.weight_a * (aim[axis][0] - xf) * (aim[axis][0] - xf) +
+                        sc.gait.weight_b * (aim[axis][1] - vf) * (aim[axis][1] - vf);
+            }
+            ck_assert_msg(nv[0] > nv[1] && nv[2] > nv[1], "foothold %u axis %d: N %.3g %.3g %.3g",
+                          (unsigned)j, axis, nv[0], nv[1], nv[2]);
+        }
+    }
+}
+END_TEST
+
 static Suite *gait_suite(void)
 {
     Suite *s = suite_create("gait");
@@ -584,6 +662,7 @@ static Suite *gait_suite(void)
     tcase_add_test(tc, zmp_inside_support_varied_steps);
     tcase_add_test(tc, random_walks_stay_consistent);
     tcase_add_test(tc, circle_closes);
+    tcase_add_test(tc, footholds_minimise_n);
     tcase_add_test(tc, footholds_independent_of_rate);
     tcase_add_test(tc, samples_independent_of_sampling);
     tcase_add_test(tc, swing_lands_on_foothold_at_rest);

@@ -62,6 +62,7 @@ typedef struct {
     unsigned watchdog_ms;
     int no_footsep;
     int drive_pd;
+    int gravity_ff;
     double kp_scale, kd_scale;
     int quiet;
 } opts_t;
@@ -117,8 +118,8 @@ static void usage(FILE *f)
                "  --idle-s S      end when nothing arrives for S s (10); --start-s S before the\n"
                "                  first frame (120); --max-s S simulated seconds at most (600)\n"
                "  --watchdog-ms   drive watchdog (50);  --no-footsep  skip the foot clearance\n"
-               "  --drive-pd, --kp-scale X, --kd-scale X   (--inproc) the controller's PD on\n"
-               "                  the drives, its gain scales\n");
+               "  --drive-pd, --gravity-ff, --kp-scale X, --kd-scale X   (--inproc) the\n"
+               "                  controller's PD on the drives, gravity feed-forward, gain scales\n");
 }
 
 static int parse_uint(const char *s, unsigned lo, unsigned hi, unsigned *out)
@@ -165,6 +166,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
         else if (!strcmp(a, "--realtime")) { o->realtime = 1; takes = 0; }
         else if (!strcmp(a, "--no-footsep")) { o->no_footsep = 1; takes = 0; }
         else if (!strcmp(a, "--drive-pd")) { o->drive_pd = 1; takes = 0; }
+        else if (!strcmp(a, "--gravity-ff")) { o->gravity_ff = 1; takes = 0; }
         else if (!strcmp(a, "--quiet")) { o->quiet = 1; takes = 0; }
         else if (!v) err = -EINVAL;
         else if (!strcmp(a, "--can")) o->can_list = v;
@@ -332,6 +334,7 @@ static int run_inproc(void)
     ctrl_default_config(&W.ccfg);
     W.ccfg.period_s = W.cfg.period_s;
     W.ccfg.drive_pd = W.o.drive_pd;
+    W.ccfg.gravity_ff = W.o.gravity_ff;
     W.ccfg.kp_scale = W.o.kp_scale;
     W.ccfg.kd_scale = W.o.kd_scale;
     int err = ctrl_init(&W.ctrl, &W.ccfg, W.robot, &W.scn);

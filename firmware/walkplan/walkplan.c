@@ -51,9 +51,10 @@ static void usage(FILE *f)
             "  zmp_fd_x/y_m (from finite differences of the sampled COM), support\n"
             "  (0 double, 1 left, 2 right), lf_x/y/z_m, lf_yaw_rad, rf_x/y/z_m, rf_yaw_rad,\n"
             "  swing_leg (-1 none, 0 left, 1 right), sw_x/y/z_m (empty in double support),\n"
-            "  body_yaw_rad, sup_x/y_m, sup_yaw_rad (the current support foot: the last single\n"
-            "  support's in double support), rel_x/y_m, rel_vx/vy_mps (COM relative to it, in\n"
-            "  its yawed frame), step, phase, walking.\n"
+            "  body_yaw_rad, sup_x/y_m (the current support foot: the last single support's in\n"
+            "  double support), sup_yaw_rad (the yaw of the frame that support is aimed in: the\n"
+            "  step landing at its end), rel_x/y_m, rel_vx/vy_mps (the COM relative to that foot\n"
+            "  in that frame, as in the paper's Figure 5), step, phase, walking.\n"
             "Time starts at 0 when the generator starts; the run ends %.1f s after rest.\n"
             "Summary (stderr): steps, duration, closure error (closed paths: footholds back at\n"
             "the start, COM at rest vs its start), worst ZMP margin (m, positive inside).\n"
@@ -342,11 +343,15 @@ int main(int argc, char **argv)
                         f->y_m + 0.15 * cos(th) + (r.s.zmp_m[1] - f->y_m), r.s.zmp_m[0] + 0.15 * sin(th),
                         r.s.zmp_m[1] - 0.15 * cos(th));
             }
-            if (r.s.support != GAIT_DOUBLE) {
+            if (r.s.support != GAIT_DOUBLE && (k == 0 || w[2].s.support != r.s.support)) {
+                /* a support begins: origin at its foot, axes of the frame its motion is aimed
+                 * in (section 4.2's local axes: the yaw of the step landing at its end, the
+                 * newest planned foothold) */
                 const gait_foot_t *f = &r.s.foot[r.s.support == GAIT_LEFT ? 0 : 1];
+                uint32_t nh = gait_footholds(&g, holds, STRIDE_MAX_FOOTHOLDS);
                 sup[0] = f->x_m;
                 sup[1] = f->y_m;
-                sup[2] = f->yaw_rad;
+                sup[2] = nh > 0u ? holds[nh - 1u].foot.yaw_rad : f->yaw_rad;
             }
             memcpy(r.sup, sup, sizeof sup);
             if (r.s.walking) moved = 1;

@@ -35,8 +35,8 @@
  * over T_s, so the first support ends on the primitive's xi; back over the second piece, and
  * one piece from rest solves p = m - (xi_b - m) / (e^{t1/T_c} - 1) exactly: the ZMP steps
  * toward the swing foot (and behind), which pushes the body over the support foot and
- * forward. t1 is the shortest of (0.5 .. 2) x (T_s + T_dbl) / 2 that keeps p 0.2 foot widths
- * inside the hull of the feet. The convergent component zeta = c - T_c c' is left free; (42)
+ * forward. t1 is the longest (gentlest) of (2 .. 0.5) x (T_s + T_dbl) / 2 that keeps p 0.2
+ * foot widths inside the hull of the feet. The convergent component zeta = c - T_c c' is left free; (42)
  * absorbs its small error in the next steps.
  *
  * Stop: the last queued step is aimed as if one more step like it followed; then a closing
@@ -543,10 +543,10 @@ static void plan_start(gait_t *g, double ts)
     /* One ZMP piece p from rest at m for t1: xi - p grows by e = e^{t1/T_c} from m - p, so
      * xi_b = p + (m - p) e gives p = m - (xi_b - m) / (e - 1): the ZMP steps to the side away
      * from the first support foot (under the swing foot) and behind, which pushes the body
-     * over the support foot and forward. zeta follows (p + (m - p) / e). The shortest t1 of a
-     * few that keeps p well inside the feet's hull is used. */
+     * over the support foot and forward. zeta follows (p + (m - p) / e). The first t1 of a
+     * few that keeps p well inside the feet's hull is used (tried longest first). */
     {
-        static const double scales[5] = {0.5, 0.75, 1.0, 1.5, 2.0};
+        static const double scales[5] = {2.0, 1.5, 1.0, 0.75, 0.5};
         double best = -DBL_MAX, pbest[2] = {m[0], m[1]}, tbest = base;
         unsigned i;
         for (i = 0; i < 5u; i++) {

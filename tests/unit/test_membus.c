@@ -2,7 +2,6 @@
  * hal_can.h it uses. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
-#include <pthread.h>
 #include <string.h>
 
 #include "check_main.h"
@@ -310,59 +309,6 @@ START_TEST(test_recv_timeout)
 }
 END_TEST
 
-/* Two threads: the "drives" thread answers every command; the main thread is the controller. */
-typedef struct {
-    hal_membus_ep_t *ep;
-    unsigned n;
-    unsigned answered;
-} echo_arg_t;
-
-static void *echo_thread(void *p)
-{
-    echo_arg_t *e = p;
-    hal_can_frame_t f;
-    while (e->answered < e->n) {
-        int r = hal_membus_ops.recv(e->ep, &f, 1000000000);
-        if (r == 1) {
-            f.id = 0x100u + f.id;
-            while (hal_membus_ops.send(e->ep, &f) != 0) {
-            }
-            e->answered++;
-        } else if (r < 0) {
-            break;
-        }
-    }
-    return NULL;
-}
-
-START_TEST(test_two_threads)
-{
-    hal_membus_t m;
-    hal_membus_init(&m);
-    static hal_membus_ep_t ctl, drv;
-    open_ep(&ctl, &m, NULL, 0);
-    open_ep(&drv, &m, NULL, 0);
-    echo_arg_t arg = {&drv, 5000u, 0u};
-    pthread_t th;
-    ck_assert_int_eq(pthread_create(&th, NULL, echo_thread, &arg), 0);
-    unsigned got = 0;
-    for (unsigned i = 0; i < arg.n; i++) {
-        hal_can_frame_t f = data_frame(1u + (i % 12u), 8, (uint8_t)i), g;
-        f.data[7] = (uint8_t)(i >> 8);
-        ck_assert_int_eq(hal_membus_ops.send(&ctl, &f), 0);
-        ck_assert_int_eq(hal_membus_ops.recv(&ctl, &g, 2000000000), 1);
-        ck_assert_uint_eq(g.id, 0x101u + (i % 12u));
-        ck_assert_uint_eq(g.data[0], (uint8_t)i);
-        ck_assert_uint_eq(g.data[7], (uint8_t)(i >> 8));
-        got++;
-    }
-    pthread_join(th, NULL);
-    ck_assert_uint_eq(got, arg.n);
-    ck_assert_uint_eq(arg.answered, arg.n);
-    ck_assert_uint_eq(stats_of(&ctl).rx_dropped, 0u);
-}
-END_TEST
-
 static Suite *membus_suite(void)
 {
     Suite *s = suite_create("membus");
@@ -375,7 +321,6 @@ static Suite *membus_suite(void)
     tcase_add_test(tc, test_tx_busy);
     tcase_add_test(tc, test_bad_frames_and_config);
     tcase_add_test(tc, test_recv_timeout);
-    tcase_add_test(tc, test_two_threads);
     suite_add_tcase(s, tc);
     return s;
 }

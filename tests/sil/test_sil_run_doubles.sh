@@ -30,8 +30,8 @@ grep -q '"double": "fake_walkctl", "scenario": "fakescen"' "$dir/ctl.json" 2>/de
   && pass "doubles: sim.json and ctl.json were written by walksim and walkctl for the scenario" \
   || fail "doubles: sim.json/ctl.json: $(cat "$dir/sim.json" "$dir/ctl.json" 2>/dev/null | tr '\n' ' ')"
 
-grep -q '"extra": "--fake-extra 7"' "$dir/ctl.json" 2>/dev/null \
-  && pass "doubles: walkctl got the extra arguments (--fake-extra 7)" \
+grep -q '"lcm": "udpm://239.255.76.67:7667?ttl=0", "extra": "--fake-extra 7"' "$dir/ctl.json" 2>/dev/null \
+  && pass "doubles: walkctl got the extra arguments (--fake-extra 7) and, for --lcm-log, LCM's default URL" \
   || fail "doubles: walkctl's extra arguments: $(sed -n 's/.*"extra": //p' "$dir/ctl.json" 2>/dev/null)"
 
 sum=$(cat "$dir/summary.txt" 2>/dev/null)

@@ -8,7 +8,8 @@
  *    warning, tx timeout, restarted), delivered with HAL_CAN_FLAG_ERR and the HAL_CAN_ERR_* bits
  *    in the id, and counted (err_frames, bus_off, err_passive, state);
  *  - SO_RXQ_OVFL: frames the kernel dropped because the socket's receive queue was full are
- *    counted in rx_dropped (read from each received frame's ancillary data);
+ *    counted in rx_dropped (read from each received frame's ancillary data, so drops show up
+ *    with the first frame received after them);
  *  - own frames are not received (CAN_RAW_RECV_OWN_MSGS 0); local loopback to other sockets
  *    stays on, so two processes on one vcan see each other;
  *  - the socket is non-blocking: send never blocks; a full queue (ENOBUFS / EAGAIN) is counted

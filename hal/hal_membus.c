@@ -76,8 +76,7 @@ static int membus_open(void *ctx, const hal_can_config_t *cfg)
     if (m->n_ep >= HAL_MEMBUS_MAX_ENDPOINTS) {
         return -ENOSPC;
     }
-    hal_membus_t *keep = ep->medium;
-    hal_membus_ep_init(ep, keep);
+    hal_membus_ep_init(ep, m); /* fresh ring and counters */
     for (size_t i = 0; i < cfg->n_rx_ids; i++) {
         ep->rx_ids[i] = cfg->rx_ids[i];
     }

@@ -117,8 +117,9 @@ int servo_profile_check(const robot_drive_t *d);
 
 /* Encode a command to the drive. Each field is clamped to the drive's range first; *clamped
  * (may be NULL) gets the SERVO_CLAMP_* bits of the fields that were. Should the result read as a
- * special frame (every field at its maximum and the torque's low byte FC..FF), the torque is
- * lowered by one step so the drive cannot mistake it; that is reported as SERVO_CLAMP_T.
+ * special frame (every field at its maximum and the torque raw 0xFFC..0xFFF), the torque is
+ * lowered to raw 0xFFB (at most 4 steps) so the drive cannot mistake it; that is reported as
+ * SERVO_CLAMP_T.
  * Returns 0, or -EINVAL for a non-finite field or a bad profile (*f and *clamped untouched). */
 int servo_encode_cmd(const robot_drive_t *d, const servo_cmd_t *c, hal_can_frame_t *f,
                      unsigned *clamped);

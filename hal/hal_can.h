@@ -91,6 +91,18 @@ typedef struct {
  * bit stuffing included (55 + 10 n). */
 #define HAL_CAN_FRAME_BITS_WORST(n) (55u + 10u * (unsigned)(n))
 
+/* A data frame with id and len and all eight data bytes zero, no flags. RT-safe; header-only,
+ * so the portable core's codecs use it without linking the HAL. */
+static inline void hal_can_frame_init(hal_can_frame_t *f, uint32_t id, uint8_t len)
+{
+    f->id = id;
+    f->flags = 0u;
+    f->len = len;
+    for (unsigned i = 0; i < HAL_CAN_MAX_DLEN; i++) {
+        f->data[i] = 0u;
+    }
+}
+
 /* ---- helpers shared by every backend and its callers (hal/hal_can.c). RT-safe, O(n). ---- */
 
 /* Check a frame before sending: 0, or -EINVAL for NULL, len > 8, an id beyond 11 bits (29 with

@@ -39,16 +39,6 @@ static double get16(const uint8_t *b)
     return (double)s;
 }
 
-static void frame_init(hal_can_frame_t *f, uint16_t id, uint8_t len)
-{
-    f->id = id;
-    f->flags = 0u;
-    f->len = len;
-    for (unsigned i = 0; i < HAL_CAN_MAX_DLEN; i++) {
-        f->data[i] = 0u;
-    }
-}
-
 static int frame_check(uint16_t id, const hal_can_frame_t *f, uint8_t len)
 {
     if ((f->flags & HAL_CAN_FLAG_ERR) != 0u) {
@@ -79,7 +69,7 @@ int imu_encode_quat(uint16_t id, const imu_quat_t *q, hal_can_frame_t *f)
         return -ERANGE;
     }
     const double c[4] = {q->w / n, q->x / n, q->y / n, q->z / n};
-    frame_init(f, id, (uint8_t)IMU_QUAT_LEN);
+    hal_can_frame_init(f, id, (uint8_t)IMU_QUAT_LEN);
     for (unsigned i = 0; i < 4u; i++) {
         int sat;
         put16(&f->data[2u * i], to_raw(c[i] * IMU_QUAT_SCALE, &sat));
@@ -122,7 +112,7 @@ int imu_encode_rate(uint16_t id, const double w_rad_s[3], hal_can_frame_t *f, un
         }
     }
     unsigned cl = 0u;
-    frame_init(f, id, (uint8_t)IMU_RATE_LEN);
+    hal_can_frame_init(f, id, (uint8_t)IMU_RATE_LEN);
     for (unsigned i = 0; i < 3u; i++) {
         int sat;
         put16(&f->data[2u * i], to_raw(w_rad_s[i] / IMU_RATE_LSB_RAD_S, &sat));

@@ -77,16 +77,6 @@ double servo_step(const robot_drive_t *d, servo_field_t field)
     }
 }
 
-static void frame_init(hal_can_frame_t *f, uint16_t id, uint8_t len)
-{
-    f->id = id;
-    f->flags = 0u;
-    f->len = len;
-    for (unsigned i = 0; i < HAL_CAN_MAX_DLEN; i++) {
-        f->data[i] = 0u;
-    }
-}
-
 static int is_special(const uint8_t *b)
 {
     for (unsigned i = 0; i < 7u; i++) {
@@ -128,7 +118,7 @@ int servo_encode_cmd(const robot_drive_t *d, const servo_cmd_t *c, hal_can_frame
         b[7] = (uint8_t)(t & 0xFFu);
         cl |= SERVO_CLAMP_T;
     }
-    frame_init(f, d->cmd_id, (uint8_t)SERVO_CMD_LEN);
+    hal_can_frame_init(f, d->cmd_id, (uint8_t)SERVO_CMD_LEN);
     for (unsigned i = 0; i < SERVO_CMD_LEN; i++) {
         f->data[i] = b[i];
     }
@@ -151,7 +141,7 @@ int servo_encode_special(const robot_drive_t *d, servo_msg_kind_t kind, hal_can_
     case SERVO_MSG_CMD:
     default: return -EINVAL;
     }
-    frame_init(f, d->cmd_id, (uint8_t)SERVO_CMD_LEN);
+    hal_can_frame_init(f, d->cmd_id, (uint8_t)SERVO_CMD_LEN);
     for (unsigned i = 0; i < 7u; i++) {
         f->data[i] = SERVO_SPECIAL_PREFIX;
     }
@@ -319,7 +309,7 @@ int servo_encode_reply(const robot_drive_t *d, const servo_reply_t *r, hal_can_f
     const uint32_t p = to_raw(r->p_rad, d->p_min_rad, d->p_max_rad, SERVO_P_BITS, SERVO_CLAMP_P, &cl);
     const uint32_t v = to_raw(r->v_rad_s, d->v_min_rad_s, d->v_max_rad_s, SERVO_V_BITS, SERVO_CLAMP_V, &cl);
     const uint32_t t = to_raw(r->t_Nm, d->t_min_Nm, d->t_max_Nm, SERVO_T_BITS, SERVO_CLAMP_T, &cl);
-    frame_init(f, d->reply_id, (uint8_t)SERVO_REPLY_LEN);
+    hal_can_frame_init(f, d->reply_id, (uint8_t)SERVO_REPLY_LEN);
     f->data[0] = d->motor_id;
     f->data[1] = (uint8_t)(p >> 8);
     f->data[2] = (uint8_t)(p & 0xFFu);

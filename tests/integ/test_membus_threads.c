@@ -8,20 +8,9 @@
 #include <pthread.h>
 #include <string.h>
 
+#include "../unit/can_test_frames.h"
 #include "../unit/check_main.h"
 #include "hal_membus.h"
-
-static hal_can_frame_t data_frame(uint32_t id, uint8_t len, uint8_t fill)
-{
-    hal_can_frame_t f;
-    memset(&f, 0, sizeof f);
-    f.id = id;
-    f.len = len;
-    for (unsigned i = 0; i < len; i++) {
-        f.data[i] = (uint8_t)(fill + i);
-    }
-    return f;
-}
 
 static void open_ep(hal_membus_ep_t *ep, hal_membus_t *m)
 {
@@ -67,7 +56,7 @@ START_TEST(test_two_threads)
     ck_assert_int_eq(pthread_create(&th, NULL, echo_thread, &arg), 0);
     unsigned got = 0;
     for (unsigned i = 0; i < arg.n; i++) {
-        hal_can_frame_t f = data_frame(1u + (i % 12u), 8, (uint8_t)i), g;
+        hal_can_frame_t f = test_data_frame(1u + (i % 12u), 8, (uint8_t)i), g;
         f.data[7] = (uint8_t)(i >> 8);
         ck_assert_int_eq(hal_membus_ops.send(&ctl, &f), 0);
         ck_assert_int_eq(hal_membus_ops.recv(&ctl, &g, 2000000000), 1);

@@ -5,20 +5,11 @@
 #include <math.h>
 #include <string.h>
 
+#include "can_test_frames.h"
 #include "check_main.h"
 #include "imu.h"
 
 #define TEST_PI 3.14159265358979323846
-
-static hal_can_frame_t frame(uint32_t id, uint8_t len, const uint8_t *bytes)
-{
-    hal_can_frame_t f;
-    memset(&f, 0, sizeof f);
-    f.id = id;
-    f.len = len;
-    memcpy(f.data, bytes, len);
-    return f;
-}
 
 START_TEST(test_quat_golden_identity)
 {
@@ -48,7 +39,7 @@ START_TEST(test_quat_golden_signed)
     ck_assert_int_eq(imu_encode_quat(0x0A1, &q, &f), 0);
     ck_assert_mem_eq(f.data, golden, 8);
 
-    hal_can_frame_t g = frame(0x0A1, 8, golden);
+    hal_can_frame_t g = test_frame(0x0A1, 8, golden);
     ck_assert_int_eq(imu_decode_quat(0x0A1, &g, &out), 0);
     /* Normalised from (19660, 0, -26214, 0) / 32767. */
     const double n = sqrt(19660.0 * 19660.0 + 26214.0 * 26214.0);
@@ -76,21 +67,21 @@ START_TEST(test_quat_rejects)
     hal_can_frame_t f;
     /* Norm 0.5: (16384, 0, 0, 0). */
     const uint8_t half[8] = {0x40, 0x00, 0, 0, 0, 0, 0, 0};
-    f = frame(0x0A1, 8, half);
+    f = test_frame(0x0A1, 8, half);
     ck_assert_int_eq(imu_decode_quat(0x0A1, &f, &out), -ERANGE);
     const uint8_t zero[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    f = frame(0x0A1, 8, zero);
+    f = test_frame(0x0A1, 8, zero);
     ck_assert_int_eq(imu_decode_quat(0x0A1, &f, &out), -ERANGE);
     /* Norm 2: all four components at 1.0. */
     const uint8_t big[8] = {0x7F, 0xFF, 0x7F, 0xFF, 0x7F, 0xFF, 0x7F, 0xFF};
-    f = frame(0x0A1, 8, big);
+    f = test_frame(0x0A1, 8, big);
     ck_assert_int_eq(imu_decode_quat(0x0A1, &f, &out), -ERANGE);
     const uint8_t ident[8] = {0x7F, 0xFF, 0, 0, 0, 0, 0, 0};
-    f = frame(0x0A1, 7, ident);
+    f = test_frame(0x0A1, 7, ident);
     ck_assert_int_eq(imu_decode_quat(0x0A1, &f, &out), -EINVAL);
-    f = frame(0x0A2, 8, ident);
+    f = test_frame(0x0A2, 8, ident);
     ck_assert_int_eq(imu_decode_quat(0x0A1, &f, &out), -ENOENT);
-    f = frame(0x0A1, 8, ident);
+    f = test_frame(0x0A1, 8, ident);
     f.flags = HAL_CAN_FLAG_RTR;
     ck_assert_int_eq(imu_decode_quat(0x0A1, &f, &out), -EPROTO);
     f.flags = HAL_CAN_FLAG_ERR;
@@ -140,7 +131,7 @@ START_TEST(test_rate_golden)
     ck_assert_mem_eq(f.data, golden_sat, 6);
     /* -32768 on the wire decodes (from some other IMU) as -32.768 rad/s. */
     const uint8_t minraw[6] = {0x80, 0x00, 0, 0, 0, 0};
-    hal_can_frame_t g = frame(0x0A2, 6, minraw);
+    hal_can_frame_t g = test_frame(0x0A2, 6, minraw);
     ck_assert_int_eq(imu_decode_rate(0x0A2, &g, out), 0);
     ck_assert_double_eq_tol(out[0], -32.768, 1e-12);
 }
@@ -156,11 +147,11 @@ START_TEST(test_rate_rejects)
     ck_assert_mem_eq(&f, &before, sizeof f);
     double out[3] = {7.0, 7.0, 7.0};
     const uint8_t b[8] = {0};
-    f = frame(0x0A2, 8, b);
+    f = test_frame(0x0A2, 8, b);
     ck_assert_int_eq(imu_decode_rate(0x0A2, &f, out), -EINVAL);
-    f = frame(0x0A1, 6, b);
+    f = test_frame(0x0A1, 6, b);
     ck_assert_int_eq(imu_decode_rate(0x0A2, &f, out), -ENOENT);
-    f = frame(0x0A2, 6, b);
+    f = test_frame(0x0A2, 6, b);
     f.flags = HAL_CAN_FLAG_EXT;
     ck_assert_int_eq(imu_decode_rate(0x0A2, &f, out), -EPROTO);
     ck_assert_double_eq(out[0], 7.0);
@@ -207,23 +198,23 @@ START_TEST(test_decode_against_table)
     double w[3];
     const uint8_t ident[8] = {0x7F, 0xFF, 0, 0, 0, 0, 0, 0};
     const uint8_t rate[6] = {0x01, 0xF4, 0xFB, 0x2E, 0x7F, 0xFF};
-    hal_can_frame_t f = frame(0x0A1, 8, ident);
+    hal_can_frame_t f = test_frame(0x0A1, 8, ident);
     ck_assert_int_eq(imu_decode(&imu, 1, &f, &q, w, &st), IMU_FRAME_QUAT);
     ck_assert_double_eq_tol(q.w, 1.0, 1e-15);
     ck_assert_int_eq(imu_decode(&imu, 3, &f, &q, w, &st), -EXDEV);
-    f = frame(0x0A2, 6, rate);
+    f = test_frame(0x0A2, 6, rate);
     ck_assert_int_eq(imu_decode(&imu, 3, &f, &q, w, &st), IMU_FRAME_RATE);
     ck_assert_double_eq_tol(w[1], -1.234, 1e-12);
     ck_assert_int_eq(imu_decode(&imu, 1, &f, &q, w, &st), -EXDEV);
-    f = frame(0x0A2, 5, rate);
+    f = test_frame(0x0A2, 5, rate);
     ck_assert_int_eq(imu_decode(&imu, 3, &f, &q, w, &st), -EINVAL);
     const uint8_t half[8] = {0x40, 0x00, 0, 0, 0, 0, 0, 0};
-    f = frame(0x0A1, 8, half);
+    f = test_frame(0x0A1, 8, half);
     ck_assert_int_eq(imu_decode(&imu, 1, &f, &q, w, &st), -ERANGE);
-    f = frame(0x0A1, 8, ident);
+    f = test_frame(0x0A1, 8, ident);
     f.flags = HAL_CAN_FLAG_RTR;
     ck_assert_int_eq(imu_decode(&imu, 1, &f, &q, w, &st), -EPROTO);
-    f = frame(0x105, 6, rate); /* a drive reply: not the IMU's, not counted */
+    f = test_frame(0x105, 6, rate); /* a drive reply: not the IMU's, not counted */
     ck_assert_int_eq(imu_decode(&imu, 1, &f, &q, w, &st), -ENOENT);
     ck_assert_uint_eq(st.quat_ok, 1u);
     ck_assert_uint_eq(st.rate_ok, 1u);

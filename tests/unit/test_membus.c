@@ -4,21 +4,10 @@
 #include <errno.h>
 #include <string.h>
 
+#include "can_test_frames.h"
 #include "check_main.h"
 #include "hal_membus.h"
 #include "hal_time.h"
-
-static hal_can_frame_t data_frame(uint32_t id, uint8_t len, uint8_t fill)
-{
-    hal_can_frame_t f;
-    memset(&f, 0, sizeof f);
-    f.id = id;
-    f.len = len;
-    for (unsigned i = 0; i < len; i++) {
-        f.data[i] = (uint8_t)(fill + i);
-    }
-    return f;
-}
 
 static void open_ep(hal_membus_ep_t *ep, hal_membus_t *m, const uint32_t *ids, size_t n)
 {
@@ -42,7 +31,7 @@ START_TEST(test_delivery_to_every_other_endpoint)
     open_ep(&a, &m, NULL, 0);
     open_ep(&b, &m, NULL, 0);
     open_ep(&c, &m, NULL, 0);
-    hal_can_frame_t f = data_frame(0x105, 6, 0x10), g;
+    hal_can_frame_t f = test_data_frame(0x105, 6, 0x10), g;
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), 0);
     /* Not back to the sender. */
     ck_assert_int_eq(hal_membus_ops.recv(&a, &g, 0), 0);
@@ -55,7 +44,7 @@ START_TEST(test_delivery_to_every_other_endpoint)
     ck_assert_int_eq(hal_membus_ops.recv(&b, &g, 0), 0);
     /* Order is kept. */
     for (uint8_t i = 0; i < 5; i++) {
-        hal_can_frame_t h = data_frame(0x100u + i, i, i);
+        hal_can_frame_t h = test_data_frame(0x100u + i, i, i);
         ck_assert_int_eq(hal_membus_ops.send(&b, &h), 0);
     }
     ck_assert_uint_eq(hal_membus_pending(&a), 5u);
@@ -70,7 +59,7 @@ START_TEST(test_delivery_to_every_other_endpoint)
     ck_assert_uint_eq(sb.tx_frames, 5u);
     ck_assert_uint_eq(sb.rx_frames, 1u);
     /* Bytes beyond len never travel. */
-    hal_can_frame_t dirty = data_frame(0x7, 2, 0xA0);
+    hal_can_frame_t dirty = test_data_frame(0x7, 2, 0xA0);
     dirty.data[5] = 0xEE;
     ck_assert_int_eq(hal_membus_ops.send(&a, &dirty), 0);
     ck_assert_int_eq(hal_membus_ops.recv(&c, &g, 0), 1);
@@ -88,32 +77,32 @@ START_TEST(test_filters)
     open_ep(&ctl, &m, replies, 3);
     open_ep(&drv, &m, cmd, 1);
     hal_can_frame_t g;
-    hal_can_frame_t f = data_frame(0x102, 6, 0);
+    hal_can_frame_t f = test_data_frame(0x102, 6, 0);
     ck_assert_int_eq(hal_membus_ops.send(&drv, &f), 0);
     ck_assert_int_eq(hal_membus_ops.recv(&ctl, &g, 0), 1);
     ck_assert_uint_eq(g.id, 0x102u);
-    f = data_frame(0x104, 6, 0); /* not listed */
+    f = test_data_frame(0x104, 6, 0); /* not listed */
     ck_assert_int_eq(hal_membus_ops.send(&drv, &f), 0);
     ck_assert_int_eq(hal_membus_ops.recv(&ctl, &g, 0), 0);
-    f = data_frame(0x101, 0, 0); /* listed id, but a remote request */
+    f = test_data_frame(0x101, 0, 0); /* listed id, but a remote request */
     f.flags = HAL_CAN_FLAG_RTR;
     ck_assert_int_eq(hal_membus_ops.send(&drv, &f), 0);
     ck_assert_int_eq(hal_membus_ops.recv(&ctl, &g, 0), 0);
-    f = data_frame(0x101, 6, 0); /* listed id, but 29-bit */
+    f = test_data_frame(0x101, 6, 0); /* listed id, but 29-bit */
     f.flags = HAL_CAN_FLAG_EXT;
     ck_assert_int_eq(hal_membus_ops.send(&drv, &f), 0);
     ck_assert_int_eq(hal_membus_ops.recv(&ctl, &g, 0), 0);
     /* The drive only hears its command id. */
-    f = data_frame(0x003, 8, 0);
+    f = test_data_frame(0x003, 8, 0);
     ck_assert_int_eq(hal_membus_ops.send(&ctl, &f), 0);
     ck_assert_int_eq(hal_membus_ops.recv(&drv, &g, 0), 0);
-    f = data_frame(0x002, 8, 0);
+    f = test_data_frame(0x002, 8, 0);
     ck_assert_int_eq(hal_membus_ops.send(&ctl, &f), 0);
     ck_assert_int_eq(hal_membus_ops.recv(&drv, &g, 0), 1);
     /* The shared rule, directly. */
     ck_assert_int_eq(hal_can_filter_admits(replies, 3, &f), 0);
     ck_assert_int_eq(hal_can_filter_admits(NULL, 0, &f), 1);
-    hal_can_frame_t e = data_frame(HAL_CAN_ERR_BUSOFF, 8, 0);
+    hal_can_frame_t e = test_data_frame(HAL_CAN_ERR_BUSOFF, 8, 0);
     e.flags = HAL_CAN_FLAG_ERR;
     ck_assert_int_eq(hal_can_filter_admits(replies, 3, &e), 1);
 }
@@ -128,7 +117,7 @@ START_TEST(test_full_ring_drops)
     open_ep(&b, &m, NULL, 0);
     const unsigned extra = 7;
     for (unsigned i = 0; i < HAL_MEMBUS_RING_LEN + extra; i++) {
-        hal_can_frame_t f = data_frame(0x100u + (i & 0xFFu), 1, (uint8_t)i);
+        hal_can_frame_t f = test_data_frame(0x100u + (i & 0xFFu), 1, (uint8_t)i);
         ck_assert_int_eq(hal_membus_ops.send(&a, &f), 0); /* the sender does not see the drop */
     }
     ck_assert_uint_eq(hal_membus_pending(&b), HAL_MEMBUS_RING_LEN);
@@ -142,7 +131,7 @@ START_TEST(test_full_ring_drops)
     }
     ck_assert_int_eq(hal_membus_ops.recv(&b, &g, 0), 0);
     /* Room again after draining. */
-    hal_can_frame_t f = data_frame(0x55, 1, 1);
+    hal_can_frame_t f = test_data_frame(0x55, 1, 1);
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), 0);
     ck_assert_int_eq(hal_membus_ops.recv(&b, &g, 0), 1);
     ck_assert_uint_eq(stats_of(&b).rx_dropped, extra);
@@ -173,7 +162,7 @@ START_TEST(test_error_injection)
     ck_assert_uint_eq(sa.rx_frames, 0u);
     ck_assert_uint_eq(sa.state, HAL_CAN_ERR_PASSIVE | HAL_CAN_ERR_BUSOFF);
     /* Bus-off: sends fail and nothing reaches the others. */
-    hal_can_frame_t f = data_frame(0x001, 8, 0);
+    hal_can_frame_t f = test_data_frame(0x001, 8, 0);
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), -EIO);
     ck_assert_int_eq(hal_membus_ops.recv(&b, &g, 0), 0);
     ck_assert_uint_eq(stats_of(&a).tx_errors, 1u);
@@ -208,7 +197,7 @@ START_TEST(test_tx_busy)
     open_ep(&a, &m, NULL, 0);
     open_ep(&b, &m, NULL, 0);
     ck_assert_int_eq(hal_membus_inject_tx_busy(&a, 2), 0);
-    hal_can_frame_t f = data_frame(0x1, 8, 0), g;
+    hal_can_frame_t f = test_data_frame(0x1, 8, 0), g;
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), -EAGAIN);
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), -EAGAIN);
     ck_assert_int_eq(hal_membus_ops.recv(&b, &g, 0), 0);
@@ -227,10 +216,10 @@ START_TEST(test_bad_frames_and_config)
     hal_membus_ep_t a, b;
     open_ep(&a, &m, NULL, 0);
     open_ep(&b, &m, NULL, 0);
-    hal_can_frame_t f = data_frame(0x1, 8, 0), g;
+    hal_can_frame_t f = test_data_frame(0x1, 8, 0), g;
     f.len = 9;
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), -EINVAL);
-    f = data_frame(0x800, 8, 0); /* 12 bits without EXT */
+    f = test_data_frame(0x800, 8, 0); /* 12 bits without EXT */
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), -EINVAL);
     f.flags = HAL_CAN_FLAG_EXT; /* fine as a 29-bit id */
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), 0);
@@ -238,10 +227,10 @@ START_TEST(test_bad_frames_and_config)
     ck_assert_uint_eq(g.flags, HAL_CAN_FLAG_EXT);
     f.id = 0x20000000u; /* 30 bits */
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), -EINVAL);
-    f = data_frame(HAL_CAN_ERR_BUSOFF, 8, 0); /* error frames are not sent */
+    f = test_data_frame(HAL_CAN_ERR_BUSOFF, 8, 0); /* error frames are not sent */
     f.flags = HAL_CAN_FLAG_ERR;
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), -EINVAL);
-    f = data_frame(0x1, 8, 0);
+    f = test_data_frame(0x1, 8, 0);
     f.flags = 0x80u; /* unknown flag */
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), -EINVAL);
     ck_assert_int_eq(hal_membus_ops.send(&a, NULL), -EINVAL);
@@ -286,7 +275,7 @@ START_TEST(test_bad_frames_and_config)
     hal_membus_ops.close(&b);
     hal_membus_ops.close(&b);
     hal_membus_ops.close(&orphan);
-    f = data_frame(0x1, 1, 0);
+    f = test_data_frame(0x1, 1, 0);
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), 0);
     ck_assert_int_eq(hal_membus_ops.recv(&b, &g, 0), -EINVAL);
     ck_assert_int_eq(hal_membus_ops.recv(&c, &g, 0), 1);

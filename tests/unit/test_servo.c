@@ -7,6 +7,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "can_test_frames.h"
 #include "check_main.h"
 #include "servo.h"
 
@@ -42,16 +43,6 @@ static robot_t test_robot(void)
         r.joint[j].drive = profile((uint8_t)(j + 1u), (uint8_t)(j / 3u));
     }
     return r;
-}
-
-static hal_can_frame_t frame(uint32_t id, uint8_t len, const uint8_t *bytes)
-{
-    hal_can_frame_t f;
-    memset(&f, 0, sizeof f);
-    f.id = id;
-    f.len = len;
-    memcpy(f.data, bytes, len);
-    return f;
 }
 
 START_TEST(test_cmd_golden)
@@ -190,7 +181,7 @@ START_TEST(test_special_frames)
     ck_assert_int_eq(servo_encode_special(&d, SERVO_MSG_CMD, &f), -EINVAL);
     /* FF x 8 is a command with every field at its maximum, not a special frame. */
     const uint8_t ff[8] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
-    hal_can_frame_t g = frame(9, 8, ff);
+    hal_can_frame_t g = test_frame(9, 8, ff);
     servo_drive_msg_t m;
     ck_assert_int_eq(servo_drive_decode(&d, &g, &m), 0);
     ck_assert_int_eq(m.kind, SERVO_MSG_CMD);
@@ -204,11 +195,11 @@ START_TEST(test_drive_decode_rejects)
     robot_drive_t d = profile(9, 2);
     const uint8_t b[8] = {1, 2, 3, 4, 5, 6, 7, 8};
     servo_drive_msg_t m;
-    hal_can_frame_t f = frame(10, 8, b);
+    hal_can_frame_t f = test_frame(10, 8, b);
     ck_assert_int_eq(servo_drive_decode(&d, &f, &m), -ENOENT);
-    f = frame(9, 7, b);
+    f = test_frame(9, 7, b);
     ck_assert_int_eq(servo_drive_decode(&d, &f, &m), -EINVAL);
-    f = frame(9, 8, b);
+    f = test_frame(9, 8, b);
     f.flags = HAL_CAN_FLAG_RTR;
     ck_assert_int_eq(servo_drive_decode(&d, &f, &m), -EPROTO);
     f.flags = HAL_CAN_FLAG_EXT;
@@ -236,7 +227,7 @@ START_TEST(test_reply_golden)
     ck_assert_uint_eq(f.len, 6u);
     ck_assert_mem_eq(f.data, golden, 6);
 
-    hal_can_frame_t g = frame(0x105, 6, golden);
+    hal_can_frame_t g = test_frame(0x105, 6, golden);
     servo_reply_t out;
     servo_rx_stats_t st;
     memset(&st, 0, sizeof st);
@@ -314,22 +305,22 @@ START_TEST(test_malformed_replies_counted)
     const servo_reply_t untouched = out;
     hal_can_frame_t f;
 
-    f = frame(0x105, 5, good); /* truncated */
+    f = test_frame(0x105, 5, good); /* truncated */
     ck_assert_int_eq(servo_decode_reply(&r, 1, &f, &out, &st), -EINVAL);
     const uint8_t long8[8] = {0x05, 0x7A, 0xE1, 0x79, 0x96, 0x39, 0x00, 0x00};
-    f = frame(0x105, 8, long8); /* too long */
+    f = test_frame(0x105, 8, long8); /* too long */
     ck_assert_int_eq(servo_decode_reply(&r, 1, &f, &out, &st), -EINVAL);
-    f = frame(0x1FF, 6, good); /* no drive replies on 0x1FF */
+    f = test_frame(0x1FF, 6, good); /* no drive replies on 0x1FF */
     ck_assert_int_eq(servo_decode_reply(&r, 1, &f, &out, &st), -ENOENT);
-    f = frame(0x005, 6, good); /* a command id, not a reply id */
+    f = test_frame(0x005, 6, good); /* a command id, not a reply id */
     ck_assert_int_eq(servo_decode_reply(&r, 1, &f, &out, &st), -ENOENT);
-    f = frame(0x105, 6, good); /* drive 5 lives on bus 1 */
+    f = test_frame(0x105, 6, good); /* drive 5 lives on bus 1 */
     ck_assert_int_eq(servo_decode_reply(&r, 0, &f, &out, &st), -EXDEV);
     ck_assert_int_eq(servo_decode_reply(&r, 7, &f, &out, &st), -EXDEV);
     const uint8_t wrong_byte0[6] = {0x06, 0x7A, 0xE1, 0x79, 0x96, 0x39};
-    f = frame(0x105, 6, wrong_byte0);
+    f = test_frame(0x105, 6, wrong_byte0);
     ck_assert_int_eq(servo_decode_reply(&r, 1, &f, &out, &st), -EBADMSG);
-    f = frame(0x105, 6, good);
+    f = test_frame(0x105, 6, good);
     f.flags = HAL_CAN_FLAG_RTR;
     ck_assert_int_eq(servo_decode_reply(&r, 1, &f, &out, &st), -EPROTO);
     f.flags = HAL_CAN_FLAG_EXT;
@@ -337,7 +328,7 @@ START_TEST(test_malformed_replies_counted)
     f.flags = HAL_CAN_FLAG_ERR;
     f.id = HAL_CAN_ERR_BUSOFF;
     ck_assert_int_eq(servo_decode_reply(&r, 1, &f, &out, &st), -EIO);
-    f = frame(0x105, 6, good);
+    f = test_frame(0x105, 6, good);
     f.id = 0x905u; /* beyond 11 bits without the EXT flag */
     ck_assert_int_eq(servo_decode_reply(&r, 1, &f, &out, &st), -EPROTO);
 
@@ -351,7 +342,7 @@ START_TEST(test_malformed_replies_counted)
     ck_assert_uint_eq(st.err_frame, 1u);
 
     /* A NULL counter struct is allowed. */
-    f = frame(0x105, 6, good);
+    f = test_frame(0x105, 6, good);
     ck_assert_int_eq(servo_decode_reply(&r, 1, &f, &out, NULL), 4);
 }
 END_TEST
@@ -367,12 +358,12 @@ START_TEST(test_shared_reply_id_profile)
     memset(&st, 0, sizeof st);
     servo_reply_t out;
     const uint8_t b11[6] = {11, 0x80, 0x00, 0x80, 0x08, 0x00};
-    hal_can_frame_t f = frame(0, 6, b11);
+    hal_can_frame_t f = test_frame(0, 6, b11);
     ck_assert_int_eq(servo_decode_reply(&r, 3, &f, &out, &st), 10);
     ck_assert_uint_eq(out.motor_id, 11u);
     ck_assert_int_eq(servo_decode_reply(&r, 2, &f, &out, &st), -EXDEV);
     const uint8_t b13[6] = {13, 0x80, 0x00, 0x80, 0x08, 0x00};
-    f = frame(0, 6, b13);
+    f = test_frame(0, 6, b13);
     ck_assert_int_eq(servo_decode_reply(&r, 3, &f, &out, &st), -EBADMSG);
     ck_assert_uint_eq(st.ok, 1u);
     ck_assert_uint_eq(st.wrong_bus, 1u);

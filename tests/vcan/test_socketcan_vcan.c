@@ -19,6 +19,7 @@
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
 
+#include "../unit/can_test_frames.h"
 #include "../unit/check_main.h"
 #include "hal_socketcan.h"
 #include "hal_time.h"
@@ -31,18 +32,6 @@ static void open_bus(hal_socketcan_t *b, const char *ifname, const uint32_t *ids
     hal_can_config_t cfg = {ifname, ids, n, 1000000u};
     const int err = hal_socketcan_ops.open(b, &cfg);
     ck_assert_msg(err == 0, "open %s: %s (this suite needs vcan0 and vcan1)", ifname, strerror(-err));
-}
-
-static hal_can_frame_t data_frame(uint32_t id, uint8_t len, uint8_t fill)
-{
-    hal_can_frame_t f;
-    memset(&f, 0, sizeof f);
-    f.id = id;
-    f.len = len;
-    for (unsigned i = 0; i < len; i++) {
-        f.data[i] = (uint8_t)(fill + i);
-    }
-    return f;
 }
 
 static hal_can_stats_t stats_of(hal_socketcan_t *b)
@@ -82,7 +71,7 @@ START_TEST(test_vcan_send_recv_two_sockets)
     open_bus(&a, "vcan0", NULL, 0);
     open_bus(&b, "vcan0", NULL, 0);
     ck_assert_int_ge(hal_socketcan_fd(&a), 0);
-    hal_can_frame_t f = data_frame(0x105, 6, 0x20), g;
+    hal_can_frame_t f = test_data_frame(0x105, 6, 0x20), g;
     ck_assert_int_eq(hal_socketcan_ops.send(&a, &f), 0);
     ck_assert_int_eq(hal_socketcan_ops.recv(&b, &g, 500 * MS), 1);
     ck_assert_uint_eq(g.id, 0x105u);
@@ -92,9 +81,9 @@ START_TEST(test_vcan_send_recv_two_sockets)
     /* Own frames are not received. */
     ck_assert_int_eq(hal_socketcan_ops.recv(&a, &g, 20 * MS), 0);
     /* 29-bit and remote frames keep their kind; order is kept. */
-    hal_can_frame_t e = data_frame(0x1ABCDE0u, 8, 1);
+    hal_can_frame_t e = test_data_frame(0x1ABCDE0u, 8, 1);
     e.flags = HAL_CAN_FLAG_EXT;
-    hal_can_frame_t r = data_frame(0x123, 0, 0);
+    hal_can_frame_t r = test_data_frame(0x123, 0, 0);
     r.flags = HAL_CAN_FLAG_RTR;
     ck_assert_int_eq(hal_socketcan_ops.send(&a, &e), 0);
     ck_assert_int_eq(hal_socketcan_ops.send(&a, &r), 0);
@@ -110,9 +99,9 @@ START_TEST(test_vcan_send_recv_two_sockets)
     ck_assert_uint_eq(sb.rx_frames, 3u);
     ck_assert_uint_eq(sb.rx_dropped, 0u);
     /* Bad frames never reach the bus. */
-    hal_can_frame_t bad = data_frame(0x800, 8, 0);
+    hal_can_frame_t bad = test_data_frame(0x800, 8, 0);
     ck_assert_int_eq(hal_socketcan_ops.send(&a, &bad), -EINVAL);
-    bad = data_frame(0x1, 8, 0);
+    bad = test_data_frame(0x1, 8, 0);
     bad.len = 9;
     ck_assert_int_eq(hal_socketcan_ops.send(&a, &bad), -EINVAL);
     ck_assert_int_eq(hal_socketcan_ops.recv(&b, &g, 20 * MS), 0);
@@ -129,13 +118,13 @@ START_TEST(test_vcan_filter_drops_unlisted)
     open_bus(&rx, "vcan0", ids, 3);
     const uint32_t sent[6] = {0x101, 0x103, 0x001, 0x0A1, 0x7FF, 0x102};
     for (unsigned i = 0; i < 6; i++) {
-        hal_can_frame_t f = data_frame(sent[i], 6, (uint8_t)i);
+        hal_can_frame_t f = test_data_frame(sent[i], 6, (uint8_t)i);
         ck_assert_int_eq(hal_socketcan_ops.send(&tx, &f), 0);
     }
-    hal_can_frame_t rtr = data_frame(0x101, 0, 0); /* a listed id, but a remote request */
+    hal_can_frame_t rtr = test_data_frame(0x101, 0, 0); /* a listed id, but a remote request */
     rtr.flags = HAL_CAN_FLAG_RTR;
     ck_assert_int_eq(hal_socketcan_ops.send(&tx, &rtr), 0);
-    hal_can_frame_t ext = data_frame(0x101, 6, 0); /* a listed id, but 29-bit */
+    hal_can_frame_t ext = test_data_frame(0x101, 6, 0); /* a listed id, but 29-bit */
     ext.flags = HAL_CAN_FLAG_EXT;
     ck_assert_int_eq(hal_socketcan_ops.send(&tx, &ext), 0);
     const uint32_t want[3] = {0x101, 0x0A1, 0x102};
@@ -173,7 +162,7 @@ START_TEST(test_vcan_wrong_interface)
     ck_assert_int_eq(hal_socketcan_ops.open(&b, &cfg), -EINVAL);
     ck_assert_int_eq(b.is_open, 0);
     /* A bus that never opened: send fails, close is harmless, fd is -1. */
-    hal_can_frame_t f = data_frame(1, 1, 0);
+    hal_can_frame_t f = test_data_frame(1, 1, 0);
     ck_assert_int_eq(hal_socketcan_ops.send(&b, &f), -EIO);
     ck_assert_int_eq(hal_socketcan_fd(&b), -1);
     hal_socketcan_ops.close(&b);
@@ -232,7 +221,7 @@ START_TEST(test_vcan_rx_overflow_counted)
     const unsigned n = 2000;
     unsigned sent = 0;
     for (unsigned i = 0; i < n; i++) {
-        hal_can_frame_t f = data_frame(0x200, 8, (uint8_t)i);
+        hal_can_frame_t f = test_data_frame(0x200, 8, (uint8_t)i);
         if (hal_socketcan_ops.send(&tx, &f) == 0) {
             sent++;
         }
@@ -246,7 +235,7 @@ START_TEST(test_vcan_rx_overflow_counted)
     ck_assert_uint_gt(got, 0u);
     ck_assert_uint_lt(got, sent);
     /* SO_RXQ_OVFL reports the drops with the frames queued after them: one more frame. */
-    hal_can_frame_t last = data_frame(0x201, 1, 0);
+    hal_can_frame_t last = test_data_frame(0x201, 1, 0);
     ck_assert_int_eq(hal_socketcan_ops.send(&tx, &last), 0);
     ck_assert_int_eq(hal_socketcan_ops.recv(&rx, &g, 500 * MS), 1);
     ck_assert_uint_eq(g.id, 0x201u);
@@ -273,7 +262,7 @@ START_TEST(test_vcan_wait_several_buses)
     const int64_t t0 = hal_time_posix_now_ns();
     ck_assert_int_eq(hal_socketcan_wait(buses, 2, 30 * MS, &ready), 0);
     ck_assert_int_ge(hal_time_posix_now_ns() - t0, 30 * MS);
-    hal_can_frame_t f = data_frame(0x080, 1, 7), g;
+    hal_can_frame_t f = test_data_frame(0x080, 1, 7), g;
     ck_assert_int_eq(hal_socketcan_ops.send(&s1, &f), 0);
     ck_assert_int_eq(hal_socketcan_wait(buses, 2, 500 * MS, &ready), 1);
     ck_assert_uint_eq(ready, 2u); /* vcan1 only */

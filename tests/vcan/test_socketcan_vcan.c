@@ -10,6 +10,7 @@
  * sockets as a controller would. */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <stdio.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -211,6 +212,27 @@ START_TEST(test_vcan_error_frames)
 }
 END_TEST
 
+/* Frames the kernel's per-CPU input backlog dropped so far (second column of
+ * /proc/net/softnet_stat, summed): vcan loops frames back through it, so a drop there is a loss
+ * no socket counts. 0 when the file cannot be read. */
+static uint64_t backlog_drops(void)
+{
+    FILE *fp = fopen("/proc/net/softnet_stat", "r");
+    uint64_t sum = 0;
+    if (fp != NULL) {
+        unsigned long processed, dropped;
+        char rest[512];
+        while (fscanf(fp, "%lx %lx", &processed, &dropped) == 2) {
+            sum += dropped;
+            if (fgets(rest, sizeof rest, fp) == NULL) {
+                break;
+            }
+        }
+        fclose(fp);
+    }
+    return sum;
+}
+
 START_TEST(test_vcan_rx_overflow_counted)
 {
     hal_socketcan_t tx, rx;
@@ -220,6 +242,7 @@ START_TEST(test_vcan_rx_overflow_counted)
     ck_assert_int_eq(setsockopt(hal_socketcan_fd(&rx), SOL_SOCKET, SO_RCVBUF, &small, sizeof small), 0);
     const unsigned n = 2000;
     unsigned sent = 0;
+    const uint64_t backlog0 = backlog_drops();
     for (unsigned i = 0; i < n; i++) {
         hal_can_frame_t f = test_data_frame(0x200, 8, (uint8_t)i);
         if (hal_socketcan_ops.send(&tx, &f) == 0) {
@@ -242,8 +265,11 @@ START_TEST(test_vcan_rx_overflow_counted)
     hal_can_stats_t st = stats_of(&rx);
     ck_assert_uint_gt(st.rx_dropped, 0u);
     ck_assert_uint_eq(st.rx_frames, got + 1u);
-    /* Every frame sent was either received or counted as dropped by this socket. */
-    ck_assert_uint_eq(st.rx_dropped + got, sent);
+    /* Every frame sent was either received or counted as dropped by this socket, unless the
+     * kernel's backlog lost some on the way (then no more than it says it lost). */
+    const uint64_t lost = backlog_drops() - backlog0;
+    ck_assert_uint_le(st.rx_dropped + got, sent);
+    ck_assert_uint_ge(st.rx_dropped + got + lost, sent);
     hal_socketcan_ops.close(&tx);
     hal_socketcan_ops.close(&rx);
 }

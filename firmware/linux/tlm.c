@@ -115,10 +115,27 @@ int tlm_open(tlm_t *t, const tlm_config_t *cfg)
         return -EINVAL;
     prime_hashes();
     cmd_validator_init(&t->validator, &cfg->cmd_limits, 0.0);
-    lcm_t *lcm = lcm_create(cfg->url != NULL ? cfg->url : TLM_DEFAULT_URL);
+    const char *url = cfg->url != NULL ? cfg->url : TLM_DEFAULT_URL;
+    lcm_t *lcm = lcm_create(url);
     if (lcm == NULL)
         return -EIO;
     t->lcm = lcm;
+    t->lcm_sub = lcm;
+    /* Commands over udpm get their own instance with a large receive buffer: its socket sees
+     * every packet of the multicast group (our own 1 kHz telemetry included), and a busy machine
+     * may not run the reader for a while. Other providers (memq) share the one instance. */
+    if (cfg->commands && strncmp(url, "udpm://", 7) == 0 && strstr(url, "recv_buf_size") == NULL) {
+        char sub_url[512];
+        int n = snprintf(sub_url, sizeof sub_url, "%s%crecv_buf_size=%u", url,
+                         strchr(url, '?') != NULL ? '&' : '?', TLM_CMD_RECV_BUF_BYTES);
+        lcm_t *sub = (n > 0 && (size_t)n < sizeof sub_url) ? lcm_create(sub_url) : NULL;
+        if (sub == NULL) {
+            lcm_destroy(lcm);
+            t->lcm = t->lcm_sub = NULL;
+            return -EIO;
+        }
+        t->lcm_sub = sub;
+    }
     t->open = 1;
     return 0;
 }
@@ -366,13 +383,16 @@ static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, void *us
 static void *subscriber_main(void *arg)
 {
     tlm_t *t = arg;
-    lcm_t *lcm = t->lcm;
+    lcm_t *lcm = t->lcm_sub;
     int fd = lcm_get_fileno(lcm);
     while (__atomic_load_n(&t->running, __ATOMIC_ACQUIRE)) {
         struct pollfd p = {fd, POLLIN, 0};
         int n = poll(&p, 1, 50);
-        if (n > 0 && (p.revents & POLLIN))
+        /* dispatch everything that is waiting before sleeping again */
+        while (n > 0 && (p.revents & POLLIN)) {
             lcm_handle(lcm);
+            n = poll(&p, 1, 0);
+        }
     }
     return NULL;
 }
@@ -400,7 +420,7 @@ int tlm_start(tlm_t *t)
     if (t == NULL || !t->open || t->started)
         return -EINVAL;
     if (t->cfg.commands) {
-        t->subscription = lcm_subscribe(t->lcm, TLM_CMD_CHANNEL, on_command, t);
+        t->subscription = lcm_subscribe(t->lcm_sub, TLM_CMD_CHANNEL, on_command, t);
         if (t->subscription == NULL)
             return -EIO;
     }
@@ -435,9 +455,11 @@ void tlm_close(tlm_t *t)
         pthread_join(t->pub_thread, NULL);
     t->started = 0;
     if (t->subscription != NULL)
-        lcm_unsubscribe(t->lcm, t->subscription);
+        lcm_unsubscribe(t->lcm_sub, t->subscription);
     t->subscription = NULL;
+    if (t->lcm_sub != NULL && t->lcm_sub != t->lcm)
+        lcm_destroy(t->lcm_sub);
     lcm_destroy(t->lcm);
-    t->lcm = NULL;
+    t->lcm = t->lcm_sub = NULL;
     t->open = 0;
 }

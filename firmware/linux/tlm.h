@@ -11,8 +11,12 @@
  * loop's SCHED_FIFO) drains the ring and calls lcm_publish(). With commands enabled a subscriber
  * thread receives STRIDE_CMD, decodes it (untrusted: a decode failure is counted), validates it
  * with firmware/core/cmd.h at the controller time the loop last stored with tlm_set_time(),
- * answers every command on STRIDE_CMD_STATUS (published from that thread), and passes accepted ones to the loop through a
- * second SPSC ring (tlm_cmd_poll()).
+ * answers every command on STRIDE_CMD_STATUS (published from that thread), and passes
+ * accepted ones to the loop through a second SPSC ring (tlm_cmd_poll()). Over udpm the
+ * subscriber has its own LCM instance with a 2 MB receive buffer, so our own telemetry on the
+ * same multicast group cannot crowd commands out of its socket when the machine is busy.
+ * LCM is UDP: a command can still be lost; a sender that gets no answer resends with a new
+ * sequence number.
  *
  * Call order: tlm_default_config(), tlm_open(), tlm_start() (before the loop raises its own
  * priority or pins itself, so the threads do not start on the loop's CPU), the loop, tlm_close().
@@ -59,6 +63,8 @@ typedef enum {
 #define TLM_CMD_SLOTS 32u
 #define TLM_CMD_SLOT_BYTES ((uint32_t)((sizeof(cmd_t) + sizeof(tlm_ring_rec_t) + 7u) / 8u * 8u))
 #define TLM_TEXT_MAX 64u /* event and status text, with its NUL */
+/* Receive buffer of the command subscriber's udpm socket (capped by net.core.rmem_max). */
+#define TLM_CMD_RECV_BUF_BYTES 2097152u
 
 typedef struct {
     const char *url;               /* NULL: TLM_DEFAULT_URL. "memq://" stays in the process */
@@ -83,7 +89,8 @@ typedef struct {
 /* The telemetry context. Large (about 2 MB of ring): declare it static. Fields are private. */
 typedef struct {
     tlm_config_t cfg;
-    void *lcm;                       /* lcm_t */
+    void *lcm;                       /* lcm_t: telemetry and status answers */
+    void *lcm_sub;                   /* lcm_t: commands (== lcm unless udpm) */
     uint32_t every[TLM_CH_COUNT];    /* publish when tick % every == 0; 0 = off */
     tlm_ring_t ring;
     uint64_t ring_mem[TLM_RING_SLOTS * TLM_SLOT_BYTES / 8u];

@@ -42,14 +42,14 @@ for n in $(seq 91 120); do
   if [ ! -e "/tmp/.X$n-lock" ] && [ ! -e "/tmp/.X11-unix/X$n" ]; then d=$n; break; fi
 done
 [ -n "$d" ] || fail "no free X display number"
-inns Xvfb ":$d" -screen 0 1400x700x24 -nolisten tcp >"$OUT/xvfb.out" 2>&1 &
+ip netns exec "$ns" Xvfb ":$d" -screen 0 1400x700x24 -nolisten tcp >"$OUT/xvfb.out" 2>&1 &
 pids+=($!)
 for _ in $(seq 50); do [ -e "/tmp/.X11-unix/X$d" ] && break; sleep 0.1; done
 [ -e "/tmp/.X11-unix/X$d" ] || fail "Xvfb did not start: $(tail -3 "$OUT/xvfb.out")"
 
-inns "$B/lcmpub" --count 0 --rate 50 >"$OUT/lcmpub.out" 2>&1 &
+ip netns exec "$ns" "$B/lcmpub" --count 0 --rate 50 >"$OUT/lcmpub.out" 2>&1 &
 pids+=($!)
-DISPLAY=":$d" inns java -Djava.net.preferIPv4Stack=true \
+DISPLAY=":$d" ip netns exec "$ns" java -Djava.net.preferIPv4Stack=true \
   -cp "/usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$B/stride_lcmtypes.jar" \
   lcm.spy.Spy >"$OUT/spy.out" 2>&1 &
 spy=$!

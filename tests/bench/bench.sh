@@ -96,3 +96,21 @@ if [ "$cyc_ok" = 1 ]; then
 else
   echo "  cyclictest did not run: $(head -1 "$tmp/cyc.err" 2>/dev/null)"
 fi
+
+echo
+echo "== 4. telemetry: the same tick with and without LCM publishing (bench_tlm, ${SECS} s, SCHED_FIFO $PRIO)"
+# tlm_bench_run(): alternating segments without / with walkctl's telemetry (joint states every
+# tick through the ring to the publisher thread); udpm inside a private network namespace.
+tlm_bench=$B/bench/bench_tlm
+if [ -x "$tlm_bench" ] && [ "$(id -u)" = 0 ]; then
+  ns=stride-bench-$$
+  if ip netns add "$ns" && ip netns exec "$ns" ip link set lo up &&
+     ip netns exec "$ns" ip route add 224.0.0.0/4 dev lo; then
+    ip netns exec "$ns" "$tlm_bench" --seconds "$SECS" --rate "$RATE" --prio "$PRIO" || echo "bench: bench_tlm failed"
+  else
+    echo "bench: cannot set up a network namespace for bench_tlm"
+  fi
+  ip netns del "$ns" 2>/dev/null
+else
+  "$tlm_bench" --seconds "$SECS" --rate "$RATE" --prio "$PRIO" --url memq:// || echo "bench: bench_tlm failed"
+fi

@@ -20,8 +20,8 @@ kver=$(basename "$kernel"); kver=${kver#vmlinuz-}
 moddir=/lib/modules/$kver
 [ -d "$moddir" ] || die "no modules for kernel $kver in $moddir"
 busybox=$(command -v busybox) || die "busybox not found (Debian package busybox-static)"
-file -L "$busybox" 2>/dev/null | grep -q 'statically linked' || \
-  ldd "$busybox" 2>&1 | grep -q 'not a dynamic' || die "$busybox is not statically linked (install busybox-static)"
+# ldd fails on a static binary; the initramfs has no shared libraries.
+if ldd "$busybox" > /dev/null 2>&1; then die "$busybox is not statically linked (install busybox-static)"; fi
 
 # Load order matters: each module after the ones it depends on.
 modules="can can-raw can-dev vcan virtio_ring virtio virtio_pci_modern_dev virtio_pci_legacy_dev

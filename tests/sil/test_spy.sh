@@ -78,3 +78,43 @@ fi
 [ "$found" -ge "$n_types" ] || fail "lcm-spy found $found types, lcmtypes/ has $n_types"
 echo "lcm-spy: Found $found LCM types; screenshot $OUT/spy.png"
 echo "PASS: $name"
+
+# 2. walkctl's own traffic, recorded and replayed: walkctl --loopback --lcm (stand-in drives,
+#    2 s of controller time, then its orderly stop) recorded by lcm-logger, the log replayed by
+#    lcm-logplayer into a fresh lcm-spy. Screenshot: $OUT/spy_replay.png
+name="lcm-spy decodes a replayed walkctl log"
+kill "$spy" 2>/dev/null; kill "${pids[1]}" 2>/dev/null
+wait "$spy" "${pids[1]}" 2>/dev/null
+pids=("${pids[0]}")
+if [ ! -x "$B/walkctl" ]; then fail "$B/walkctl is missing"; fi
+rm -f "$OUT/walkctl.lcmlog" "$OUT/spy_replay.png"
+ip netns exec "$ns" lcm-logger -q -f "$OUT/walkctl.lcmlog" >"$OUT/logger.out" 2>&1 &
+logger=$!; pids+=($logger)
+sleep 0.5
+ip netns exec "$ns" "$B/walkctl" --loopback --scenario straight --duration 2 --prio 0 --quiet \
+  --lcm 'udpm://239.255.76.67:7667?ttl=0' >"$OUT/walkctl.out" 2>&1 || fail "walkctl: $(tail -2 "$OUT/walkctl.out")"
+sleep 0.5
+kill -INT "$logger"; wait "$logger" 2>/dev/null
+[ -s "$OUT/walkctl.lcmlog" ] || fail "lcm-logger recorded nothing"
+DISPLAY=":$d" ip netns exec "$ns" java -Djava.net.preferIPv4Stack=true \
+  -cp "/usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$B/stride_lcmtypes.jar" \
+  lcm.spy.Spy >"$OUT/spy_replay.out" 2>&1 &
+spy=$!; pids+=($spy)
+for _ in $(seq 300); do grep -q 'Found [0-9]* LCM types' "$OUT/spy_replay.out" && break; sleep 0.1; done
+grep -q 'Found [0-9]* LCM types' "$OUT/spy_replay.out" || fail "lcm-spy never reported its types"
+ip netns exec "$ns" lcm-logplayer "$OUT/walkctl.lcmlog" >"$OUT/logplayer.out" 2>&1 &
+player=$!; pids+=($player)
+sleep 4
+import -display ":$d" -window root "$OUT/spy_replay.png" 2>>"$OUT/xvfb.out" || fail "screenshot failed"
+mean=$(convert "$OUT/spy_replay.png" -colorspace Gray -format '%[fx:mean]' info: 2>/dev/null)
+awk -v m="${mean:-0}" 'BEGIN { exit !(m > 0.2) }' || fail "the screenshot is blank (mean $mean)"
+if grep -qE 'Exception|Error' "$OUT/spy_replay.out"; then
+  fail "lcm-spy printed an error: $(grep -m1 -E 'Exception|Error' "$OUT/spy_replay.out")"
+fi
+chans=$("$B/log2csv" "$OUT/walkctl.lcmlog" --list 2>/dev/null | awk '{ print $1 }' | sort | tr '\n' ' ')
+case "$chans" in
+  *STRIDE_JOINTS*STRIDE_WALK*) ;;
+  *) fail "the walkctl log lacks its channels: $chans" ;;
+esac
+echo "lcm-spy: replayed $chans; screenshot $OUT/spy_replay.png"
+echo "PASS: $name"

@@ -1,6 +1,6 @@
 # Pictures from a SIL log's CSV files (plot_log.sh sets csv, out, walk, truth, joints).
 set datafile separator ","
-set terminal pngcairo size 1200,900 font ",10"
+set terminal pngcairo size 1200,900 font ",10" noenhanced
 W = csv."/STRIDE_WALK.csv"
 T = csv."/STRIDE_SIM_TRUTH.csv"
 J = csv."/STRIDE_JOINTS.csv"

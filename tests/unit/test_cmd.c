@@ -240,8 +240,8 @@ START_TEST(ten_thousand_hostile_commands)
     cmd_validator_init(&v, &lim, 0.0);
     cmd_t out;
     cmd_verdict_t vd;
-    /* Accept five good commands at t = 1 s: seq 1..5 (5 = 1, 2, 3 then a gap to 5... keep it
-     * simple: 1..4 and 100), which empties the bucket. */
+    /* Accept five good commands at t = 1 s (seq 1..4, then a gap to 100), which empties the
+     * bucket. */
     int64_t seqs[5] = {1, 2, 3, 4, 100};
     for (int i = 0; i < 5; i++) {
         cmd_t c = steps_cmd(seqs[i], 0.1, 0.0, 0.0);

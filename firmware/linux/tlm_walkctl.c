@@ -3,11 +3,31 @@
 
 #include <errno.h>
 #include <math.h>
-#include <stdio.h>
 #include <string.h>
 
 #include "kin.h"
 #include "robot.h"
+
+/* Text without the printf family (the loop calls these): append s, keep the NUL. */
+static void put_str(char *buf, size_t cap, size_t *n, const char *s)
+{
+    while (*s != '\0' && *n + 1u < cap)
+        buf[(*n)++] = *s++;
+    buf[*n] = '\0';
+}
+
+static void put_uint(char *buf, size_t cap, size_t *n, unsigned v)
+{
+    char d[12];
+    int k = 0;
+    do {
+        d[k++] = (char)('0' + v % 10u);
+        v /= 10u;
+    } while (v != 0u && k < 11);
+    while (k > 0 && *n + 1u < cap)
+        buf[(*n)++] = d[--k];
+    buf[*n] = '\0';
+}
 
 void tlm_walkctl_init(tlm_walkctl_t *w)
 {
@@ -322,11 +342,17 @@ unsigned tlm_walkctl_tick(tlm_t *t, tlm_walkctl_t *w, const ctrl_t *c, uint64_t 
 void tlm_walkctl_mode_event(tlm_t *t, const ctrl_t *c, uint64_t k, double t_s, ctrl_mode_t from)
 {
     char text[TLM_TEXT_MAX];
-    snprintf(text, sizeof text, "mode %s -> %s", ctrl_mode_name(from), ctrl_mode_name(c->mode));
+    size_t n = 0;
+    put_str(text, sizeof text, &n, "mode ");
+    put_str(text, sizeof text, &n, ctrl_mode_name(from));
+    put_str(text, sizeof text, &n, " -> ");
+    put_str(text, sizeof text, &n, ctrl_mode_name(c->mode));
     (void)tlm_put_event(t, TLM_CH_EVENT, (int64_t)k, t_s, STRIDE_EVENT_SEV_INFO,
                         STRIDE_EVENT_EV_MODE, -1, -1, (double)c->mode, text);
     if (c->mode == CTRL_MODE_DAMPING && c->fault != CTRL_FAULT_NONE) {
-        snprintf(text, sizeof text, "damping: %s", ctrl_fault_name(c->fault));
+        n = 0;
+        put_str(text, sizeof text, &n, "damping: ");
+        put_str(text, sizeof text, &n, ctrl_fault_name(c->fault));
         (void)tlm_put_event(t, TLM_CH_EVENT, (int64_t)k, t_s, STRIDE_EVENT_SEV_FAULT,
                             STRIDE_EVENT_EV_DAMPING, (int8_t)c->fault_joint, (int8_t)c->fault_bus,
                             fin(c->fault_value), text);
@@ -360,15 +386,21 @@ unsigned tlm_walkctl_commands(tlm_t *t, tlm_walkctl_t *w, ctrl_t *c, uint64_t k,
             break;
         }
         char text[TLM_TEXT_MAX];
+        size_t len = 0;
+        put_str(text, sizeof text, &len, what);
         if (err == 0) {
             w->cmd_applied++;
-            snprintf(text, sizeof text, "%s applied", what);
+            put_str(text, sizeof text, &len, " applied");
         } else {
             w->cmd_refused++;
-            snprintf(text, sizeof text, "%s refused: %s (%u queued)",
-                     what, err == -EAGAIN ? "walk not started" : err == -EPERM ? "not accepting steps"
-                     : err == -ESHUTDOWN ? "shutting down" : err == -ENOSPC ? "step queue full"
-                     : err == -EPIPE ? "stopping" : "refused", (unsigned)queued);
+            put_str(text, sizeof text, &len, " refused: ");
+            put_str(text, sizeof text, &len,
+                    err == -EAGAIN ? "walk not started" : err == -EPERM ? "not accepting steps"
+                    : err == -ESHUTDOWN ? "shutting down" : err == -ENOSPC ? "step queue full"
+                    : err == -EPIPE ? "stopping" : "refused");
+            put_str(text, sizeof text, &len, " (");
+            put_uint(text, sizeof text, &len, (unsigned)queued);
+            put_str(text, sizeof text, &len, " queued)");
         }
         (void)tlm_put_event(t, TLM_CH_EVENT, (int64_t)k, t_s,
                             err == 0 ? STRIDE_EVENT_SEV_INFO : STRIDE_EVENT_SEV_WARN,

@@ -16,12 +16,33 @@
 #include "tlm.h"
 #include "tlm_ring.h"
 
-/* ---- counting allocations: the allocator calls glibc's own, and counts per thread ---------- */
+/* ---- counting allocations per thread --------------------------------------------------------
+ * Normally the test program's own malloc family (calling glibc's) counts; under AddressSanitizer
+ * (which owns malloc) the sanitizer's allocation hook counts instead. */
+static __thread volatile unsigned long n_alloc; /* volatile: the compiler assumes malloc touches no globals */
+#if defined(__SANITIZE_ADDRESS__)
+/* from the sanitizer runtime (GCC does not install its header) */
+int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void *, size_t),
+                                              void (*free_hook)(const volatile void *));
+static void on_malloc(const volatile void *p, size_t n)
+{
+    (void)p;
+    (void)n;
+    n_alloc++;
+}
+static void on_free(const volatile void *p)
+{
+    (void)p;
+}
+__attribute__((constructor)) static void install_hooks(void)
+{
+    __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+}
+#else
 extern void *__libc_malloc(size_t n);
 extern void *__libc_calloc(size_t n, size_t m);
 extern void *__libc_realloc(void *p, size_t n);
 extern void __libc_free(void *p);
-static __thread unsigned long n_alloc;
 void *malloc(size_t n)
 {
     n_alloc++;
@@ -41,6 +62,7 @@ void free(void *p)
 {
     __libc_free(p);
 }
+#endif
 
 static void sleep_us(long us)
 {
@@ -241,7 +263,7 @@ START_TEST(put_path_does_not_allocate_and_counts_drops)
     fill_joints(&js, 1);
     /* the counter sees allocations (else the check below would prove nothing) */
     unsigned long before = n_alloc;
-    void *probe = malloc(16);
+    void *volatile probe = malloc(16);
     ck_assert_uint_eq(n_alloc, before + 1u);
     free(probe);
     before = n_alloc;
@@ -374,8 +396,12 @@ START_TEST(publish_and_commands_end_to_end)
     ck_assert_int_eq(tlm_open(&tlm, &cfg), 0);
     lcm_t *lcm = tlm_lcm(&tlm);
     last_tick = -1;
-    stride_joint_state_subscribe(lcm, "STRIDE_JOINTS", on_joints, NULL);
-    stride_command_status_subscribe(lcm, "STRIDE_CMD_STATUS", on_status, NULL);
+    stride_joint_state_subscription_t *sub_j =
+        stride_joint_state_subscribe(lcm, "STRIDE_JOINTS", on_joints, NULL);
+    stride_command_status_subscription_t *sub_s =
+        stride_command_status_subscribe(lcm, "STRIDE_CMD_STATUS", on_status, NULL);
+    ck_assert_ptr_nonnull(sub_j);
+    ck_assert_ptr_nonnull(sub_s);
     ck_assert_int_eq(tlm_start(&tlm), 0);
     ck_assert_int_eq(tlm_start(&tlm), -EINVAL);
 
@@ -444,6 +470,8 @@ START_TEST(publish_and_commands_end_to_end)
     ck_assert_uint_eq(s.dropped, 0);
     ck_assert_uint_eq(s.publish_errors, 0);
     ck_assert_uint_ge(s.published, 300 + 6);
+    stride_joint_state_unsubscribe(lcm, sub_j);
+    stride_command_status_unsubscribe(lcm, sub_s);
     tlm_close(&tlm);
     tlm_close(&tlm); /* twice is harmless */
 }

@@ -115,6 +115,25 @@ else
     fail "without privileges" "$(head -3 "$tmp/out")"
 fi
 
+# ---- no allocation in the loop: the heap use of a 4.5 s run and a 10.6 s run is the same --------
+if command -v valgrind >/dev/null; then
+  allocs() {
+    valgrind --tool=memcheck --error-exitcode=99 "$W" --loopback --scenario "$1" --prio 0 --quiet \
+      >"$tmp/vg-$1" 2>&1
+    echo "$? $(sed -n 's/.*total heap usage: \([0-9,]*\) allocs.*/\1/p' "$tmp/vg-$1")"
+  }
+  read -r rc1 a1 < <(allocs stand)
+  read -r rc2 a2 < <(allocs straight)
+  if [ "$rc1" = 0 ] && [ "$rc2" = 0 ] && [ -n "$a1" ] && [ "$a1" = "$a2" ]; then
+    t1=$(sed -n 's/^walkctl: \([0-9]*\) ticks.*/\1/p' "$tmp/vg-stand"); t2=$(sed -n 's/^walkctl: \([0-9]*\) ticks.*/\1/p' "$tmp/vg-straight")
+    pass "no allocation in the loop: $a1 heap allocations for $t1 ticks and for $t2 (valgrind, 0 errors)"
+  else
+    fail "allocation in the loop" "stand: exit $rc1, $a1 allocs; straight: exit $rc2, $a2 allocs"
+  fi
+else
+  fail "allocation in the loop" "valgrind not installed (make deps)"
+fi
+
 # ---- the aarch64 build, under qemu-aarch64 ------------------------------------------------------
 A=$BUILDDIR/aarch64/walkctl
 if [ -x "$A" ]; then

@@ -7,6 +7,7 @@
 #include <poll.h>
 #include <sched.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -48,6 +49,50 @@ void tlm_default_config(tlm_config_t *c, double loop_rate_hz)
     c->rate_hz[TLM_CH_SIM_TIMING] = 10.0;
     c->rate_hz[TLM_CH_SIM_EVENT] = loop_rate_hz;
     c->commands = 0;
+}
+
+static int name_is(const char *a, size_t n, const char *b)
+{
+    for (size_t i = 0; i < n; i++) {
+        char x = a[i], y = b[i];
+        if (x >= 'a' && x <= 'z')
+            x = (char)(x - 'a' + 'A');
+        if (y == '\0' || x != y)
+            return 0;
+    }
+    return b[n] == '\0';
+}
+
+int tlm_config_rates(tlm_config_t *c, const char *spec)
+{
+    if (c == NULL)
+        return -EINVAL;
+    if (spec == NULL)
+        return 0;
+    double rate[TLM_CH_COUNT];
+    memcpy(rate, c->rate_hz, sizeof rate);
+    const char *p = spec;
+    while (*p != '\0') {
+        const char *eq = strchr(p, '=');
+        if (eq == NULL || eq == p)
+            return -EINVAL;
+        size_t n = (size_t)(eq - p);
+        int ch = -1;
+        for (unsigned i = 0; i < TLM_CH_COUNT; i++)
+            if (name_is(p, n, channel_names[i]) || name_is(p, n, channel_names[i] + 7))
+                ch = (int)i;
+        if (ch < 0)
+            return -EINVAL;
+        char *end;
+        errno = 0;
+        double hz = strtod(eq + 1, &end);
+        if (errno != 0 || end == eq + 1 || !isfinite(hz) || hz < 0.0 || (*end != ',' && *end != '\0'))
+            return -EINVAL;
+        rate[ch] = hz;
+        p = *end == ',' ? end + 1 : end;
+    }
+    memcpy(c->rate_hz, rate, sizeof rate);
+    return 0;
 }
 
 /* Encoders with one signature, so the put path is one function. */

@@ -110,6 +110,12 @@ typedef struct {
  * With commands on, fill cmd_limits (cmd_limits_from_gait() with the gait in use). */
 void tlm_default_config(tlm_config_t *c, double loop_rate_hz);
 
+/* Per-channel rates from a spec "NAME=HZ,NAME=HZ,..." where NAME is a channel's LCM name
+ * (STRIDE_JOINTS) or the same without the STRIDE_ prefix (JOINTS, case-insensitive), HZ a
+ * number >= 0 (0 switches the channel off; at or above the loop rate: every tick). NULL or ""
+ * changes nothing. -EINVAL for an unknown name or a bad number; *c is then unchanged. */
+int tlm_config_rates(tlm_config_t *c, const char *spec);
+
 /* Connect to LCM and set everything up. Not RT-safe. -EINVAL bad config (rate not finite or
  * <= 0, bad command limits), -EIO lcm_create() failed (the URL or the network: LCM's udpm needs a
  * multicast route, see lcmtypes/README-lcm.md). */

@@ -318,6 +318,37 @@ START_TEST(put_path_does_not_allocate_and_counts_drops)
 }
 END_TEST
 
+START_TEST(rates_from_a_spec)
+{
+    tlm_config_t c, before;
+    tlm_default_config(&c, 1000.0);
+    ck_assert_int_eq(tlm_config_rates(&c, "joints=100,STRIDE_WALK=25,Timing=0"), 0);
+    ck_assert_double_eq_tol(c.rate_hz[TLM_CH_JOINTS], 100.0, 1e-12);
+    ck_assert_double_eq_tol(c.rate_hz[TLM_CH_WALK], 25.0, 1e-12);
+    ck_assert_double_eq_tol(c.rate_hz[TLM_CH_TIMING], 0.0, 1e-12);
+    ck_assert_double_eq_tol(c.rate_hz[TLM_CH_CAN], 10.0, 1e-12);
+    before = c;
+    const char *bad[] = {"JOINT=5", "JOINTS", "=5", "JOINTS=-1", "JOINTS=nan", "JOINTS=5x",
+                         "JOINTS=5,,WALK=1", "WALK=1,BOGUS=2", "JOINTS=inf", "STRIDE_=1"};
+    for (unsigned i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        ck_assert_msg(tlm_config_rates(&c, bad[i]) == -EINVAL, "accepted '%s'", bad[i]);
+        ck_assert_int_eq(memcmp(&c, &before, sizeof c), 0);
+    }
+    ck_assert_int_eq(tlm_config_rates(&c, NULL), 0);
+    ck_assert_int_eq(tlm_config_rates(&c, ""), 0);
+    ck_assert_int_eq(memcmp(&c, &before, sizeof c), 0);
+    /* the rates take effect: joints every 10th tick, walk every 40th, timing off */
+    c.url = "memq://";
+    ck_assert_int_eq(tlm_open(&tlm, &c), 0);
+    ck_assert_int_eq(tlm_due(&tlm, TLM_CH_JOINTS, 20), 1);
+    ck_assert_int_eq(tlm_due(&tlm, TLM_CH_JOINTS, 21), 0);
+    ck_assert_int_eq(tlm_due(&tlm, TLM_CH_WALK, 80), 1);
+    ck_assert_int_eq(tlm_due(&tlm, TLM_CH_WALK, 60), 0);
+    ck_assert_int_eq(tlm_due(&tlm, TLM_CH_TIMING, 0), 0);
+    tlm_close(&tlm);
+}
+END_TEST
+
 /* What the test's own subscriptions saw (handlers run in tlm's subscriber thread). */
 static pthread_mutex_t seen_mu = PTHREAD_MUTEX_INITIALIZER;
 static int n_joints, joints_bad;
@@ -489,6 +520,7 @@ static Suite *tlm_suite(void)
     tc = tcase_create("publisher");
     tcase_set_timeout(tc, 30);
     tcase_add_test(tc, put_path_does_not_allocate_and_counts_drops);
+    tcase_add_test(tc, rates_from_a_spec);
     tcase_add_test(tc, publish_and_commands_end_to_end);
     suite_add_tcase(s, tc);
     return s;

@@ -627,6 +627,8 @@ static int write_results(const char *path)
     fprintf(f, "  \"damping_reason\": ");
     json_str(f, why);
     fprintf(f, ",\n  \"stop_signal\": %d,\n  \"sync_lost\": %s,\n", W.stop_signal, W.sync_lost ? "true" : "false");
+    if (W.opt.loopback)
+        fprintf(f, "  \"loopback_drives_in_motor_mode\": %u,\n", fakedrv_in_motor_mode(&W.drv));
     fprintf(f, "  \"modes\": [");
     for (i = 0; i < W.n_modes; i++)
         fprintf(f, "%s{\"t_s\": %.6f, \"mode\": \"%s\"}", i ? ", " : "", W.modes[i].t_s,

@@ -78,8 +78,9 @@ wait "$pid"
 rc=$?
 modes=$(grep -o '"mode": "[a-z]*"' "$tmp/term.json" | tr '\n' ' ')
 if [ "$rc" -eq 0 ] && [ "$(json mode_final "$tmp/term.json")" = done ] &&
+   [ "$(json loopback_drives_in_motor_mode "$tmp/term.json")" = 0 ] &&
    grep -q 'signal 15' "$tmp/term.json" && echo "$modes" | grep -q '"damping" "mode": "exit" "mode": "done"'; then
-  pass "SIGTERM while walking goes through damping and exit motor mode ($modes)"
+  pass "SIGTERM while walking goes through damping and exit motor mode, no drive left in motor mode ($modes)"
 else
   fail "SIGTERM" "exit $rc, modes $modes, reason $(json damping_reason "$tmp/term.json")"
 fi

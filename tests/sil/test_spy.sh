@@ -118,3 +118,31 @@ case "$chans" in
 esac
 echo "lcm-spy: replayed $chans; screenshot $OUT/spy_replay.png"
 echo "PASS: $name"
+
+# 3. a SIL run's log, when tests/sil/test_lcm_sil.sh has left one (walkctl and walksim over vcan,
+#    walksim's ground truth among the channels): replayed into a fresh lcm-spy.
+#    Screenshot: $OUT/spy_sil.png. Without that log this part does not run and counts nothing.
+sil_log=$B/test-results/lcm-sil/run.lcmlog
+if [ -s "$sil_log" ]; then
+  name="lcm-spy decodes a replayed SIL log"
+  kill "$spy" "$player" 2>/dev/null; wait "$spy" "$player" 2>/dev/null
+  DISPLAY=":$d" ip netns exec "$ns" java -Djava.net.preferIPv4Stack=true \
+    -cp "/usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$B/stride_lcmtypes.jar" \
+    lcm.spy.Spy >"$OUT/spy_sil.out" 2>&1 &
+  spy=$!; pids+=($spy)
+  for _ in $(seq 300); do grep -q 'Found [0-9]* LCM types' "$OUT/spy_sil.out" && break; sleep 0.1; done
+  grep -q 'Found [0-9]* LCM types' "$OUT/spy_sil.out" || fail "lcm-spy never reported its types"
+  ip netns exec "$ns" lcm-logplayer "$sil_log" >"$OUT/logplayer_sil.out" 2>&1 &
+  player=$!; pids+=($player)
+  sleep 5
+  import -display ":$d" -window root "$OUT/spy_sil.png" 2>>"$OUT/xvfb.out" || fail "screenshot failed"
+  mean=$(convert "$OUT/spy_sil.png" -colorspace Gray -format '%[fx:mean]' info: 2>/dev/null)
+  awk -v m="${mean:-0}" 'BEGIN { exit !(m > 0.2) }' || fail "the screenshot is blank (mean $mean)"
+  if grep -qE 'Exception|Error' "$OUT/spy_sil.out"; then
+    fail "lcm-spy printed an error: $(grep -m1 -E 'Exception|Error' "$OUT/spy_sil.out")"
+  fi
+  "$B/log2csv" "$sil_log" --list 2>/dev/null | grep -q '^STRIDE_SIM_TRUTH sim_truth ' ||
+    fail "the SIL log has no STRIDE_SIM_TRUTH"
+  echo "lcm-spy: replayed $sil_log; screenshot $OUT/spy_sil.png"
+  echo "PASS: $name"
+fi

@@ -71,6 +71,7 @@ static struct {
     /* measurements */
     rt_hist_t lat, compute, sync_wait;
     uint64_t overruns;
+    uint64_t skipped_ticks; /* monotonic clock: periods skipped after a late wake-up */
     uint64_t missed_sync;
     uint64_t early_sync;    /* SYNCs queued before our first tick (skipped, not missed) */
     uint64_t rx_overflow;   /* frames left for the next tick: more than STRIDE_MAX_RX_PER_TICK */
@@ -419,6 +420,14 @@ static void loop_monotonic(void)
         if (end > t_next + period_ns) W.overruns++;
         k++;
         t_next += period_ns;
+        if (end > t_next + period_ns) {
+            /* Woken or finished so late that whole periods have gone by: skip them rather than
+             * send a burst of catch-up ticks onto the buses. Controller time stays wall time. */
+            int64_t missed = (end - t_next) / period_ns;
+            t_next += missed * period_ns;
+            k += (uint64_t)missed;
+            W.skipped_ticks += (uint64_t)missed;
+        }
     }
 }
 
@@ -576,7 +585,8 @@ static void print_summary(FILE *out)
             (unsigned long long)n->tx_frames, (unsigned long long)n->tx_clamped,
             (unsigned long long)n->tau_saturated, (unsigned long long)n->stale_joint_ticks,
             (unsigned long long)n->exit_unconfirmed);
-    fprintf(out, "walkctl: overruns %llu, missed SYNC %llu, rx overflow %llu", (unsigned long long)W.overruns,
+    fprintf(out, "walkctl: overruns %llu, skipped ticks %llu, missed SYNC %llu, rx overflow %llu",
+            (unsigned long long)W.overruns, (unsigned long long)W.skipped_ticks,
             (unsigned long long)W.missed_sync, (unsigned long long)W.rx_overflow);
     for (b = 0; b < W.n_bus; b++)
         if (W.tx_failed[b] || W.rx_failed[b])
@@ -637,7 +647,7 @@ static int write_results(const char *path)
             "\"rx_imu\": %llu, \"rx_sync\": %llu, \"rx_garbage\": %llu, \"rx_err_frames\": %llu, "
             "\"rx_nonfinite\": %llu, \"tx_frames\": %llu, \"tx_clamped\": %llu, \"tau_saturated\": %llu, "
             "\"kin_clamped\": %llu, \"rate_clamped\": %llu, \"stale_joint_ticks\": %llu, "
-            "\"exit_unconfirmed\": %llu, \"overruns\": %llu, \"missed_sync\": %llu, \"early_sync\": %llu, \"rx_overflow\": %llu},\n",
+            "\"exit_unconfirmed\": %llu, \"overruns\": %llu, \"skipped_ticks\": %llu, \"missed_sync\": %llu, \"early_sync\": %llu, \"rx_overflow\": %llu},\n",
             (unsigned long long)n->ticks, (unsigned long long)n->rx_frames,
             (unsigned long long)n->rx_replies, (unsigned long long)n->rx_imu,
             (unsigned long long)n->rx_sync, (unsigned long long)n->rx_garbage,
@@ -646,7 +656,7 @@ static int write_results(const char *path)
             (unsigned long long)n->tau_saturated, (unsigned long long)n->kin_clamped,
             (unsigned long long)n->rate_clamped, (unsigned long long)n->stale_joint_ticks,
             (unsigned long long)n->exit_unconfirmed, (unsigned long long)W.overruns,
-            (unsigned long long)W.missed_sync, (unsigned long long)W.early_sync,
+            (unsigned long long)W.skipped_ticks, (unsigned long long)W.missed_sync, (unsigned long long)W.early_sync,
             (unsigned long long)W.rx_overflow);
     fprintf(f, "  \"buses\": [");
     for (b = 0; b < W.n_bus; b++) {

@@ -50,7 +50,6 @@ printf '  %-44s %8s\n' "joint rates (kin_rates_fd)" "$(per_tick kin_rates_fd)"
 printf '  %-44s %8s\n' "PD, 12 joints (pd_torque)" "$(per_tick pd_torque)"
 printf '  %-44s %8s\n' "encode, 12 commands (servo_encode_cmd)" "$(per_tick servo_encode_cmd)"
 printf '  %-44s %8s\n' "decode, 12 replies (servo_decode_reply)" "$(per_tick servo_decode_reply)"
-printf '  %-44s %8s\n' "IMU id check (imu_decode)" "$(per_tick imu_decode)"
 echo "  (aim: under 20000 instructions per tick)"
 
 echo

@@ -45,6 +45,18 @@ for args in "--bogus" "--loopback --rate abc" "--loopback --rate 0" "--loopback 
 done
 [ "$bad" = 0 ] && pass "every bad command line gives one line on stderr and exit status 2"
 
+# a step file with a bad line: the error names the line, nothing runs
+printf '0.1 0 0\n0.1 0 0\n0.1 zero 0\n' >"$tmp/bad.steps"
+printf '0.1 0 0\n9.0 0 0\n' >"$tmp/far.steps"
+"$W" --loopback --steps "$tmp/bad.steps" >"$tmp/out" 2>"$tmp/err"; rc1=$?
+"$W" --loopback --steps "$tmp/far.steps" >"$tmp/out" 2>"$tmp/err2"; rc2=$?
+if [ "$rc1" -eq 2 ] && grep -q 'line 3' "$tmp/err" && [ "$rc2" -eq 2 ] && grep -q 'line 2' "$tmp/err2" &&
+   grep -q 'limits' "$tmp/err2"; then
+  pass "a bad step file is refused with its line: $(head -1 "$tmp/err"); $(head -1 "$tmp/err2")"
+else
+  fail "bad step file" "exit $rc1/$rc2: $(head -1 "$tmp/err") / $(head -1 "$tmp/err2")"
+fi
+
 # ---- a whole scenario ---------------------------------------------------------------------
 "$W" --loopback --scenario straight --prio 0 --quiet --results "$tmp/straight.json" >"$tmp/out" 2>&1
 rc=$?

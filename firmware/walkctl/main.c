@@ -702,6 +702,7 @@ static int telemetry_open(void)
     tlm_default_config(&tc, W.opt.rate_hz);
     tc.url = W.opt.lcm_url;
     tc.commands = W.opt.commands;
+    (void)tlm_config_rates(&tc, W.opt.lcm_rates); /* checked when the options were parsed */
     /* Commands: the scenario's gait limits, at most 20 a second (bursts of 5). */
     if (W.opt.commands && cmd_limits_from_gait(&W.scn.gait, 20.0, 5.0, &tc.cmd_limits) != 0) {
         fprintf(stderr, "walkctl: the scenario's gait limits are not usable for commands\n");

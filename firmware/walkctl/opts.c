@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "tlm.h"
 #include "walkctl.h"
 
 /* ---- options ----------------------------------------------------------------------------- */
@@ -34,6 +35,8 @@ void walkctl_usage(FILE *out)
 "  --duration S        ask for the orderly stop after S seconds of controller time\n"
 "  --sync-timeout MS   sync clock: give up after MS without a SYNC (default 5000)\n"
 "  --lcm URL           LCM telemetry URL\n"
+"  --lcm-rate LIST     telemetry rates per channel, e.g. JOINTS=100,WALK=50 (0 = off; default:\n"
+"                      joints every tick, walk 100 Hz, timing and CAN 10 Hz)\n"
 "  --commands          accept walk commands over LCM (steps keep coming until a stop)\n"
 "  --quiet             print only warnings and the summary\n"
 "  --help              this text\n");
@@ -90,7 +93,7 @@ static int parse_can_list(const char *s, walkctl_opts_t *o)
 int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
 {
     enum { O_CAN = 256, O_LOOPBACK, O_CLOCK, O_SCENARIO, O_STEPS, O_RESULTS, O_RATE, O_BITRATE,
-           O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_GRAVITY_FF, O_NO_IMU, O_DURATION, O_SYNC_TIMEOUT, O_LCM,
+           O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_GRAVITY_FF, O_NO_IMU, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
            O_COMMANDS, O_QUIET, O_HELP };
     static const struct option longopts[] = {
         { "can", required_argument, NULL, O_CAN },
@@ -111,6 +114,7 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
         { "duration", required_argument, NULL, O_DURATION },
         { "sync-timeout", required_argument, NULL, O_SYNC_TIMEOUT },
         { "lcm", required_argument, NULL, O_LCM },
+        { "lcm-rate", required_argument, NULL, O_LCM_RATE },
         { "commands", no_argument, NULL, O_COMMANDS },
         { "quiet", no_argument, NULL, O_QUIET },
         { "help", no_argument, NULL, O_HELP },
@@ -177,6 +181,14 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
             o->sync_timeout_ms = (int)l;
             break;
         case O_LCM: o->lcm_url = optarg; break;
+        case O_LCM_RATE: {
+            tlm_config_t probe;
+            tlm_default_config(&probe, 1000.0);
+            if (tlm_config_rates(&probe, optarg) != 0)
+                return bad_option("--lcm-rate wants NAME=HZ,... with channels JOINTS, WALK, TIMING, CAN, EVENT, CMD_STATUS", optarg);
+            o->lcm_rates = optarg;
+            break;
+        }
         case O_COMMANDS: o->commands = 1; break;
         case O_QUIET: o->quiet = 1; break;
         case O_HELP: o->help = 1; return 0;

@@ -26,6 +26,7 @@ typedef struct {
     double duration_s;       /* 0: run the scenario to its end */
     int sync_timeout_ms;
     const char *lcm_url;     /* NULL: no telemetry */
+    const char *lcm_rates;   /* NULL: default channel rates; else "NAME=HZ,..." (tlm.h) */
     int commands;
     int quiet;
     int help;

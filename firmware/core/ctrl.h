@@ -24,9 +24,11 @@
  * In every mode from ENABLE to EXIT the tick writes exactly one frame per drive, in joint order
  * (the lockstep contract: the simulator waits for every drive's frame).
  *
- * Safety (checked in STAND, WALK and STOP; the first one latches DAMPING and is kept as the
- * fault with the joint/bus and a value): a joint's reply missing stale_ticks ticks in a row
- * (default 3), an error frame reporting bus-off (HAL_CAN_ERR_BUSOFF) or ctrl_note_bus_off(), a
+ * Safety (checked in STAND, WALK and STOP, bus-off in ENABLE too; the first one latches DAMPING
+ * and is kept as the fault with the joint/bus and a value): a joint's reply missing stale_ticks
+ * ticks in a row (default 3: the drive answers tick k's frame before tick k + 1, so damping
+ * comes at most 3 ticks after the first missing reply), an error frame reporting bus-off
+ * (HAL_CAN_ERR_BUSOFF) or ctrl_note_bus_off(), a
  * measured joint past its limit by more than limit_margin_rad, the torso tilt (from the IMU
  * orientation frame, when use_imu) past the robot table's tilt_limit_rad, a pattern or
  * kinematics error (non-finite or unreachable). A fault is never cleared.

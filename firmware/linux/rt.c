@@ -46,17 +46,19 @@ void rt_report(FILE *out, const rt_config_t *cfg, const rt_status_t *st)
                 cfg->prio, strerror(st->fifo_err));
 }
 
-/* Keep the compiler from optimising the touched array away. */
+/* Read after the recursive call, so that the call is not a tail call (a tail call would reuse
+ * one frame and touch only its 16 KiB). */
 static volatile unsigned char rt_sink;
 
 void rt_prefault_stack(size_t bytes)
 {
     enum { CHUNK = 16384 };
-    unsigned char buf[CHUNK];
+    volatile unsigned char buf[CHUNK];
     size_t i;
-    for (i = 0; i < sizeof buf; i += 4096u) buf[i] = (unsigned char)i;
-    rt_sink = buf[(size_t)rt_sink % sizeof buf];
+    buf[0] = 1u;
+    for (i = 4096u; i < sizeof buf; i += 4096u) buf[i] = (unsigned char)i;
     if (bytes > CHUNK) rt_prefault_stack(bytes - CHUNK);
+    rt_sink = buf[0];
 }
 
 int64_t rt_now_ns(void)

@@ -13,8 +13,10 @@
  * with firmware/core/cmd.h at the controller time the loop last stored with tlm_set_time(),
  * answers every command on STRIDE_CMD_STATUS (published from that thread), and passes
  * accepted ones to the loop through a second SPSC ring (tlm_cmd_poll()). Over udpm the
- * subscriber has its own LCM instance with a 2 MB receive buffer, so our own telemetry on the
- * same multicast group cannot crowd commands out of its socket when the machine is busy.
+ * subscriber has its own LCM instance with a 2 MB receive buffer (a socket on the multicast
+ * group also receives our own 1 kHz telemetry; with the default 208 kB a busy machine lost a
+ * third of a command burst, with 2 MB none in tests/sil/test_lcm_commands.sh). A command the
+ * loop has no room for (command ring full) is refused as rate limited.
  * LCM is UDP: a command can still be lost; a sender that gets no answer resends with a new
  * sequence number.
  *

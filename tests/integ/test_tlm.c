@@ -481,6 +481,42 @@ START_TEST(publish_and_commands_end_to_end)
     ck_assert_str_eq(statuses[1].reason_text, cmd_reason_str(CMD_R_NONFINITE));
     pthread_mutex_unlock(&seen_mu);
 
+    /* 200 more malformed messages: random bytes, and real commands cut short or padded (the
+     * fingerprint is right, the length is not): each answered as malformed, none reaches the
+     * loop */
+    uint8_t buf[512], good[512];
+    stride_command gc;
+    memset(&gc, 0, sizeof gc);
+    gc.seq = 99;
+    gc.kind = 1;
+    gc.n_steps = 1;
+    int glen = stride_command_encode(good, 0, (int)sizeof good, &gc);
+    ck_assert_int_gt(glen, 16);
+    uint32_t x = 12345u;
+    for (int i = 0; i < 200; i++) {
+        x = x * 1103515245u + 12345u;
+        unsigned len;
+        if (i % 3 == 0) { /* random */
+            len = 1u + (x >> 8) % 300u;
+            for (unsigned k = 0; k < len; k++) {
+                x = x * 1103515245u + 12345u;
+                buf[k] = (uint8_t)(x >> 16);
+            }
+        } else if (i % 3 == 1) { /* cut short */
+            len = 8u + (x >> 8) % (unsigned)(glen - 8);
+            memcpy(buf, good, len);
+        } else { /* padded */
+            len = (unsigned)glen + 1u + (x >> 8) % 64u;
+            memcpy(buf, good, (size_t)glen);
+            memset(buf + glen, 0xAB, len - (unsigned)glen);
+        }
+        ck_assert_int_eq(lcm_publish(lcm, TLM_CMD_CHANNEL, buf, len), 0);
+    }
+    ck_assert_int_eq(wait_for(&n_status, 206), 206);
+    pthread_mutex_lock(&seen_mu);
+    ck_assert_int_eq(n_status, 206);
+    pthread_mutex_unlock(&seen_mu);
+
     /* exactly the two accepted commands reach the loop, in order */
     ck_assert_int_eq(tlm_cmd_poll(&tlm, &got), 1);
     ck_assert_int_eq(got.seq, 1);
@@ -495,12 +531,14 @@ START_TEST(publish_and_commands_end_to_end)
 
     tlm_stats_t s;
     tlm_get_stats(&tlm, &s);
-    ck_assert_uint_eq(s.cmd_received, 6);
+    ck_assert_uint_eq(s.cmd_received, 206);
     ck_assert_uint_eq(s.cmd_accepted, 2);
-    ck_assert_uint_eq(s.cmd_rejected, 4);
+    ck_assert_uint_eq(s.cmd_rejected, 204);
+    ck_assert_uint_eq(tlm.validator.n_by_reason[CMD_R_MALFORMED], 201);
+    ck_assert_int_eq(tlm.validator.last_seq, 7);
     ck_assert_uint_eq(s.dropped, 0);
     ck_assert_uint_eq(s.publish_errors, 0);
-    ck_assert_uint_ge(s.published, 300 + 6);
+    ck_assert_uint_ge(s.published, 300 + 206);
     stride_joint_state_unsubscribe(lcm, sub_j);
     stride_command_status_unsubscribe(lcm, sub_s);
     tlm_close(&tlm);

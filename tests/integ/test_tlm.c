@@ -17,10 +17,10 @@
 #include "tlm_ring.h"
 
 /* ---- counting allocations per thread --------------------------------------------------------
- * Normally the test program's own malloc family (calling glibc's) counts; under AddressSanitizer
- * (which owns malloc) the sanitizer's allocation hook counts instead. */
+ * Normally the test program's own malloc family (calling glibc's) counts; under Address- or
+ * ThreadSanitizer (which owns malloc) the sanitizer's allocation hook counts instead. */
 static __thread volatile unsigned long n_alloc; /* volatile: the compiler assumes malloc touches no globals */
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 /* from the sanitizer runtime (GCC does not install its header) */
 int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void *, size_t),
                                               void (*free_hook)(const volatile void *));

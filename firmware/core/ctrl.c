@@ -33,6 +33,9 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->kd_scale = 1.0;
     cfg->drive_pd = 0;
     cfg->gravity_ff = 0;
+    cfg->dyn_ff = 1;
+    cfg->zmp_comp = 1;
+    cfg->torso_k = 5000.0;
     cfg->use_imu = 1;
     cfg->stale_ticks = 3u;
     cfg->limit_margin_rad = 0.05;
@@ -51,7 +54,8 @@ static int config_ok(const ctrl_config_t *cfg)
     return fin(cfg->period_s) && cfg->period_s > 0.0 && fin(cfg->kp_scale) &&
            cfg->kp_scale >= 0.0 && fin(cfg->kd_scale) && cfg->kd_scale >= 0.0 &&
            cfg->stale_ticks >= 1u && fin(cfg->limit_margin_rad) && cfg->limit_margin_rad >= 0.0 &&
-           fin(cfg->t_damp_s) && cfg->t_damp_s >= 0.0 && fin(cfg->t_exit_s) && cfg->t_exit_s > 0.0;
+           fin(cfg->t_damp_s) && cfg->t_damp_s >= 0.0 && fin(cfg->t_exit_s) && cfg->t_exit_s > 0.0 &&
+           fin(cfg->torso_k) && cfg->torso_k >= 0.0;
 }
 
 static int scenario_ok(const scenario_t *s)
@@ -74,8 +78,8 @@ static int posture_from_pattern(ctrl_t *c, const gait_sample_t *p, double q[STRI
     kin_track_solution_t sol;
     unsigned l;
     int err;
-    tgt.com_m[0] = p->com_m[0];
-    tgt.com_m[1] = p->com_m[1];
+    tgt.com_m[0] = p->com_m[0] + c->mb_off_m[0];
+    tgt.com_m[1] = p->com_m[1] + c->mb_off_m[1];
     tgt.pelvis_z_m = r->stand_pelvis_z_m;
     tgt.pelvis_rpy_rad[0] = 0.0;
     tgt.pelvis_rpy_rad[1] = 0.0;
@@ -267,6 +271,40 @@ static void stand_refs(ctrl_t *c)
 }
 
 /* References for WALK and STOP: the pattern at t. 0 or the gait's / kinematics' error. */
+/* Torso roll and pitch (rad) from the IMU orientation quaternion (ZYX angles). */
+static void torso_roll_pitch(const ctrl_t *c, double *roll, double *pitch)
+{
+    double w = c->imu_quat[0], x = c->imu_quat[1], y = c->imu_quat[2], z = c->imu_quat[3];
+    double sp = 2.0 * (w * y - z * x);
+    *roll = atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
+    *pitch = asin(sp > 1.0 ? 1.0 : (sp < -1.0 ? -1.0 : sp));
+}
+
+/* The feed-forward torques of the reference (pelvis, q) at this tick: the inverse dynamics of
+ * the reference motion, link accelerations from the reference link COMs CTRL_ID_STEP ticks
+ * apart (zero until there are enough of them). 0 or a negative errno. */
+static int dynamics_ff(ctrl_t *c, const kin_pose_t *pelvis, const double q[STRIDE_NUM_JOINTS],
+                       const gait_sample_t *p, double tau[STRIDE_NUM_JOINTS])
+{
+    invdyn_links_t pos, acc;
+    double h = (double)CTRL_ID_STEP * c->cfg.period_s;
+    unsigned i, a;
+    int err = invdyn_link_coms(c->robot, pelvis, q, &pos);
+    if (err) return err;
+    if (c->id_n >= 2u * CTRL_ID_STEP) {
+        const invdyn_links_t *p1 = &c->id_pos[(c->id_n - CTRL_ID_STEP) % CTRL_ID_HIST];
+        const invdyn_links_t *p2 = &c->id_pos[(c->id_n - 2u * CTRL_ID_STEP) % CTRL_ID_HIST];
+        for (i = 0; i < INVDYN_LINKS; i++)
+            for (a = 0; a < 3u; a++)
+                acc.v[i][a] = (pos.v[i][a] - 2.0 * p1->v[i][a] + p2->v[i][a]) / (h * h);
+    } else {
+        memset(&acc, 0, sizeof acc);
+    }
+    c->id_pos[c->id_n % CTRL_ID_HIST] = pos;
+    c->id_n++;
+    return invdyn_torques(c->robot, pelvis, q, &acc, (unsigned)p->support, p->zmp_m, tau);
+}
+
 static int walk_refs(ctrl_t *c)
 {
     gait_sample_t p;
@@ -275,30 +313,58 @@ static int walk_refs(ctrl_t *c)
     unsigned j;
     int err = gait_sample(&c->gait, c->t_s, &p);
     if (err) return err;
+    if (c->cfg.zmp_comp) {
+        /* blend the compensation in over the first 0.3 s of the walk: the stand ramp ends on
+         * the uncompensated posture */
+        double off[2], u = (c->t_s - c->scn.t_walk_s) / 0.3;
+        mbzmp_offset(&c->mb, c->t_s, off);
+        u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
+        u = u * u * (3.0 - 2.0 * u);
+        c->mb_off_m[0] = u * off[0];
+        c->mb_off_m[1] = u * off[1];
+    }
     err = posture_from_pattern(c, &p, q, &pelvis);
     if (err) return err;
     for (j = 0; j < STRIDE_NUM_JOINTS; j++)
         if (!fin(q[j])) return -EDOM;
     if (c->have_ref) {
         unsigned flags = 0u;
-        err = kin_rates_fd(c->robot, c->q_ref_rad, q, c->cfg.period_s, c->qd_ref_rad_s, &flags,
+        err = kin_rates_fd(c->robot, c->q_plan_rad, q, c->cfg.period_s, c->qd_ref_rad_s, &flags,
                            NULL);
         if (err) return err;
         if (flags & KIN_FLAG_RATE) c->cnt.rate_clamped++;
     } else {
         memset(c->qd_ref_rad_s, 0, sizeof c->qd_ref_rad_s);
     }
-    memcpy(c->q_ref_rad, q, sizeof q);
+    memcpy(c->q_plan_rad, q, sizeof q);
     memset(c->tau_ff_Nm, 0, sizeof c->tau_ff_Nm);
-    if (c->cfg.gravity_ff) {
+    if (c->cfg.dyn_ff || c->cfg.gravity_ff) {
         double g[STRIDE_NUM_JOINTS];
-        err = kin_gravity_torques(c->robot, &pelvis, q, (unsigned)p.support, p.zmp_m,
-                                  p.com_acc_mps2, g);
+        if (c->cfg.dyn_ff)
+            err = dynamics_ff(c, &pelvis, q, &p, g);
+        else
+            err = kin_gravity_torques(c->robot, &pelvis, q, (unsigned)p.support, p.zmp_m,
+                                      p.com_acc_mps2, g);
         if (err) return err;
         for (j = 0; j < STRIDE_NUM_JOINTS; j++)
             if (!fin(g[j])) return -EDOM;
         memcpy(c->tau_ff_Nm, g, sizeof g);
     }
+    if (c->cfg.torso_k > 0.0 && c->cfg.use_imu && c->imu_seen) {
+        /* the supporting hips stand the torso back up (both of them in double support): a
+         * torso rolled or pitched by theta gets torso_k theta from each supporting hip */
+        double roll, pitch;
+        unsigned l;
+        torso_roll_pitch(c, &roll, &pitch);
+        for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+            int swing = (p.support == GAIT_LEFT && l == (unsigned)ROBOT_RIGHT) ||
+                        (p.support == GAIT_RIGHT && l == (unsigned)ROBOT_LEFT);
+            if (swing) continue;
+            c->tau_ff_Nm[robot_joint_index((robot_leg_t)l, ROBOT_HIP_ROLL)] += c->cfg.torso_k * roll;
+            c->tau_ff_Nm[robot_joint_index((robot_leg_t)l, ROBOT_HIP_PITCH)] += c->cfg.torso_k * pitch;
+        }
+    }
+    memcpy(c->q_ref_rad, q, sizeof q);
     c->pelvis_ref = pelvis;
     c->have_ref = 1u;
     c->pattern = p;
@@ -486,6 +552,8 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
         if (err) return err;
         c->walk_stopped = 1u;
     }
+    err = mbzmp_init(&c->mb, robot, &c->gait, scn->t_walk_s);
+    if (err) return err;
     err = gait_sample(&c->gait, scn->t_walk_s, &p);
     if (err) return err;
     err = posture_from_pattern(c, &p, c->q_walk_rad, &c->pelvis_ref);
@@ -518,6 +586,11 @@ int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl
     for (i = 0; i < n_rx; i++) rx_frame(c, &rx[i]);
 
     advance_mode(c);
+    /* the compensation's look-ahead runs from MBZMP_AHEAD_S before the walk */
+    if (c->cfg.zmp_comp && t_s >= c->scn.t_walk_s - MBZMP_AHEAD_S) {
+        err = mbzmp_update(&c->mb, t_s);
+        if (err) c->cnt.zmp_comp_errors++;
+    }
     if (active_mode(c->mode)) safety(c);
     if (c->mode == CTRL_MODE_STAND) stand_refs(c);
     if (c->mode == CTRL_MODE_WALK || c->mode == CTRL_MODE_STOP) {
@@ -544,6 +617,7 @@ int ctrl_push_steps(ctrl_t *c, const gait_step_cmd_t *steps, uint32_t n, uint32_
     for (i = 0; i < n; i++) {
         int err = gait_push(&c->gait, &steps[i]);
         if (err) return err;
+        (void)mbzmp_push(&c->mb, &steps[i]); /* its copy may refuse what it has planned past */
         if (n_queued) *n_queued = i + 1u;
     }
     return 0;
@@ -557,6 +631,7 @@ int ctrl_walk_stop(ctrl_t *c)
     if (c->walk_stopped) return 0;
     err = gait_stop(&c->gait);
     if (err) return err;
+    (void)mbzmp_stop(&c->mb);
     c->walk_stopped = 1u;
     return 0;
 }

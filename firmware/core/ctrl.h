@@ -54,7 +54,9 @@
 #include <stdint.h>
 #include "gait.h"
 #include "hal_can.h"
+#include "invdyn.h"
 #include "kin.h"
+#include "mbzmp.h"
 #include "robot.h"
 #include "scenario.h"
 #include "stride_config.h"
@@ -97,12 +99,30 @@ typedef enum {
 
 #define CTRL_NUM_FAULTS 8u
 
+/* The inverse-dynamics feed-forward takes link accelerations as second differences of the
+ * reference link COMs CTRL_ID_STEP ticks apart (5 ms at 1 kHz: the COM tracking's micrometre
+ * residue, divided by (1 ms)^2, would be metres per second squared of noise). */
+#define CTRL_ID_STEP 5u
+#define CTRL_ID_HIST 16u
+#if CTRL_ID_HIST <= 2u * CTRL_ID_STEP
+#error "CTRL_ID_HIST must hold two CTRL_ID_STEP spans"
+#endif
+
 typedef struct {
     double period_s;           /* tick period, > 0 (the scenario timeline is in ticks x period) */
     double kp_scale;           /* multiplies the robot table's kp, >= 0 */
     double kd_scale;           /* multiplies the robot table's kd, >= 0 */
     int drive_pd;              /* 0: firmware PD, kp = kd = 0 on the wire; 1: the drive's PD */
-    int gravity_ff;            /* 1: gravity feed-forward in WALK / STOP (kin_gravity_torques) */
+    int gravity_ff;            /* 1: gravity feed-forward in WALK / STOP (kin_gravity_torques);
+                                  used only when dyn_ff is 0 */
+    int dyn_ff;                /* 1 (default): the reference motion's inverse dynamics (invdyn.h)
+                                  as feed-forward in WALK / STOP, gravity included */
+    int zmp_comp;              /* 1 (default): the legs' dynamics compensated in the COM
+                                  reference (mbzmp.h) */
+    double torso_k;            /* torso attitude feedback, Nm/rad (default 5000, 0 off, >= 0): in
+                                  WALK / STOP each supporting hip's roll and pitch torque gets
+                                  torso_k x the torso's roll and pitch from the IMU frame, which
+                                  stands the torso back up over the support leg; needs use_imu */
     int use_imu;               /* 1: decode the IMU frames and check the tilt */
     uint32_t stale_ticks;      /* missing replies in a row that latch damping, >= 1 */
     double limit_margin_rad;   /* slack beyond the joint limits before it is a fault, >= 0 */
@@ -137,6 +157,7 @@ typedef struct {
     uint64_t rate_clamped;   /* ticks whose qd_ref was clamped to a joint's speed limit */
     uint64_t stale_joint_ticks; /* joint-ticks without a reply in STAND/WALK/STOP */
     uint64_t exit_unconfirmed;  /* drives that never confirmed exit within t_exit_s */
+    uint64_t zmp_comp_errors;   /* look-ahead samples of the ZMP compensation that failed */
     uint64_t bus_off[STRIDE_MAX_BUSES];
     uint64_t bus_err_frames[STRIDE_MAX_BUSES];
 } ctrl_counters_t;
@@ -148,6 +169,11 @@ typedef struct {
     scenario_t scn;
     gait_t gait;
     kin_tracker_t kin;         /* COM tracking: pattern COM -> pelvis -> 12 joint angles */
+    mbzmp_t mb;                /* the legs' dynamics compensated in the COM reference */
+    double mb_off_m[2];        /* the compensation in this tick's COM reference */
+    double q_plan_rad[STRIDE_NUM_JOINTS]; /* this tick's references before the torso feedback */
+    invdyn_links_t id_pos[CTRL_ID_HIST]; /* reference link COMs of the last ticks (ring) */
+    uint32_t id_n;             /* references pushed into id_pos */
 
     ctrl_mode_t mode;
     double t_s;                /* time of the last tick */

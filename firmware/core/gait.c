@@ -51,8 +51,10 @@
  * An empty queue with no stop asked for walks in place (zero steps) until steps come.
  *
  * Swing foot: horizontal position and yaw on the quintic s(u) = 10u^3 - 15u^4 + 6u^5, height
- * lift 64 u^3 (1 - u)^3 (u = phase in single support): zero velocity and acceleration at
- * lift-off and touchdown, apex lift_m at mid-swing.
+ * lift 16 u^2 (1 - u)^2 (u = phase in single support): zero velocity at lift-off and
+ * touchdown, apex lift_m at mid-swing. (A u^3 (1 - u)^3 lift, zero acceleration too, rises so
+ * slowly that a stiffly position-controlled robot keeps the swing foot loaded at the start of
+ * single support: the simulated robot fell at its first step with it.)
  * Body yaw: keys at the middle of each single support, the yaw of the frame the support's
  * motion is aimed in (the walking direction), joined by the same quintic (C2, zero rate at the
  * keys). Yaws are continuous (not wrapped): a full circle ends at start yaw + 2 pi.
@@ -832,10 +834,10 @@ int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
         sf->x_m = f0->x_m + s * (f1->x_m - f0->x_m);
         sf->y_m = f0->y_m + s * (f1->y_m - f0->y_m);
         sf->yaw_rad = f0->yaw_rad + s * (f1->yaw_rad - f0->yaw_rad);
-        sf->z_m = g->p.lift_m * 64.0 * u * u * u * omu * omu * omu;
+        sf->z_m = g->p.lift_m * 16.0 * u * u * omu * omu;
         out->foot_vel_mps[ph->swing_leg][0] = du / tsw * (f1->x_m - f0->x_m);
         out->foot_vel_mps[ph->swing_leg][1] = du / tsw * (f1->y_m - f0->y_m);
-        out->foot_vel_mps[ph->swing_leg][2] = g->p.lift_m * 192.0 * u * u * omu * omu * (1.0 - 2.0 * u) / tsw;
+        out->foot_vel_mps[ph->swing_leg][2] = g->p.lift_m * 32.0 * u * omu * (1.0 - 2.0 * u) / tsw;
         out->foot_yaw_rate_rad_s[ph->swing_leg] = du / tsw * (f1->yaw_rad - f0->yaw_rad);
     }
     body_yaw(g, t_s, &out->body_yaw_rad, &out->body_yaw_rate_rad_s);

@@ -19,8 +19,11 @@
  * (Ixx = m/12 (0.25^2 + 0.52^2) = 0.5548, Iyy = m/12 (0.15^2 + 0.52^2) = 0.4882,
  * Izz = m/12 (0.15^2 + 0.25^2) = 0.1417), so that is the body's box.
  *
- * Walking posture. Pelvis 0.66 m above the floor, feet flat under the hips (sole centres at
- * y = +-0.06 m), knees bent: hip-ankle distance 0.55 m of the 0.60 m reach, knee 2 acos(0.55/0.6)
+ * Walking posture. Pelvis 0.66 m above the floor, feet flat, sole centres at y = +-0.09 m, 3 cm
+ * outside the hips. (Under the hips, +-0.06 m, the 0.10 m wide feet would be 2 cm apart, and on
+ * the paper's circle two feet turned pi/10 against each other swing a toe or heel
+ * 0.105 sin(pi/10) = 3.2 cm toward each other: the simulated feet collided. 8 cm apart they
+ * keep 1.6 cm clear.) Knees bent: hip-ankle distance 0.55 m of the 0.60 m reach, knee 2 acos(0.55/0.6)
  * = 0.8223 rad (47 deg), hip pitch = ankle pitch = -0.4111 rad. The bent knee keeps the leg away
  * from the stretched singularity with room for 0.3 m steps at constant pelvis height
  * (sqrt(0.55^2 + 0.15^2 + 0.04^2) = 0.571 m < 0.595 m). The body COM sits 0.2535 m above the
@@ -34,21 +37,24 @@
  * COM decelerates at a support exchange: 200 Nm knee and hip pitch (three times static). Hip
  * roll carries the same load at the lateral COM offset (about 0.1 m in single support): 180 Nm.
  * Ankle pitch / roll hold the ZMP inside the 0.21 x 0.10 m foot (549 N x 0.105 m = 58 Nm,
- * 549 N x 0.05 m = 27 Nm): 150 / 120 Nm. Hip yaw only turns the swing leg: 80 Nm.
+ * 549 N x 0.05 m = 27 Nm): 150 / 120 Nm. Hip yaw: 150 Nm (see the gains).
  *
  * Drive ranges (MIT fields): position +-12.5 rad (the common default), velocity +-30 rad/s
- * (joint speed limit 20 rad/s), kp 0..1000 Nm/rad, kd 0..50 Nm s/rad, torque +-1.25 x the joint
+ * (joint speed limit 20 rad/s), kp 0..4000 Nm/rad, kd 0..50 Nm s/rad, torque +-1.25 x the joint
  * limit, so that the limit itself is encoded without clipping and a drive's reply can show an
  * overshoot.
  *
- * Default gains. Position control in ODE at 1 kHz: the support knee under 66 Nm static load
- * at kp 1000 Nm/rad sags 0.066 rad; stiffer is unstable with one tick of delay on the light
- * links. kd: with one tick of delay the damping term is stable while kd dt / I stays below about
- * one for the link it moves (swing-leg inertias about the joint: shank + foot about the knee
- * ~0.5 kg m^2, foot about the ankle ~0.03, leg about the yaw axis ~0.03 kg m^2): kd 20 on the
- * knee and hip pitch, 10 / 8 on the ankle, 5 on the yaw (kd dt / I <= 0.4); the support leg sees
- * the body's far larger inertia and is only more damped. Hip pitch and knee 1000, hip roll 800,
- * ankle pitch 800, ankle roll 600, hip yaw 300 Nm/rad.
+ * Default gains. The controller feeds the reference motion's inverse dynamics forward
+ * (invdyn.h), so the PD only corrects errors; it must be stiff enough that those stay at a few
+ * milliradians while the legs swing 0.4 m in 0.4 s. Measured in the simulator (walksim
+ * --inproc, scaled from a first set of half these values): at half the gains the stride comes
+ * out 7-12% short, at 1.5 x these it comes out long; these walk the straight and circle
+ * scenarios within 2 cm. kp: hip pitch and knee 2000, hip roll 1600, ankle pitch 1600, ankle
+ * roll 1200 Nm/rad; kd 40, 30, 20, 16 Nm s/rad (kd dt / I stays below one for every link the
+ * joint moves but the foot about the yaw axis, which the support foot's friction holds). Hip yaw
+ * 3000 Nm/rad, kd 40, limit 150 Nm: the heavy swing leg's forward swing pushes the body round
+ * the support leg's yaw axis, and a softer yaw let the walk drift by up to 25 deg over 10
+ * steps.
  *
  * Joint limits (rad; positive = right-hand rule, see robot.h): hip yaw +-0.8 (the circle walk
  * turns pi/10 = 0.31 per step), hip roll +-0.5, hip pitch -1.6..0.6 (thigh forward is negative),
@@ -72,7 +78,7 @@
 
 /* Drive profile: motor id, bus, torque range. */
 #define DRIVE(id, bus, tmax) \
-    { (id), (bus), (id), 0x100u + (id), -12.5, 12.5, -30.0, 30.0, 0.0, 1000.0, 0.0, 50.0, \
+    { (id), (bus), (id), 0x100u + (id), -12.5, 12.5, -30.0, 30.0, 0.0, 4000.0, 0.0, 50.0, \
       -(tmax), (tmax) }
 
 #define AX_X { 1.0, 0.0, 0.0 }
@@ -83,17 +89,17 @@
 
 /* One leg's six joints; side is the name prefix, id0 the first motor id, bus0 the hip bus. */
 #define LEG_JOINTS(side, id0, bus0)                                                          \
-    { side "_hip_yaw", AX_Z, -0.8, 0.8, QD_MAX, 80.0, 300.0, 5.0,                            \
-      DRIVE((id0) + 0u, (bus0), 100.0) },                                                    \
-    { side "_hip_roll", AX_X, -0.5, 0.5, QD_MAX, 180.0, 800.0, 15.0,                         \
+    { side "_hip_yaw", AX_Z, -0.8, 0.8, QD_MAX, 150.0, 3000.0, 40.0,                         \
+      DRIVE((id0) + 0u, (bus0), 187.5) },                                                    \
+    { side "_hip_roll", AX_X, -0.5, 0.5, QD_MAX, 180.0, 1600.0, 30.0,                         \
       DRIVE((id0) + 1u, (bus0), 225.0) },                                                    \
-    { side "_hip_pitch", AX_Y, -1.6, 0.6, QD_MAX, 200.0, 1000.0, 20.0,                       \
+    { side "_hip_pitch", AX_Y, -1.6, 0.6, QD_MAX, 200.0, 2000.0, 40.0,                       \
       DRIVE((id0) + 2u, (bus0), 250.0) },                                                    \
-    { side "_knee", AX_Y, 0.0, 2.2, QD_MAX, 200.0, 1000.0, 20.0,                             \
+    { side "_knee", AX_Y, 0.0, 2.2, QD_MAX, 200.0, 2000.0, 40.0,                             \
       DRIVE((id0) + 3u, (bus0) + 1u, 250.0) },                                               \
-    { side "_ankle_pitch", AX_Y, -1.2, 0.9, QD_MAX, 150.0, 800.0, 10.0,                      \
+    { side "_ankle_pitch", AX_Y, -1.2, 0.9, QD_MAX, 150.0, 1600.0, 20.0,                     \
       DRIVE((id0) + 4u, (bus0) + 1u, 187.5) },                                               \
-    { side "_ankle_roll", AX_X, -0.5, 0.5, QD_MAX, 120.0, 600.0, 8.0,                        \
+    { side "_ankle_roll", AX_X, -0.5, 0.5, QD_MAX, 120.0, 1200.0, 16.0,                      \
       DRIVE((id0) + 5u, (bus0) + 1u, 150.0) }
 
 static const robot_t robot = {
@@ -130,8 +136,8 @@ static const robot_t robot = {
     /* walking posture */
     0.66,              /* stand_pelvis_z_m */
     0.542,             /* stand_com_z_m (the paper; the posture above gives 0.54205) */
-    0.06,              /* stand_foot_y_m: soles under the hips */
-    0.822275724644695, /* stand_knee_rad = 2 acos(0.55 / 0.60) */
+    0.09,              /* stand_foot_y_m: soles 3 cm outside the hips (see above) */
+    0.815429797388770, /* stand_knee_rad = 2 acos(|(0, 0.03, -0.55)| / 0.60) */
     0.595,             /* max_hip_ankle_m: 5 mm short of full stretch (knee >= 0.258 rad) */
 
     /* safety */

@@ -2,7 +2,7 @@
  *
  * Built-in scenarios (the robot table's gait defaults, the paper's T_s 0.4 s, T_dbl 0.1 s):
  *   stand        no steps: hold the walking posture
- *   straight     10 steps of 0.2 m forward
+ *   straight     10 steps of 0.15 m forward
  *   circle       the paper's Figure 7: 20 steps of 0.2 m, the frame turned pi/10 per step,
  *                back to the start
  *   stop-and-go  4 steps of 0.2 m, come to rest and stand 1 s, 4 more steps
@@ -53,7 +53,7 @@ int scenario_by_name(const char *name, scenario_t *out)
         base(out, name);
     } else if (strcmp(name, "straight") == 0) {
         base(out, name);
-        for (i = 0; i < 10u; i++) add(out, 0.2, 0.0, 0.0);
+        for (i = 0; i < 10u; i++) add(out, 0.15, 0.0, 0.0);
     } else if (strcmp(name, "circle") == 0) {
         base(out, name);
         for (i = 0; i < 20u; i++) add(out, 0.2, 0.0, SCN_PI / 10.0);

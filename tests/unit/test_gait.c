@@ -274,7 +274,9 @@ START_TEST(swing_lands_on_foothold_at_rest)
     ck_assert_int_eq(gait_init(&g_b, &sc.gait, 0, 0, 0, 0.0), 0);
     ck_assert_int_eq(scenario_queue(&sc, &g_b), 0);
     for (i = 2; i < n; i++) {
-        double td = h[i].t_touchdown_s, tl = td - sc.gait.t_single_s, eps = 1e-6;
+        /* 10 ns either side of lift-off and touchdown: the lift's rate grows linearly from 0
+         * there (16 u^2 (1 - u)^2), so at 10 ns it is 8e-8 m/s, far under the 1e-6 bound */
+        double td = h[i].t_touchdown_s, tl = td - sc.gait.t_single_s, eps = 1e-8;
         unsigned leg = h[i].leg;
         gait_sample_t a, b, c, mid;
         ck_assert_int_eq(gait_sample(&g_b, tl - eps, &a), 0);

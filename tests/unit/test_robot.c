@@ -75,24 +75,27 @@ START_TEST(test_links_physical)
 }
 END_TEST
 
-/* The walking posture by hand: feet flat under the hips, ankle straight under the hip, so every
- * leg link lies in a vertical plane and a COM height is the joint height less its offset along
- * the link times cos(link tilt). Thigh and shank tilt by a = acos(d / 0.6) (d = hip-ankle),
- * the yaw/roll stages and the foot are upright. */
+/* The walking posture by hand: feet flat, each sole w = stand_foot_y - hip_offset_y outside its
+ * hip, so each leg lies in a plane rolled by phi = atan(w / h) (h the hip height above the
+ * ankle) and its hip-ankle distance is d = sqrt(h^2 + w^2). In that plane thigh and shank tilt
+ * by a = acos(d / 0.6) from the hip-ankle line, so a point s along them sits s cos(a) cos(phi)
+ * lower; the yaw stage is upright, the roll stage and the ankle pitch link are rolled by phi,
+ * the foot is flat. */
 START_TEST(test_walking_posture_com)
 {
     const robot_t *rb = robot_table();
     double P = rb->stand_pelvis_z_m;
-    double d = P - 0.11;
+    double h = P - 0.11, w = rb->stand_foot_y_m - rb->hip_offset_m[0][1];
+    double d = sqrt(h * h + w * w), phi = atan2(w, h);
     double a = acos(d / 0.6);
-    double z_knee = P - 0.3 * cos(a);
+    double z_knee = P - 0.3 * cos(a) * cos(phi);
     double z_ankle = 0.11;
     double zl[6] = {
         P + rb->leg[0].com_m[2],
-        P + rb->leg[1].com_m[2],
-        P + rb->leg[2].com_m[2] * cos(a),
-        z_knee + rb->leg[3].com_m[2] * cos(a),
-        z_ankle + rb->leg[4].com_m[2],
+        P + rb->leg[1].com_m[2] * cos(phi),
+        P + rb->leg[2].com_m[2] * cos(a) * cos(phi),
+        z_knee + rb->leg[3].com_m[2] * cos(a) * cos(phi),
+        z_ankle + rb->leg[4].com_m[2] * cos(phi),
         z_ankle + rb->leg[5].com_m[2],
     };
     double num = 20.0 * (P + rb->body.com_m[2]);
@@ -105,7 +108,8 @@ START_TEST(test_walking_posture_com)
     ck_assert_double_eq_tol(z_com, 0.542, 0.005);
     ck_assert_double_eq_tol(rb->stand_com_z_m, 0.542, 1e-12);
     ck_assert_double_eq_tol(rb->stand_knee_rad, 2.0 * a, 1e-12);
-    ck_assert_double_eq_tol(rb->stand_foot_y_m, rb->hip_offset_m[0][1], 1e-12);
+    ck_assert_double_ge(w, 0.0);
+    ck_assert_double_eq_tol(rb->hip_offset_m[1][1], -rb->hip_offset_m[0][1], 1e-12);
 
     /* the same through the kinematics: IK of the posture, then the whole-body COM */
     kin_pose_t pelvis;
@@ -113,7 +117,8 @@ START_TEST(test_walking_posture_com)
     pelvis.p_m[0] = 0.0;
     pelvis.p_m[1] = 0.0;
     pelvis.p_m[2] = P;
-    double q[12] = { 0.0, 0.0, -a, 2.0 * a, -a, 0.0, 0.0, 0.0, -a, 2.0 * a, -a, 0.0 };
+    /* left leg rolled +phi at the hip (foot out to +y), back -phi at the ankle; right mirrored */
+    double q[12] = { 0.0, phi, -a, 2.0 * a, -a, -phi, 0.0, -phi, -a, 2.0 * a, -a, phi };
     double com[3];
     ck_assert_int_eq(kin_body_com(rb, &pelvis, q, com), 0);
     ck_assert_double_eq_tol(com[2], z_com, 1e-12);

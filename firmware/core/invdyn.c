@@ -1,0 +1,164 @@
+/* stride — inverse dynamics of the reference motion (contract in invdyn.h). */
+#include "invdyn.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+
+static int finite3(const double v[3])
+{
+    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
+
+static int posture_ok(const kin_pose_t *pelvis, const double q[STRIDE_NUM_JOINTS])
+{
+    unsigned i, j;
+    if (!finite3(pelvis->p_m)) return 0;
+    for (i = 0; i < 3u; i++)
+        for (j = 0; j < 3u; j++)
+            if (!isfinite(pelvis->R.m[i][j])) return 0;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++)
+        if (!isfinite(q[j])) return 0;
+    return 1;
+}
+
+static void rot_apply(const kin_rot_t *R, const double v[3], double out[3])
+{
+    unsigned i;
+    for (i = 0; i < 3u; i++) out[i] = R->m[i][0] * v[0] + R->m[i][1] * v[1] + R->m[i][2] * v[2];
+}
+
+static void cross(const double a[3], const double b[3], double out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* A leg link's COM offset in its own frame (the right leg mirrors the table in y). */
+static void link_offset(const robot_t *rb, unsigned leg, unsigned k, double c[3])
+{
+    c[0] = rb->leg[k].com_m[0];
+    c[1] = leg == (unsigned)ROBOT_RIGHT ? -rb->leg[k].com_m[1] : rb->leg[k].com_m[1];
+    c[2] = rb->leg[k].com_m[2];
+}
+
+static int frames(const robot_t *rb, const kin_pose_t *pelvis, const double q[STRIDE_NUM_JOINTS],
+                  kin_leg_frames_t fr[STRIDE_NUM_LEGS])
+{
+    int err = kin_leg_fk(rb, ROBOT_LEFT, pelvis, &q[0], &fr[0]);
+    if (err) return err;
+    return kin_leg_fk(rb, ROBOT_RIGHT, pelvis, &q[STRIDE_JOINTS_PER_LEG], &fr[1]);
+}
+
+int invdyn_link_coms(const robot_t *rb, const kin_pose_t *pelvis,
+                     const double q_rad[STRIDE_NUM_JOINTS], invdyn_links_t *pos_m)
+{
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
+    unsigned l, k, i;
+    double w[3];
+    int err;
+    if (rb == NULL || pelvis == NULL || q_rad == NULL || pos_m == NULL) return -EINVAL;
+    if (!posture_ok(pelvis, q_rad)) return -EINVAL;
+    err = frames(rb, pelvis, q_rad, fr);
+    if (err) return err;
+    rot_apply(&pelvis->R, rb->body.com_m, w);
+    for (i = 0; i < 3u; i++) pos_m->v[0][i] = pelvis->p_m[i] + w[i];
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        for (k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
+            double c[3];
+            double *o = pos_m->v[1u + STRIDE_JOINTS_PER_LEG * l + k];
+            link_offset(rb, l, k, c);
+            rot_apply(&fr[l].link[k].R, c, w);
+            for (i = 0; i < 3u; i++) o[i] = fr[l].link[k].p_m[i] + w[i];
+        }
+    }
+    return 0;
+}
+
+int invdyn_torques(const robot_t *rb, const kin_pose_t *pelvis,
+                   const double q_rad[STRIDE_NUM_JOINTS], const invdyn_links_t *acc_mps2,
+                   unsigned support, const double zmp_m[2], double tau_Nm[STRIDE_NUM_JOINTS])
+{
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
+    invdyn_links_t pos;
+    double force[INVDYN_LINKS][3], mass[INVDYN_LINKS];
+    double f_tot[3] = { 0.0, 0.0, 0.0 }, share[STRIDE_NUM_LEGS], point[STRIDE_NUM_LEGS][3];
+    double tau[STRIDE_NUM_JOINTS];
+    const double g = STRIDE_GRAVITY_MPS2;
+    unsigned i, l, k;
+    int err;
+    if (rb == NULL || pelvis == NULL || q_rad == NULL || zmp_m == NULL || tau_Nm == NULL ||
+        support > 2u || !isfinite(zmp_m[0]) || !isfinite(zmp_m[1]))
+        return -EINVAL;
+    if (acc_mps2 != NULL)
+        for (i = 0; i < INVDYN_LINKS; i++)
+            if (!finite3(acc_mps2->v[i])) return -EINVAL;
+    err = invdyn_link_coms(rb, pelvis, q_rad, &pos);
+    if (err) return err;
+    err = frames(rb, pelvis, q_rad, fr);
+    if (err) return err;
+
+    /* the force each link needs, m (acc + g e_z), and the ground's total */
+    mass[0] = rb->body.mass_kg;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++)
+        for (k = 0; k < STRIDE_JOINTS_PER_LEG; k++)
+            mass[1u + STRIDE_JOINTS_PER_LEG * l + k] = rb->leg[k].mass_kg;
+    for (i = 0; i < INVDYN_LINKS; i++) {
+        unsigned a;
+        for (a = 0; a < 3u; a++)
+            force[i][a] = mass[i] * ((acc_mps2 != NULL ? acc_mps2->v[i][a] : 0.0) + (a == 2u ? g : 0.0));
+        for (a = 0; a < 3u; a++) f_tot[a] += force[i][a];
+    }
+
+    /* where the ground pushes, and how much on each foot */
+    for (l = 0; l < STRIDE_NUM_LEGS; l++)
+        for (i = 0; i < 3u; i++) point[l][i] = fr[l].sole.p_m[i];
+    if (support == 0u) {
+        double dx = point[1][0] - point[0][0], dy = point[1][1] - point[0][1];
+        double len2 = dx * dx + dy * dy, s = 0.5;
+        if (len2 > 1e-12) {
+            s = ((zmp_m[0] - point[0][0]) * dx + (zmp_m[1] - point[0][1]) * dy) / len2;
+            if (s < 0.0) s = 0.0;
+            if (s > 1.0) s = 1.0;
+        }
+        share[0] = 1.0 - s;
+        share[1] = s;
+    } else {
+        unsigned sl = support - 1u;
+        share[sl] = 1.0;
+        share[1u - sl] = 0.0;
+        point[sl][0] = zmp_m[0];
+        point[sl][1] = zmp_m[1];
+    }
+
+    /* each joint, from the foot up: the distal links' needs less the ground's push */
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        double mom[3] = { 0.0, 0.0, 0.0 }; /* sum over distal links of p_i x f_i */
+        double fsum[3] = { 0.0, 0.0, 0.0 };
+        double fl[3], pf_x_f[3];
+        for (i = 0; i < 3u; i++) fl[i] = share[l] * f_tot[i];
+        cross(point[l], fl, pf_x_f);
+        for (k = STRIDE_JOINTS_PER_LEG; k-- > 0u;) {
+            unsigned li = 1u + STRIDE_JOINTS_PER_LEG * l + k, j = STRIDE_JOINTS_PER_LEG * l + k;
+            const double *o = fr[l].link[k].p_m;
+            double pxf[3], o_x_f[3], o_x_fl[3], axis[3], t[3];
+            cross(pos.v[li], force[li], pxf);
+            for (i = 0; i < 3u; i++) {
+                mom[i] += pxf[i];
+                fsum[i] += force[li][i];
+            }
+            /* sum (p_i - o) x f_i - (p_F - o) x F = mom - o x fsum - p_F x F + o x F */
+            cross(o, fsum, o_x_f);
+            cross(o, fl, o_x_fl);
+            for (i = 0; i < 3u; i++) t[i] = mom[i] - o_x_f[i] - pf_x_f[i] + o_x_fl[i];
+            rot_apply(&fr[l].link[k].R, rb->joint[j].axis, axis);
+            tau[j] = axis[0] * t[0] + axis[1] * t[1] + axis[2] * t[2];
+        }
+    }
+    for (i = 0; i < STRIDE_NUM_JOINTS; i++) {
+        if (!isfinite(tau[i])) return -EINVAL;
+    }
+    for (i = 0; i < STRIDE_NUM_JOINTS; i++) tau_Nm[i] = tau[i];
+    return 0;
+}

@@ -1,0 +1,105 @@
+/* stride — compensation of the legs' dynamics in the COM reference.
+ *
+ * The 3D-LIPM puts all 56 kg in one point. On the paper's robot the legs carry 36 kg, and a
+ * swing leg that travels 0.4 m in T_s = 0.4 s moves the ZMP of the whole multibody by up to
+ * +-17 cm in x (the foot is 21 cm long): the reference motion, tracked exactly, would tip the
+ * robot over its toe and heel at every step. This module corrects the COM reference so that the
+ * multibody ZMP returns to the pattern's LIPM ZMP.
+ *
+ * Method. Let Dp(t) = p_mb(t) - p_lipm(t): the ZMP of the reference motion of all 13 links
+ * (point masses at their COMs, pelvis at constant height, from the pattern, COM tracking and
+ * forward kinematics) minus the pattern's own ZMP c - c_dd / w_c^2, w_c^2 = g / z_c. Moving
+ * the COM by Dc with the feet held moves the high links more than the low ones: the ZMP moves
+ * by Dc - Dc_dd / w^2 with w^2 = g / z_eff, z_eff the mass-weighted height of that motion
+ * (measured once from the table, about 0.7 m against z_c = 0.54 m), so the correction solves
+ *     Dc - Dc_dd / w^2 = -Dp,
+ * whose bounded solution is the two-sided exponential filter
+ *     Dc(t) = -(w / 2) * integral exp(-w |t - tau|) Dp(tau) dtau.
+ * It needs Dp up to MBZMP_AHEAD_S into the future: the module runs its own copy of the pattern
+ * generator that far ahead (the plan is deterministic, see gait.h), samples it every
+ * MBZMP_DT_S on a grid anchored at the walk's start, and keeps Dp in a ring of the recent past
+ * and the near future. Rotational inertia of the links is left out (the body's yaw/pitch rates
+ * are small; the legs' are inside their point-mass translation to first order).
+ *
+ * Cost: one look-ahead sample (pattern + COM tracking + 12-joint FK) every MBZMP_DT_S, at most
+ * MBZMP_MAX_SAMPLES_PER_CALL per call, and a sum over the ring on every offset query. No heap,
+ * no I/O. Double precision like the rest of the core.
+ *
+ * Steps pushed while walking must be pushed here too (mbzmp_push, mbzmp_stop). A step pushed
+ * later than MBZMP_AHEAD_S before it is walked reaches the look-ahead copy too late: for up to
+ * one step the correction is that of stepping in place (the look-ahead's plan) rather than of
+ * the step taken. mbzmp_diverged() tells when that happened.
+ */
+#ifndef STRIDE_MBZMP_H
+#define STRIDE_MBZMP_H
+
+#include <stdint.h>
+#include "gait.h"
+#include "invdyn.h"
+#include "kin.h"
+#include "robot.h"
+#include "stride_config.h"
+
+#define MBZMP_DT_S 0.005
+#define MBZMP_AHEAD_S 0.8
+#define MBZMP_BEHIND_S 0.8
+#define MBZMP_RING 336u /* >= (AHEAD + BEHIND) / DT + 4 */
+/* Filter windows, in grid samples. The window ahead stops short of the look-ahead's reach so
+ * that every grid value is computed from a complete window (its far end known when it is
+ * first needed): a value that lacked its last samples would differ from its neighbour's by
+ * tens of micrometres, enough for a kink that the PD feed-forward would feel. */
+#define MBZMP_WIN_BEHIND 150u
+#define MBZMP_WIN_AHEAD 150u /* + 2 for the spline's far point, + 1 for Dp's own lag */
+#define MBZMP_MAX_SAMPLES_PER_CALL 2u
+
+STRIDE_STATIC_ASSERT(MBZMP_WIN_BEHIND == MBZMP_WIN_AHEAD &&
+                     MBZMP_RING >= MBZMP_WIN_BEHIND + MBZMP_WIN_AHEAD + 4u &&
+                     MBZMP_WIN_AHEAD + 4u <= 160u /* AHEAD / DT = 160 grid samples */, mbzmp_windows);
+/* The ring holds both windows; their lengths are AHEAD / DT and BEHIND / DT. */
+
+typedef struct {
+    const robot_t *robot;
+    gait_t look;               /* the pattern, sampled MBZMP_AHEAD_S ahead */
+    kin_tracker_t kin;
+    double t0_s;               /* grid origin: the walk's start */
+    double z_eff_m;            /* height at which a COM shift acts (see mbzmp.c) */
+    double w_rad_s;            /* sqrt(g / z_eff) */
+    double mass_kg[INVDYN_LINKS];
+    uint32_t k_next;           /* next grid index to sample */
+    invdyn_links_t pos[3];     /* link COMs at grid k_next-3 .. k_next-1 (oldest first) */
+    double lipm_zmp[2][2];     /* pattern ZMP c - c_dd/w^2 at grid k_next-2, k_next-1 */
+    double dp[MBZMP_RING][2];  /* Dp at grid index k, stored at k % MBZMP_RING */
+    uint32_t n_dp;             /* Dp known for grid indices 0 .. n_dp-1 */
+    uint32_t pushes_late;      /* steps pushed after the look-ahead had committed its own plan */
+    double max_dp_m;           /* largest |Dp| seen (diagnostics) */
+    double weight[MBZMP_WIN_BEHIND + 1u]; /* exp(-w j DT) */
+    int64_t cache_k;           /* the grid cell whose end values are cached */
+    double cache_v[4][2];      /* the correction at grid cache_k - 1 .. cache_k + 2 */
+    int cache_valid;
+} mbzmp_t;
+
+/* Start the compensation for the pattern g (copied as it is now: initialised, with its queued
+ * steps; its t0 is the walk's start). Not RT (copies ~13 kB), call at start-up.
+ * Returns 0, or -EINVAL for NULL / z_c <= 0 / g <= 0, or kin_tracker_init's error. */
+int mbzmp_init(mbzmp_t *m, const robot_t *robot, const gait_t *g, double t0_s);
+
+/* Mirror a step pushed to (or a stop of) the controller's own pattern. Same returns as
+ * gait_push / gait_stop on the look-ahead copy. RT-safe. */
+int mbzmp_push(mbzmp_t *m, const gait_step_cmd_t *cmd);
+int mbzmp_stop(mbzmp_t *m);
+
+/* Advance the look-ahead to cover t_s + MBZMP_AHEAD_S (at most MBZMP_MAX_SAMPLES_PER_CALL
+ * samples; call every tick). Before t0 - AHEAD it does nothing. Returns 0, or the pattern's /
+ * kinematics' negative errno (the sample is then treated as Dp = 0 and counted). RT-safe. */
+int mbzmp_update(mbzmp_t *m, double t_s);
+
+/* The COM correction Dc at t_s (world x, y; add it to the pattern's COM). Zero before the walk.
+ * Between the grid points it is the Catmull-Rom spline of the filter's values there, each grid
+ * point evaluated once with the Dp known then: continuous, with a continuous rate.
+ * RT-safe, O(MBZMP_RING) when t enters a new grid cell, O(1) otherwise. */
+void mbzmp_offset(mbzmp_t *m, double t_s, double off_m[2]);
+
+/* Dp at the grid point nearest t_s, if known (diagnostics, tests): 0 if known, -EAGAIN if not. */
+int mbzmp_dp_at(const mbzmp_t *m, double t_s, double dp_m[2]);
+
+#endif /* STRIDE_MBZMP_H */

@@ -622,7 +622,7 @@ START_TEST(footholds_minimise_n)
     for (j = 2; j < 11u; j++) {
         const gait_foothold_t *gj = &h[j];
         uint32_t step = j - 1u; /* steps completed when G_j lands */
-        double nom_next_x = 0.2 * (double)(step + 1u);
+        double nom_next_x = sc.steps[0].length_m * (double)(step + 1u);
         double nom_next_y = (gj->leg == 0 ? -0.5 : 0.5) * sc.gait.foot_sep_m;
         double c[2], vel[2], aim[2][2];
         int axis;

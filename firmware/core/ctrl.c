@@ -264,6 +264,7 @@ static void stand_refs(ctrl_t *c)
     for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
         const double d = c->q_walk_rad[j] - c->q_start_rad[j];
         c->q_ref_rad[j] = c->q_start_rad[j] + w * d;
+        c->q_plan_rad[j] = c->q_ref_rad[j]; /* the pattern's first qd_ref differences from here */
         c->qd_ref_rad_s[j] = dw * d;
         c->tau_ff_Nm[j] = 0.0;
     }
@@ -563,6 +564,7 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
         c->kp_Nm_per_rad[j] = robot->joint[j].kp_Nm_per_rad * cfg->kp_scale;
         c->kd_Nms_per_rad[j] = robot->joint[j].kd_Nms_per_rad * cfg->kd_scale;
         c->q_ref_rad[j] = c->q_walk_rad[j];
+        c->q_plan_rad[j] = c->q_walk_rad[j];
     }
     return 0;
 }

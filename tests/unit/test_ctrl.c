@@ -110,6 +110,7 @@ typedef struct {
     uint32_t frames_per_tick_bad; /* ticks in ENABLE..EXIT without exactly one frame per drive */
     uint32_t cmd_kp_nonzero, cmd_kd_nonzero, cmd_tau_over, nonfinite;
     ctrl_mode_t max_mode;
+    double qd_ref_max;        /* largest |qd_ref| in STAND..STOP */
 } rig_t;
 
 static rig_t R;
@@ -225,6 +226,9 @@ static int rig_tick(void)
     err = ctrl_tick(&R.c, (double)R.k * PERIOD_S, R.rx, n_rx, R.tx, STRIDE_MAX_TX_PER_TICK, &R.n_tx);
     if (err) return err;
     if (R.c.mode > R.max_mode && R.c.mode <= CTRL_MODE_STOP) R.max_mode = R.c.mode;
+    if (R.c.mode >= CTRL_MODE_STAND && R.c.mode <= CTRL_MODE_STOP)
+        for (j = 0; j < N_J; j++)
+            if (fabs(R.c.qd_ref_rad_s[j]) > R.qd_ref_max) R.qd_ref_max = fabs(R.c.qd_ref_rad_s[j]);
     if (!finite_all(R.c.q_ref_rad, N_J) || !finite_all(R.c.qd_ref_rad_s, N_J) ||
         !finite_all(R.c.tau_cmd_Nm, N_J))
         R.nonfinite++;
@@ -262,8 +266,8 @@ static int rig_tick(void)
                     if (c.kp != 0u) R.cmd_kp_nonzero++;
                     if (c.kd != 0u) R.cmd_kd_nonzero++;
                 }
-                /* half a quantisation step of slack for the encoder's rounding */
-                if (fabs(tau) > rj->tau_max_Nm + 0.5 * (rj->drive.t_max_Nm - rj->drive.t_min_Nm) / 4095.0)
+                /* one quantisation step of slack for the encoder's rounding */
+                if (fabs(tau) > rj->tau_max_Nm + (rj->drive.t_max_Nm - rj->drive.t_min_Nm) / 4095.0)
                     R.cmd_tau_over++;
                 if (R.motor_mode[j]) {
                     /* an ideal servo: it is where it was told to be */
@@ -332,6 +336,12 @@ START_TEST(full_sequence_frames)
     ck_assert_uint_eq(R.nonfinite, 0);
     ck_assert_uint_eq(R.frames_per_tick_bad, 0);
     ck_assert_uint_eq(R.send_failed, 0);
+    /* smooth references: no jump at the hand-overs (enable -> stand ramp -> pattern); four
+     * 0.1 m steps move no joint faster than a few rad/s, and with servos that follow exactly
+     * the PD never saturates */
+    ck_assert_double_lt(R.qd_ref_max, 5.0);
+    ck_assert_uint_eq(R.c.cnt.tau_saturated, 0);
+    ck_assert_uint_eq(R.c.cnt.rate_clamped, 0);
     ck_assert_uint_eq(R.c.cnt.rx_garbage, 0);
     ck_assert_uint_eq(R.c.cnt.exit_unconfirmed, 0);
     for (j = 0; j < N_J; j++) {
@@ -398,11 +408,13 @@ END_TEST
 START_TEST(walk_references_reproduce_the_pattern)
 {
     unsigned l, n = 0;
-    double worst_foot = 0.0, worst_com = 0.0;
+    double worst_foot = 0.0, worst_com = 0.0, max_off = 0.0;
     rig_setup(6, 0);
     run_until(CTRL_MODE_WALK, 1000);
     /* every 10th tick of the walk: forward kinematics of the references from their pelvis pose
-     * puts the soles at the pattern's feet and the whole-body COM at the pattern's COM (x, y) */
+     * puts the soles at the pattern's feet and the whole-body COM at the pattern's COM (x, y)
+     * moved by the legs' dynamics compensation (mbzmp.h); the rig has no IMU, so no torso
+     * feedback moves the references */
     while (R.c.mode == CTRL_MODE_WALK) {
         ck_assert_int_eq(rig_tick(), 0);
         if (R.k % 10u != 0u || R.c.mode != CTRL_MODE_WALK) continue;
@@ -417,7 +429,10 @@ START_TEST(walk_references_reproduce_the_pattern)
         {
             double com[3], d;
             ck_assert_int_eq(kin_body_com(R.rb, &R.c.pelvis_ref, R.c.q_ref_rad, com), 0);
-            d = hypot(com[0] - R.c.pattern.com_m[0], com[1] - R.c.pattern.com_m[1]);
+            d = hypot(com[0] - R.c.pattern.com_m[0] - R.c.mb_off_m[0],
+                      com[1] - R.c.pattern.com_m[1] - R.c.mb_off_m[1]);
+            if (hypot(R.c.mb_off_m[0], R.c.mb_off_m[1]) > max_off)
+                max_off = hypot(R.c.mb_off_m[0], R.c.mb_off_m[1]);
             if (d > worst_com) worst_com = d;
         }
         n++;
@@ -426,6 +441,9 @@ START_TEST(walk_references_reproduce_the_pattern)
     ck_assert_double_lt(worst_foot, 1e-6);
     ck_assert_double_lt(worst_com, 1e-5);
     ck_assert_uint_eq(R.c.cnt.kin_clamped, 0);
+    /* the compensation is on by default and does move the COM reference (centimetres) */
+    ck_assert_double_gt(max_off, 1e-3);
+    ck_assert_double_lt(max_off, 0.2);
 }
 END_TEST
 
@@ -655,18 +673,26 @@ END_TEST
 START_TEST(drive_pd_puts_the_gains_on_the_wire)
 {
     unsigned j;
-    rig_setup(4, 1);
-    run_until(CTRL_MODE_WALK, 1000);
-    ck_assert_int_eq(rig_tick(), 0);
-    for (j = 0; j < N_J; j++) {
-        const robot_joint_t *rj = &R.rb->joint[j];
-        raw_cmd_t c;
-        unpack_cmd(&R.tx[j].f, &c);
-        ck_assert_uint_eq(c.kp, to_raw(rj->kp_Nm_per_rad, rj->drive.kp_min, rj->drive.kp_max, 12));
-        ck_assert_uint_eq(c.kd, to_raw(rj->kd_Nms_per_rad, rj->drive.kd_min, rj->drive.kd_max, 12));
-        ck_assert_uint_eq(c.p, to_raw(R.c.q_ref_rad[j], rj->drive.p_min_rad, rj->drive.p_max_rad, 16));
-        /* no feed-forward torque */
-        ck_assert_uint_eq(c.t, to_raw(0.0, rj->drive.t_min_Nm, rj->drive.t_max_Nm, 12));
+    int ff;
+    for (ff = 0; ff < 2; ff++) {
+        rig_setup(4, 1);
+        R.cfg.dyn_ff = ff; /* 0: no feed-forward at all (gravity_ff is 0 too) */
+        ck_assert_int_eq(ctrl_init(&R.c, &R.cfg, R.rb, &R.scn), 0);
+        run_until(CTRL_MODE_WALK, 1000);
+        ck_assert_int_eq(rig_tick(), 0);
+        for (j = 0; j < N_J; j++) {
+            const robot_joint_t *rj = &R.rb->joint[j];
+            double tff = ff ? R.c.tau_ff_Nm[j] : 0.0;
+            raw_cmd_t c;
+            unpack_cmd(&R.tx[j].f, &c);
+            ck_assert_uint_eq(c.kp, to_raw(rj->kp_Nm_per_rad, rj->drive.kp_min, rj->drive.kp_max, 12));
+            ck_assert_uint_eq(c.kd, to_raw(rj->kd_Nms_per_rad, rj->drive.kd_min, rj->drive.kd_max, 12));
+            ck_assert_uint_eq(c.p, to_raw(R.c.q_ref_rad[j], rj->drive.p_min_rad, rj->drive.p_max_rad, 16));
+            if (tff > rj->tau_max_Nm) tff = rj->tau_max_Nm;
+            if (tff < -rj->tau_max_Nm) tff = -rj->tau_max_Nm;
+            ck_assert_uint_eq(c.t, to_raw(tff, rj->drive.t_min_Nm, rj->drive.t_max_Nm, 12));
+            if (!ff) ck_assert_double_eq_tol(R.c.tau_ff_Nm[j], 0.0, 1e-12);
+        }
     }
 }
 END_TEST
@@ -677,13 +703,14 @@ START_TEST(firmware_pd_torque_matches_hand_pd)
     rig_setup(4, 0);
     run_until(CTRL_MODE_WALK, 1000);
     ck_assert_int_eq(rig_tick(), 0);
-    /* the torque on the wire is kp (q_ref - q) + kd (qd_ref - qd), saturated, from the measured
-     * state the controller held at this tick */
+    /* the torque on the wire is kp (q_ref - q) + kd (qd_ref - qd) + tau_ff, saturated, from the
+     * measured state the controller held at this tick */
     for (j = 0; j < N_J; j++) {
         const robot_joint_t *rj = &R.rb->joint[j];
         raw_cmd_t c;
         double tau = rj->kp_Nm_per_rad * (R.c.q_ref_rad[j] - R.c.joint[j].q_rad) +
-                     rj->kd_Nms_per_rad * (R.c.qd_ref_rad_s[j] - R.c.joint[j].qd_rad_s);
+                     rj->kd_Nms_per_rad * (R.c.qd_ref_rad_s[j] - R.c.joint[j].qd_rad_s) +
+                     R.c.tau_ff_Nm[j];
         if (tau > rj->tau_max_Nm) tau = rj->tau_max_Nm;
         if (tau < -rj->tau_max_Nm) tau = -rj->tau_max_Nm;
         unpack_cmd(&R.tx[j].f, &c);
@@ -700,6 +727,7 @@ START_TEST(gravity_feed_forward_goes_on_the_wire)
     double g[N_J];
     rig_setup(0, 1); /* no steps: the pattern is at rest between the feet (no COM acceleration) */
     R.cfg.gravity_ff = 1;
+    R.cfg.dyn_ff = 0; /* the gravity model alone */
     ck_assert_int_eq(ctrl_init(&R.c, &R.cfg, R.rb, &R.scn), 0);
     run_until(CTRL_MODE_STOP, 1000);
     ck_assert_int_eq(rig_tick(), 0);

@@ -218,26 +218,35 @@ START_TEST(test_fk_matches_reference)
 }
 END_TEST
 
-/* Hand value: the walking posture is planar with the ankle under the hip, so the knee is
- * 2 acos(d / 0.6) and hip pitch = ankle pitch = minus half of it (d = hip-ankle distance). */
+/* The walking posture by hand: feet flat, each sole w = stand_foot_y - hip_offset_y outside its
+ * hip and h = stand_pelvis_z - 0.11 below it (ankle height), so the leg lies in a plane rolled
+ * by phi = atan(w / h) at the hip (and back by -phi at the ankle, keeping the foot flat), its
+ * hip-ankle distance d = sqrt(h^2 + w^2); in that plane thigh and shank make the angle
+ * a = acos(d / 0.6) with the hip-ankle line: hip pitch = ankle pitch = -a, knee 2a. */
 START_TEST(test_ik_walking_posture_by_hand)
 {
     const robot_t *rb = robot_table();
     kin_pose_t pelvis = stand_pelvis(rb), sole;
-    double d = rb->stand_pelvis_z_m - 0.11;
-    double a = acos(d / 0.6);
+    double h = rb->stand_pelvis_z_m - 0.11;
+    double w = rb->stand_foot_y_m - 0.06; /* hips at +-0.06 m (half the 0.12 m pelvis) */
+    double phi = atan2(w, h);
+    double a = acos(sqrt(h * h + w * w) / 0.6);
+    /* the table's soles are 3 cm outside the hips: the legs really are rolled */
+    ck_assert_double_eq_tol(w, 0.03, 1e-12);
     for (int l = 0; l < 2; l++) {
-        make_pose(&sole, 0.0, l == 0 ? 0.06 : -0.06, 0.0, 0.0, 0.0, 0.0);
+        double side = l == 0 ? 1.0 : -1.0;
+        make_pose(&sole, 0.0, side * rb->stand_foot_y_m, 0.0, 0.0, 0.0, 0.0);
         double q[6];
         unsigned flags = 99u;
         ck_assert_int_eq(kin_leg_ik(rb, (robot_leg_t)l, &pelvis, &sole, q, &flags, NULL), 0);
         ck_assert_uint_eq(flags, 0u);
         ck_assert_double_eq_tol(q[0], 0.0, 1e-12);
-        ck_assert_double_eq_tol(q[1], 0.0, 1e-12);
+        /* rolled outward at the hip (+x roll swings the foot to +y), back at the ankle */
+        ck_assert_double_eq_tol(q[1], side * phi, 1e-12);
         ck_assert_double_eq_tol(q[2], -a, 1e-12);
         ck_assert_double_eq_tol(q[3], 2.0 * a, 1e-12);
         ck_assert_double_eq_tol(q[4], -a, 1e-12);
-        ck_assert_double_eq_tol(q[5], 0.0, 1e-12);
+        ck_assert_double_eq_tol(q[5], -side * phi, 1e-12);
         ck_assert_double_eq_tol(q[3], rb->stand_knee_rad, 1e-12);
     }
     /* foot 0.1 m to the left of the hip, pelvis unchanged: hip roll = ankle roll magnitude

@@ -46,13 +46,22 @@ START_TEST(test_initial_pose_is_walking_posture)
     sim_truth_t t;
     double q[STRIDE_NUM_JOINTS], qd[STRIDE_NUM_JOINTS];
     sim_world_default_params(r, &p);
-    /* the table's posture: knee 2 acos(0.55 / 0.6), hip pitch = ankle pitch = -half of it */
-    double knee = 2.0 * acos(0.55 / 0.60);
+    /* the table's posture by hand: the ankle h = 0.66 - 0.11 = 0.55 m below the hip and
+     * w = stand_foot_y - 0.06 outside it (hips at +-0.06 m), so the leg is rolled outward by
+     * phi = atan(w / h) at the hip and back at the ankle (feet flat), the hip-ankle distance is
+     * sqrt(h^2 + w^2) and the knee 2 acos(that / 0.6), hip pitch = ankle pitch = -half of it */
+    double h = 0.55, wy = r->stand_foot_y_m - 0.06;
+    double phi = atan2(wy, h);
+    double knee = 2.0 * acos(sqrt(h * h + wy * wy) / 0.60);
+    ck_assert_double_eq_tol(knee, r->stand_knee_rad, 1e-12);
     for (unsigned l = 0; l < 2; ++l) {
+        double side = l == 0 ? 1.0 : -1.0;
+        ck_assert_double_eq_tol(p.q0_rad[l * 6 + 0], 0.0, 1e-12);
         ck_assert_double_eq_tol(p.q0_rad[l * 6 + 3], knee, 1e-12);
         ck_assert_double_eq_tol(p.q0_rad[l * 6 + 2], -0.5 * knee, 1e-12);
         ck_assert_double_eq_tol(p.q0_rad[l * 6 + 4], -0.5 * knee, 1e-12);
-        ck_assert_double_eq_tol(p.q0_rad[l * 6 + 1], 0.0, 1e-12);
+        ck_assert_double_eq_tol(p.q0_rad[l * 6 + 1], side * phi, 1e-12);
+        ck_assert_double_eq_tol(p.q0_rad[l * 6 + 5], -side * phi, 1e-12);
     }
     p.x_m = 0.3;
     p.y_m = -0.2;
@@ -69,15 +78,19 @@ START_TEST(test_initial_pose_is_walking_posture)
     ck_assert_double_eq_tol(t.pelvis_m[2], 0.66, 1e-9);
     ck_assert_double_eq_tol(t.pelvis_yaw_rad, 0.5, 1e-9);
     ck_assert_double_eq_tol(t.tilt_rad, 0.0, 1e-9);
-    /* robot.c: (2 x 6.0425 + 20 x 0.9135) / 56 = 0.54205 m */
+    /* robot.c: (2 x 6.0425 + 20 x 0.9135) / 56 = 0.54205 m. Rolling the leg plane leaves the
+     * link heights as they were: a point s along thigh or shank is s cos(a) cos(phi) below
+     * its joint, and cos(a) cos(phi) = (d / 0.6) (h / d) = h / 0.6, as with the ankle under
+     * the hip; the roll stage and ankle cross have their COMs on their joints. */
     ck_assert_double_eq_tol(t.com_m[2], 0.54205, 2e-5);
     for (unsigned l = 0; l < 2; ++l) {
         double side = l == 0 ? 1.0 : -1.0;
-        /* soles flat on the floor under the hips, 0.06 m to the side in the heading's frame */
+        /* soles flat on the floor, stand_foot_y_m to the side in the heading's frame */
+        double fy = r->stand_foot_y_m;
         ck_assert_double_eq_tol(t.sole_m[l][2], 0.0, 1e-9);
         ck_assert_double_eq_tol(t.foot_R[l][8], 1.0, 1e-9);
-        ck_assert_double_eq_tol(t.sole_m[l][0], 0.3 - side * 0.06 * sin(0.5), 1e-9);
-        ck_assert_double_eq_tol(t.sole_m[l][1], -0.2 + side * 0.06 * cos(0.5), 1e-9);
+        ck_assert_double_eq_tol(t.sole_m[l][0], 0.3 - side * fy * sin(0.5), 1e-9);
+        ck_assert_double_eq_tol(t.sole_m[l][1], -0.2 + side * fy * cos(0.5), 1e-9);
         ck_assert_double_eq_tol(t.foot_yaw_rad[l], 0.5, 1e-9);
     }
     sim_world_destroy(&w);

@@ -1,6 +1,6 @@
 /* The simulated drive: hand-packed MIT-mode frames in, torques and reply bytes out. Expected
  * values are worked out by hand from the linear field maps (raw 0 = min, raw 2^bits-1 = max)
- * and the knee drive's profile in the robot table (p +-12.5 rad, v +-30 rad/s, kp 0..1000,
+ * and the knee drive's profile in the robot table (p +-12.5 rad, v +-30 rad/s, kp 0..4000,
  * kd 0..50, t +-250 Nm; motor id 4, commands on id 4, replies on 0x104). */
 #include <errno.h>
 #include <math.h>
@@ -24,7 +24,7 @@ static hal_can_frame_t frame8(uint32_t id, const uint8_t b[8])
 static const uint8_t ENTER[8] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFC};
 static const uint8_t EXIT[8] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFD};
 static const uint8_t ZERO[8] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFE};
-/* p raw 0x9C40 = 40000, v raw 0x800, kp raw 0xFFF (1000), kd raw 0x000, t raw 0x800 */
+/* p raw 0x9C40 = 40000, v raw 0x800, kp raw 0xFFF (4000), kd raw 0x000, t raw 0x800 */
 static const uint8_t CMD_KP[8] = {0x9C, 0x40, 0x80, 0x0F, 0xFF, 0x00, 0x08, 0x00};
 /* p raw 0x8000, v raw 0x800, kp 0, kd raw 0xFFF (50), t raw 0xC00 = 3072 */
 static const uint8_t CMD_KD[8] = {0x80, 0x00, 0x80, 0x00, 0x00, 0xFF, 0xFC, 0x00};
@@ -69,8 +69,13 @@ START_TEST(test_pd_law_and_limit)
     ck_assert_int_eq(sim_drive_rx(&d, &f, 0.0), 0);
     double p = lin(-12.5, 12.5, 40000, 16), t = lin(-250, 250, 2048, 12), v = lin(-30, 30, 2048, 12);
     (void)v;
-    /* kd = 0: tau = 1000 (p - q) + t */
-    ck_assert_double_eq_tol(sim_drive_torque(&d, p - 0.01, 5.0), 1000.0 * 0.01 + t, 1e-9);
+    /* the profile these hand values assume: kp 0..4000 Nm/rad, torque +-250 Nm */
+    const robot_drive_t *dr = &robot_table()->joint[KNEE].drive;
+    ck_assert_double_eq(dr->kp_min, 0.0);
+    ck_assert_double_eq(dr->kp_max, 4000.0);
+    ck_assert_double_eq(dr->t_max_Nm, 250.0);
+    /* kd = 0: tau = 4000 (p - q) + t, 40 Nm + t, inside the limit */
+    ck_assert_double_eq_tol(sim_drive_torque(&d, p - 0.01, 5.0), 4000.0 * 0.01 + t, 1e-9);
     /* far from p: the drive's own limit, 250 Nm */
     ck_assert_double_eq_tol(sim_drive_torque(&d, p - 1.0, 0.0), 250.0, 1e-12);
     ck_assert_double_eq_tol(sim_drive_torque(&d, p + 1.0, 0.0), -250.0, 1e-12);

@@ -181,8 +181,11 @@ START_TEST(test_drive_pd_holds_robot_then_exit)
     ck_assert_double_lt(S.m.tilt_max_rad, 0.03);
     ck_assert_uint_eq(S.m.nan_ticks, 0);
     ck_assert_uint_eq(S.m.lockstep_misses, 0);
-    /* feet apart: 0.12 m between sole centres, 0.10 m wide -> 0.02 m */
-    ck_assert_double_eq_tol(S.m.foot_sep_min_m, 0.02, 1e-3);
+    /* feet apart: sole centres 2 stand_foot_y_m apart (0.18 m), 0.10 m wide -> 0.08 m */
+    const robot_t *rb = robot_table();
+    double sep = 2.0 * rb->stand_foot_y_m - rb->foot_width_m;
+    ck_assert_double_eq_tol(sep, 0.08, 1e-12);
+    ck_assert_double_eq_tol(S.m.foot_sep_min_m, sep, 1e-3);
     ck_assert_int_eq(sim_all_exited(&S), 0);
     send_special(SERVO_MSG_EXIT);
     sim_step(&S, out, &n);

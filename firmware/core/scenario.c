@@ -1,12 +1,14 @@
 /* stride — named scenarios and the step-file parser (contract in scenario.h).
  *
  * Built-in scenarios (the robot table's gait defaults, the paper's T_s 0.4 s, T_dbl 0.1 s):
- *   stand        no steps: hold the walking posture
+ *   stand        no steps: hold the walking posture 5.2 s after the stand ramp (the
+ *                acceptance asks 5 s of standing; 0.2 s to spare), then damp and exit
  *   straight     10 steps of 0.15 m forward
  *   circle       the paper's Figure 7: 20 steps of 0.2 m, the frame turned pi/10 per step,
  *                back to the start
  *   stop-and-go  4 steps of 0.2 m, come to rest and stand 1 s, 4 more steps
- * Timeline: enable 1 s, stand ramp 2 s, walk from t = 3 s, rest 1 s after the walk.
+ * Timeline: enable 1 s, stand ramp 2 s, walk from t = 3 s, rest 1 s after the walk (stand:
+ * 5.2 s).
  *
  * The step-file parser reads numbers itself (the core has no strtod): optional sign, digits,
  * optional fraction, optional exponent; anything else on a line is an error.
@@ -51,6 +53,7 @@ int scenario_by_name(const char *name, scenario_t *out)
     if (name == 0 || out == 0) return -ENOENT;
     if (strcmp(name, "stand") == 0) {
         base(out, name);
+        out->t_rest_s = 5.2;
     } else if (strcmp(name, "straight") == 0) {
         base(out, name);
         for (i = 0; i < 10u; i++) add(out, 0.15, 0.0, 0.0);

@@ -208,6 +208,26 @@ demo-plan: plots-plan
 	@echo "demo-plan: its motion against time: $(PLOT_DIR)/fig5_circle_xy_time.png"
 	@echo "demo-plan: Figures 4 and 5 of the paper (seven steps): $(PLOT_DIR)/fig4_top_view.png $(PLOT_DIR)/fig5_xy_time.png"
 
+# make demo: the paper's walk on a circle by the simulated robot, over vcan (natively, or in the
+# qemu VM where the kernel has no CAN), walkctl and walksim as two processes; then the pictures:
+# Figure 10 (pelvis path and footprints), Figure 9 (robot snapshots), and the pattern's own
+# Figures 4, 5 and 7.
+DEMO_DIR := $(B)/demo
+.PHONY: demo
+demo: deps
+	$(MAKE) all vm
+	BUILDDIR=$(B) sil/run circle --pictures --results $(abspath $(DEMO_DIR))
+	gnuplot -e "traj='$(DEMO_DIR)/traj.csv'; out='$(DEMO_DIR)/fig10_circle_top_view.png'" sil/walksim/fig10.gp
+	gnuplot -e "snap='$(DEMO_DIR)/robot.snap'; traj='$(DEMO_DIR)/traj.csv'; out='$(DEMO_DIR)/fig9_snapshots.png'" sil/walksim/fig9.gp
+	$(MAKE) --no-print-directory plots-plan
+	@echo
+	@echo "demo: the circle walked by the simulated robot: $$(cat $(DEMO_DIR)/summary.txt)"
+	@echo "demo: results $(DEMO_DIR)/sim.json (simulator) and $(DEMO_DIR)/ctl.json (controller)"
+	@echo "demo: pelvis path and footprints (paper Fig. 10): $(DEMO_DIR)/fig10_circle_top_view.png"
+	@echo "demo: robot snapshots (paper Fig. 9): $(DEMO_DIR)/fig9_snapshots.png"
+	@echo "demo: the pattern generator's circle (paper Fig. 7): $(PLOT_DIR)/fig7_circle.png"
+	@echo "demo: its motion against time (paper Fig. 5): $(PLOT_DIR)/fig5_circle_xy_time.png"
+
 # The simulator's pictures: the circle walked in process by the controller tick on the ODE robot
 # (walksim --inproc), its trajectory CSV and robot snapshots, drawn as the paper's Figure 9.
 #   make demo-sim    prints where the PNG is;  make bench-sim  (also part of make bench)

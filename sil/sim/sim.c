@@ -454,7 +454,7 @@ void sim_traj_header(FILE *f)
 {
     fprintf(f, "t_s,pelvis_x,pelvis_y,pelvis_z,pelvis_yaw,tilt,com_x,com_y,com_z,"
                "pat_com_x,pat_com_y,pat_com_z,lfoot_x,lfoot_y,lfoot_z,rfoot_x,rfoot_y,rfoot_z,"
-               "lcontact,rcontact,lfz_N,rfz_N,foot_sep_m\n");
+               "lcontact,rcontact,lfz_N,rfz_N,foot_sep_m,lfoot_yaw,rfoot_yaw\n");
 }
 
 void sim_traj_row(const sim_t *s, FILE *f)
@@ -467,10 +467,11 @@ void sim_traj_row(const sim_t *s, FILE *f)
             t->com_m[2]);
     if (hp) fprintf(f, "%.5f,%.5f,%.5f,", pc[0], pc[1], pc[2]);
     else fprintf(f, ",,,");
-    fprintf(f, "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,%.5f\n", t->sole_m[0][0], t->sole_m[0][1],
-            t->sole_m[0][2], t->sole_m[1][0], t->sole_m[1][1], t->sole_m[1][2], t->foot_contact[0] > 0,
-            t->foot_contact[1] > 0, t->foot_force_N[0][2], t->foot_force_N[1][2],
-            isfinite(s->foot_sep_m) ? s->foot_sep_m : -1.0);
+    fprintf(f, "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,%.5f,%.5f,%.5f\n", t->sole_m[0][0],
+            t->sole_m[0][1], t->sole_m[0][2], t->sole_m[1][0], t->sole_m[1][1], t->sole_m[1][2],
+            t->foot_contact[0] > 0, t->foot_contact[1] > 0, t->foot_force_N[0][2],
+            t->foot_force_N[1][2], isfinite(s->foot_sep_m) ? s->foot_sep_m : -1.0,
+            t->foot_yaw_rad[0], t->foot_yaw_rad[1]);
 }
 
 static void box_edges(FILE *f, const sim_box_t *b)

@@ -7,7 +7,7 @@ if (!exists("out")) out = 'build/demo/fig9.png'
 set terminal pngcairo size 1400,1000 font ",11"
 set output out
 # the CSV as whitespace columns, empty fields (no pattern yet) as NaN
-t = "< awk -F, 'NR > 1 { for (i = 1; i <= NF; i++) if ($i == \"\") $i = \"NaN\"; print }' OFS=' ' ".traj
+t = "< awk -F, 'NR > 1 { $1 = $1; for (i = 1; i <= NF; i++) if ($i == \"\") $i = \"NaN\"; print }' OFS=' ' ".traj
 stats snap nooutput
 n = STATS_blocks
 set title "stride walksim: robot snapshots and trajectories (x forward, y left, z up; m)"

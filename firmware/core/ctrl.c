@@ -8,10 +8,11 @@
  *    table's stand_pelvis_z_m, upright, yawed with the body; soles at the pattern's feet, flat,
  *    yawed with them); qd_ref is kin_rates_fd's backward difference over one period, clamped
  *    to the joint speed limits (the half-tick lag is far below what the PD notices at 1 kHz).
- *  - Feed-forward torque: none by default (tau_ff = 0). The PD carries the load; the stiff
- *    default gains keep the static sag small (robot.c). gravity_ff adds kin_gravity_torques()
- *    of the reference posture in WALK and STOP (ground force at the pattern's ZMP in single
- *    support, split by it in double support, with the pattern's COM acceleration).
+ *  - Feed-forward torque in WALK and STOP: the reference motion's inverse dynamics by default
+ *    (dyn_ff), or the gravity model alone (gravity_ff), or none; the torso feedback adds to
+ *    the supporting hips (see ctrl.h). The COM reference carries the legs' dynamics
+ *    compensation (mbzmp.h). These are what make the simulated robot walk (the plain 3D-LIPM
+ *    COM with PD alone fell within its first steps).
  *  - Damping: kp 0, kd the robot table's damping_kd, torque 0, position the last measured one.
  *    Sent as such on the wire in either PD mode, so the drive damps on its own if the loop dies.
  */

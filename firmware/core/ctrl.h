@@ -38,9 +38,14 @@
  * (the drive's own loop only adds the torque). With drive_pd the drive runs the PD: the frame
  * carries q_ref, qd_ref, kp, kd and tau_ff. Every command is clamped to the drive's ranges
  * before it is encoded (servo.h), and clamps are counted.
- * Feed-forward: by default none (tau_ff = 0): the stiff default gains of the robot table carry
- * the load. With gravity_ff, in WALK and STOP tau_ff is kin_gravity_torques() of the reference
- * posture (the pattern's support, ZMP and COM acceleration); STAND keeps tau_ff = 0.
+ * Feed-forward (WALK and STOP; STAND keeps tau_ff = 0): by default (dyn_ff) the inverse
+ * dynamics of the reference motion (invdyn.h: 13 point masses, ground force at the pattern's
+ * ZMP, link accelerations from references CTRL_ID_STEP ticks apart); with dyn_ff = 0 and
+ * gravity_ff, kin_gravity_torques() of the reference posture; with both 0, none. The torso
+ * feedback (torso_k, needs the IMU) adds torso_k x the torso's roll and pitch to the supporting
+ * hips' roll and pitch torques.
+ * COM reference (zmp_comp, default on): the pattern's COM moved by mbzmp.h's compensation of
+ * the legs' dynamics, blended in over the walk's first 0.3 s.
  *
  * Input frames: drive replies (servo.h decides what is one), the IMU orientation and rate frames
  * (imu.h), the SIL's SYNC (id 0x080, accepted and ignored: the caller counts it), error frames

@@ -602,6 +602,11 @@ static void print_summary(FILE *out)
     rt_hist_print(out, "walkctl: compute per tick", &W.compute);
 }
 
+static const char *ff_name(void)
+{
+    return W.opt.ff == WALKCTL_FF_DYNAMICS ? "dynamics" : W.opt.ff == WALKCTL_FF_GRAVITY ? "gravity" : "none";
+}
+
 static void json_str(FILE *f, const char *s)
 {
     fputc('"', f);
@@ -628,8 +633,10 @@ static int write_results(const char *path)
     damping_reason(why, sizeof why);
     fprintf(f, "{\n  \"program\": \"walkctl\",\n  \"scenario\": ");
     json_str(f, W.scn.name);
-    fprintf(f, ",\n  \"clock\": \"%s\",\n  \"rate_hz\": %.6g,\n  \"drive_pd\": %d,\n  \"gravity_ff\": %d,\n",
-            W.opt.clock_sync ? "sync" : "monotonic", W.opt.rate_hz, W.opt.drive_pd, W.opt.gravity_ff);
+    fprintf(f, ",\n  \"clock\": \"%s\",\n  \"rate_hz\": %.6g,\n  \"drive_pd\": %d,\n  \"feed_forward\": \"%s\",\n"
+            "  \"zmp_comp\": %d,\n  \"torso_k\": %.6g,\n",
+            W.opt.clock_sync ? "sync" : "monotonic", W.opt.rate_hz, W.opt.drive_pd, ff_name(),
+            W.cfg.zmp_comp, W.cfg.torso_k);
     fprintf(f, "  \"mode_reached\": \"%s\",\n  \"mode_final\": \"%s\",\n  \"done\": %s,\n",
             ctrl_mode_name(mode_reached()), ctrl_mode_name(c->mode), ctrl_done(c) ? "true" : "false");
     fprintf(f, "  \"fault\": \"%s\",\n  \"fault_joint\": %d,\n  \"fault_bus\": %d,\n  \"fault_t_s\": %.6f,\n",
@@ -770,7 +777,10 @@ int main(int argc, char **argv)
     W.cfg.kp_scale = W.opt.kp_scale;
     W.cfg.kd_scale = W.opt.kd_scale;
     W.cfg.drive_pd = W.opt.drive_pd;
-    W.cfg.gravity_ff = W.opt.gravity_ff;
+    W.cfg.dyn_ff = W.opt.ff == WALKCTL_FF_DYNAMICS;
+    W.cfg.gravity_ff = W.opt.ff == WALKCTL_FF_GRAVITY;
+    W.cfg.zmp_comp = !W.opt.no_zmp_comp;
+    if (W.opt.torso_k_set) W.cfg.torso_k = W.opt.torso_k;
     W.cfg.use_imu = !W.opt.no_imu;
     W.cfg.keep_walking = W.opt.commands;
     err = ctrl_init(&W.ctrl, &W.cfg, W.robot, &W.scn);
@@ -801,10 +811,10 @@ int main(int argc, char **argv)
     rt_report(stderr, &rc, &rs);
     memset(W.com, 0, sizeof W.com); /* touch the buffer now: no page faults in the loop */
     if (!W.opt.quiet)
-        printf("walkctl: %s, %s clock, %.0f Hz, %s, %s PD, %s\n", W.scn.name,
+        printf("walkctl: %s, %s clock, %.0f Hz, %s, %s PD, feed-forward %s\n", W.scn.name,
                W.opt.clock_sync ? "sync" : "monotonic", W.opt.rate_hz,
                W.opt.loopback ? "loopback drives" : W.opt.can_list, W.opt.drive_pd ? "drive" : "firmware",
-               W.opt.gravity_ff ? "gravity feed-forward" : "no feed-forward");
+               ff_name());
     fflush(stdout);
 
     if (W.opt.clock_sync) loop_sync();

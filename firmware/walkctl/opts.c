@@ -30,7 +30,10 @@ void walkctl_usage(FILE *out)
 "  --kp-scale X        multiply the robot table's kp (default 1)\n"
 "  --kd-scale X        multiply the robot table's kd (default 1)\n"
 "  --drive-pd          let the drives run the PD (send q_ref, qd_ref, kp, kd, tau_ff)\n"
-"  --gravity-ff        add the gravity torque of the reference posture (default: no feed-forward)\n"
+"  --ff MODE           PD feed-forward: dynamics (the reference motion's inverse dynamics,\n"
+"                      default), gravity (its gravity torques only) or none\n"
+"  --no-zmp-comp       leave the legs' dynamics out of the COM reference (plain 3D-LIPM COM)\n"
+"  --torso-k X         torso attitude feedback gain, 0 = off (default: the controller's)\n"
 "  --no-imu            ignore the IMU frames (no tilt check)\n"
 "  --duration S        ask for the orderly stop after S seconds of controller time\n"
 "  --sync-timeout MS   sync clock: give up after MS without a SYNC (default 5000)\n"
@@ -93,7 +96,7 @@ static int parse_can_list(const char *s, walkctl_opts_t *o)
 int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
 {
     enum { O_CAN = 256, O_LOOPBACK, O_CLOCK, O_SCENARIO, O_STEPS, O_RESULTS, O_RATE, O_BITRATE,
-           O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_GRAVITY_FF, O_NO_IMU, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
+           O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_FF, O_NO_ZMP_COMP, O_TORSO_K, O_NO_IMU, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
            O_COMMANDS, O_QUIET, O_HELP };
     static const struct option longopts[] = {
         { "can", required_argument, NULL, O_CAN },
@@ -109,7 +112,9 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
         { "kp-scale", required_argument, NULL, O_KP },
         { "kd-scale", required_argument, NULL, O_KD },
         { "drive-pd", no_argument, NULL, O_DRIVE_PD },
-        { "gravity-ff", no_argument, NULL, O_GRAVITY_FF },
+        { "ff", required_argument, NULL, O_FF },
+        { "no-zmp-comp", no_argument, NULL, O_NO_ZMP_COMP },
+        { "torso-k", required_argument, NULL, O_TORSO_K },
         { "no-imu", no_argument, NULL, O_NO_IMU },
         { "duration", required_argument, NULL, O_DURATION },
         { "sync-timeout", required_argument, NULL, O_SYNC_TIMEOUT },
@@ -170,7 +175,17 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
             if (parse_double(optarg, 0.0, 10.0, &o->kd_scale)) return bad_option("--kd-scale must be 0..10", optarg);
             break;
         case O_DRIVE_PD: o->drive_pd = 1; break;
-        case O_GRAVITY_FF: o->gravity_ff = 1; break;
+        case O_FF:
+            if (strcmp(optarg, "dynamics") == 0) o->ff = WALKCTL_FF_DYNAMICS;
+            else if (strcmp(optarg, "gravity") == 0) o->ff = WALKCTL_FF_GRAVITY;
+            else if (strcmp(optarg, "none") == 0) o->ff = WALKCTL_FF_NONE;
+            else return bad_option("--ff must be dynamics, gravity or none", optarg);
+            break;
+        case O_NO_ZMP_COMP: o->no_zmp_comp = 1; break;
+        case O_TORSO_K:
+            if (parse_double(optarg, 0.0, 1e6, &o->torso_k)) return bad_option("--torso-k must be >= 0", optarg);
+            o->torso_k_set = 1;
+            break;
         case O_NO_IMU: o->no_imu = 1; break;
         case O_DURATION:
             if (parse_double(optarg, 0.0, 86400.0, &o->duration_s) || !(o->duration_s > 0.0))

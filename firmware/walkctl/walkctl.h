@@ -6,6 +6,11 @@
 #include <stdio.h>
 #include "stride_config.h"
 
+/* --ff: the PD's feed-forward torque. */
+#define WALKCTL_FF_DYNAMICS 0 /* inverse dynamics of the reference motion (the default) */
+#define WALKCTL_FF_GRAVITY 1  /* its gravity torques only */
+#define WALKCTL_FF_NONE 2
+
 typedef struct {
     char can_list[96];
     const char *ifname[STRIDE_MAX_BUSES]; /* into can_list */
@@ -21,7 +26,10 @@ typedef struct {
     int cpu;                 /* -1: no affinity */
     double kp_scale, kd_scale;
     int drive_pd;
-    int gravity_ff;
+    int ff;                  /* WALKCTL_FF_* */
+    int no_zmp_comp;
+    double torso_k;          /* with torso_k_set */
+    int torso_k_set;
     int no_imu;
     double duration_s;       /* 0: run the scenario to its end */
     int sync_timeout_ms;

@@ -33,7 +33,8 @@ for args in "--bogus" "--loopback --rate abc" "--loopback --rate 0" "--loopback 
             "--loopback --kp-scale -1" "--loopback --clock wall" "" "--loopback --can vcan0" \
             "--loopback --prio" "--loopback extra" "--loopback --scenario stand --steps x.txt" \
             "--loopback --scenario nosuch" "--loopback --steps /nonexistent/steps.txt" \
-            "--loopback --duration -3" "--can a,b,c,d,e"; do
+            "--loopback --duration -3" "--can a,b,c,d,e" "--loopback --ff gravityish" \
+            "--loopback --torso-k -1"; do
   # shellcheck disable=SC2086
   "$W" $args >"$tmp/out" 2>"$tmp/err"
   rc=$?

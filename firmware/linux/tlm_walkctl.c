@@ -185,6 +185,8 @@ static void fill_walk(tlm_walkctl_t *w, stride_walk_state *m, const ctrl_t *c, u
             m->com_pattern_m[i] = fin(p->com_m[i]);
             m->com_vel_pattern_mps[i] = fin(p->com_vel_mps[i]);
         }
+        m->com_offset_m[0] = fin(c->mb_off_m[0]);
+        m->com_offset_m[1] = fin(c->mb_off_m[1]);
         m->zmp_m[0] = fin(p->zmp_m[0]);
         m->zmp_m[1] = fin(p->zmp_m[1]);
         for (int l = 0; l < 2; l++) {

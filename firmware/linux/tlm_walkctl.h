@@ -10,9 +10,10 @@
  *  - joint_state every tick (by default): measured q, qd, tau and reply age, references, the
  *    torque sent, a mode per joint (off / enabling / active / damping) and fault bits (stale,
  *    past a limit, bus of the joint off).
- *  - walk_state: the pattern (COM, velocity, ZMP, feet, support, phase, step index), the COM
- *    estimated from the measured joints, the last 16 planned footholds and the last 16 placed
- *    ones. Estimated COM: the support foot (the pattern's; the left one in double support) is
+ *  - walk_state: the pattern (COM, velocity, ZMP, feet, support, phase, step index), the
+ *    controller's compensation of the legs' dynamics in its COM reference (com_offset_m =
+ *    ctrl_t.mb_off_m: the commanded COM is the pattern's plus this), the COM estimated from the
+ *    measured joints, the last 16 planned footholds and the last 16 placed ones. Estimated COM: the support foot (the pattern's; the left one in double support) is
  *    taken to be flat where the pattern put it; the pelvis pose follows from the forward
  *    kinematics of that leg with the measured angles, the COM from kin_body_com() with all
  *    measured angles. Its velocity is the difference over the walk-state interval. A placed

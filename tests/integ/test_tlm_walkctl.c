@@ -1,12 +1,14 @@
 /* Check suite for firmware/linux/tlm_walkctl.c: walkctl's telemetry from a real controller run.
  * The controller (ctrl.h) walks the "straight" scenario with the in-process ideal stand-in drives
  * (fakedrv.h: each joint is where the last command put it), so the COM estimated from the
- * measured joints must reproduce the pattern's COM to within the one-tick lag and the 16-bit
+ * measured joints must reproduce the commanded COM to within the one-tick lag and the 16-bit
  * position quantisation (a few millimetres), and every placed foothold must lie on a planned
- * one. The records are read back from the telemetry ring and decoded with the generated
+ * one. The commanded COM is the pattern's plus the controller's compensation of the legs'
+ * dynamics (ctrl_t.mb_off_m, up to about 2 cm), which the walk state carries as com_offset_m. The records are read back from the telemetry ring and decoded with the generated
  * decoders, exactly as the publisher would send them. */
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "../unit/check_main.h"
@@ -66,7 +68,7 @@ START_TEST(walk_telemetry_matches_the_pattern)
 
     static ctrl_frame_t rx[STRIDE_MAX_RX_PER_TICK], tx[STRIDE_MAX_TX_PER_TICK];
     uint32_t nrx = 0, ntx = 0;
-    double max_err = 0.0;
+    double max_err = 0.0, max_off = 0.0;
     unsigned n_walk = 0, n_joints = 0, n_timing = 0, n_can = 0, n_mode_events = 0;
     int last_mode_seen = -1, mode_order_ok = 1;
     stride_walk_state last_ws;
@@ -107,10 +109,17 @@ START_TEST(walk_telemetry_matches_the_pattern)
             } else if (tag == TLM_CH_WALK) {
                 stride_walk_state ws;
                 ck_assert_int_eq(stride_walk_state_decode(rec, 0, n, &ws), n);
+                /* the compensation is this tick's, as the controller used it */
+                ck_assert_double_eq_tol(ws.com_offset_m[0], C.pattern_valid ? C.mb_off_m[0] : 0.0,
+                                        1e-15);
+                ck_assert_double_eq_tol(ws.com_offset_m[1], C.pattern_valid ? C.mb_off_m[1] : 0.0,
+                                        1e-15);
                 if (ws.ctrl_mode == CTRL_MODE_WALK && ws.walking) {
-                    double e = hypot(ws.com_est_m[0] - ws.com_pattern_m[0],
-                                     ws.com_est_m[1] - ws.com_pattern_m[1]);
+                    /* commanded COM = pattern COM + compensation */
+                    double e = hypot(ws.com_est_m[0] - (ws.com_pattern_m[0] + ws.com_offset_m[0]),
+                                     ws.com_est_m[1] - (ws.com_pattern_m[1] + ws.com_offset_m[1]));
                     if (e > max_err) max_err = e;
+                    max_off = fmax(max_off, hypot(ws.com_offset_m[0], ws.com_offset_m[1]));
                     n_walk++;
                 }
                 last_ws = ws;
@@ -151,7 +160,9 @@ START_TEST(walk_telemetry_matches_the_pattern)
     /* enable, stand, walk, stop, damping, exit, done: in order */
     ck_assert_uint_eq(n_mode_events, 7);
     ck_assert(mode_order_ok);
-    ck_assert_msg(max_err < 0.005, "estimated COM %.4f m from the pattern's", max_err);
+    printf("tlm_walkctl: estimated COM at most %.4f m from the commanded one; compensation up to"
+           " %.4f m\n", max_err, max_off);
+    ck_assert_msg(max_err < 0.005, "estimated COM %.4f m from the commanded one", max_err);
     /* every placed foothold lies on a planned one of the same leg */
     ck_assert_int_ge(last_ws.n_placed, 8);
     for (int i = 0; i < last_ws.n_placed; i++) {

@@ -4,7 +4,8 @@
 #  1. bench_tick: nanoseconds per tick of the full ctrl_tick and of its parts (pattern, COM
 #     tracking, 12-joint IK, PD, MIT encode/decode), stand-in drives in the process.
 #  2. The same walking ticks under valgrind --tool=callgrind, collecting only inside
-#     bench_walk_ticks(): instructions per tick, inclusive, per part.
+#     bench_walk_ticks(): instructions per tick, inclusive, per part; then the plain tick
+#     (3D-LIPM COM and PD only: no legs' compensation, feed-forward or torso feedback).
 #  3. walkctl --loopback --clock monotonic (the in-memory bus with in-process stand-in drives:
 #     no CAN needed) for BENCH_SECONDS (default 10) beside cyclictest (rt-tests) with the same
 #     period and SCHED_FIFO priority, both at once; their wake-up latency distributions (p50,
@@ -43,6 +44,9 @@ per_tick() {
     { for (i = 1; i <= NF; i++) if ($i ~ (":" fn "$")) { gsub(",", "", $1); printf "%.0f", $1 / n; exit } }' "$tmp/cg.txt"
 }
 printf '  %-44s %8s instructions\n' "full ctrl_tick (walking)" "$(per_tick ctrl_tick)"
+printf '  %-44s %8s\n' "legs' dynamics compensation (mbzmp_update)" "$(per_tick mbzmp_update)"
+printf '  %-44s %8s\n' "inverse dynamics (invdyn_torques)" "$(per_tick invdyn_torques)"
+printf '  %-44s %8s\n' "link COMs for its accelerations (invdyn_link_coms)" "$(per_tick invdyn_link_coms)"
 printf '  %-44s %8s\n' "pattern (gait_sample)" "$(per_tick gait_sample)"
 printf '  %-44s %8s\n' "COM tracking (kin_track_com, includes the IK)" "$(per_tick kin_track_com)"
 printf '  %-44s %8s\n' "12-joint IK inside tracking (leg_ik_core)" "$(per_tick leg_ik_core)"
@@ -50,6 +54,10 @@ printf '  %-44s %8s\n' "joint rates (kin_rates_fd)" "$(per_tick kin_rates_fd)"
 printf '  %-44s %8s\n' "PD, 12 joints (pd_torque)" "$(per_tick pd_torque)"
 printf '  %-44s %8s\n' "encode, 12 commands (servo_encode_cmd)" "$(per_tick servo_encode_cmd)"
 printf '  %-44s %8s\n' "decode, 12 replies (servo_decode_reply)" "$(per_tick servo_decode_reply)"
+valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
+  "$bench" --callgrind "$CG_TICKS" --plain >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
+callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null
+printf '  %-44s %8s\n' "plain ctrl_tick (3D-LIPM COM, PD only)" "$(per_tick ctrl_tick)"
 echo "  (aim: under 20000 instructions per tick)"
 
 echo

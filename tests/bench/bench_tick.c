@@ -2,7 +2,10 @@
  * tracking, 12-joint inverse kinematics, PD, MIT encode/decode), in nanoseconds per tick.
  * A benchmark, not a test: it prints numbers and fails only if the controller cannot run.
  *
- *   bench_tick [--ticks N] [--scenario NAME]      time every part (clock_gettime, best of 5)
+ *   bench_tick [--ticks N] [--scenario NAME]      time every part (clock_gettime, median of 5)
+ *   ... --plain                                   the 3D-LIPM COM with PD only: no legs'
+ *                                                 dynamics compensation, feed-forward or torso
+ *                                                 feedback (what the tick costs without them)
  *   bench_tick --callgrind N                      run N walking ticks inside bench_walk_ticks()
  *                                                 only (for valgrind --tool=callgrind
  *                                                 --toggle-collect=bench_walk_ticks)
@@ -71,6 +74,8 @@ __attribute__((noinline)) void bench_walk_ticks(uint64_t n)
     for (i = 0; i < n; i++) one_tick();
 }
 
+static int PLAIN; /* --plain: the 3D-LIPM COM with PD only (no legs' compensation, no feed-forward) */
+
 static void setup(const char *scenario)
 {
     scenario_t s;
@@ -80,6 +85,12 @@ static void setup(const char *scenario)
         exit(1);
     }
     ctrl_default_config(&cfg);
+    if (PLAIN) {
+        cfg.zmp_comp = 0;
+        cfg.dyn_ff = 0;
+        cfg.gravity_ff = 0;
+        cfg.torso_k = 0.0;
+    }
     if (ctrl_init(&C, &cfg, robot_table(), &s) != 0) {
         fprintf(stderr, "bench_tick: ctrl_init failed\n");
         exit(1);
@@ -211,8 +222,9 @@ int main(int argc, char **argv)
         if (strcmp(argv[a], "--ticks") == 0 && a + 1 < argc) ticks = strtoull(argv[++a], NULL, 10);
         else if (strcmp(argv[a], "--scenario") == 0 && a + 1 < argc) scenario = argv[++a];
         else if (strcmp(argv[a], "--callgrind") == 0 && a + 1 < argc) cg = strtoull(argv[++a], NULL, 10);
+        else if (strcmp(argv[a], "--plain") == 0) PLAIN = 1;
         else {
-            fprintf(stderr, "usage: bench_tick [--ticks N] [--scenario NAME] [--callgrind N]\n");
+            fprintf(stderr, "usage: bench_tick [--ticks N] [--scenario NAME] [--callgrind N] [--plain]\n");
             return 2;
         }
     }
@@ -240,7 +252,8 @@ int main(int argc, char **argv)
 
     printf("bench_tick: cost per controller tick (scenario %s, %llu ticks per batch, median of 5)\n",
            scenario, (unsigned long long)ticks);
-    printf("  full ctrl_tick (walking)      %8.0f ns\n", time_part(part_full_tick, ticks));
+    printf("  full ctrl_tick (walking)      %8.0f ns%s\n", time_part(part_full_tick, ticks),
+           PLAIN ? "   (plain: no compensation, no feed-forward)" : "");
     printf("  pattern (gait_sample)         %8.0f ns\n", time_part(part_pattern, ticks));
     printf("  COM tracking (kin_track_com)  %8.0f ns   (%u quasi-Newton steps, 2 leg IK + COM each)\n",
            time_part(part_track, ticks), (unsigned)KIN_TRACK_ITERS);

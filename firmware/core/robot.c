@@ -23,8 +23,10 @@
  * outside the hips. (Under the hips, +-0.06 m, the 0.10 m wide feet would be 2 cm apart, and on
  * the paper's circle two feet turned pi/10 against each other swing a toe or heel
  * 0.105 sin(pi/10) = 3.2 cm toward each other: the simulated feet collided. 8 cm apart they
- * keep 1.6 cm clear.) Knees bent: hip-ankle distance 0.55 m of the 0.60 m reach, knee 2 acos(0.55/0.6)
- * = 0.8223 rad (47 deg), hip pitch = ankle pitch = -0.4111 rad. The bent knee keeps the leg away
+ * keep 1.6 cm clear.) Each leg is rolled by atan(0.03 / 0.55) = 0.0545 rad at the hip and back
+ * at the ankle; knees bent: hip-ankle distance sqrt(0.55^2 + 0.03^2) = 0.5508 m of the 0.60 m
+ * reach, knee 2 acos(0.5508 / 0.6) = 0.8154 rad (47 deg), hip pitch = ankle pitch = -0.4077 rad
+ * (the heights are those of the unrolled posture: cos(a) cos(roll) = 0.55 / 0.6). The bent knee keeps the leg away
  * from the stretched singularity with room for 0.3 m steps at constant pelvis height
  * (sqrt(0.55^2 + 0.15^2 + 0.04^2) = 0.571 m < 0.595 m). The body COM sits 0.2535 m above the
  * pelvis origin: that puts the whole-body COM of this posture at 0.5420 m above the floor, the

@@ -46,7 +46,8 @@
  * pieces (durations (1 .. 3) x (T_s + T_dbl) / 2, solved as a 2 x 2 linear problem in the
  * two ZMP values) bring xi and zeta, hence the COM, to rest exactly at that midpoint.
  *
- * The instant of lift-off belongs to the double support before it (both feet still down).
+ * The instant of lift-off belongs to the double support before it (both feet still down),
+ * the instant of touchdown to the one after it (both feet down again), each within 1 ns.
  *
  * An empty queue with no stop asked for walks in place (zero steps) until steps come.
  *
@@ -803,10 +804,18 @@ int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
     if (ph == 0 || t_s < ph->t0_s) return -EINVAL;
     /* The instant of lift-off belongs to the double support before it (the swing foot is
      * still down, at rest): within 1 ns of a single support's start, answer from the piece
-     * before (continuous there), so a sample on the boundary is in both feet's hull. */
+     * before (continuous there), so a sample on the boundary is in both feet's hull. Likewise
+     * the instant of touchdown belongs to the double support after it (the swing foot is down,
+     * at rest): within 1 ns of a single support's end, answer from the piece after. Piece
+     * boundaries are sums of durations, so a caller's grid instant meant to be the touchdown
+     * can fall a rounding error before it; the ZMP jumps there (from the support foot to the
+     * next double support's), and such a sample must not be labelled single support. */
     if (ph->kind == GAIT_PH_SINGLE && t_s - ph->t0_s < 1e-9 && i > 0u &&
         ph_at(g, i - 1u)->support == GAIT_DOUBLE)
         ph = ph_at(g, i - 1u);
+    else if (ph->kind == GAIT_PH_SINGLE && ph->t1_s - t_s < 1e-9 && i + 1u < g->ph_count &&
+             ph_at(g, i + 1u)->support == GAIT_DOUBLE)
+        ph = ph_at(g, i + 1u);
 
     memset(out, 0, sizeof *out);
     tau = t_s - ph->t0_s;

@@ -31,6 +31,9 @@
  *  - Yaws are continuous, not wrapped (a full circle ends at start yaw + 2 pi).
  *  - Footholds (gait_footholds) begin with the two standing feet (left, right) at t0.
  *  - com_m[2] is z_c (flat ground); the swing foot's z rises to lift_m at mid-swing.
+ *  - Within 1 ns of a lift-off or a touchdown, the sample is the double support's (before
+ *    lift-off, after touchdown): both feet down, so a grid instant that lands a rounding
+ *    error inside a single support is never labelled single support across the ZMP's jump.
  *
  * All functions are RT-safe (O(1) or O(STRIDE_MAX_STEPS), no allocation, no I/O) unless noted.
  * gait_sample() plans at most 4 x STRIDE_MAX_STEPS support phases per call (-ERANGE beyond: a t

@@ -307,6 +307,59 @@ START_TEST(swing_lands_on_foothold_at_rest)
 }
 END_TEST
 
+/* The instant of touchdown belongs to the double support after it. Piece boundaries are sums
+ * of durations, so a grid instant meant to be a touchdown can fall a rounding error before it;
+ * there the second difference of the COM straddles the ZMP's jump from the support foot to the
+ * double support, and a sample labelled single support would put that ZMP outside the foot
+ * (wide stance, sideways and backward steps). One ulp before each touchdown: double support,
+ * both feet down on their footholds, and the finite-difference ZMP over +-1 ms inside. */
+START_TEST(touchdown_instant_is_double_support)
+{
+    scenario_t sc;
+    static gait_foothold_t h[STRIDE_MAX_FOOTHOLDS];
+    uint32_t n, i;
+    int k;
+    double w2;
+    ck_assert_int_eq(scenario_by_name("stand", &sc), 0);
+    for (k = 0; k < 8; k++) {
+        sc.steps[k].length_m = (k % 2 ? -0.9 : 0.9) * sc.gait.max_length_m;
+        sc.steps[k].lateral_m = (k % 4 < 2 ? -0.999 : 0.999) * sc.gait.max_lateral_m;
+        sc.steps[k].turn_rad = (k % 3 ? 0.7 : -0.7) * sc.gait.max_turn_rad;
+    }
+    sc.n_steps = 8u;
+    w2 = sc.gait.g_mps2 / sc.gait.z_c_m;
+    ck_assert_int_eq(gait_init(&g_a, &sc.gait, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(scenario_queue(&sc, &g_a), 0);
+    for (i = 0; i < 10000u; i++) {
+        gait_sample_t s;
+        ck_assert_int_eq(gait_sample(&g_a, (double)i * 1e-3, &s), 0);
+    }
+    n = gait_footholds(&g_a, h, STRIDE_MAX_FOOTHOLDS);
+    ck_assert_uint_eq(n, 2u + 8u + 1u);
+    ck_assert_int_eq(gait_init(&g_b, &sc.gait, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(scenario_queue(&sc, &g_b), 0);
+    for (i = 2; i < n; i++) {
+        double td = h[i].t_touchdown_s, hh = 1e-3, q[2];
+        unsigned leg = h[i].leg, a;
+        gait_sample_t before, s0, s1, s2;
+        ck_assert_int_eq(gait_sample(&g_b, td - 2e-3, &before), 0);
+        ck_assert_int_eq(gait_sample(&g_b, td - hh, &s0), 0);
+        ck_assert_int_eq(gait_sample(&g_b, nextafter(td, 0.0), &s1), 0);
+        ck_assert_int_eq(gait_sample(&g_b, td + hh, &s2), 0);
+        ck_assert(before.support != GAIT_DOUBLE);
+        ck_assert(s0.support != GAIT_DOUBLE);
+        ck_assert_int_eq((int)s1.support, (int)GAIT_DOUBLE);
+        ck_assert_double_eq_tol(s1.foot[leg].x_m, h[i].foot.x_m, 1e-12);
+        ck_assert_double_eq_tol(s1.foot[leg].y_m, h[i].foot.y_m, 1e-12);
+        ck_assert(s1.foot[0].z_m < 1e-12 && s1.foot[1].z_m < 1e-12);
+        for (a = 0; a < 2u; a++)
+            q[a] = s1.com_m[a] - (s2.com_m[a] - 2.0 * s1.com_m[a] + s0.com_m[a]) / (hh * hh) / w2;
+        ck_assert_msg(support_margin(&sc.gait, &s1, q) > 0.0, "touchdown %u: ZMP (%.4f, %.4f) outside",
+                      i, q[0], q[1]);
+    }
+}
+END_TEST
+
 START_TEST(body_yaw_faces_walking_direction)
 {
     scenario_t sc;
@@ -668,6 +721,7 @@ static Suite *gait_suite(void)
     tcase_add_test(tc, footholds_independent_of_rate);
     tcase_add_test(tc, samples_independent_of_sampling);
     tcase_add_test(tc, swing_lands_on_foothold_at_rest);
+    tcase_add_test(tc, touchdown_instant_is_double_support);
     tcase_add_test(tc, body_yaw_faces_walking_direction);
     tcase_add_test(tc, bad_input_rejected_plan_intact);
     tcase_add_test(tc, push_while_walking);

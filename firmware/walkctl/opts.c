@@ -42,7 +42,10 @@ void walkctl_usage(FILE *out)
 "                      joints every tick, walk 100 Hz, timing and CAN 10 Hz)\n"
 "  --commands          accept walk commands over LCM (steps keep coming until a stop)\n"
 "  --quiet             print only warnings and the summary\n"
-"  --help              this text\n");
+"  --help              this text\n"
+"exit status: 0 the run ended normally (drives out of motor mode), 1 a run-time error, 2 a bad\n"
+"command line or a refused bus layout, 3 the run ended through a fault (damping latched) or a\n"
+"lost SYNC\n");
 }
 
 static int bad_option(const char *what, const char *arg)

@@ -824,7 +824,7 @@ int main(int argc, char **argv)
     print_summary(stdout);
     if (W.opt.results && write_results(W.opt.results) != 0) rc_exit = 1;
     close_buses();
-    if (!ctrl_done(&W.ctrl)) rc_exit = 1;
-    else if (W.ctrl.fault != CTRL_FAULT_NONE || W.sync_lost) rc_exit = 3;
+    if (W.ctrl.fault != CTRL_FAULT_NONE || W.sync_lost) rc_exit = 3;
+    else if (!ctrl_done(&W.ctrl)) rc_exit = 1;
     return rc_exit;
 }

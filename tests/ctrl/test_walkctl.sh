@@ -148,6 +148,23 @@ else
   fail "allocation in the loop" "valgrind not installed (make deps)"
 fi
 
+# ---- --clock sync over vcan (sil/run: native vcan or the VM) with no simulator: it gives up ----
+if [ -x sil/run ]; then
+  rdir=$(mktemp -d "$PWD/$BUILDDIR/walkctl-synclost.XXXXXX")
+  sil/run exec --timeout 120 -- "$W" --can vcan0,vcan1,vcan2,vcan3 --clock sync --scenario stand \
+    --sync-timeout 500 --prio 0 --results "$rdir/ctl.json" >"$tmp/out" 2>&1
+  rc=$?
+  if [ "$rc" -eq 3 ] && grep -q 'no SYNC for 500 ms' "$rdir/ctl.json" && [ "$(json sync_lost "$rdir/ctl.json")" = true ] &&
+     [ "$(json mode_final "$rdir/ctl.json")" = done ] && grep -q '"counters": {[^}]*"tx_frames": 0,' "$rdir/ctl.json"; then
+    pass "--clock sync without a simulator gives up after --sync-timeout with exit 3, having sent nothing ($(grep -m1 'environment:' "$tmp/out" | cut -c1-60))"
+  else
+    fail "sync lost" "exit $rc: $(tail -3 "$tmp/out")"
+  fi
+  rm -rf "$rdir"
+else
+  fail "sync lost" "sil/run is missing"
+fi
+
 # ---- the aarch64 build, under qemu-aarch64 ------------------------------------------------------
 A=$BUILDDIR/aarch64/walkctl
 if [ -x "$A" ]; then

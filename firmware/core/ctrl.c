@@ -77,20 +77,8 @@ static int posture_from_pattern(ctrl_t *c, const gait_sample_t *p, double q[STRI
     const robot_t *r = c->robot;
     kin_track_target_t tgt;
     kin_track_solution_t sol;
-    unsigned l;
     int err;
-    tgt.com_m[0] = p->com_m[0] + c->mb_off_m[0];
-    tgt.com_m[1] = p->com_m[1] + c->mb_off_m[1];
-    tgt.pelvis_z_m = r->stand_pelvis_z_m;
-    tgt.pelvis_rpy_rad[0] = 0.0;
-    tgt.pelvis_rpy_rad[1] = 0.0;
-    tgt.pelvis_rpy_rad[2] = p->body_yaw_rad;
-    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
-        tgt.sole[l].p_m[0] = p->foot[l].x_m;
-        tgt.sole[l].p_m[1] = p->foot[l].y_m;
-        tgt.sole[l].p_m[2] = p->foot[l].z_m;
-        kin_rot_rpy(0.0, 0.0, p->foot[l].yaw_rad, &tgt.sole[l].R);
-    }
+    mbzmp_track_target(r, p, c->mb_off_m, &tgt);
     err = kin_track_com(&c->kin, r, &tgt, &sol);
     if (err) return err;
     if (sol.flags & (KIN_FLAG_REACH | KIN_FLAG_LIMIT)) c->cnt.kin_clamped++;

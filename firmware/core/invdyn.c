@@ -51,17 +51,12 @@ static int frames(const robot_t *rb, const kin_pose_t *pelvis, const double q[ST
     return kin_leg_fk(rb, ROBOT_RIGHT, pelvis, &q[STRIDE_JOINTS_PER_LEG], &fr[1]);
 }
 
-int invdyn_link_coms(const robot_t *rb, const kin_pose_t *pelvis,
-                     const double q_rad[STRIDE_NUM_JOINTS], invdyn_links_t *pos_m)
+/* Link COMs from the legs' frames (one FK per leg, done by the caller). */
+static void coms_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
+                             const kin_leg_frames_t fr[STRIDE_NUM_LEGS], invdyn_links_t *pos_m)
 {
-    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
     unsigned l, k, i;
     double w[3];
-    int err;
-    if (rb == NULL || pelvis == NULL || q_rad == NULL || pos_m == NULL) return -EINVAL;
-    if (!posture_ok(pelvis, q_rad)) return -EINVAL;
-    err = frames(rb, pelvis, q_rad, fr);
-    if (err) return err;
     rot_apply(&pelvis->R, rb->body.com_m, w);
     for (i = 0; i < 3u; i++) pos_m->v[0][i] = pelvis->p_m[i] + w[i];
     for (l = 0; l < STRIDE_NUM_LEGS; l++) {
@@ -73,6 +68,18 @@ int invdyn_link_coms(const robot_t *rb, const kin_pose_t *pelvis,
             for (i = 0; i < 3u; i++) o[i] = fr[l].link[k].p_m[i] + w[i];
         }
     }
+}
+
+int invdyn_link_coms(const robot_t *rb, const kin_pose_t *pelvis,
+                     const double q_rad[STRIDE_NUM_JOINTS], invdyn_links_t *pos_m)
+{
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
+    int err;
+    if (rb == NULL || pelvis == NULL || q_rad == NULL || pos_m == NULL) return -EINVAL;
+    if (!posture_ok(pelvis, q_rad)) return -EINVAL;
+    err = frames(rb, pelvis, q_rad, fr);
+    if (err) return err;
+    coms_from_frames(rb, pelvis, fr, pos_m);
     return 0;
 }
 
@@ -94,10 +101,10 @@ int invdyn_torques(const robot_t *rb, const kin_pose_t *pelvis,
     if (acc_mps2 != NULL)
         for (i = 0; i < INVDYN_LINKS; i++)
             if (!finite3(acc_mps2->v[i])) return -EINVAL;
-    err = invdyn_link_coms(rb, pelvis, q_rad, &pos);
-    if (err) return err;
+    if (!posture_ok(pelvis, q_rad)) return -EINVAL;
     err = frames(rb, pelvis, q_rad, fr);
     if (err) return err;
+    coms_from_frames(rb, pelvis, fr, &pos);
 
     /* the force each link needs, m (acc + g e_z), and the ground's total */
     mass[0] = rb->body.mass_kg;

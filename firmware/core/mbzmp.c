@@ -93,6 +93,24 @@ int mbzmp_stop(mbzmp_t *m)
     return gait_stop(&m->look);
 }
 
+void mbzmp_track_target(const robot_t *r, const gait_sample_t *p, const double off_m[2],
+                        kin_track_target_t *tgt)
+{
+    unsigned l;
+    tgt->com_m[0] = p->com_m[0] + (off_m ? off_m[0] : 0.0);
+    tgt->com_m[1] = p->com_m[1] + (off_m ? off_m[1] : 0.0);
+    tgt->pelvis_z_m = r->stand_pelvis_z_m;
+    tgt->pelvis_rpy_rad[0] = 0.0;
+    tgt->pelvis_rpy_rad[1] = 0.0;
+    tgt->pelvis_rpy_rad[2] = p->body_yaw_rad;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        tgt->sole[l].p_m[0] = p->foot[l].x_m;
+        tgt->sole[l].p_m[1] = p->foot[l].y_m;
+        tgt->sole[l].p_m[2] = p->foot[l].z_m;
+        kin_rot_rpy(0.0, 0.0, p->foot[l].yaw_rad, &tgt->sole[l].R);
+    }
+}
+
 /* Sample the pattern at grid index k: posture, link COMs, and the pattern's own ZMP. */
 static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double zmp[2])
 {
@@ -101,21 +119,9 @@ static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double zmp[2])
     kin_track_target_t tgt;
     kin_track_solution_t sol;
     double t = m->t0_s + (double)k * MBZMP_DT_S, w2 = m->look.p.g_mps2 / m->look.p.z_c_m;
-    unsigned l;
     int err = gait_sample(&m->look, t, &p);
     if (err) return err;
-    tgt.com_m[0] = p.com_m[0];
-    tgt.com_m[1] = p.com_m[1];
-    tgt.pelvis_z_m = r->stand_pelvis_z_m;
-    tgt.pelvis_rpy_rad[0] = 0.0;
-    tgt.pelvis_rpy_rad[1] = 0.0;
-    tgt.pelvis_rpy_rad[2] = p.body_yaw_rad;
-    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
-        tgt.sole[l].p_m[0] = p.foot[l].x_m;
-        tgt.sole[l].p_m[1] = p.foot[l].y_m;
-        tgt.sole[l].p_m[2] = p.foot[l].z_m;
-        kin_rot_rpy(0.0, 0.0, p.foot[l].yaw_rad, &tgt.sole[l].R);
-    }
+    mbzmp_track_target(r, &p, NULL, &tgt);
     err = kin_track_com(&m->kin, r, &tgt, &sol);
     if (err) return err;
     err = invdyn_link_coms(r, &sol.pelvis, sol.q_rad, pos);

@@ -78,6 +78,12 @@ typedef struct {
     int cache_valid;
 } mbzmp_t;
 
+/* The COM-tracking target of a pattern sample, as the controller walks it: the pattern's COM
+ * (x, y) plus off_m (may be NULL), the robot table's pelvis height, an upright pelvis facing the
+ * body yaw, both soles flat at the pattern's feet. Pure. */
+void mbzmp_track_target(const robot_t *r, const gait_sample_t *p, const double off_m[2],
+                        kin_track_target_t *tgt);
+
 /* Start the compensation for the pattern g (copied as it is now: initialised, with its queued
  * steps; its t0 is the walk's start). Not RT (copies ~13 kB), call at start-up.
  * Returns 0, or -EINVAL for NULL / z_c <= 0 / g <= 0, or kin_tracker_init's error. */

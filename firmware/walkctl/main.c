@@ -73,7 +73,8 @@ static struct {
     uint64_t overruns;
     uint64_t skipped_ticks; /* monotonic clock: periods skipped after a late wake-up */
     uint64_t missed_sync;
-    uint64_t early_sync;    /* SYNCs queued before our first tick (skipped, not missed) */
+    uint64_t early_sync;    /* start-up SYNCs (queued before our first tick, or repeated before
+                               the simulator saw our first frames): skipped, not missed */
     uint64_t rx_overflow;   /* frames left for the next tick: more than STRIDE_MAX_RX_PER_TICK */
     uint64_t tx_failed[STRIDE_MAX_BUSES];
     uint64_t rx_failed[STRIDE_MAX_BUSES];
@@ -450,6 +451,13 @@ static void loop_sync(void)
             if (r == 1) {
                 if (f.id == CTRL_SYNC_ID && (f.flags & (HAL_CAN_FLAG_EXT | HAL_CAN_FLAG_RTR |
                                                         HAL_CAN_FLAG_ERR)) == 0u && f.len == 1u) {
+                    if (have_counter && f.data[0] == last_counter) {
+                        /* the same counter again: a start-up SYNC the simulator sent before our
+                         * first frames reached it (it repeats counter 0 every 20 ms until
+                         * then), not a tick. Ticking on it would put us one tick ahead. */
+                        W.early_sync++;
+                        continue;
+                    }
                     if (have_counter)
                         W.missed_sync += (uint8_t)(f.data[0] - last_counter - 1u);
                     last_counter = f.data[0];

@@ -121,3 +121,21 @@ if [ -x "$tlm_bench" ] && [ "$(id -u)" = 0 ]; then
 else
   "$tlm_bench" --seconds "$SECS" --rate "$RATE" --prio "$PRIO" --url memq:// || echo "bench: bench_tlm failed"
 fi
+
+echo
+echo "== 5. simulator: simulated seconds per wall-clock second, lockstep over vcan (sil/run circle)"
+# walkctl and walksim as two processes over vcan0..3: natively where the kernel has CAN, in the
+# qemu VM where it does not (sil/run says which). walksim's results give its wall time and the
+# time spent in dWorldStep. (The fast in-process mode is bench_sim, `make bench-sim`.)
+simdir=$tmp/sil-circle
+if BUILDDIR=$B sil/run circle --results "$simdir" >"$tmp/sil.out" 2>&1; then
+  env_used=$(cat "$simdir/environment.txt" 2>/dev/null)
+  awk -v env="$env_used" '
+    /"duration_s"/ { gsub(/[",]/, "", $2); sim = $2 }
+    /"wall_s"/ { gsub(/[",]/, "", $2); wall = $2 }
+    /"ode_share"/ { gsub(/[",]/, "", $2); ode = $2 }
+    END { printf "  %s: %.3f s simulated in %.1f s wall: x%.3f real time, ODE %.0f%% of it\n",
+          env, sim, wall, sim / wall, 100 * ode }' "$simdir/sim.json"
+else
+  echo "  sil/run circle failed: $(tail -2 "$tmp/sil.out" | tr '\n' ' ')"
+fi

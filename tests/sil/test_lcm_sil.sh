@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# LCM telemetry of a real SIL run: sil/run straight --lcm-log (walksim and walkctl over vcan,
+# LCM telemetry of a real SIL run: sil/run circle --lcm-log (walksim and walkctl over vcan,
 # natively or in the VM, lcm-logger on that environment's loopback) leaves run.lcmlog; log2csv
 # reads it whole; it holds walkctl's joint states for every tick it ran (none dropped by the
 # ring), its walk state, timing and CAN statistics, and walksim's ground truth; plot_log.sh
@@ -15,7 +15,7 @@ for f in "$B/walkctl" "$B/walksim" "$B/log2csv"; do
 done
 rm -rf "$out"
 mkdir -p "$out"
-BUILDDIR=$B sil/run straight --lcm-log --results "$out" >"$out/sil-run.out" 2>&1
+BUILDDIR=$B sil/run circle --lcm-log --results "$out" >"$out/sil-run.out" 2>&1
 rc=$?
 log=$out/run.lcmlog
 if [ ! -s "$log" ]; then
@@ -52,6 +52,17 @@ bad=$(awk -F, 'NR == 1 { for (k = 1; k <= NF; k++) c[$k] = k; next }
   "$out/csv/STRIDE_JOINTS.csv" 2>/dev/null | head -3)
 [ -z "$bad" ] && [ "$nj" -gt 0 ] && echo "PASS: $name: joint states in tick order, all finite" \
   || echo "FAIL: $name: joint states: ${bad:-none}"
+# the log holds the walk: the simulated pelvis goes round the circle (over 1 m from the start)
+# and comes back to within 5 cm of it
+walk=$(awk -F, 'NR == 1 { for (k = 1; k <= NF; k++) c[$k] = k; next }
+  { x = $(c["pelvis_m_0"]); y = $(c["pelvis_m_1"]); if (NR == 2) { x0 = x; y0 = y }
+    d = sqrt((x - x0)^2 + (y - y0)^2); if (d > far) far = d; last = d }
+  END { printf "%.3f %.3f", far, last }' "$out/csv/STRIDE_SIM_TRUTH.csv" 2>/dev/null)
+if awk -v w="$walk" 'BEGIN { split(w, a, " "); exit !(a[1] > 1.0 && a[2] < 0.05) }'; then
+  echo "PASS: $name: the logged circle: pelvis up to ${walk% *} m from the start, ends ${walk#* } m from it"
+else
+  echo "FAIL: $name: the logged pelvis path (farthest, final distance from the start): '${walk:-none}'"
+fi
 if sil/log2csv/plot_log.sh "$B/log2csv" "$log" "$out/plots" >"$out/plots.out" 2>&1 &&
    [ -s "$out/plots/log_top.png" ] && [ -s "$out/plots/log_xy.png" ] && [ -s "$out/plots/log_joints.png" ]; then
   echo "PASS: $name: plots from the log ($out/plots/log_{top,xy,joints}.png)"

@@ -99,22 +99,18 @@ static double wrap(double a)
     return a;
 }
 
-static int read_file(const char *path, char **buf, uint32_t *len)
+/* The step file, read whole into a fixed buffer (no heap in stride's programs either). */
+static char file_buf[WP_MAX_FILE + 1u];
+
+static int read_file(const char *path, const char **buf, uint32_t *len)
 {
     FILE *f = fopen(path, "rb");
     size_t n;
     if (!f) return -errno;
-    *buf = malloc(WP_MAX_FILE + 1u);
-    if (!*buf) {
-        fclose(f);
-        return -ENOMEM;
-    }
-    n = fread(*buf, 1, WP_MAX_FILE + 1u, f);
+    n = fread(file_buf, 1, sizeof file_buf, f);
     fclose(f);
-    if (n > WP_MAX_FILE) {
-        free(*buf);
-        return -EFBIG;
-    }
+    if (n > WP_MAX_FILE) return -EFBIG;
+    *buf = file_buf;
     *len = (uint32_t)n;
     return 0;
 }
@@ -242,7 +238,7 @@ int main(int argc, char **argv)
     if (!(rate >= 1.0 && rate <= 100000.0)) return die("--rate must be within 1..100000 Hz", NULL);
 
     if (steps_path) {
-        char *buf = NULL;
+        const char *buf = NULL;
         uint32_t len = 0, line = 0;
         err = read_file(steps_path, &buf, &len);
         if (err) {
@@ -250,7 +246,6 @@ int main(int argc, char **argv)
             return 1;
         }
         err = scenario_parse_steps(buf, len, &scn, &line);
-        free(buf);
         if (err) {
             fprintf(stderr, "walkplan: %s:%u: %s\n", steps_path, (unsigned)line, errstr(err));
             return 1;

@@ -24,6 +24,11 @@ CAN=vcan0,vcan1,vcan2,vcan3
 log() { echo "inner: $(date +%T) $*" >>"$out/inner.log"; }
 : >"$out/inner.log"
 : >"$out/times.txt"
+# In the VM (its own kernel, nothing else on it) the receive buffers may grow to the 8 MB the URL
+# asks for: a 2000-command flood is ~300 kB, past the default cap (rmem_max, ~208 kB), and a
+# datagram the kernel drops never reaches walkctl to be counted. Natively the cap is the host's
+# and stays: a loss there shows as a FAIL with the numbers.
+[ "${STRIDE_SIL_ENV:-}" = vm ] && sysctl -q -w net.core.rmem_max=16777216 >/dev/null 2>&1
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; }
 trap cleanup EXIT

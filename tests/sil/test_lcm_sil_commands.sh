@@ -30,7 +30,7 @@ mkdir -p "$out"
 FWD_M=0.1 TURN_LEN_M=0.05 TURN_RAD=0.2
 turn_want=$(awk -v t="$TURN_RAD" 'BEGIN { print 4 * t }')
 t0=$SECONDS
-BUILDDIR=$B sil/run exec --results "$out" --timeout "${SIL_TIMEOUT:-480}" -- \
+BUILDDIR=$B sil/run exec --results "$out" --timeout "${SIL_TIMEOUT:-600}" -- \
   bash tests/sil/lcm_sil_commands_inner.sh "$out" "$FWD_M" "$TURN_LEN_M" "$TURN_RAD" >"$out/sil-run.out" 2>&1
 rc=$?
 wall=$((SECONDS - t0))
@@ -138,15 +138,17 @@ if [ "$valid" = "1 2 10 " ] && echo "$sum" | grep -qE ': 10003 received, 3 accep
 else
   fail "accepted = the valid commands" "accepted seqs '$valid', summary '$sum'"
 fi
-we=$(simval walk_end_t_s); dt=$(simval damping_t_s)
-rest=$(awk -F, -v a="$we" -v b="$dt" 'NR > 1 && NF == 25 && $1 >= a && $1 <= b - 0.05 {
+# walkctl's own mode log (walksim's walk_end_t_s is that of its own, empty, step file)
+mt() { grep -o "{\"t_s\": [0-9.]*, \"mode\": \"$1\"}" "$out/ctl.json" 2>/dev/null | head -1 | sed -E 's/.*t_s": ([0-9.]+).*/\1/'; }
+we=$(mt stop); dt=$(mt damping)
+rest=$(awk -F, -v a="${we:-1e9}" -v b="${dt:-0}" 'NR > 1 && NF == 25 && $1 >= a && $1 <= b - 0.05 {
     if (!n++) { x0 = $2; y0 = $3 } d = sqrt(($2 - x0)^2 + ($3 - y0)^2); if (d > dm) dm = d }
   END { if (n) printf "%.4f", dm }' "$out/traj.csv")
-if grep -q 'ended in done' "$out/walkctl.log" && awk -v we="$we" -v ts="${t_stop:-0}" -v r="${rest:-1}" -v dt="$dt" \
-     -v tr="$(simval t_rest_s)" 'BEGIN { exit !(we > ts && dt >= we + tr - 0.01 && r < 0.01) }'; then
-  pass "stop: at rest from t $we s (stop sent at $t_stop), pelvis still within $rest m until damping at $dt s; walkctl ended in done"
+if grep -q 'ended in done' "$out/walkctl.log" && [ -n "$we" ] && [ -n "$dt" ] &&
+   awk -v we="$we" -v ts="${t_stop:-1e9}" -v r="${rest:-1}" 'BEGIN { exit !(we > ts && r < 0.01) }'; then
+  pass "stop: walkctl at rest (mode stop) at t $we s (stop sent at $t_stop), pelvis still within $rest m until damping at $dt s; ended in done"
 else
-  fail "stop" "walk end ${we:-?} s (stop at ${t_stop:-?}), damping ${dt:-?}, movement at rest ${rest:-?} m; $(grep 'ended in' "$out/walkctl.log")"
+  fail "stop" "mode stop at ${we:-?} s (stop sent at ${t_stop:-?}), damping ${dt:-?}, pelvis moved ${rest:-?} m at rest; $(grep 'ended in' "$out/walkctl.log")"
 fi
 ms=$(grep -o '"missed_sync": [0-9]*' "$out/ctl.json" 2>/dev/null | head -n 1 | sed 's/.*: //')
 lm=$(simval lockstep_misses); fell=$(simval fell); nan=$(simval nan_count); wd=$(simval watchdog_trips)

@@ -28,7 +28,8 @@ log() { echo "inner: $(date +%T) $*" >>"$out/inner.log"; }
 # asks for: a 2000-command flood is ~300 kB, past the default cap (rmem_max, ~208 kB), and a
 # datagram the kernel drops never reaches walkctl to be counted. Natively the cap is the host's
 # and stays: a loss there shows as a FAIL with the numbers.
-[ "${STRIDE_SIL_ENV:-}" = vm ] && sysctl -q -w net.core.rmem_max=16777216 >/dev/null 2>&1
+[ "${STRIDE_SIL_ENV:-}" = vm ] && { echo 16777216 >/proc/sys/net/core/rmem_max; } 2>>"$out/inner.log"
+log "environment ${STRIDE_SIL_ENV:-?}, net.core.rmem_max $(cat /proc/sys/net/core/rmem_max 2>/dev/null)"
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; }
 trap cleanup EXIT

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# tests/sil/lcm_sil_commands_inner.sh OUT [FWD_M TURN_LEN_M TURN_RAD] — the part of tests/sil/test_lcm_sil_commands.sh that
+# tests/sil/lcm_sil_commands_inner.sh OUT [FWD_M TURN_LEN_M TURN_RAD] — the part of tests/sil/known_failing_lcm_sil_commands.sh that
 # runs inside `sil/run exec` (vcan0..3 and LCM multicast on that environment's loopback; not a
 # test of its own). walksim (an empty step file: stand, walk from t = 3 s, rest 1 s) is the time
 # master; walkctl --clock sync --commands on the same empty step file stands the robot up and,

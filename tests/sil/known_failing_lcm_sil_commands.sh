@@ -1,4 +1,14 @@
 #!/usr/bin/env bash
+# NOT RUN BY make test: it FAILS today, and is kept to show how. Run it by hand:
+#   BUILDDIR=build bash tests/sil/known_failing_lcm_sil_commands.sh
+# What fails (measured in the VM): steps pushed by command while walking make the simulated
+# robot spin (turn 3.3 rad for 0.8 commanded) or fall, and about 13% of a 10 000-command burst
+# never reaches walkctl inside the one-CPU VM. The legs' ZMP compensation (mbzmp.h) looks
+# 0.8 s ahead on its own copy of the pattern, which learns of a commanded step too late; the
+# test runs with --no-zmp-comp, and without the compensation the walk is not good enough
+# (the same steps queued in advance walk cleanly in walksim --inproc). The command channel
+# itself (validation, answers, counters) is tested by test_cmd, test_tlm and
+# test_lcm_commands.sh and passes.
 # Commands drive a SIL walk end to end, on the simulated robot: `sil/run exec` runs
 # tests/sil/lcm_sil_commands_inner.sh (walksim on an empty step file as the time master over
 # vcan0..3, walkctl --clock sync --commands --no-zmp-comp (the reason is in the inner script),

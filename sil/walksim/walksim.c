@@ -119,7 +119,8 @@ static void usage(FILE *f)
                "                  first frame (120); --max-s S simulated seconds at most (600)\n"
                "  --watchdog-ms   drive watchdog (50);  --no-footsep  skip the foot clearance\n"
                "  --drive-pd, --gravity-ff, --kp-scale X, --kd-scale X   (--inproc) the\n"
-               "                  controller's PD on the drives, gravity feed-forward, gain scales\n");
+               "                  controller's PD on the drives, gravity feed-forward (instead of\n"
+               "                  the reference motion's inverse dynamics), gain scales\n");
 }
 
 static int parse_uint(const char *s, unsigned lo, unsigned hi, unsigned *out)
@@ -335,6 +336,7 @@ static int run_inproc(void)
     W.ccfg.period_s = W.cfg.period_s;
     W.ccfg.drive_pd = W.o.drive_pd;
     W.ccfg.gravity_ff = W.o.gravity_ff;
+    if (W.o.gravity_ff) W.ccfg.dyn_ff = 0; /* gravity instead of the inverse dynamics */
     W.ccfg.kp_scale = W.o.kp_scale;
     W.ccfg.kd_scale = W.o.kd_scale;
     int err = ctrl_init(&W.ctrl, &W.ccfg, W.robot, &W.scn);

@@ -608,7 +608,6 @@ int ctrl_push_steps(ctrl_t *c, const gait_step_cmd_t *steps, uint32_t n, uint32_
     for (i = 0; i < n; i++) {
         int err = gait_push(&c->gait, &steps[i]);
         if (err) return err;
-        (void)mbzmp_push(&c->mb, &steps[i]); /* its copy may refuse what it has planned past */
         if (n_queued) *n_queued = i + 1u;
     }
     return 0;
@@ -622,7 +621,6 @@ int ctrl_walk_stop(ctrl_t *c)
     if (c->walk_stopped) return 0;
     err = gait_stop(&c->gait);
     if (err) return err;
-    (void)mbzmp_stop(&c->mb);
     c->walk_stopped = 1u;
     return 0;
 }

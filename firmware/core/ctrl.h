@@ -45,7 +45,10 @@
  * feedback (torso_k, needs the IMU) adds torso_k x the torso's roll and pitch to the supporting
  * hips' roll and pitch torques.
  * COM reference (zmp_comp, default on): the pattern's COM moved by mbzmp.h's compensation of
- * the legs' dynamics, blended in over the walk's first 0.3 s.
+ * the legs' dynamics, blended in over the walk's first 0.3 s. The compensation samples the
+ * same pattern MBZMP_AHEAD_S (0.8 s) ahead, so with it on, steps pushed while walking (and a
+ * stop) take effect that much later than with it off: the pattern commits a step when its
+ * furthest sample reaches the support before it (gait.h).
  *
  * Input frames: drive replies (servo.h decides what is one), the IMU orientation and rate frames
  * (imu.h), the SIL's SYNC (id 0x080, accepted and ignored: the caller counts it), error frames
@@ -241,7 +244,11 @@ int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl
  * keep_walking only. Returns 0, -EPERM without keep_walking or after ctrl_walk_stop(), -EAGAIN
  * before the pattern has started (mode below WALK), -ESHUTDOWN in DAMPING or later, or the
  * gait's error (-EINVAL, -ERANGE, -ENOSPC, -EPIPE) for the first step it refused (the steps
- * before it stay queued; *n_queued, may be NULL, says how many). RT-safe. */
+ * before it stay queued; *n_queued, may be NULL, says how many). RT-safe.
+ * When the steps are walked: the pattern commits a step one support before it is walked,
+ * counted from its furthest sample, which with zmp_comp is MBZMP_AHEAD_S ahead of t (see the
+ * COM reference above): from standing, or after the queue ran dry (stepping in place), the
+ * first pushed step is walked MBZMP_AHEAD_S later than it would be with zmp_comp off. */
 int ctrl_push_steps(ctrl_t *c, const gait_step_cmd_t *steps, uint32_t n, uint32_t *n_queued);
 
 /* Come to rest after the queued steps, then STOP -> DAMPING -> EXIT as at the end of a

@@ -617,9 +617,10 @@ static int extend(gait_t *g, double t)
         if (last->kind == GAIT_PH_REST && !(last->t1_s < DBL_MAX)) {
             if (e == 0 || t < last->t0_s) return 0;
             /* steps (or a pause) came while at rest: go from the latest instant already
-             * answered as rest (or the rest's start if none was), so no answer changes */
+             * answered as rest (or the rest's start if none was), so no answer changes, even
+             * when t is earlier than that instant (a caller sampling both now and ahead) */
             {
-                double ts = g->t_last_s < t ? g->t_last_s : t;
+                double ts = g->t_last_s;
                 if (ts < last->t0_s) ts = last->t0_s;
                 last->t1_s = ts;
                 last->ph_t1_s = ts;

@@ -51,7 +51,7 @@ static int effective_height(const robot_t *r, double *z_eff)
     return 0;
 }
 
-int mbzmp_init(mbzmp_t *m, const robot_t *robot, const gait_t *g, double t0_s)
+int mbzmp_init(mbzmp_t *m, const robot_t *robot, gait_t *g, double t0_s)
 {
     unsigned j;
     double z_eff;
@@ -60,7 +60,7 @@ int mbzmp_init(mbzmp_t *m, const robot_t *robot, const gait_t *g, double t0_s)
         return -EINVAL;
     memset(m, 0, sizeof *m);
     m->robot = robot;
-    m->look = *g;
+    m->look = g;
     m->t0_s = t0_s;
     err = effective_height(robot, &z_eff);
     if (err) return err;
@@ -73,24 +73,6 @@ int mbzmp_init(mbzmp_t *m, const robot_t *robot, const gait_t *g, double t0_s)
         m->weight[j] = exp(-m->w_rad_s * (double)j * MBZMP_DT_S);
     err = kin_tracker_init(&m->kin, robot);
     return err;
-}
-
-int mbzmp_push(mbzmp_t *m, const gait_step_cmd_t *cmd)
-{
-    uint32_t before;
-    int err;
-    if (!m) return -EINVAL;
-    before = gait_queued(&m->look);
-    err = gait_push(&m->look, cmd);
-    /* the look-ahead had nothing queued: it has been planning steps in place of this one */
-    if (!err && before == 0u && m->k_next > 0u) m->pushes_late++;
-    return err;
-}
-
-int mbzmp_stop(mbzmp_t *m)
-{
-    if (!m) return -EINVAL;
-    return gait_stop(&m->look);
 }
 
 void mbzmp_track_target(const robot_t *r, const gait_sample_t *p, const double off_m[2],
@@ -118,8 +100,8 @@ static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double zmp[2])
     gait_sample_t p;
     kin_track_target_t tgt;
     kin_track_solution_t sol;
-    double t = m->t0_s + (double)k * MBZMP_DT_S, w2 = m->look.p.g_mps2 / m->look.p.z_c_m;
-    int err = gait_sample(&m->look, t, &p);
+    double t = m->t0_s + (double)k * MBZMP_DT_S, w2 = m->look->p.g_mps2 / m->look->p.z_c_m;
+    int err = gait_sample(m->look, t, &p);
     if (err) return err;
     mbzmp_track_target(r, &p, NULL, &tgt);
     err = kin_track_com(&m->kin, r, &tgt, &sol);
@@ -134,7 +116,7 @@ static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double zmp[2])
 /* Dp at grid index k-1 from the link COMs at k-2, k-1, k (pos[0..2]). */
 static void store_dp(mbzmp_t *m, uint32_t k_mid, const double zmp_mid[2])
 {
-    const double dt2 = MBZMP_DT_S * MBZMP_DT_S, g = m->look.p.g_mps2;
+    const double dt2 = MBZMP_DT_S * MBZMP_DT_S, g = m->look->p.g_mps2;
     double nx = 0.0, ny = 0.0, d = 0.0, *dp = m->dp[k_mid % MBZMP_RING], mag;
     unsigned i, a;
     for (i = 0; i < INVDYN_LINKS; i++) {

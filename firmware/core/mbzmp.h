@@ -15,20 +15,24 @@
  *     Dc - Dc_dd / w^2 = -Dp,
  * whose bounded solution is the two-sided exponential filter
  *     Dc(t) = -(w / 2) * integral exp(-w |t - tau|) Dp(tau) dtau.
- * It needs Dp up to MBZMP_AHEAD_S into the future: the module runs its own copy of the pattern
- * generator that far ahead (the plan is deterministic, see gait.h), samples it every
- * MBZMP_DT_S on a grid anchored at the walk's start, and keeps Dp in a ring of the recent past
- * and the near future. Rotational inertia of the links is left out (the body's yaw/pitch rates
- * are small; the legs' are inside their point-mass translation to first order).
+ * It needs Dp up to MBZMP_AHEAD_S into the future: the module samples the controller's own
+ * pattern generator that far ahead (the plan is deterministic and answers for any instant it
+ * still keeps, see gait.h), every MBZMP_DT_S on a grid anchored at the walk's start, and keeps
+ * Dp in a ring of the recent past and the near future. Rotational inertia of the links is left
+ * out (the body's yaw/pitch rates are small; the legs' are inside their point-mass translation
+ * to first order).
+ *
+ * One pattern, sampled at two instants. The controller walks the pattern at t while this
+ * module has already asked it for t + MBZMP_AHEAD_S, so the pattern commits a step (chooses its
+ * foothold, gait.h) when the look-ahead reaches the support before it: a step pushed while
+ * walking is walked MBZMP_AHEAD_S later than without the compensation, and the correction
+ * walked is always that of the steps walked. (A copy of the pattern run ahead would learn of a
+ * pushed step after it had planned stepping in place, and the two would walk different steps.)
  *
  * Cost: one look-ahead sample (pattern + COM tracking + 12-joint FK) every MBZMP_DT_S, at most
  * MBZMP_MAX_SAMPLES_PER_CALL per call, and a sum over the ring on every offset query. No heap,
  * no I/O. Double precision like the rest of the core.
  *
- * Steps pushed while walking must be pushed here too (mbzmp_push, mbzmp_stop). A step pushed
- * later than MBZMP_AHEAD_S before it is walked reaches the look-ahead copy too late: for up to
- * one step the correction is that of stepping in place (the look-ahead's plan) rather than of
- * the step taken. mbzmp_diverged() tells when that happened.
  */
 #ifndef STRIDE_MBZMP_H
 #define STRIDE_MBZMP_H
@@ -59,7 +63,7 @@ STRIDE_STATIC_ASSERT(MBZMP_WIN_BEHIND == MBZMP_WIN_AHEAD &&
 
 typedef struct {
     const robot_t *robot;
-    gait_t look;               /* the pattern, sampled MBZMP_AHEAD_S ahead */
+    gait_t *look;              /* the controller's pattern (not owned), sampled ahead */
     kin_tracker_t kin;
     double t0_s;               /* grid origin: the walk's start */
     double z_eff_m;            /* height at which a COM shift acts (see mbzmp.c) */
@@ -70,7 +74,6 @@ typedef struct {
     double lipm_zmp[2][2];     /* pattern ZMP c - c_dd/w^2 at grid k_next-2, k_next-1 */
     double dp[MBZMP_RING][2];  /* Dp at grid index k, stored at k % MBZMP_RING */
     uint32_t n_dp;             /* Dp known for grid indices 0 .. n_dp-1 */
-    uint32_t pushes_late;      /* steps pushed after the look-ahead had committed its own plan */
     double max_dp_m;           /* largest |Dp| seen (diagnostics) */
     double weight[MBZMP_WIN_BEHIND + 1u]; /* exp(-w j DT) */
     int64_t cache_k;           /* the grid cell whose end values are cached */
@@ -84,15 +87,11 @@ typedef struct {
 void mbzmp_track_target(const robot_t *r, const gait_sample_t *p, const double off_m[2],
                         kin_track_target_t *tgt);
 
-/* Start the compensation for the pattern g (copied as it is now: initialised, with its queued
- * steps; its t0 is the walk's start). Not RT (copies ~13 kB), call at start-up.
- * Returns 0, or -EINVAL for NULL / z_c <= 0 / g <= 0, or kin_tracker_init's error. */
-int mbzmp_init(mbzmp_t *m, const robot_t *robot, const gait_t *g, double t0_s);
-
-/* Mirror a step pushed to (or a stop of) the controller's own pattern. Same returns as
- * gait_push / gait_stop on the look-ahead copy. RT-safe. */
-int mbzmp_push(mbzmp_t *m, const gait_step_cmd_t *cmd);
-int mbzmp_stop(mbzmp_t *m);
+/* Start the compensation for the pattern g, the one the controller walks (kept by pointer:
+ * g must outlive m; steps pushed to g later are seen when the look-ahead reaches them); t0 is
+ * the walk's start. Call at start-up. Returns 0, or -EINVAL for NULL / non-finite t0 /
+ * z_c <= 0 / g <= 0, or kin_tracker_init's error. */
+int mbzmp_init(mbzmp_t *m, const robot_t *robot, gait_t *g, double t0_s);
 
 /* Advance the look-ahead to cover t_s + MBZMP_AHEAD_S (at most MBZMP_MAX_SAMPLES_PER_CALL
  * samples; call every tick). Before t0 - AHEAD it does nothing. Returns 0, or the pattern's /

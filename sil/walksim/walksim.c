@@ -4,6 +4,7 @@
  *           [--lcm URL] [--realtime] [--rate HZ] ...
  *   walksim --inproc --scenario NAME ...     the controller tick (ctrl.h) in this process, the
  *                                            same frames handed over in memory, no sockets
+ *   walksim --inproc --steps FILE --push SCHEDULE   and operator commands at given instants
  *
  * Lockstep over CAN (the contracts): before the controller's first frame, a SYNC every 20 ms of
  * wall time and no physics. Then, per tick: wait until every drive has its frame (at most
@@ -64,8 +65,17 @@ typedef struct {
     int drive_pd;
     int gravity_ff;
     double kp_scale, kd_scale;
+    const char *push_file;
     int quiet;
 } opts_t;
+
+/* --push: commands for the in-process controller at controller instants (see load_push). */
+#define MAX_PUSH 256u
+typedef struct {
+    double t_s;
+    int stop;                 /* 1: ctrl_walk_stop, 0: ctrl_push_steps of cmd */
+    gait_step_cmd_t cmd;
+} push_t;
 
 static struct {
     opts_t o;
@@ -85,6 +95,9 @@ static struct {
     /* outputs */
     FILE *traj;
     lcm_t *lcm;
+    /* --push schedule */
+    push_t push[MAX_PUSH];
+    unsigned n_push, next_push, push_refused;
 } W;
 
 static double now_s(void)
@@ -102,7 +115,7 @@ static void usage(FILE *f)
             "               [--snap FILE] [--snap-times T1,T2,...] [--lcm URL] [--lcm-every N]\n"
             "               [--realtime] [--rate HZ] [--substeps N] [--timeout-ms MS]\n"
             "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
-            "               [--no-footsep] [--drive-pd] [--quiet] [--help]\n"
+            "               [--no-footsep] [--drive-pd] [--push FILE] [--quiet] [--help]\n"
             "  --can LIST      the buses, bus 0 first (SocketCAN; vcan in SIL)\n"
             "  --inproc        run the controller tick in this process (no sockets)\n"
             "  --scenario NAME a built-in scenario:");
@@ -120,7 +133,10 @@ static void usage(FILE *f)
                "  --watchdog-ms   drive watchdog (50);  --no-footsep  skip the foot clearance\n"
                "  --drive-pd, --gravity-ff, --kp-scale X, --kd-scale X   (--inproc) the\n"
                "                  controller's PD on the drives, gravity feed-forward (instead of\n"
-               "                  the reference motion's inverse dynamics), gain scales\n");
+               "                  the reference motion's inverse dynamics), gain scales\n"
+               "  --push FILE     (--inproc) operator commands at controller times, one per line:\n"
+               "                  'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop' (T ascending,\n"
+               "                  '#' comments); the controller keeps walking until the stop\n");
 }
 
 static int parse_uint(const char *s, unsigned lo, unsigned hi, unsigned *out)
@@ -189,6 +205,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
         else if (!strcmp(a, "--kp-scale")) err = parse_double(v, 0.0, 10.0, &o->kp_scale);
         else if (!strcmp(a, "--kd-scale")) err = parse_double(v, 0.0, 10.0, &o->kd_scale);
         else if (!strcmp(a, "--watchdog-ms")) err = parse_uint(v, 1, 60000, &o->watchdog_ms);
+        else if (!strcmp(a, "--push")) o->push_file = v;
         else {
             fprintf(stderr, "walksim: unknown option %s (see --help)\n", a);
             return -EINVAL;
@@ -205,6 +222,10 @@ static int parse_args(int argc, char **argv, opts_t *o)
     }
     if (!o->scenario == !o->steps_file) {
         fprintf(stderr, "walksim: give exactly one of --scenario NAME and --steps FILE\n");
+        return -EINVAL;
+    }
+    if (o->push_file && !o->inproc) {
+        fprintf(stderr, "walksim: --push needs --inproc (over CAN, walkctl --commands takes them)\n");
         return -EINVAL;
     }
     if (o->inproc && o->realtime) {
@@ -246,6 +267,68 @@ static int load_scenario(void)
         return -ENOENT;
     }
     return 0;
+}
+
+/* The --push schedule: 'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop' per line, T finite,
+ * >= 0 and not decreasing, at most MAX_PUSH lines; blank lines and '#' comments skipped, one
+ * stop at most and nothing after it. The gait checks the step's numbers when it is pushed. */
+static int load_push(void)
+{
+    char buf[256];
+    unsigned line = 0;
+    FILE *f = fopen(W.o.push_file, "r");
+    if (!f) {
+        fprintf(stderr, "walksim: cannot open %s: %s\n", W.o.push_file, strerror(errno));
+        return -ENOENT;
+    }
+    while (fgets(buf, sizeof buf, f)) {
+        push_t p;
+        char kind[16], extra[2];
+        int n;
+        line++;
+        memset(&p, 0, sizeof p);
+        if (!strchr(buf, '\n') && !feof(f)) goto bad;
+        char *h = strchr(buf, '#');
+        if (h) *h = '\0';
+        if (sscanf(buf, " %15s", kind) != 1) continue; /* blank */
+        n = sscanf(buf, " %lf %15s %lf %lf %lf %1s", &p.t_s, kind, &p.cmd.length_m, &p.cmd.lateral_m,
+                   &p.cmd.turn_rad, extra);
+        if (n == 2 && !strcmp(kind, "stop")) p.stop = 1;
+        else if (!(n == 5 && !strcmp(kind, "step"))) goto bad;
+        if (!isfinite(p.t_s) || p.t_s < 0.0 || !isfinite(p.cmd.length_m) || !isfinite(p.cmd.lateral_m) ||
+            !isfinite(p.cmd.turn_rad))
+            goto bad;
+        if (W.n_push && (p.t_s < W.push[W.n_push - 1].t_s || W.push[W.n_push - 1].stop)) goto bad;
+        if (W.n_push == MAX_PUSH) {
+            fprintf(stderr, "walksim: %s: more than %u commands\n", W.o.push_file, MAX_PUSH);
+            fclose(f);
+            return -ENOSPC;
+        }
+        W.push[W.n_push++] = p;
+    }
+    fclose(f);
+    return 0;
+bad:
+    fprintf(stderr, "walksim: %s line %u: want 'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop', "
+            "T >= 0 not decreasing, nothing after the stop\n", W.o.push_file, line);
+    fclose(f);
+    return -EINVAL;
+}
+
+/* Hand the controller the commands due by controller time t_s (before its tick at t_s). */
+static void apply_push(double t_s)
+{
+    while (W.next_push < W.n_push && W.push[W.next_push].t_s <= t_s + 1e-9) {
+        const push_t *p = &W.push[W.next_push++];
+        int err = p->stop ? ctrl_walk_stop(&W.ctrl) : ctrl_push_steps(&W.ctrl, &p->cmd, 1u, NULL);
+        if (err) {
+            W.push_refused++;
+            fprintf(stderr, "walksim: --push at %.3f s: the controller refused the %s: %s\n", p->t_s,
+                    p->stop ? "stop" : "step", strerror(-err));
+        } else if (!W.o.quiet) {
+            fprintf(stderr, "walksim: --push at %.3f s: %s\n", p->t_s, p->stop ? "stop" : "step queued");
+        }
+    }
 }
 
 /* Snapshot instants: the option's list, or 8 over the planned walk. */
@@ -326,8 +409,8 @@ static sim_inproc_t IP;
 static void on_step(void *user, const sim_t *s)
 {
     (void)user;
-    (void)s;
     after_step();
+    if (W.n_push) apply_push(sim_time_s(s)); /* the controller's next tick is at this instant */
 }
 
 static int run_inproc(void)
@@ -339,6 +422,7 @@ static int run_inproc(void)
     if (W.o.gravity_ff) W.ccfg.dyn_ff = 0; /* gravity instead of the inverse dynamics */
     W.ccfg.kp_scale = W.o.kp_scale;
     W.ccfg.kd_scale = W.o.kd_scale;
+    W.ccfg.keep_walking = W.o.push_file != NULL;
     int err = ctrl_init(&W.ctrl, &W.ccfg, W.robot, &W.scn);
     if (err) {
         fprintf(stderr, "walksim: the controller cannot plan %s: %s\n", W.scn.name, strerror(-err));
@@ -463,6 +547,7 @@ int main(int argc, char **argv)
     if (parse_args(argc, argv, &W.o) != 0) return 2;
     W.robot = robot_table();
     if (load_scenario() != 0) return 2;
+    if (W.o.push_file && load_push() != 0) return 2;
     sim_default_config(&W.cfg);
     W.cfg.period_s = 1.0 / W.o.rate_hz;
     W.cfg.substeps = W.o.substeps;
@@ -501,6 +586,11 @@ int main(int argc, char **argv)
     }
     double wall = now_s() - t0;
     if (!sim_all_exited(&W.sim)) rc = 1;
+    if (W.push_refused || W.next_push < W.n_push) {
+        fprintf(stderr, "walksim: --push: %u of %u commands refused, %u never due\n", W.push_refused, W.n_push,
+                W.n_push - W.next_push);
+        rc = 1;
+    }
 
     char line[512];
     sim_summary(&W.sim, line, sizeof line);

@@ -817,6 +817,12 @@ int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
     else if (ph->kind == GAIT_PH_SINGLE && ph->t1_s - t_s < 1e-9 && i + 1u < g->ph_count &&
              ph_at(g, i + 1u)->support == GAIT_DOUBLE)
         ph = ph_at(g, i + 1u);
+    /* A walk that steps pushed at rest start begins at the latest instant answered as rest
+     * (extend): that instant stays the rest's, so its answer (zero acceleration) never
+     * changes. (A rest of zero length, the walk's start at t0, is skipped as before.) */
+    else if (ph->kind == GAIT_PH_START && t_s - ph->t0_s < 1e-9 && i > 0u &&
+             ph_at(g, i - 1u)->kind == GAIT_PH_REST && ph_at(g, i - 1u)->t0_s < ph->t0_s)
+        ph = ph_at(g, i - 1u);
 
     memset(out, 0, sizeof *out);
     tau = t_s - ph->t0_s;

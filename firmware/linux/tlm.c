@@ -468,6 +468,11 @@ int tlm_start(tlm_t *t)
         t->subscription = lcm_subscribe(t->lcm_sub, TLM_CMD_CHANNEL, on_command, t);
         if (t->subscription == NULL)
             return -EIO;
+        /* liblcm queues 30 messages per subscription by default and silently drops the rest:
+         * a burst of commands (an operator's script, a flood) must reach the validator to be
+         * refused and counted, so the queue holds TLM_CMD_QUEUE of them */
+        if (lcm_subscription_set_queue_capacity(t->subscription, TLM_CMD_QUEUE) != 0)
+            return -EIO;
     }
     __atomic_store_n(&t->running, 1, __ATOMIC_RELEASE);
     int err = start_thread(&t->pub_thread, publisher_main, t);

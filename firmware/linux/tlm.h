@@ -43,6 +43,9 @@
 
 #define TLM_DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
 #define TLM_CMD_CHANNEL "STRIDE_CMD"
+/* Commands liblcm may hold for the subscriber thread before it drops one (its default is 30):
+ * a 4096-command burst sent back to back is validated, refused and counted in full. */
+#define TLM_CMD_QUEUE 4096
 
 /* Channels; tlm_channel_name() gives the LCM channel name. */
 typedef enum {

@@ -542,6 +542,74 @@ START_TEST(push_while_walking)
 }
 END_TEST
 
+/* A controller that samples the pattern now and a look-ahead that samples it 0.8 s ahead (the
+ * ZMP compensation, mbzmp.h) share one generator: whatever is pushed, whenever (at rest, with a
+ * step under way, after the queue ran dry), the answer for an instant never changes between
+ * the look-ahead's asking and the controller's. Pushes at pseudo-random instants; the
+ * controller asks in between the look-ahead's grid instants, as in ctrl.c. */
+#define AHEAD_TICKS 800
+START_TEST(two_samplers_one_pattern)
+{
+    gait_params_t p;
+    static gait_sample_t early[AHEAD_TICKS + 1];
+    gait_sample_t s, a;
+    long k, n_cmp = 0, n_walk = 0, n_rest = 0;
+    unsigned seed = 12345u;
+    int stopped = 0;
+    gait_default_params(&p);
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 1.0), 0);
+    for (k = 0; k < 36000; k++) {
+        double t = (double)k * 1e-3;
+        long ka = k + AHEAD_TICKS;
+        /* the look-ahead asks every 5 ms (mbzmp's grid), the controller every 1 ms */
+        if (t >= 1.0 && ka % 5 == 0) {
+            ck_assert_int_eq(gait_sample(&g_a, (double)ka * 1e-3, &a), 0);
+            early[ka % (AHEAD_TICKS + 1)] = a;
+        }
+        if (t >= 1.0 + AHEAD_TICKS * 1e-3) ck_assert_int_eq(gait_sample(&g_a, t, &s), 0);
+        if (t >= 1.0 + AHEAD_TICKS * 1e-3 && k % 5 == 0) {
+            const gait_sample_t *e = &early[k % (AHEAD_TICKS + 1)];
+            unsigned l;
+            ck_assert_double_eq(s.com_m[0], e->com_m[0]);
+            ck_assert_double_eq(s.com_m[1], e->com_m[1]);
+            ck_assert_msg(fabs(s.com_acc_mps2[0] - e->com_acc_mps2[0]) <= 0.0, "t %.3f acc %g early %g support %d %d walking %d phase %g %g", t, s.com_acc_mps2[0], e->com_acc_mps2[0], s.support, e->support, s.walking, s.phase, e->phase);
+            ck_assert_int_eq(s.support, e->support);
+            ck_assert_int_eq(s.walking, e->walking);
+            for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+                ck_assert_double_eq(s.foot[l].x_m, e->foot[l].x_m);
+                ck_assert_double_eq(s.foot[l].y_m, e->foot[l].y_m);
+                ck_assert_double_eq(s.foot[l].z_m, e->foot[l].z_m);
+            }
+            n_cmp++;
+            if (s.walking) n_walk++;
+        }
+        /* a command now and then: one to three steps, sometimes a long quiet spell */
+        seed = seed * 1103515245u + 12345u;
+        if (!stopped && k > 2500 && (seed >> 16) % 900u == 0u && gait_queued(&g_a) < 2u) {
+            gait_step_cmd_t st;
+            unsigned n = 1u + (seed >> 8) % 3u, i;
+            st.length_m = 0.02 * (double)((seed >> 4) % 8u);
+            st.lateral_m = 0.0;
+            st.turn_rad = 0.05 * ((double)((seed >> 12) % 5u) - 2.0);
+            for (i = 0; i < n; i++) (void)gait_push(&g_a, &st);
+        }
+        /* stop at 12 s and walk again once at rest (steps pushed at rest), stop for good at 30 s */
+        if (!stopped && (k == 12000 || k == 30000)) {
+            ck_assert_int_eq(gait_stop(&g_a), 0);
+            stopped = k == 12000 ? 1 : 2;
+        }
+        if (stopped == 1 && k > 12000 && !s.walking) {
+            n_rest++;
+            stopped = 0;
+        }
+    }
+    ck_assert_int_eq(s.walking, 0);
+    ck_assert(n_cmp > 6000);
+    ck_assert(n_walk > 1000); /* the pushes did make it walk */
+    ck_assert_int_eq(n_rest, 1);
+}
+END_TEST
+
 START_TEST(empty_queue_walks_in_place)
 {
     gait_params_t p;
@@ -726,6 +794,7 @@ static Suite *gait_suite(void)
     tcase_add_test(tc, bad_input_rejected_plan_intact);
     tcase_add_test(tc, push_while_walking);
     tcase_add_test(tc, empty_queue_walks_in_place);
+    tcase_add_test(tc, two_samplers_one_pattern);
     tcase_add_test(tc, stop_and_go_rests_in_the_pause);
     suite_add_tcase(s, tc);
     return s;

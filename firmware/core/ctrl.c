@@ -276,23 +276,24 @@ static void torso_roll_pitch(const ctrl_t *c, double *roll, double *pitch)
 static int dynamics_ff(ctrl_t *c, const kin_pose_t *pelvis, const double q[STRIDE_NUM_JOINTS],
                        const gait_sample_t *p, double tau[STRIDE_NUM_JOINTS])
 {
-    invdyn_links_t pos, acc;
+    invdyn_posture_t ps; /* one FK per leg serves the link COMs and the joint frames */
+    invdyn_links_t acc;
     double h = (double)CTRL_ID_STEP * c->cfg.period_s;
     unsigned i, a;
-    int err = invdyn_link_coms(c->robot, pelvis, q, &pos);
+    int err = invdyn_posture(c->robot, pelvis, q, &ps);
     if (err) return err;
     if (c->id_n >= 2u * CTRL_ID_STEP) {
         const invdyn_links_t *p1 = &c->id_pos[(c->id_n - CTRL_ID_STEP) % CTRL_ID_HIST];
         const invdyn_links_t *p2 = &c->id_pos[(c->id_n - 2u * CTRL_ID_STEP) % CTRL_ID_HIST];
         for (i = 0; i < INVDYN_LINKS; i++)
             for (a = 0; a < 3u; a++)
-                acc.v[i][a] = (pos.v[i][a] - 2.0 * p1->v[i][a] + p2->v[i][a]) / (h * h);
+                acc.v[i][a] = (ps.com_m.v[i][a] - 2.0 * p1->v[i][a] + p2->v[i][a]) / (h * h);
     } else {
         memset(&acc, 0, sizeof acc);
     }
-    c->id_pos[c->id_n % CTRL_ID_HIST] = pos;
+    c->id_pos[c->id_n % CTRL_ID_HIST] = ps.com_m;
     c->id_n++;
-    return invdyn_torques(c->robot, pelvis, q, &acc, (unsigned)p->support, p->zmp_m, tau);
+    return invdyn_torques_posture(c->robot, &ps, &acc, (unsigned)p->support, p->zmp_m, tau);
 }
 
 static int walk_refs(ctrl_t *c)

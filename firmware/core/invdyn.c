@@ -43,15 +43,7 @@ static void link_offset(const robot_t *rb, unsigned leg, unsigned k, double c[3]
     c[2] = rb->leg[k].com_m[2];
 }
 
-static int frames(const robot_t *rb, const kin_pose_t *pelvis, const double q[STRIDE_NUM_JOINTS],
-                  kin_leg_frames_t fr[STRIDE_NUM_LEGS])
-{
-    int err = kin_leg_fk(rb, ROBOT_LEFT, pelvis, &q[0], &fr[0]);
-    if (err) return err;
-    return kin_leg_fk(rb, ROBOT_RIGHT, pelvis, &q[STRIDE_JOINTS_PER_LEG], &fr[1]);
-}
-
-/* Link COMs from the legs' frames (one FK per leg, done by the caller). */
+/* Link COMs from the legs' frames. */
 static void coms_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
                              const kin_leg_frames_t fr[STRIDE_NUM_LEGS], invdyn_links_t *pos_m)
 {
@@ -70,16 +62,53 @@ static void coms_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
     }
 }
 
+static int pose_finite(const kin_pose_t *p)
+{
+    return finite3(p->p_m) && finite3(p->R.m[0]) && finite3(p->R.m[1]) && finite3(p->R.m[2]);
+}
+
+int invdyn_posture_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
+                               const kin_leg_frames_t fr[STRIDE_NUM_LEGS], invdyn_posture_t *out)
+{
+    unsigned l, k;
+    if (rb == NULL || pelvis == NULL || fr == NULL || out == NULL || !pose_finite(pelvis))
+        return -EINVAL;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        if (!pose_finite(&fr[l].sole)) return -EINVAL;
+        for (k = 0; k < STRIDE_JOINTS_PER_LEG; k++)
+            if (!pose_finite(&fr[l].link[k])) return -EINVAL;
+    }
+    out->pelvis = *pelvis;
+    if (fr != out->leg) {
+        out->leg[0] = fr[0];
+        out->leg[1] = fr[1];
+    }
+    coms_from_frames(rb, pelvis, out->leg, &out->com_m);
+    return 0;
+}
+
+int invdyn_posture(const robot_t *rb, const kin_pose_t *pelvis,
+                   const double q_rad[STRIDE_NUM_JOINTS], invdyn_posture_t *out)
+{
+    int err;
+    if (rb == NULL || pelvis == NULL || q_rad == NULL || out == NULL) return -EINVAL;
+    if (!posture_ok(pelvis, q_rad)) return -EINVAL;
+    err = kin_legs_fk(rb, pelvis, q_rad, out->leg);
+    if (err) return err;
+    out->pelvis = *pelvis;
+    coms_from_frames(rb, pelvis, out->leg, &out->com_m);
+    return 0;
+}
+
 int invdyn_link_coms(const robot_t *rb, const kin_pose_t *pelvis,
                      const double q_rad[STRIDE_NUM_JOINTS], invdyn_links_t *pos_m)
 {
-    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
+    invdyn_posture_t ps;
     int err;
-    if (rb == NULL || pelvis == NULL || q_rad == NULL || pos_m == NULL) return -EINVAL;
-    if (!posture_ok(pelvis, q_rad)) return -EINVAL;
-    err = frames(rb, pelvis, q_rad, fr);
+    if (pos_m == NULL) return -EINVAL;
+    err = invdyn_posture(rb, pelvis, q_rad, &ps);
     if (err) return err;
-    coms_from_frames(rb, pelvis, fr, pos_m);
+    *pos_m = ps.com_m;
     return 0;
 }
 
@@ -87,24 +116,31 @@ int invdyn_torques(const robot_t *rb, const kin_pose_t *pelvis,
                    const double q_rad[STRIDE_NUM_JOINTS], const invdyn_links_t *acc_mps2,
                    unsigned support, const double zmp_m[2], double tau_Nm[STRIDE_NUM_JOINTS])
 {
-    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
-    invdyn_links_t pos;
+    invdyn_posture_t ps;
+    int err = invdyn_posture(rb, pelvis, q_rad, &ps);
+    if (err) return err;
+    return invdyn_torques_posture(rb, &ps, acc_mps2, support, zmp_m, tau_Nm);
+}
+
+int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
+                           const invdyn_links_t *acc_mps2, unsigned support, const double zmp_m[2],
+                           double tau_Nm[STRIDE_NUM_JOINTS])
+{
+    const kin_leg_frames_t *fr;
+    const invdyn_links_t *pos;
     double force[INVDYN_LINKS][3], mass[INVDYN_LINKS];
     double f_tot[3] = { 0.0, 0.0, 0.0 }, share[STRIDE_NUM_LEGS], point[STRIDE_NUM_LEGS][3];
     double tau[STRIDE_NUM_JOINTS];
     const double g = STRIDE_GRAVITY_MPS2;
     unsigned i, l, k;
-    int err;
-    if (rb == NULL || pelvis == NULL || q_rad == NULL || zmp_m == NULL || tau_Nm == NULL ||
-        support > 2u || !isfinite(zmp_m[0]) || !isfinite(zmp_m[1]))
+    if (rb == NULL || ps == NULL || zmp_m == NULL || tau_Nm == NULL || support > 2u ||
+        !isfinite(zmp_m[0]) || !isfinite(zmp_m[1]))
         return -EINVAL;
     if (acc_mps2 != NULL)
         for (i = 0; i < INVDYN_LINKS; i++)
             if (!finite3(acc_mps2->v[i])) return -EINVAL;
-    if (!posture_ok(pelvis, q_rad)) return -EINVAL;
-    err = frames(rb, pelvis, q_rad, fr);
-    if (err) return err;
-    coms_from_frames(rb, pelvis, fr, &pos);
+    fr = ps->leg;
+    pos = &ps->com_m;
 
     /* the force each link needs, m (acc + g e_z), and the ground's total */
     mass[0] = rb->body.mass_kg;
@@ -150,7 +186,7 @@ int invdyn_torques(const robot_t *rb, const kin_pose_t *pelvis,
             unsigned li = 1u + STRIDE_JOINTS_PER_LEG * l + k, j = STRIDE_JOINTS_PER_LEG * l + k;
             const double *o = fr[l].link[k].p_m;
             double pxf[3], o_x_f[3], o_x_fl[3], axis[3], t[3];
-            cross(pos.v[li], force[li], pxf);
+            cross(pos->v[li], force[li], pxf);
             for (i = 0; i < 3u; i++) {
                 mom[i] += pxf[i];
                 fsum[i] += force[li][i];

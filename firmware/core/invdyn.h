@@ -15,7 +15,7 @@
  * links below it about its positive axis. With all accelerations zero this is the gravity model
  * of kin.h. Link rotational inertia is left out.
  *
- * RT-safe, fixed cost (one FK per leg). Double precision.
+ * RT-safe, fixed cost (one FK per leg, none when the caller has the frames). Double precision.
  */
 #ifndef STRIDE_INVDYN_H
 #define STRIDE_INVDYN_H
@@ -31,13 +31,40 @@ typedef struct {
     double v[INVDYN_LINKS][3];
 } invdyn_links_t;
 
-/* Link COMs (world) of the posture (pelvis, q_rad).
+/* A posture's leg frames and link COMs, computed once and shared by the link-COM history of
+ * the caller (for the accelerations) and the torques. Written by invdyn_posture(). */
+typedef struct {
+    kin_pose_t pelvis;
+    kin_leg_frames_t leg[STRIDE_NUM_LEGS]; /* [0] left, [1] right: kin.h's frames */
+    invdyn_links_t com_m;                  /* link COMs (world) */
+} invdyn_posture_t;
+
+/* The posture (pelvis, q_rad): its leg frames (kin_legs_fk: one FK per leg) and link COMs.
+ * Returns 0, or -EINVAL for NULL / non-finite input or a malformed pelvis rotation (out
+ * untouched). RT-safe, fixed cost. */
+int invdyn_posture(const robot_t *rb, const kin_pose_t *pelvis,
+                   const double q_rad[STRIDE_NUM_JOINTS], invdyn_posture_t *out);
+
+/* The same from leg frames the caller already has (fr as kin_legs_fk writes them for this
+ * pelvis; not re-checked against it): the link COMs only, no FK. Returns 0, or -EINVAL for NULL
+ * or a non-finite frame entry (out untouched). RT-safe. */
+int invdyn_posture_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
+                               const kin_leg_frames_t fr[STRIDE_NUM_LEGS], invdyn_posture_t *out);
+
+/* Link COMs (world) of the posture (pelvis, q_rad): invdyn_posture's com_m.
  * Returns 0, or -EINVAL for NULL / non-finite input. */
 int invdyn_link_coms(const robot_t *rb, const kin_pose_t *pelvis,
                      const double q_rad[STRIDE_NUM_JOINTS], invdyn_links_t *pos_m);
 
-/* Joint torques of the posture with link COM accelerations acc (world, m/s^2; NULL: all zero),
- * support 0 double / 1 left / 2 right (gait.h), zmp the ground point (x, y).
+/* Joint torques of the posture ps with link COM accelerations acc (world, m/s^2; NULL: all
+ * zero), support 0 double / 1 left / 2 right (gait.h), zmp the ground point (x, y). No FK: the
+ * frames and COMs are ps's. Returns 0, or -EINVAL for NULL, support > 2 or non-finite input
+ * (tau untouched). RT-safe, fixed cost. */
+int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
+                           const invdyn_links_t *acc_mps2, unsigned support, const double zmp_m[2],
+                           double tau_Nm[STRIDE_NUM_JOINTS]);
+
+/* invdyn_posture then invdyn_torques_posture, for callers without a posture at hand.
  * Returns 0, or -EINVAL for NULL, support > 2 or non-finite input (tau untouched). */
 int invdyn_torques(const robot_t *rb, const kin_pose_t *pelvis,
                    const double q_rad[STRIDE_NUM_JOINTS], const invdyn_links_t *acc_mps2,

@@ -237,6 +237,22 @@ int kin_leg_fk(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
     return 0;
 }
 
+int kin_legs_fk(const robot_t *rb, const kin_pose_t *pelvis, const double q_rad[STRIDE_NUM_JOINTS],
+                kin_leg_frames_t fr[STRIDE_NUM_LEGS])
+{
+    if (rb == NULL || pelvis == NULL || q_rad == NULL || fr == NULL || !pose_valid(pelvis)) {
+        return -EINVAL;
+    }
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        if (!isfinite(q_rad[j])) {
+            return -EINVAL;
+        }
+    }
+    leg_fk_core(rb, ROBOT_LEFT, pelvis, &q_rad[0], &fr[0]);
+    leg_fk_core(rb, ROBOT_RIGHT, pelvis, &q_rad[STRIDE_JOINTS_PER_LEG], &fr[1]);
+    return 0;
+}
+
 /* ---- inverse kinematics -------------------------------------------------------------------- */
 
 /* The hip-ankle distances the leg can take: from the knee's upper limit (shortest) to the

@@ -71,6 +71,12 @@ void kin_rot_rpy(double roll_rad, double pitch_rad, double yaw_rad, kin_rot_t *R
 int kin_leg_fk(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
                const double q_rad[STRIDE_JOINTS_PER_LEG], kin_leg_frames_t *out);
 
+/* Forward kinematics of both legs (fr[0] left, fr[1] right) from the pelvis pose and the twelve
+ * joint angles (global order): kin_leg_fk for each leg with the input checked once. Returns 0 or
+ * -EINVAL (as kin_leg_fk; fr untouched). RT-safe, fixed cost. */
+int kin_legs_fk(const robot_t *rb, const kin_pose_t *pelvis, const double q_rad[STRIDE_NUM_JOINTS],
+                kin_leg_frames_t fr[STRIDE_NUM_LEGS]);
+
 /* Closed-form inverse kinematics of leg `leg`: the six joint angles that put the sole centre
  * at sole->p_m with rotation sole->R, the pelvis being at `pelvis`. Both rotations must be
  * proper rotations (orthonormal to 1e-6, determinant +1).

@@ -45,8 +45,8 @@ per_tick() {
 }
 printf '  %-44s %8s instructions\n' "full ctrl_tick (walking)" "$(per_tick ctrl_tick)"
 printf '  %-44s %8s\n' "legs' dynamics compensation (mbzmp_update)" "$(per_tick mbzmp_update)"
-printf '  %-44s %8s\n' "inverse dynamics (invdyn_torques)" "$(per_tick invdyn_torques)"
-printf '  %-44s %8s\n' "link COMs for its accelerations (invdyn_link_coms)" "$(per_tick invdyn_link_coms)"
+printf '  %-44s %8s\n' "inverse dynamics (invdyn_torques_posture)" "$(per_tick invdyn_torques_posture)"
+printf '  %-44s %8s\n' "its frames and link COMs (invdyn_posture)" "$(per_tick invdyn_posture)"
 printf '  %-44s %8s\n' "pattern (gait_sample)" "$(per_tick gait_sample)"
 printf '  %-44s %8s\n' "COM tracking (kin_track_com, includes the IK)" "$(per_tick kin_track_com)"
 printf '  %-44s %8s\n' "12-joint IK inside tracking (leg_ik_core)" "$(per_tick leg_ik_core)"

@@ -132,6 +132,65 @@ START_TEST(test_double_support_split_and_bad_input)
 }
 END_TEST
 
+/* The entries that share one FK (invdyn_posture, invdyn_posture_from_frames,
+ * invdyn_torques_posture) give what the one-call entries give, on a yawed, bent, asymmetric
+ * posture with accelerations; and refuse bad input without writing. */
+START_TEST(test_posture_entries_agree)
+{
+    const robot_t *r = robot_table();
+    kin_pose_t pelvis;
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS], one;
+    invdyn_posture_t ps, ps2, keep_ps;
+    invdyn_links_t pos, acc;
+    double q[STRIDE_NUM_JOINTS], ta[STRIDE_NUM_JOINTS], tb[STRIDE_NUM_JOINTS], keep[STRIDE_NUM_JOINTS];
+    const double zmp[2] = { 0.03, 0.01 };
+    unsigned i, j, l, a;
+    pelvis.p_m[0] = 0.2;
+    pelvis.p_m[1] = -0.1;
+    pelvis.p_m[2] = 0.64;
+    kin_rot_rpy(0.05, -0.03, 0.7, &pelvis.R);
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) q[j] = 0.1 * sin(1.0 + 1.7 * (double)j);
+    q[3] = 0.6;
+    q[9] = 0.9;
+    for (i = 0; i < INVDYN_LINKS; i++)
+        for (a = 0; a < 3u; a++) acc.v[i][a] = 0.5 * cos(0.3 * (double)(3u * i + a));
+
+    ck_assert_int_eq(kin_legs_fk(r, &pelvis, q, fr), 0);
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        ck_assert_int_eq(kin_leg_fk(r, (robot_leg_t)l, &pelvis, &q[STRIDE_JOINTS_PER_LEG * l], &one), 0);
+        ck_assert_mem_eq(&one, &fr[l], sizeof one);
+    }
+    ck_assert_int_eq(invdyn_posture(r, &pelvis, q, &ps), 0);
+    ck_assert_int_eq(invdyn_link_coms(r, &pelvis, q, &pos), 0);
+    ck_assert_mem_eq(&ps.com_m, &pos, sizeof pos);
+    ck_assert_int_eq(invdyn_posture_from_frames(r, &pelvis, fr, &ps2), 0);
+    ck_assert_mem_eq(&ps2.com_m, &pos, sizeof pos);
+    for (j = 0; j <= 2u; j++) {
+        ck_assert_int_eq(invdyn_torques(r, &pelvis, q, &acc, j, zmp, ta), 0);
+        ck_assert_int_eq(invdyn_torques_posture(r, &ps, &acc, j, zmp, tb), 0);
+        ck_assert_mem_eq(ta, tb, sizeof ta);
+        ck_assert_int_eq(invdyn_torques_posture(r, &ps2, &acc, j, zmp, tb), 0);
+        ck_assert_mem_eq(ta, tb, sizeof ta);
+    }
+
+    /* bad input: refused, nothing written */
+    memcpy(keep, tb, sizeof keep);
+    ck_assert_int_eq(invdyn_torques_posture(r, &ps, &acc, 3u, zmp, tb), -EINVAL);
+    ck_assert_int_eq(invdyn_torques_posture(r, NULL, &acc, 0u, zmp, tb), -EINVAL);
+    acc.v[7][2] = NAN;
+    ck_assert_int_eq(invdyn_torques_posture(r, &ps, &acc, 0u, zmp, tb), -EINVAL);
+    ck_assert_mem_eq(keep, tb, sizeof keep);
+    keep_ps = ps2;
+    fr[1].link[3].R.m[2][2] = INFINITY;
+    ck_assert_int_eq(invdyn_posture_from_frames(r, &pelvis, fr, &ps2), -EINVAL);
+    ck_assert_mem_eq(&keep_ps, &ps2, sizeof ps2);
+    pelvis.R.m[0][1] += 0.1; /* not a rotation */
+    ck_assert_int_eq(invdyn_posture(r, &pelvis, q, &ps2), -EINVAL);
+    ck_assert_int_eq(kin_legs_fk(r, &pelvis, q, fr), -EINVAL);
+    ck_assert_mem_eq(&keep_ps, &ps2, sizeof ps2);
+}
+END_TEST
+
 static Suite *invdyn_suite(void)
 {
     Suite *s = suite_create("invdyn");
@@ -139,6 +198,7 @@ static Suite *invdyn_suite(void)
     tcase_add_test(tc, test_static_equals_gravity_model);
     tcase_add_test(tc, test_swing_leg_acceleration_by_hand);
     tcase_add_test(tc, test_double_support_split_and_bad_input);
+    tcase_add_test(tc, test_posture_entries_agree);
     suite_add_tcase(s, tc);
     return s;
 }

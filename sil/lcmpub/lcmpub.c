@@ -1,7 +1,7 @@
 /* lcmpub — a test publisher of every stride LCM type, with values known in advance.
  *
  *   build/lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]
- *   build/lcmpub [--url URL] --commands FILE [--gap-ms MS]
+ *   build/lcmpub [--url URL] --commands FILE [--gap-ms MS] [--answers LOG [--wait-s S]]
  *
  * --commands: publish one stride.command on STRIDE_CMD per line of FILE, MS milliseconds apart
  * (default 10; 0 = as fast as possible), then exit. A line is
@@ -9,6 +9,11 @@
  * (kind 1 steps, 2 velocity, 3 stop, 4 damp; numbers as strtod reads them, "nan" and "inf"
  * included; every step of a steps command gets the same length, lateral and turn); '#' starts a
  * comment. Values are sent as written, without any check: this is the hostile sender.
+ * --answers LOG: listen on STRIDE_CMD_STATUS from before the first command, write every answer
+ * that arrives into the LCM event log LOG (as lcm-logger would, but this listener drains its
+ * queue between sends, so a burst's answers are not dropped on a busy machine), and after the
+ * last command wait until as many answers as commands have come, or S seconds (default 5)
+ * without one; then print how many came.
  *
  * Publishes N rounds (default 100; 0 = until killed) at HZ rounds per second (default 50), or
  * with --log writes them straight into an LCM event log (no network, no pacing). Round i
@@ -215,8 +220,40 @@ static void round_i(out_t *o, int64_t i)
     EMIT(o, "STRIDE_CMD", command, &c);
 }
 
+/* --answers: the command_status messages, kept in arrival order. */
+typedef struct {
+    lcm_eventlog_t *log;
+    unsigned n, accepted, failed;
+} answers_t;
+
+static void on_answer(const lcm_recv_buf_t *rb, const char *channel, void *user)
+{
+    answers_t *a = user;
+    stride_command_status st;
+    lcm_eventlog_event_t ev;
+    memset(&ev, 0, sizeof ev);
+    ev.timestamp = rb->recv_utime;
+    ev.channellen = (int32_t)strlen(channel);
+    ev.datalen = (int32_t)rb->data_size;
+    ev.channel = (char *)(uintptr_t)channel;
+    ev.data = rb->data;
+    if (lcm_eventlog_write_event(a->log, &ev) != 0) a->failed = 1;
+    a->n++;
+    if (stride_command_status_decode(rb->data, 0, (int)rb->data_size, &st) >= 0) {
+        if (st.accepted) a->accepted++;
+        stride_command_status_decode_cleanup(&st);
+    }
+}
+
+/* Dispatch whatever has arrived, waiting at most timeout_ms for the first. */
+static void drain(lcm_t *lcm, int timeout_ms)
+{
+    while (lcm_handle_timeout(lcm, timeout_ms) > 0)
+        timeout_ms = 0;
+}
+
 /* --commands: one command per line. Returns 0, 1 (LCM failed) or 2 (bad file). */
-static int send_commands(lcm_t *lcm, const char *path, double gap_ms)
+static int send_commands(lcm_t *lcm, const char *path, double gap_ms, answers_t *ans, double wait_s)
 {
     FILE *f = fopen(path, "r");
     if (f == NULL) {
@@ -270,14 +307,34 @@ static int send_commands(lcm_t *lcm, const char *path, double gap_ms)
             return 1;
         }
         sent++;
+        if (ans != NULL) drain(lcm, 0);
         if (gap_ms > 0) {
             struct timespec ts = {(time_t)(gap_ms / 1000), (long)(fmod(gap_ms, 1000.0) * 1e6)};
             nanosleep(&ts, NULL);
         }
     }
     fclose(f);
-    printf("lcmpub: %u commands sent\n", sent);
-    return 0;
+    if (ans == NULL) {
+        printf("lcmpub: %u commands sent\n", sent);
+        return 0;
+    }
+    /* wait for the answers: until one per command, or wait_s without any */
+    unsigned last = ans->n;
+    struct timespec t0, now;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    while (ans->n < sent) {
+        drain(lcm, 50);
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        if (ans->n != last) {
+            last = ans->n;
+            t0 = now;
+        } else if ((double)(now.tv_sec - t0.tv_sec) + 1e-9 * (double)(now.tv_nsec - t0.tv_nsec) > wait_s) {
+            break;
+        }
+    }
+    printf("lcmpub: %u commands sent, %u answers (%u accepted, %u refused), %u unanswered\n", sent, ans->n,
+           ans->accepted, ans->n - ans->accepted, sent > ans->n ? sent - ans->n : 0u);
+    return ans->failed ? 1 : 0;
 }
 
 static int parse_num(const char *s, double lo, double hi, double *out)
@@ -293,12 +350,12 @@ static int parse_num(const char *s, double lo, double hi, double *out)
 
 int main(int argc, char **argv)
 {
-    const char *url = NULL, *log_path = NULL, *cmd_path = NULL;
-    double count = 100, rate = 50, gap_ms = 10;
+    const char *url = NULL, *log_path = NULL, *cmd_path = NULL, *ans_path = NULL;
+    double count = 100, rate = 50, gap_ms = 10, wait_s = 5;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help")) {
             printf("usage: lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]\n"
-                   "       lcmpub [--url URL] --commands FILE [--gap-ms MS]\n"
+                   "       lcmpub [--url URL] --commands FILE [--gap-ms MS] [--answers LOG [--wait-s S]]\n"
                    "  every stride LCM type with known values (see sil/lcmpub/lcmpub.c)\n");
             return 0;
         } else if (!strcmp(argv[i], "--url") && i + 1 < argc) {
@@ -310,6 +367,13 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[i], "--gap-ms") && i + 1 < argc) {
             if (parse_num(argv[++i], 0, 1e6, &gap_ms)) {
                 fprintf(stderr, "lcmpub: bad --gap-ms '%s'\n", argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(argv[i], "--answers") && i + 1 < argc) {
+            ans_path = argv[++i];
+        } else if (!strcmp(argv[i], "--wait-s") && i + 1 < argc) {
+            if (parse_num(argv[++i], 0, 3600, &wait_s)) {
+                fprintf(stderr, "lcmpub: bad --wait-s '%s'\n", argv[i]);
                 return 2;
             }
         } else if (!strcmp(argv[i], "--count") && i + 1 < argc) {
@@ -327,6 +391,10 @@ int main(int argc, char **argv)
             return 2;
         }
     }
+    if (ans_path != NULL && cmd_path == NULL) {
+        fprintf(stderr, "lcmpub: --answers goes with --commands\n");
+        return 2;
+    }
     out_t o;
     memset(&o, 0, sizeof o);
     if (cmd_path != NULL) {
@@ -336,7 +404,26 @@ int main(int argc, char **argv)
                     url ? url : "default");
             return 1;
         }
-        int r = send_commands(lcm, cmd_path, gap_ms);
+        answers_t ans;
+        memset(&ans, 0, sizeof ans);
+        if (ans_path != NULL) {
+            lcm_subscription_t *sub;
+            ans.log = lcm_eventlog_create(ans_path, "w");
+            if (ans.log == NULL) {
+                fprintf(stderr, "lcmpub: cannot create log %s\n", ans_path);
+                lcm_destroy(lcm);
+                return 1;
+            }
+            sub = lcm_subscribe(lcm, "STRIDE_CMD_STATUS", on_answer, &ans);
+            if (sub == NULL || lcm_subscription_set_queue_capacity(sub, 1 << 16) != 0) {
+                fprintf(stderr, "lcmpub: cannot listen on STRIDE_CMD_STATUS\n");
+                lcm_eventlog_destroy(ans.log);
+                lcm_destroy(lcm);
+                return 1;
+            }
+        }
+        int r = send_commands(lcm, cmd_path, gap_ms, ans_path ? &ans : NULL, wait_s);
+        if (ans.log != NULL) lcm_eventlog_destroy(ans.log);
         lcm_destroy(lcm);
         return r;
     }

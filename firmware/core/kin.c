@@ -81,16 +81,6 @@ static void mat_t_vec(const kin_rot_t *R, const double v[3], double out[3])
     }
 }
 
-/* C = A^T B */
-static void mat_t_mat(const kin_rot_t *A, const kin_rot_t *B, kin_rot_t *C)
-{
-    for (unsigned i = 0; i < 3u; i++) {
-        for (unsigned j = 0; j < 3u; j++) {
-            C->m[i][j] = A->m[0][i] * B->m[0][j] + A->m[1][i] * B->m[1][j] + A->m[2][i] * B->m[2][j];
-        }
-    }
-}
-
 static int finite3(const double v[3])
 {
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
@@ -274,43 +264,58 @@ static double ratio(double x, double n, double fallback)
     return n > 1e-12 ? x / n : fallback;
 }
 
-/* IK without input checks (the callers check). Writes the cosines c / sines s of the angles
- * (for leg_fk_cs / leg_com_cs, so that FK after IK needs no trigonometry) and, when q is not
- * NULL, the angles themselves, clamped to the joint limits (c, s follow the clamp). Without q
- * the joint limits are not applied (COM tracking's inner iterations). Returns KIN_FLAG_* bits. */
-static unsigned leg_ik_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
-                            const kin_pose_t *sole, double c_min, double c_max,
-                            double q[STRIDE_JOINTS_PER_LEG], double c[STRIDE_JOINTS_PER_LEG],
-                            double s[STRIDE_JOINTS_PER_LEG])
+/* What one leg's IK needs besides the pelvis position: the pelvis rotation, the hip point's
+ * offset from the pelvis origin and the ankle in the world, the foot's rotation and the reach
+ * bounds. None of it moves when COM tracking moves the pelvis, so it is computed once a call. */
+typedef struct {
+    const kin_rot_t *Rp;  /* pelvis rotation */
+    const kin_rot_t *Rf;  /* foot rotation (the sole's) */
+    double hip_off[3];    /* hip point - pelvis origin, world */
+    double ankle[3];      /* the ankle the sole target implies, world */
+    double c_min, c_max;  /* leg_reach */
+} leg_goal_t;
+
+static void leg_goal(const robot_t *rb, robot_leg_t leg, const kin_rot_t *Rp,
+                     const kin_pose_t *sole, leg_goal_t *g)
+{
+    const double *off = rb->hip_offset_m[leg];
+    double off_v[3] = { off[0], off[1], off[2] }, d[3];
+    double so[3] = { rb->sole_offset_m[0], side_y(leg, rb->sole_offset_m[1]), -rb->ankle_to_sole_m };
+    g->Rp = Rp;
+    g->Rf = &sole->R;
+    mat_vec(Rp, off_v, g->hip_off);
+    mat_vec(&sole->R, so, d);
+    for (unsigned i = 0; i < 3u; i++) {
+        g->ankle[i] = sole->p_m[i] - d[i];
+    }
+    leg_reach(rb, leg, &g->c_min, &g->c_max);
+}
+
+/* IK without input checks (the callers check), for the pelvis origin at p. Writes the cosines
+ * c / sines s of the six angles and the leg's link frames (link[] of fr, not its sole), built
+ * from the foot up: link 5 is the foot, link 4 = foot Rx(-q5), link 3 = link 4 Ry(-q4), the
+ * thigh link 2 = link 3 Ry(-q3), link 1 = link 2 Ry(-q2), link 0 = pelvis Rz(q0). They are the
+ * frames forward kinematics of (c, s) gives, to rounding, so the COM needs no second pass down
+ * the chain. Joint limits are not applied here (leg_angles does). Returns KIN_FLAG_REACH or 0. */
+static unsigned leg_solve(const robot_t *rb, const leg_goal_t *g, const double p[3],
+                          kin_leg_frames_t *fr, double c[STRIDE_JOINTS_PER_LEG],
+                          double s[STRIDE_JOINTS_PER_LEG])
 {
     unsigned flags = 0;
     const double A = rb->thigh_m, B = rb->shank_m;
-    const robot_joint_t *jt = &rb->joint[robot_joint_index(leg, ROBOT_HIP_YAW)];
-    double d[3];
-
-    /* hip point and ankle in the world */
-    const double *off = rb->hip_offset_m[leg];
-    double off_v[3] = { off[0], off[1], off[2] };
-    double hip[3], ankle[3];
-    mat_vec(&pelvis->R, off_v, d);
+    const kin_rot_t *Rf = g->Rf, *Rp = g->Rp;
+    double hip[3], d[3], r[3];
     for (unsigned i = 0; i < 3u; i++) {
-        hip[i] = pelvis->p_m[i] + d[i];
+        hip[i] = p[i] + g->hip_off[i];
+        d[i] = hip[i] - g->ankle[i];
     }
-    double so[3] = { rb->sole_offset_m[0], side_y(leg, rb->sole_offset_m[1]), -rb->ankle_to_sole_m };
-    mat_vec(&sole->R, so, d);
-    for (unsigned i = 0; i < 3u; i++) {
-        ankle[i] = sole->p_m[i] - d[i];
-        d[i] = hip[i] - ankle[i];
-    }
-
     /* the hip seen from the ankle, foot frame */
-    double r[3];
-    mat_t_vec(&sole->R, d, r);
+    mat_t_vec(Rf, d, r);
     double C = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
 
     /* reach: move the ankle along the hip-ankle line into [c_min, c_max] */
-    if (C > c_max || C < c_min) {
-        double Cn = clampd(C, c_min, c_max);
+    if (C > g->c_max || C < g->c_min) {
+        double Cn = clampd(C, g->c_min, g->c_max);
         if (C > 1e-12) {
             for (unsigned i = 0; i < 3u; i++) {
                 r[i] *= Cn / C;
@@ -334,24 +339,51 @@ static unsigned leg_ik_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t
 
     /* ankle pitch: the x-z angle of v = (-A s3, B + A c3) less that of w = (r_x, w_z) */
     double vx = -A * s3, vz = B + A * c3;
-    double nvw = sqrt(vx * vx + vz * vz) * sqrt(r[0] * r[0] + wz * wz);
+    double nvw = sqrt((vx * vx + vz * vz) * (r[0] * r[0] + wz * wz));
     double c4 = ratio(vz * wz + vx * r[0], nvw, 1.0);
     double s4 = ratio(vx * wz - vz * r[0], nvw, 0.0);
-    double c34 = c3 * c4 - s3 * s4, s34 = s3 * c4 + c3 * s4;
 
-    /* hip: M = R_pelvis^T R_foot Rx(-q5) Ry(-(q3 + q4)) */
-    kin_rot_t F, Mr;
-    rot_copy(&F, &sole->R);
-    rot_post_x(&F, c5, -s5);
-    rot_post_y(&F, c34, -s34);
-    mat_t_mat(&pelvis->R, &F, &Mr);
-    double (*M)[3] = Mr.m;
-    double cb = sqrt(M[0][1] * M[0][1] + M[1][1] * M[1][1]); /* cos q1 >= 0 */
-    double c0 = ratio(M[1][1], cb, 1.0), s0 = ratio(-M[0][1], cb, 0.0);
-    double n1 = sqrt(M[2][1] * M[2][1] + cb * cb);
-    double c1 = ratio(cb, n1, 1.0), s1 = ratio(M[2][1], n1, 0.0);
-    double n2 = sqrt(M[2][0] * M[2][0] + M[2][2] * M[2][2]);
-    double c2 = ratio(M[2][2], n2, 1.0), s2 = ratio(-M[2][0], n2, 0.0);
+    /* the frames from the foot up to the thigh */
+    fr->link[5].R = *Rf;
+    fr->link[4].R = *Rf;
+    rot_post_x(&fr->link[4].R, c5, -s5);
+    fr->link[3].R = fr->link[4].R;
+    rot_post_y(&fr->link[3].R, c4, -s4);
+    fr->link[2].R = fr->link[3].R;
+    rot_post_y(&fr->link[2].R, c3, -s3);
+
+    /* hip: M = R_pelvis^T R_thigh = Rz(q0) Rx(q1) Ry(q2), the entries that give the angles */
+    const double (*T)[3] = (const double (*)[3])fr->link[2].R.m;
+    const double (*P)[3] = (const double (*)[3])Rp->m;
+    double M01 = P[0][0] * T[0][1] + P[1][0] * T[1][1] + P[2][0] * T[2][1];
+    double M11 = P[0][1] * T[0][1] + P[1][1] * T[1][1] + P[2][1] * T[2][1];
+    double M21 = P[0][2] * T[0][1] + P[1][2] * T[1][1] + P[2][2] * T[2][1];
+    double M20 = P[0][2] * T[0][0] + P[1][2] * T[1][0] + P[2][2] * T[2][0];
+    double M22 = P[0][2] * T[0][2] + P[1][2] * T[1][2] + P[2][2] * T[2][2];
+    double cb = sqrt(M01 * M01 + M11 * M11); /* cos q1 >= 0 */
+    double c0 = ratio(M11, cb, 1.0), s0 = ratio(-M01, cb, 0.0);
+    double n1 = sqrt(M21 * M21 + cb * cb);
+    double c1 = ratio(cb, n1, 1.0), s1 = ratio(M21, n1, 0.0);
+    double n2 = sqrt(M20 * M20 + M22 * M22);
+    double c2 = ratio(M22, n2, 1.0), s2 = ratio(-M20, n2, 0.0);
+
+    fr->link[1].R = fr->link[2].R;
+    rot_post_y(&fr->link[1].R, c2, -s2);
+    fr->link[0].R = *Rp;
+    rot_post_z(&fr->link[0].R, c0, s0);
+
+    /* joint origins: hip point, knee thigh_m down the thigh, ankle shank_m down the shank (the
+     * target ankle unless the reach was clamped) */
+    for (unsigned i = 0; i < 3u; i++) {
+        double knee = hip[i] - A * fr->link[2].R.m[i][2];
+        fr->link[0].p_m[i] = hip[i];
+        fr->link[1].p_m[i] = hip[i];
+        fr->link[2].p_m[i] = hip[i];
+        fr->link[3].p_m[i] = knee;
+        double ankle = (flags & KIN_FLAG_REACH) ? knee - B * fr->link[3].R.m[i][2] : g->ankle[i];
+        fr->link[4].p_m[i] = ankle;
+        fr->link[5].p_m[i] = ankle;
+    }
 
     c[ROBOT_HIP_YAW] = c0;
     s[ROBOT_HIP_YAW] = s0;
@@ -365,10 +397,16 @@ static unsigned leg_ik_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t
     s[ROBOT_ANKLE_PITCH] = s4;
     c[ROBOT_ANKLE_ROLL] = c5;
     s[ROBOT_ANKLE_ROLL] = s5;
-    if (q == NULL) {
-        return flags;
-    }
-    /* the angles, each from its own cosine and sine (q3 in [0, pi]) */
+    return flags;
+}
+
+/* The angles of a leg_solve solution, each from its own cosine and sine (q3 in [0, pi]), clamped
+ * to the joint limits (c, s follow the clamp). Returns KIN_FLAG_LIMIT or 0. */
+static unsigned leg_angles(const robot_t *rb, robot_leg_t leg, double c[STRIDE_JOINTS_PER_LEG],
+                           double s[STRIDE_JOINTS_PER_LEG], double q[STRIDE_JOINTS_PER_LEG])
+{
+    const robot_joint_t *jt = &rb->joint[robot_joint_index(leg, ROBOT_HIP_YAW)];
+    unsigned flags = 0;
     for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
         q[k] = atan2(s[k], c[k]);
     }
@@ -382,6 +420,19 @@ static unsigned leg_ik_core(const robot_t *rb, robot_leg_t leg, const kin_pose_t
         }
     }
     return flags;
+}
+
+/* The sole frame of a solution whose angles were not clamped: the foot's rotation at the
+ * ankle plus the sole offset. */
+static void leg_sole(const robot_t *rb, robot_leg_t leg, kin_leg_frames_t *fr)
+{
+    double so[3] = { rb->sole_offset_m[0], side_y(leg, rb->sole_offset_m[1]), -rb->ankle_to_sole_m };
+    double d[3];
+    fr->sole.R = fr->link[5].R;
+    mat_vec(&fr->link[5].R, so, d);
+    for (unsigned i = 0; i < 3u; i++) {
+        fr->sole.p_m[i] = fr->link[5].p_m[i] + d[i];
+    }
 }
 
 static void count_flags(kin_stats_t *stats, unsigned flags)
@@ -409,9 +460,11 @@ int kin_leg_ik(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
         return -EINVAL;
     }
     double q[STRIDE_JOINTS_PER_LEG], c[STRIDE_JOINTS_PER_LEG], s[STRIDE_JOINTS_PER_LEG];
-    double c_min, c_max;
-    leg_reach(rb, leg, &c_min, &c_max);
-    unsigned f = leg_ik_core(rb, leg, pelvis, sole, c_min, c_max, q, c, s);
+    leg_goal_t g;
+    kin_leg_frames_t fr;
+    leg_goal(rb, leg, &pelvis->R, sole, &g);
+    unsigned f = leg_solve(rb, &g, pelvis->p_m, &fr, c, s);
+    f |= leg_angles(rb, leg, c, s, q);
     for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
         q_rad[k] = q[k];
     }
@@ -478,81 +531,50 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
 
 /* ---- COM tracking ---------------------------------------------------------------------------- */
 
-/* Reach bounds of both legs, computed once per tracking call. */
+/* What stays fixed while a tracking call moves the pelvis: its rotation, the body COM's offset
+ * from the pelvis origin, both legs' goals. */
 typedef struct {
-    double c_min[STRIDE_NUM_LEGS], c_max[STRIDE_NUM_LEGS];
-} reach_t;
+    double body_w[3];                 /* body COM - pelvis origin, world */
+    leg_goal_t leg[STRIDE_NUM_LEGS];
+} track_call_t;
 
-static void reach_both(const robot_t *rb, reach_t *rc)
+static void track_call(const robot_t *rb, const kin_rot_t *Rp,
+                       const kin_pose_t sole[STRIDE_NUM_LEGS], track_call_t *tc)
 {
-    leg_reach(rb, ROBOT_LEFT, &rc->c_min[0], &rc->c_max[0]);
-    leg_reach(rb, ROBOT_RIGHT, &rc->c_min[1], &rc->c_max[1]);
+    mat_vec(Rp, rb->body.com_m, tc->body_w);
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
+        leg_goal(rb, (robot_leg_t)l, Rp, &sole[l], &tc->leg[l]);
+    }
 }
 
-/* Mass-weighted sum of one leg's link COMs (world), walking the chain from cosines / sines
- * without storing its frames, added to acc. Returns the leg's mass. Same model as leg_fk_cs. */
-static double leg_com_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
-                         const double c[STRIDE_JOINTS_PER_LEG],
-                         const double s[STRIDE_JOINTS_PER_LEG], double acc[3])
+/* Both legs' IK for the pelvis at `pelvis` (its rotation the one tc was made with), then the
+ * whole-body COM from the legs' frames. With q NULL (inner iterations) no angle is computed and
+ * the joint limits are not applied; with q the angles are clamped to the limits, and a clamped
+ * leg's frames are forward kinematics of its clamped angles, so the COM is the clamped
+ * posture's. fr gets both legs' link frames (and, with q, their soles). Returns the OR of both
+ * legs' flags. */
+static unsigned track_eval(const robot_t *rb, const track_call_t *tc, const kin_pose_t *pelvis,
+                           double *q, kin_leg_frames_t fr[STRIDE_NUM_LEGS], double com[3])
 {
-    kin_rot_t R;
-    double o[3], d[3];
-    const double *off = rb->hip_offset_m[leg];
-    double off_v[3] = { off[0], off[1], off[2] };
-    mat_vec(&pelvis->R, off_v, d);
+    double c[STRIDE_JOINTS_PER_LEG], s[STRIDE_JOINTS_PER_LEG], acc[3];
     for (unsigned i = 0; i < 3u; i++) {
-        o[i] = pelvis->p_m[i] + d[i];
-    }
-    rot_copy(&R, &pelvis->R);
-    double m = 0.0;
-    for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
-        switch (k) {
-        case ROBOT_HIP_YAW:
-            rot_post_z(&R, c[k], s[k]);
-            break;
-        case ROBOT_HIP_ROLL:
-        case ROBOT_ANKLE_ROLL:
-            rot_post_x(&R, c[k], s[k]);
-            break;
-        case ROBOT_KNEE:
-        case ROBOT_ANKLE_PITCH:
-            /* the joint sits a link length down the previous link's z axis */
-            for (unsigned i = 0; i < 3u; i++) {
-                o[i] -= (k == ROBOT_KNEE ? rb->thigh_m : rb->shank_m) * R.m[i][2];
-            }
-            rot_post_y(&R, c[k], s[k]);
-            break;
-        default: /* ROBOT_HIP_PITCH */
-            rot_post_y(&R, c[k], s[k]);
-            break;
-        }
-        const robot_link_t *ln = &rb->leg[k];
-        double lc[3] = { ln->com_m[0], side_y(leg, ln->com_m[1]), ln->com_m[2] };
-        mat_vec(&R, lc, d);
-        for (unsigned i = 0; i < 3u; i++) {
-            acc[i] += ln->mass_kg * (o[i] + d[i]);
-        }
-        m += ln->mass_kg;
-    }
-    return m;
-}
-
-/* Both legs' IK for the soles, then the whole-body COM. With q NULL (inner iterations) the
- * joint limits are not applied and no angle is computed. Returns the OR of both legs' flags. */
-static unsigned track_eval(const robot_t *rb, const reach_t *rc, const kin_pose_t *pelvis,
-                           const kin_pose_t sole[STRIDE_NUM_LEGS], double *q, double com[3])
-{
-    double c[STRIDE_JOINTS_PER_LEG], s[STRIDE_JOINTS_PER_LEG], acc[3], w[3];
-    mat_vec(&pelvis->R, rb->body.com_m, w);
-    for (unsigned i = 0; i < 3u; i++) {
-        acc[i] = rb->body.mass_kg * (pelvis->p_m[i] + w[i]);
+        acc[i] = rb->body.mass_kg * (pelvis->p_m[i] + tc->body_w[i]);
     }
     double m = rb->body.mass_kg;
     unsigned f = 0;
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
-        f |= leg_ik_core(rb, (robot_leg_t)l, pelvis, &sole[l], rc->c_min[l], rc->c_max[l],
-                         q == NULL ? NULL : &q[l * STRIDE_JOINTS_PER_LEG], c, s);
-        m += leg_com_cs(rb, (robot_leg_t)l, pelvis, c, s, acc);
+        robot_leg_t leg = (robot_leg_t)l;
+        f |= leg_solve(rb, &tc->leg[l], pelvis->p_m, &fr[l], c, s);
+        if (q != NULL) {
+            unsigned lim = leg_angles(rb, leg, c, s, &q[l * STRIDE_JOINTS_PER_LEG]);
+            if (lim != 0u) {
+                leg_fk_cs(rb, leg, pelvis, c, s, &fr[l]);
+            } else {
+                leg_sole(rb, leg, &fr[l]);
+            }
+            f |= lim;
+        }
+        m += leg_com_acc(rb, leg, &fr[l], acc);
     }
     for (unsigned i = 0; i < 3u; i++) {
         com[i] = acc[i] / m;
@@ -565,6 +587,7 @@ static unsigned nominal_eval(const robot_t *rb, double x, double y, double q[STR
                              double com[3])
 {
     kin_pose_t pelvis, sole[STRIDE_NUM_LEGS];
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
     rot_identity(&pelvis.R);
     pelvis.p_m[0] = x;
     pelvis.p_m[1] = y;
@@ -575,9 +598,9 @@ static unsigned nominal_eval(const robot_t *rb, double x, double y, double q[STR
         sole[l].p_m[1] = (l == 0u) ? rb->stand_foot_y_m : -rb->stand_foot_y_m;
         sole[l].p_m[2] = 0.0;
     }
-    reach_t rc;
-    reach_both(rb, &rc);
-    return track_eval(rb, &rc, &pelvis, sole, q, com);
+    track_call_t tc;
+    track_call(rb, &pelvis.R, sole, &tc);
+    return track_eval(rb, &tc, &pelvis, q, fr, com);
 }
 
 void kin_tracker_reset(kin_tracker_t *tr)
@@ -670,12 +693,13 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     double W[2][2] = { { a00 * cy - a01 * sy, a00 * sy + a01 * cy },
                        { a10 * cy - a11 * sy, a10 * sy + a11 * cy } };
 
-    reach_t rc;
-    reach_both(rb, &rc);
+    track_call_t tc;
+    track_call(rb, &pelvis.R, tgt->sole, &tc);
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
     double q[STRIDE_NUM_JOINTS] = { 0.0 }, com[3];
     unsigned f = 0;
     for (unsigned it = 0; it <= KIN_TRACK_ITERS; it++) {
-        f = track_eval(rb, &rc, &pelvis, tgt->sole, it == KIN_TRACK_ITERS ? q : NULL, com);
+        f = track_eval(rb, &tc, &pelvis, it == KIN_TRACK_ITERS ? q : NULL, fr, com);
         if (it == KIN_TRACK_ITERS) {
             break;
         }

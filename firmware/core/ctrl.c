@@ -276,11 +276,14 @@ static void torso_roll_pitch(const ctrl_t *c, double *roll, double *pitch)
 static int dynamics_ff(ctrl_t *c, const kin_pose_t *pelvis, const double q[STRIDE_NUM_JOINTS],
                        const gait_sample_t *p, double tau[STRIDE_NUM_JOINTS])
 {
-    invdyn_posture_t ps; /* one FK per leg serves the link COMs and the joint frames */
+    invdyn_posture_t ps; /* one set of leg frames serves the link COMs and the joint frames */
     invdyn_links_t acc;
     double h = (double)CTRL_ID_STEP * c->cfg.period_s;
     unsigned i, a;
-    int err = invdyn_posture(c->robot, pelvis, q, &ps);
+    /* (pelvis, q) is the tracker's solution of this tick: its frames, no FK */
+    int err = kin_tracker_fk(&c->kin, c->robot, pelvis, q, ps.leg);
+    if (err) return err;
+    err = invdyn_posture_from_frames(c->robot, pelvis, ps.leg, &ps);
     if (err) return err;
     if (c->id_n >= 2u * CTRL_ID_STEP) {
         const invdyn_links_t *p1 = &c->id_pos[(c->id_n - CTRL_ID_STEP) % CTRL_ID_HIST];

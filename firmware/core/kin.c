@@ -16,6 +16,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 /* ---- small linear algebra ---------------------------------------------------------------- */
 
@@ -612,6 +613,7 @@ void kin_tracker_reset(kin_tracker_t *tr)
         tr->offset_m[i] = tr->nominal_offset_m[i];
     }
     tr->have_last = 0;
+    tr->frames_ok = 0;
 }
 
 int kin_tracker_init(kin_tracker_t *tr, const robot_t *rb)
@@ -699,7 +701,9 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     double q[STRIDE_NUM_JOINTS] = { 0.0 }, com[3];
     unsigned f = 0;
     for (unsigned it = 0; it <= KIN_TRACK_ITERS; it++) {
-        f = track_eval(rb, &tc, &pelvis, it == KIN_TRACK_ITERS ? q : NULL, fr, com);
+        /* the last evaluation's frames go straight to the tracker (kin_tracker_fk) */
+        f = track_eval(rb, &tc, &pelvis, it == KIN_TRACK_ITERS ? q : NULL,
+                       it == KIN_TRACK_ITERS ? tr->last_frames : fr, com);
         if (it == KIN_TRACK_ITERS) {
             break;
         }
@@ -709,8 +713,14 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     }
     if (!finite3(com) || !finite3(pelvis.p_m)) {
         /* cannot happen with finite input; kept so that no NaN ever leaves */
+        tr->frames_ok = 0;
         tr->stats.rejects++;
         return -EINVAL;
+    }
+    tr->frames_ok = 1;
+    tr->last_pelvis = pelvis;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        tr->last_q_rad[j] = q[j];
     }
 
     out->pelvis = pelvis;
@@ -728,6 +738,19 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     mat_t_vec(&pelvis.R, dw, tr->offset_m);
     tr->have_last = 1;
     return 0;
+}
+
+int kin_tracker_fk(const kin_tracker_t *tr, const robot_t *rb, const kin_pose_t *pelvis,
+                   const double q_rad[STRIDE_NUM_JOINTS], kin_leg_frames_t fr[STRIDE_NUM_LEGS])
+{
+    if (tr != NULL && pelvis != NULL && q_rad != NULL && fr != NULL && tr->frames_ok &&
+        memcmp(pelvis, &tr->last_pelvis, sizeof *pelvis) == 0 &&
+        memcmp(q_rad, tr->last_q_rad, sizeof tr->last_q_rad) == 0) {
+        fr[0] = tr->last_frames[0];
+        fr[1] = tr->last_frames[1];
+        return 0;
+    }
+    return kin_legs_fk(rb, pelvis, q_rad, fr);
 }
 
 /* ---- joint rates ----------------------------------------------------------------------------- */

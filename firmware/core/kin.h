@@ -102,7 +102,9 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
  * whole-body COM, with both legs solved by IK for the given feet, equals the target (x, y):
  * KIN_TRACK_ITERS quasi-Newton steps p <- p + J^-1 (c_target - c(p)), J the COM-vs-pelvis
  * Jacobian measured once in the walking posture (kin_tracker_init) and rotated with the pelvis
- * yaw, each step costing two leg IKs and one whole-body COM. The start is the previous
+ * yaw, each step costing two leg IKs and one whole-body COM (the IK builds each leg's link
+ * frames from the foot up and the COM is taken from them, so no separate FK pass; the pelvis
+ * rotation, hip offsets, ankles and reach bounds are computed once a call). The start is the previous
  * solution's pelvis-COM offset (in the pelvis frame), or the walking posture's on the first
  * call, so in a walk the first step starts micrometres from the answer. The inner steps leave
  * the joint limits out (they only move the pelvis); the last evaluation applies them, so a
@@ -133,6 +135,11 @@ typedef struct {
     double nominal_offset_m[3];
     int have_last;
     kin_stats_t stats;        /* clamps count once per tracking call (not per iteration) */
+    /* the last solution's pelvis, angles and leg frames (kin_tracker_fk); valid if frames_ok */
+    int frames_ok;
+    kin_pose_t last_pelvis;
+    double last_q_rad[STRIDE_NUM_JOINTS];
+    kin_leg_frames_t last_frames[STRIDE_NUM_LEGS];
 } kin_tracker_t;
 
 /* Measure the walking posture's COM offset and the COM Jacobian (robot table posture: pelvis
@@ -149,6 +156,14 @@ void kin_tracker_reset(kin_tracker_t *tr);
  * tr->stats.rejects). RT-safe, fixed cost: (KIN_TRACK_ITERS + 1) x (2 leg IK + 1 COM). */
 int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t *tgt,
                   kin_track_solution_t *out);
+
+/* Forward kinematics of both legs for (pelvis, q_rad), as kin_legs_fk, for a caller that has
+ * just tracked: when (pelvis, q_rad) are bit for bit tr's last solution (out->pelvis, out->q_rad
+ * of its last successful kin_track_com), fr gets the frames that solution's IK built (equal to
+ * FK's to rounding, ~1e-16), without FK or trigonometry; otherwise kin_legs_fk. Returns 0, or
+ * -EINVAL as kin_legs_fk (fr untouched). RT-safe, fixed cost (at most one FK per leg). */
+int kin_tracker_fk(const kin_tracker_t *tr, const robot_t *rb, const kin_pose_t *pelvis,
+                   const double q_rad[STRIDE_NUM_JOINTS], kin_leg_frames_t fr[STRIDE_NUM_LEGS]);
 
 /* Joint velocity reference: qd = (q_now - q_prev) / dt_s, each clamped to +-qd_max_rad_s of its
  * joint (KIN_FLAG_RATE in *flags, may be NULL; stats may be NULL). Returns 0, or -EINVAL for

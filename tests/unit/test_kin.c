@@ -814,6 +814,90 @@ START_TEST(test_gravity_walking_posture)
 }
 END_TEST
 
+/* Worst difference between the frames of both legs and the reference chain for (pelvis, q). */
+static double frames_vs_ref(const robot_t *rb, const kin_pose_t *pelvis, const double q[12],
+                            const kin_leg_frames_t fr[2])
+{
+    double e = 0.0;
+    for (int l = 0; l < 2; l++) {
+        tf_t ref[7];
+        ref_leg_fk(rb, l, pelvis, &q[l * 6], ref);
+        for (int k = 0; k < 6; k++) {
+            e = fmax(e, fmax(tf_pos_err(ref[k], &fr[l].link[k]), tf_rot_err(ref[k], &fr[l].link[k])));
+        }
+        e = fmax(e, fmax(tf_pos_err(ref[6], &fr[l].sole), tf_rot_err(ref[6], &fr[l].sole)));
+    }
+    return e;
+}
+
+/* kin_tracker_fk: the frames of the tracker's last solution are the reference chain's for its
+ * pelvis and angles, in the plain, the reach-clamped and the limit-clamped case; any other
+ * posture gets kin_legs_fk's; bad input is refused. */
+START_TEST(test_tracker_fk)
+{
+    const robot_t *rb = robot_table();
+    kin_tracker_t tr;
+    ck_assert_int_eq(kin_tracker_init(&tr, rb), 0);
+    kin_track_target_t t;
+    kin_track_solution_t s;
+    kin_leg_frames_t fr[2], fk[2], keep[2];
+    memset(&t, 0, sizeof t);
+    t.pelvis_z_m = rb->stand_pelvis_z_m;
+    t.pelvis_rpy_rad[2] = 0.16;
+    make_pose(&t.sole[0], 0.1, 0.1, 0.0, 0.0, 0.0, 0.31);
+    make_pose(&t.sole[1], -0.05, -0.05, 0.03, 0.0, 0.0, 0.0);
+    t.com_m[0] = 0.02;
+    t.com_m[1] = 0.03;
+    /* 0: plain, 1: the right sole 10 cm below the floor (reach clamped), 2: the left sole
+     * turned 1 rad (hip yaw clamped), 3: the COM 1 m ahead (both) */
+    for (int c = 0; c < 4; c++) {
+        kin_track_target_t b = t;
+        if (c == 1) {
+            b.sole[1].p_m[2] = -0.1;
+        } else if (c == 3) {
+            b.com_m[0] = 1.0;
+        } else if (c == 2) {
+            make_pose(&b.sole[0], 0.0, 0.09, 0.0, 0.0, 0.0, 1.0);
+        }
+        ck_assert_int_eq(kin_track_com(&tr, rb, &b, &s), 0);
+        if (c == 1) {
+            ck_assert_uint_eq(s.flags, KIN_FLAG_REACH);
+        } else if (c == 2) {
+            ck_assert_uint_eq(s.flags, KIN_FLAG_LIMIT);
+        } else if (c == 3) {
+            ck_assert_uint_eq(s.flags, KIN_FLAG_REACH | KIN_FLAG_LIMIT);
+        } else {
+            ck_assert_uint_eq(s.flags, 0u);
+        }
+        ck_assert_int_eq(kin_tracker_fk(&tr, rb, &s.pelvis, s.q_rad, fr), 0);
+        ck_assert_double_le(frames_vs_ref(rb, &s.pelvis, s.q_rad, fr), 1e-12);
+        ck_assert_int_eq(kin_legs_fk(rb, &s.pelvis, s.q_rad, fk), 0);
+        ck_assert_double_le(frames_vs_ref(rb, &s.pelvis, s.q_rad, fk), 1e-12);
+    }
+    /* another posture: FK's frames exactly */
+    double q[12];
+    memcpy(q, s.q_rad, sizeof q);
+    q[3] += 0.01;
+    ck_assert_int_eq(kin_tracker_fk(&tr, rb, &s.pelvis, q, fr), 0);
+    ck_assert_int_eq(kin_legs_fk(rb, &s.pelvis, q, fk), 0);
+    ck_assert_mem_eq(fr, fk, sizeof fr);
+    /* after a reset the tracker has no solution: FK again */
+    kin_tracker_reset(&tr);
+    ck_assert_int_eq(kin_tracker_fk(&tr, rb, &s.pelvis, s.q_rad, fr), 0);
+    ck_assert_int_eq(kin_legs_fk(rb, &s.pelvis, s.q_rad, fk), 0);
+    ck_assert_mem_eq(fr, fk, sizeof fr);
+    /* bad input: refused, fr untouched */
+    memcpy(keep, fr, sizeof keep);
+    q[7] = NAN;
+    ck_assert_int_eq(kin_tracker_fk(&tr, rb, &s.pelvis, q, fr), -EINVAL);
+    ck_assert_int_eq(kin_tracker_fk(&tr, rb, NULL, s.q_rad, fr), -EINVAL);
+    kin_pose_t bad = s.pelvis;
+    bad.R.m[1][0] += 0.2;
+    ck_assert_int_eq(kin_tracker_fk(&tr, rb, &bad, s.q_rad, fr), -EINVAL);
+    ck_assert_mem_eq(fr, keep, sizeof fr);
+}
+END_TEST
+
 static Suite *kin_suite(void)
 {
     Suite *s = suite_create("kin");
@@ -829,6 +913,7 @@ static Suite *kin_suite(void)
     tcase_add_test(tc, test_track_warm_sweep);
     tcase_add_test(tc, test_track_tilted_pelvis);
     tcase_add_test(tc, test_track_rejects_and_clamps);
+    tcase_add_test(tc, test_tracker_fk);
     tcase_add_test(tc, test_rates_fd);
     tcase_add_test(tc, test_gravity_virtual_work);
     tcase_add_test(tc, test_gravity_walking_posture);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# tests/sil/lcm_sil_commands_inner.sh OUT [FWD_M TURN_LEN_M TURN_RAD] — the part of tests/sil/known_failing_lcm_sil_commands.sh that
+# tests/sil/lcm_sil_commands_inner.sh OUT [FWD_M TURN_LEN_M TURN_RAD] — the part of tests/sil/test_lcm_sil_commands.sh that
 # runs inside `sil/run exec` (vcan0..3 and LCM multicast on that environment's loopback; not a
 # test of its own). walksim (an empty step file: stand, walk from t = 3 s, rest 1 s) is the time
 # master; walkctl --clock sync --commands on the same empty step file stands the robot up and,
@@ -9,12 +9,15 @@
 #   turning TURN_RAD = 0.2 rad, by default) at
 #   once, then 10 000 hostile commands in 5 bursts (the last one a flood with no gap) while
 #   those steps are walked, then stop (seq 10, a gap in the numbers: accepted, noted).
-# walkctl runs --no-zmp-comp: a commanded step is queued behind the step being walked, less than
-# one step period (0.5 s) before it starts, always too late for the legs' ZMP compensation,
-# whose look-ahead copy of the pattern runs MBZMP_AHEAD_S = 0.8 s ahead (firmware/core/mbzmp.h);
-# with it on, the first SIL try fell 3 s after the first command.
+# The legs' ZMP compensation looks 0.8 s ahead on the controller's own pattern (mbzmp.h), so
+# a commanded step is walked 0.8 s after it arrives (ctrl.h).
+# Each lcmpub also listens for the answers to its commands (--answers: ans-NAME.lcmlog, in
+# arrival order): on the VM's one CPU, lcm-logger beside two busy processes falls behind a
+# 2000-answer burst and drops some (liblcm's subscription queue), while lcmpub drains its own
+# between sends.
 # Leaves in OUT: sim.json, traj.csv, ctl.json, walkctl.log, walksim.log, cmd.lcmlog (STRIDE_CMD*,
-# STRIDE_EVENT, STRIDE_WALK), hostile.txt, times.txt (the phases' simulated times), inner.log.
+# STRIDE_EVENT, STRIDE_WALK), ans-*.lcmlog, hostile.txt, times.txt (the phases' simulated times),
+# inner.log.
 set -u
 out=$1
 FWD_M=${2:-0.1} TURN_LEN_M=${3:-0.05} TURN_RAD=${4:-0.2}
@@ -68,7 +71,8 @@ wait_simt() { # wait_simt T LIMIT_S: until simulated time >= T (0: gave up after
 }
 send() { # send NAME FILE GAP_MS
   local t0; t0=$(simt)
-  "$B/lcmpub" --url "$URL" --commands "$2" --gap-ms "$3" >/dev/null 2>>"$out/inner.log" || log "lcmpub $1 failed"
+  "$B/lcmpub" --url "$URL" --commands "$2" --gap-ms "$3" --answers "$out/ans-$1.lcmlog" >>"$out/inner.log" \
+    2>&1 || log "lcmpub $1 failed"
   echo "$1 $t0 $(simt) $SECONDS" >>"$out/times.txt"
   log "sent $1 ($(wc -l <"$2") commands) sim t $t0 .. $(simt)"
 }
@@ -80,7 +84,7 @@ logger=$!; pids+=($logger)
   --traj-every 5 --idle-s 3 >"$out/walksim.log" 2>&1 &
 sim=$!; pids+=($sim)
 candump -n 1 -T 10000 vcan0,080:7FF >/dev/null 2>&1 || log "no SYNC from walksim within 10 s"
-"$B/walkctl" --can "$CAN" --clock sync --steps "$out/.none.txt" --commands --lcm "$URL" --no-zmp-comp \
+"$B/walkctl" --can "$CAN" --clock sync --steps "$out/.none.txt" --commands --lcm "$URL" \
   --lcm-rate JOINTS=0,WALK=10,TIMING=1,CAN=1 --results "$out/ctl.json" >"$out/walkctl.log" 2>&1 &
 ctl=$!; pids+=($ctl)
 log "started walksim $sim, walkctl $ctl"

@@ -1,27 +1,19 @@
 #!/usr/bin/env bash
-# NOT RUN BY make test: it FAILS today, and is kept to show how. Run it by hand:
-#   BUILDDIR=build bash tests/sil/known_failing_lcm_sil_commands.sh
-# What fails (measured in the VM): steps pushed by command while walking make the simulated
-# robot spin (turn 3.3 rad for 0.8 commanded) or fall, and about 13% of a 10 000-command burst
-# never reaches walkctl inside the one-CPU VM. The legs' ZMP compensation (mbzmp.h) looks
-# 0.8 s ahead on its own copy of the pattern, which learns of a commanded step too late; the
-# test runs with --no-zmp-comp, and without the compensation the walk is not good enough
-# (the same steps queued in advance walk cleanly in walksim --inproc). The command channel
-# itself (validation, answers, counters) is tested by test_cmd, test_tlm and
-# test_lcm_commands.sh and passes.
 # Commands drive a SIL walk end to end, on the simulated robot: `sil/run exec` runs
 # tests/sil/lcm_sil_commands_inner.sh (walksim on an empty step file as the time master over
-# vcan0..3, walkctl --clock sync --commands --no-zmp-comp (the reason is in the inner script),
+# vcan0..3, walkctl --clock sync --commands (the legs' ZMP compensation on, as always),
 # commands sent by lcmpub --commands over LCM, the command traffic recorded by lcm-logger). Then, here, from walksim's sim.json and trajectory,
-# walkctl's ctl.json and summary, and the STRIDE_CMD_STATUS answers (log2csv):
-#  1. forward: 4 steps of 0.1 m move the pelvis forward (> 0.2 m);
+# walkctl's ctl.json and summary, and the STRIDE_CMD_STATUS answers each lcmpub received (--answers, log2csv):
+#  1. forward: 4 steps of 0.1 m move the pelvis forward (> 0.2 m in the 3.3 s after they were
+#     sent: the compensation looks 0.8 s ahead, so a step is walked 0.8 s later, ctrl.h);
 #  2. turn: 4 steps turning 0.2 rad turn the robot 0.8 rad, within 5 deg (the circle test's
 #     heading tolerance over a full turn);
 #  3. 10 000 hostile commands (NaN/inf, huge and out-of-envelope numbers, unknown kinds, bad
 #     counts, replayed and stale sequence numbers, the last 2000 as a flood with no gap): every
 #     one that arrived answered as refused with the reason written beside it in hostile.txt,
 #     the validator's per-reason counters equal to those answers, the accepted count unchanged,
-#     and the walk's end pose that of the valid steps alone (walksim --inproc on a step file);
+#     and the walk's end pose that of the valid commands alone (walksim --inproc --push with the
+#     same commands at the same instants, no command channel);
 #  4. stop: the walk comes to rest and ends normally; no fault, no missed SYNC, no lockstep
 #     miss, no fall; walkctl accepted and applied exactly the 3 valid commands.
 set -u
@@ -62,13 +54,14 @@ t_turn=$(awk '$1 == "turn" { print $3 }' "$out/times.txt")
 t_h0=$(tv hostile_begin); t_h1=$(tv hostile_end)
 t_stop=$(awk '$1 == "stop" { print $3 }' "$out/times.txt")
 
-# 1. forward: the 4 steps of 0.15 m are walked in the 2.5 s after they were sent (the step under
-#    way, then 4 x 0.5 s); yaw 0 at the start: forward is +x; more than 2 of the 4 steps asked
-p0=$(at "${t_fwd:-0}"); p1=$(at "$(awk -v t="${t_fwd:-0}" 'BEGIN { print t + 2.5 }')")
+# 1. forward: the 4 steps are walked in the 3.3 s after they were sent (0.8 s of look-ahead,
+#    the walk's start, then 4 x 0.5 s); yaw 0 at the start: forward is +x; more than 2 of the 4
+#    steps asked
+p0=$(at "${t_fwd:-0}"); p1=$(at "$(awk -v t="${t_fwd:-0}" 'BEGIN { print t + 3.3 }')")
 fw=$(awk -v a="$p0" -v b="$p1" 'BEGIN { split(a, p, " "); split(b, q, " "); if (a == "" || b == "") exit 1
   printf "%.3f", q[1] - p[1] }') || fw=
 if [ -n "$fw" ] && awk -v d="$fw" -v l="$FWD_M" 'BEGIN { exit !(d > 2 * l) }'; then
-  pass "forward command: the pelvis moved $fw m forward in 2.5 s (4 steps of $FWD_M m commanded)"
+  pass "forward command: the pelvis moved $fw m forward in 3.3 s (4 steps of $FWD_M m commanded)"
 else
   fail "forward command" "pelvis moved '${fw:-?}' m forward from t ${t_fwd:-?} s"
 fi
@@ -81,10 +74,20 @@ else
   fail "turn command" "yaw turned '${yt:-?}' rad, want $turn_want +- 0.0873"
 fi
 
-# 3. the hostile 10 000
+# 3. the hostile 10 000: the answers as the senders received them, in the order sent
 "$B/log2csv" "$out/cmd.lcmlog" --out "$out/csv" 2>"$out/log2csv.err" ||
   fail "log2csv of cmd.lcmlog" "$(head -1 "$out/log2csv.err")"
-st=$out/csv/STRIDE_CMD_STATUS.csv
+st=$out/answers.csv
+: >"$st"
+for k in forward turn hostile0 hostile1 hostile2 hostile3 flood stop; do
+  if "$B/log2csv" "$out/ans-$k.lcmlog" --out "$out/ans-$k" 2>>"$out/log2csv.err" &&
+     [ -s "$out/ans-$k/STRIDE_CMD_STATUS.csv" ]; then
+    if [ -s "$st" ]; then tail -n +2 "$out/ans-$k/STRIDE_CMD_STATUS.csv" >>"$st"
+    else cat "$out/ans-$k/STRIDE_CMD_STATUS.csv" >"$st"; fi
+  else
+    fail "answers to $k" "no STRIDE_CMD_STATUS in $out/ans-$k.lcmlog ($(tail -1 "$out/log2csv.err"))"
+  fi
+done
 col() { awk -F, -v name="$2" 'NR == 1 { for (k = 1; k <= NF; k++) if ($k == name) c = k; next } { print $c }' "$1"; }
 # seq,reason_code,accepted,n_accepted,n_rejected in arrival order
 rows=$(paste -d, <(col "$st" seq) <(col "$st" reason_code) <(col "$st" accepted) \
@@ -122,12 +125,14 @@ else
   fail "validator counters" "got kind $g2 count $g3 nonfinite $g4 range $g5 replay $g7 stale $g8, sent $w2 $w3 $w4 $w5 $w7 $w8; stop answer '$stop_row'"
 fi
 # the walk did not change: the final pose is that of the valid commands alone, i.e. of walksim
-# --inproc walking the same steps from a step file, no command channel (in-place steps before
-# and after them); an accepted hostile step (0.1..0.25 m, +-0.35 rad, 2 to 4 of them) would
-# move it by more than the 5 cm / 5 deg allowed
-{ echo "0 0 0"; echo "0 0 0"; for i in 1 2 3 4; do echo "$FWD_M 0 0"; done
-  for i in 1 2 3 4; do echo "$TURN_LEN_M 0 $TURN_RAD"; done; echo "0 0 0"; } >"$out/ref-steps.txt"
-"$B/walksim" --inproc --steps "$out/ref-steps.txt" --results "$out/ref.json" --quiet >/dev/null 2>&1
+# --inproc handed the same commands at the instants they were sent (--push), no command
+# channel; an accepted hostile step (0.1..0.25 m, +-0.35 rad, 2 to 4 of them) would move it by
+# more than the 5 cm / 5 deg allowed
+{ for i in 1 2 3 4; do echo "${t_fwd:-0} step $FWD_M 0 0"; done
+  for i in 1 2 3 4; do echo "${t_turn:-0} step $TURN_LEN_M 0 $TURN_RAD"; done; echo "${t_stop:-0} stop"; } >"$out/ref-push.txt"
+echo "# no steps of its own: the walk is the commands'" >"$out/ref-none.txt"
+"$B/walksim" --inproc --steps "$out/ref-none.txt" --push "$out/ref-push.txt" --results "$out/ref.json" --quiet \
+  >/dev/null 2>"$out/ref.err"
 refv() { sed -nE "s/^  \"$1\": \"?([^\",]*)\"?,?$/\1/p" "$out/ref.json" 2>/dev/null | head -n 1; }
 pose=$(awk -v x="$(simval final_x_m)" -v y="$(simval final_y_m)" -v x0="$(simval start_x_m)" -v y0="$(simval start_y_m)" \
   -v w="$(simval yaw_turned_rad)" -v rx="$(refv final_x_m)" -v ry="$(refv final_y_m)" -v rx0="$(refv start_x_m)" \

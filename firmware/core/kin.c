@@ -613,6 +613,7 @@ void kin_tracker_reset(kin_tracker_t *tr)
         tr->offset_m[i] = tr->nominal_offset_m[i];
     }
     tr->have_last = 0;
+    tr->warm = 0;
     tr->frames_ok = 0;
 }
 
@@ -666,6 +667,49 @@ static int target_valid(const kin_track_target_t *t)
     return pose_valid(&t->sole[0]) && pose_valid(&t->sole[1]);
 }
 
+/* B = Rz(yaw) A Rz(yaw)^T (sign +1) or Rz(yaw)^T A Rz(yaw) (sign -1), c = cos yaw, s = sin yaw. */
+static void turn2(double A[2][2], double c, double s, double B[2][2])
+{
+    double a00 = c * A[0][0] - s * A[1][0], a01 = c * A[0][1] - s * A[1][1];
+    double a10 = s * A[0][0] + c * A[1][0], a11 = s * A[0][1] + c * A[1][1];
+    B[0][0] = a00 * c - a01 * s;
+    B[0][1] = a00 * s + a01 * c;
+    B[1][0] = a10 * c - a11 * s;
+    B[1][1] = a10 * s + a11 * c;
+}
+
+/* Broyden's update of the inverse Jacobian W from one step dp and the COM change dc it made:
+ * W += (dp - W dc) (dp^T W) / (dp^T W dc), so that W dc = dp afterwards. Skipped when the step is
+ * too short to measure (|dp| <= 1e-8 m) or the secant disagrees with W (dp . W dc <= dp . dp / 2);
+ * W falls back to Wn when an entry strays from Wn's by more than half Wn's mean diagonal. */
+static void broyden(double W[2][2], double Wn[2][2], const double dp[2], const double dc[2])
+{
+    double dd = dp[0] * dp[0] + dp[1] * dp[1];
+    double wdc0 = W[0][0] * dc[0] + W[0][1] * dc[1], wdc1 = W[1][0] * dc[0] + W[1][1] * dc[1];
+    double den = dp[0] * wdc0 + dp[1] * wdc1;
+    if (!(dd > 1e-16) || !(den > 0.5 * dd)) {
+        return;
+    }
+    double u0 = (dp[0] - wdc0) / den, u1 = (dp[1] - wdc1) / den;
+    double v0 = dp[0] * W[0][0] + dp[1] * W[1][0], v1 = dp[0] * W[0][1] + dp[1] * W[1][1];
+    W[0][0] += u0 * v0;
+    W[0][1] += u0 * v1;
+    W[1][0] += u1 * v0;
+    W[1][1] += u1 * v1;
+    double lim = 0.25 * (fabs(Wn[0][0]) + fabs(Wn[1][1]));
+    for (unsigned i = 0; i < 2u; i++) {
+        for (unsigned j = 0; j < 2u; j++) {
+            if (!(fabs(W[i][j] - Wn[i][j]) <= lim)) {
+                W[0][0] = Wn[0][0];
+                W[0][1] = Wn[0][1];
+                W[1][0] = Wn[1][0];
+                W[1][1] = Wn[1][1];
+                return;
+            }
+        }
+    }
+}
+
 int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t *tgt,
                   kin_track_solution_t *out)
 {
@@ -687,33 +731,43 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     pelvis.p_m[1] = tgt->com_m[1] - off_w[1];
     pelvis.p_m[2] = tgt->pelvis_z_m;
 
-    /* the inverse Jacobian in the world: Rz(yaw) Jinv Rz(yaw)^T */
+    /* the inverse Jacobian in the world: Rz(yaw) Jinv Rz(yaw)^T, the nominal one and the one
+     * this call starts from */
     double cy = cos(tgt->pelvis_rpy_rad[2]), sy = sin(tgt->pelvis_rpy_rad[2]);
-    double (*Ji)[2] = tr->jinv;
-    double a00 = cy * Ji[0][0] - sy * Ji[1][0], a01 = cy * Ji[0][1] - sy * Ji[1][1];
-    double a10 = sy * Ji[0][0] + cy * Ji[1][0], a11 = sy * Ji[0][1] + cy * Ji[1][1];
-    double W[2][2] = { { a00 * cy - a01 * sy, a00 * sy + a01 * cy },
-                       { a10 * cy - a11 * sy, a10 * sy + a11 * cy } };
+    double Wn[2][2], W[2][2];
+    const int warm = tr->warm;
+    turn2(tr->jinv, cy, sy, Wn);
+    turn2(warm ? tr->jinv_warm : tr->jinv, cy, sy, W);
+    const unsigned steps = warm ? KIN_TRACK_ITERS_WARM : KIN_TRACK_ITERS;
 
     track_call_t tc;
     track_call(rb, &pelvis.R, tgt->sole, &tc);
     kin_leg_frames_t fr[STRIDE_NUM_LEGS];
-    double q[STRIDE_NUM_JOINTS] = { 0.0 }, com[3];
+    double q[STRIDE_NUM_JOINTS] = { 0.0 }, com[3], c_prev[2] = { 0.0, 0.0 }, dp[2] = { 0.0, 0.0 };
     unsigned f = 0;
-    for (unsigned it = 0; it <= KIN_TRACK_ITERS; it++) {
+    for (unsigned it = 0; it <= steps; it++) {
         /* the last evaluation's frames go straight to the tracker (kin_tracker_fk) */
-        f = track_eval(rb, &tc, &pelvis, it == KIN_TRACK_ITERS ? q : NULL,
-                       it == KIN_TRACK_ITERS ? tr->last_frames : fr, com);
-        if (it == KIN_TRACK_ITERS) {
+        f = track_eval(rb, &tc, &pelvis, it == steps ? q : NULL, it == steps ? tr->last_frames : fr,
+                       com);
+        if (it > 0u) {
+            double dc[2] = { com[0] - c_prev[0], com[1] - c_prev[1] };
+            broyden(W, Wn, dp, dc);
+        }
+        if (it == steps) {
             break;
         }
         double ex = tgt->com_m[0] - com[0], ey = tgt->com_m[1] - com[1];
-        pelvis.p_m[0] += W[0][0] * ex + W[0][1] * ey;
-        pelvis.p_m[1] += W[1][0] * ex + W[1][1] * ey;
+        dp[0] = W[0][0] * ex + W[0][1] * ey;
+        dp[1] = W[1][0] * ex + W[1][1] * ey;
+        c_prev[0] = com[0];
+        c_prev[1] = com[1];
+        pelvis.p_m[0] += dp[0];
+        pelvis.p_m[1] += dp[1];
     }
     if (!finite3(com) || !finite3(pelvis.p_m)) {
         /* cannot happen with finite input; kept so that no NaN ever leaves */
         tr->frames_ok = 0;
+        tr->warm = 0;
         tr->stats.rejects++;
         return -EINVAL;
     }
@@ -721,6 +775,11 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     tr->last_pelvis = pelvis;
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
         tr->last_q_rad[j] = q[j];
+    }
+    /* a clean solution makes the next call warm, with this call's W (back in the yaw frame) */
+    tr->warm = (f == 0u);
+    if (f == 0u) {
+        turn2(W, cy, -sy, tr->jinv_warm);
     }
 
     out->pelvis = pelvis;

@@ -100,19 +100,29 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
  * The pattern gives the COM (x, y), the feet and the body yaw; the pelvis height is constant on
  * flat ground (the paper's simulation kept it so). kin_track_com finds the pelvis (x, y) whose
  * whole-body COM, with both legs solved by IK for the given feet, equals the target (x, y):
- * KIN_TRACK_ITERS quasi-Newton steps p <- p + J^-1 (c_target - c(p)), J the COM-vs-pelvis
- * Jacobian measured once in the walking posture (kin_tracker_init) and rotated with the pelvis
- * yaw, each step costing two leg IKs and one whole-body COM (the IK builds each leg's link
- * frames from the foot up and the COM is taken from them, so no separate FK pass; the pelvis
- * rotation, hip offsets, ankles and reach bounds are computed once a call). The start is the previous
- * solution's pelvis-COM offset (in the pelvis frame), or the walking posture's on the first
- * call, so in a walk the first step starts micrometres from the answer. The inner steps leave
- * the joint limits out (they only move the pelvis); the last evaluation applies them, so a
- * clamped solution is flagged and its COM is the clamped posture's. The COM height is not
- * tracked: it is what the legs make of the fixed pelvis height (it varies by a few mm).
- * Measured (tests/unit/test_kin.c): cold start |COM - target| < 1e-6 m over the test's targets,
- * warm start (a walk-like sweep) < 2e-6 m; about 1.4 us and 18k instructions per call on x86-64. */
-#define KIN_TRACK_ITERS 3u
+ * quasi-Newton steps p <- p + W (c_target - c(p)), W an inverse COM-vs-pelvis Jacobian, each
+ * step costing two leg IKs and one whole-body COM (the IK builds each leg's link frames from the
+ * foot up and the COM is taken from them, so no separate FK pass; the pelvis rotation, hip
+ * offsets, ankles and reach bounds are computed once a call). After each step W is refined by
+ * the step's own secant (Broyden's update: W dc = dp for the step dp and the COM change dc it
+ * made), accepted only when it is well conditioned (dp above 1e-8 m, dp . W dc > dp . dp / 2)
+ * and kept only while W stays within half the nominal Jacobian's size of it.
+ * Two kinds of call, each of fixed cost:
+ *   cold (the first after kin_tracker_init / _reset, or after a flagged or refused solution):
+ *     KIN_TRACK_ITERS steps from the walking posture's COM offset (or the last solution's),
+ *     W starting from the Jacobian measured once in the walking posture (kin_tracker_init) and
+ *     rotated with the pelvis yaw;
+ *   warm (the last solution was clean): KIN_TRACK_ITERS_WARM steps from the last solution's
+ *     pelvis-COM offset (pelvis frame) with the last call's refined W, so in a walk the first
+ *     step starts micrometres from the answer with a Jacobian fitted to the current posture.
+ * The inner steps leave the joint limits out (they only move the pelvis); the last evaluation
+ * applies them, so a clamped solution is flagged and its COM is the clamped posture's. The COM
+ * height is not tracked: it is what the legs make of the fixed pelvis height (it varies by a few
+ * mm).
+ * Measured (tests/unit/test_kin.c): cold start |COM - target| < 1e-7 m over the test's targets,
+ * warm (a walk-like sweep) < 1e-8 m; about 9k instructions per warm call on x86-64. */
+#define KIN_TRACK_ITERS 3u      /* steps of a cold call */
+#define KIN_TRACK_ITERS_WARM 2u /* steps of a warm call */
 
 typedef struct {
     double com_m[2];          /* target COM x, y (world) */
@@ -130,10 +140,13 @@ typedef struct {
 } kin_track_solution_t;
 
 typedef struct {
-    double jinv[2][2];        /* inverse COM Jacobian in the pelvis-yaw frame */
+    double jinv[2][2];        /* inverse COM Jacobian in the pelvis-yaw frame (walking posture) */
+    double jinv_warm[2][2];   /* the same refined by the last call's steps (warm calls start
+                                 from it) */
     double offset_m[3];       /* COM - pelvis of the last solution, pelvis frame */
     double nominal_offset_m[3];
     int have_last;
+    int warm;                 /* the next call is warm (the last solution was unflagged) */
     kin_stats_t stats;        /* clamps count once per tracking call (not per iteration) */
     /* the last solution's pelvis, angles and leg frames (kin_tracker_fk); valid if frames_ok */
     int frames_ok;
@@ -148,12 +161,13 @@ typedef struct {
  * whose Jacobian is singular. */
 int kin_tracker_init(kin_tracker_t *tr, const robot_t *rb);
 
-/* Forget the last solution (the next call starts from the walking posture's offset). */
+/* Forget the last solution: the next call is cold and starts from the walking posture's offset. */
 void kin_tracker_reset(kin_tracker_t *tr);
 
 /* Track the target COM. Returns 0 with *out written (clamps flagged in out->flags and counted
  * in tr->stats), or -EINVAL for NULL or non-finite / malformed input (out untouched, counted in
- * tr->stats.rejects). RT-safe, fixed cost: (KIN_TRACK_ITERS + 1) x (2 leg IK + 1 COM). */
+ * tr->stats.rejects, the tracker otherwise unchanged). RT-safe, fixed cost per kind of call:
+ * (KIN_TRACK_ITERS + 1) x (2 leg IK + 1 COM) cold, (KIN_TRACK_ITERS_WARM + 1) x (...) warm. */
 int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t *tgt,
                   kin_track_solution_t *out);
 

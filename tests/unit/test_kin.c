@@ -590,6 +590,22 @@ START_TEST(test_track_warm_sweep)
     }
     printf("kin: COM tracking, warm sweep of 401 targets: worst %.2e m\n", worst);
     ck_assert_double_le(worst, 1e-5);
+    /* a jump while warm (the COM 2 cm, the swing foot 5 cm and 0.1 rad in one call): the warm
+     * call's two steps with the refined Jacobian still land within the warm bound */
+    kin_track_target_t t;
+    t.com_m[0] = 0.17;
+    t.com_m[1] = 0.02;
+    t.pelvis_z_m = rb->stand_pelvis_z_m;
+    t.pelvis_rpy_rad[0] = 0.0;
+    t.pelvis_rpy_rad[1] = 0.0;
+    t.pelvis_rpy_rad[2] = 0.3;
+    make_pose(&t.sole[0], 0.05, 0.06, 0.0, 0.0, 0.0, 0.0);
+    make_pose(&t.sole[1], 0.25, -0.06, 0.05, 0.0, 0.0, 0.4);
+    ck_assert(tr.warm);
+    ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
+    ck_assert_uint_eq(s.flags, 0u);
+    printf("kin: COM tracking, warm call after a 2 cm / 5 cm jump: %.2e m\n", s.com_err_m);
+    ck_assert_double_le(s.com_err_m, 1e-5);
 }
 END_TEST
 
@@ -617,6 +633,7 @@ START_TEST(test_track_rejects_and_clamps)
     b.sole[1].R.m[0][1] = 0.5;
     ck_assert_int_eq(kin_track_com(&tr, rb, &b, &s), -EINVAL);
     ck_assert_uint_eq(tr.stats.rejects, 3u);
+    ck_assert(tr.warm); /* refused input changes nothing: still warm from the good solution */
     /* out untouched (fields compared: the struct has padding) */
     ck_assert_mem_eq(s.q_rad, keep.q_rad, sizeof s.q_rad);
     ck_assert_mem_eq(s.pelvis.p_m, keep.pelvis.p_m, sizeof s.pelvis.p_m);
@@ -630,6 +647,7 @@ START_TEST(test_track_rejects_and_clamps)
     ck_assert_int_eq(kin_track_com(&tr, rb, &b, &s), 0);
     ck_assert_uint_ne(s.flags & KIN_FLAG_REACH, 0u);
     ck_assert_uint_eq(tr.stats.reach_clamps, 1u);
+    ck_assert(!tr.warm); /* a flagged solution makes the next call cold */
     ck_assert(all_finite(s.q_rad, 12));
     ck_assert(all_finite(s.pelvis.p_m, 3));
     ck_assert(all_finite(s.com_m, 3));

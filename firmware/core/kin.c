@@ -29,40 +29,34 @@ static void rot_identity(kin_rot_t *R)
     }
 }
 
-static void rot_copy(kin_rot_t *D, const kin_rot_t *S)
+/* D = S Rz(a), S Rx(a), S Ry(a) given c = cos a, s = sin a (column operations; D may be S). */
+static void rot_mul_z(const kin_rot_t *S, double c, double s, kin_rot_t *D)
 {
     for (unsigned i = 0; i < 3u; i++) {
-        for (unsigned j = 0; j < 3u; j++) {
-            D->m[i][j] = S->m[i][j];
-        }
+        double x = S->m[i][0], y = S->m[i][1], z = S->m[i][2];
+        D->m[i][0] = c * x + s * y;
+        D->m[i][1] = -s * x + c * y;
+        D->m[i][2] = z;
     }
 }
 
-/* R <- R Rz(a), R Rx(a), R Ry(a) given c = cos a, s = sin a (column operations). */
-static void rot_post_z(kin_rot_t *R, double c, double s)
+static void rot_mul_x(const kin_rot_t *S, double c, double s, kin_rot_t *D)
 {
     for (unsigned i = 0; i < 3u; i++) {
-        double x = R->m[i][0], y = R->m[i][1];
-        R->m[i][0] = c * x + s * y;
-        R->m[i][1] = -s * x + c * y;
+        double x = S->m[i][0], y = S->m[i][1], z = S->m[i][2];
+        D->m[i][0] = x;
+        D->m[i][1] = c * y + s * z;
+        D->m[i][2] = -s * y + c * z;
     }
 }
 
-static void rot_post_x(kin_rot_t *R, double c, double s)
+static void rot_mul_y(const kin_rot_t *S, double c, double s, kin_rot_t *D)
 {
     for (unsigned i = 0; i < 3u; i++) {
-        double y = R->m[i][1], z = R->m[i][2];
-        R->m[i][1] = c * y + s * z;
-        R->m[i][2] = -s * y + c * z;
-    }
-}
-
-static void rot_post_y(kin_rot_t *R, double c, double s)
-{
-    for (unsigned i = 0; i < 3u; i++) {
-        double x = R->m[i][0], z = R->m[i][2];
-        R->m[i][0] = c * x - s * z;
-        R->m[i][2] = s * x + c * z;
+        double x = S->m[i][0], y = S->m[i][1], z = S->m[i][2];
+        D->m[i][0] = c * x - s * z;
+        D->m[i][1] = y;
+        D->m[i][2] = s * x + c * z;
     }
 }
 
@@ -129,9 +123,9 @@ static double side_y(robot_leg_t leg, double y)
 void kin_rot_rpy(double roll_rad, double pitch_rad, double yaw_rad, kin_rot_t *R)
 {
     rot_identity(R);
-    rot_post_z(R, cos(yaw_rad), sin(yaw_rad));
-    rot_post_y(R, cos(pitch_rad), sin(pitch_rad));
-    rot_post_x(R, cos(roll_rad), sin(roll_rad));
+    rot_mul_z(R, cos(yaw_rad), sin(yaw_rad), R);
+    rot_mul_y(R, cos(pitch_rad), sin(pitch_rad), R);
+    rot_mul_x(R, cos(roll_rad), sin(roll_rad), R);
 }
 
 /* ---- forward kinematics -------------------------------------------------------------------- */
@@ -141,8 +135,7 @@ static void leg_fk_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelv
                       const double c[STRIDE_JOINTS_PER_LEG], const double s[STRIDE_JOINTS_PER_LEG],
                       kin_leg_frames_t *out)
 {
-    kin_rot_t Rl;
-    kin_rot_t *R = &Rl;
+    const kin_rot_t *R;
     double hip[3], d[3];
     const double *off = rb->hip_offset_m[leg];
     double off_v[3] = { off[0], off[1], off[2] };
@@ -151,15 +144,11 @@ static void leg_fk_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelv
     for (unsigned i = 0; i < 3u; i++) {
         hip[i] = pelvis->p_m[i] + d[i];
     }
-    rot_copy(R, &pelvis->R);
-
     /* hip yaw, roll, pitch at the hip point */
-    rot_post_z(R, c[ROBOT_HIP_YAW], s[ROBOT_HIP_YAW]);
-    rot_copy(&out->link[0].R, R);
-    rot_post_x(R, c[ROBOT_HIP_ROLL], s[ROBOT_HIP_ROLL]);
-    rot_copy(&out->link[1].R, R);
-    rot_post_y(R, c[ROBOT_HIP_PITCH], s[ROBOT_HIP_PITCH]);
-    rot_copy(&out->link[2].R, R);
+    kin_rot_t *L0 = &out->link[0].R, *L1 = &out->link[1].R, *L2 = &out->link[2].R;
+    rot_mul_z(&pelvis->R, c[ROBOT_HIP_YAW], s[ROBOT_HIP_YAW], L0);
+    rot_mul_x(L0, c[ROBOT_HIP_ROLL], s[ROBOT_HIP_ROLL], L1);
+    rot_mul_y(L1, c[ROBOT_HIP_PITCH], s[ROBOT_HIP_PITCH], L2);
     for (unsigned i = 0; i < 3u; i++) {
         out->link[0].p_m[i] = hip[i];
         out->link[1].p_m[i] = hip[i];
@@ -169,21 +158,19 @@ static void leg_fk_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelv
     /* knee thigh_m down the thigh */
     double knee[3];
     for (unsigned i = 0; i < 3u; i++) {
-        knee[i] = hip[i] - rb->thigh_m * R->m[i][2];
+        knee[i] = hip[i] - rb->thigh_m * L2->m[i][2];
     }
-    rot_post_y(R, c[ROBOT_KNEE], s[ROBOT_KNEE]);
-    rot_copy(&out->link[3].R, R);
+    rot_mul_y(L2, c[ROBOT_KNEE], s[ROBOT_KNEE], &out->link[3].R);
 
     double ankle[3];
     for (unsigned i = 0; i < 3u; i++) {
         out->link[3].p_m[i] = knee[i];
-        ankle[i] = knee[i] - rb->shank_m * R->m[i][2];
+        ankle[i] = knee[i] - rb->shank_m * out->link[3].R.m[i][2];
     }
-    rot_post_y(R, c[ROBOT_ANKLE_PITCH], s[ROBOT_ANKLE_PITCH]);
-    rot_copy(&out->link[4].R, R);
-    rot_post_x(R, c[ROBOT_ANKLE_ROLL], s[ROBOT_ANKLE_ROLL]);
-    rot_copy(&out->link[5].R, R);
-    rot_copy(&out->sole.R, R);
+    rot_mul_y(&out->link[3].R, c[ROBOT_ANKLE_PITCH], s[ROBOT_ANKLE_PITCH], &out->link[4].R);
+    rot_mul_x(&out->link[4].R, c[ROBOT_ANKLE_ROLL], s[ROBOT_ANKLE_ROLL], &out->link[5].R);
+    R = &out->link[5].R;
+    out->sole.R = *R;
 
     double so[3] = { rb->sole_offset_m[0], side_y(leg, rb->sole_offset_m[1]), -rb->ankle_to_sole_m };
     mat_vec(R, so, d);
@@ -277,7 +264,7 @@ typedef struct {
 } leg_goal_t;
 
 static void leg_goal(const robot_t *rb, robot_leg_t leg, const kin_rot_t *Rp,
-                     const kin_pose_t *sole, leg_goal_t *g)
+                     const kin_pose_t *sole, double c_min, double c_max, leg_goal_t *g)
 {
     const double *off = rb->hip_offset_m[leg];
     double off_v[3] = { off[0], off[1], off[2] }, d[3];
@@ -289,7 +276,8 @@ static void leg_goal(const robot_t *rb, robot_leg_t leg, const kin_rot_t *Rp,
     for (unsigned i = 0; i < 3u; i++) {
         g->ankle[i] = sole->p_m[i] - d[i];
     }
-    leg_reach(rb, leg, &g->c_min, &g->c_max);
+    g->c_min = c_min;
+    g->c_max = c_max;
 }
 
 /* IK without input checks (the callers check), for the pelvis origin at p. Writes the cosines
@@ -346,12 +334,9 @@ static unsigned leg_solve(const robot_t *rb, const leg_goal_t *g, const double p
 
     /* the frames from the foot up to the thigh */
     fr->link[5].R = *Rf;
-    fr->link[4].R = *Rf;
-    rot_post_x(&fr->link[4].R, c5, -s5);
-    fr->link[3].R = fr->link[4].R;
-    rot_post_y(&fr->link[3].R, c4, -s4);
-    fr->link[2].R = fr->link[3].R;
-    rot_post_y(&fr->link[2].R, c3, -s3);
+    rot_mul_x(Rf, c5, -s5, &fr->link[4].R);
+    rot_mul_y(&fr->link[4].R, c4, -s4, &fr->link[3].R);
+    rot_mul_y(&fr->link[3].R, c3, -s3, &fr->link[2].R);
 
     /* hip: M = R_pelvis^T R_thigh = Rz(q0) Rx(q1) Ry(q2), the entries that give the angles */
     const double (*T)[3] = (const double (*)[3])fr->link[2].R.m;
@@ -368,10 +353,8 @@ static unsigned leg_solve(const robot_t *rb, const leg_goal_t *g, const double p
     double n2 = sqrt(M20 * M20 + M22 * M22);
     double c2 = ratio(M22, n2, 1.0), s2 = ratio(-M20, n2, 0.0);
 
-    fr->link[1].R = fr->link[2].R;
-    rot_post_y(&fr->link[1].R, c2, -s2);
-    fr->link[0].R = *Rp;
-    rot_post_z(&fr->link[0].R, c0, s0);
+    rot_mul_y(&fr->link[2].R, c2, -s2, &fr->link[1].R);
+    rot_mul_z(Rp, c0, s0, &fr->link[0].R);
 
     /* joint origins: hip point, knee thigh_m down the thigh, ankle shank_m down the shank (the
      * target ankle unless the reach was clamped) */
@@ -463,7 +446,9 @@ int kin_leg_ik(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
     double q[STRIDE_JOINTS_PER_LEG], c[STRIDE_JOINTS_PER_LEG], s[STRIDE_JOINTS_PER_LEG];
     leg_goal_t g;
     kin_leg_frames_t fr;
-    leg_goal(rb, leg, &pelvis->R, sole, &g);
+    double c_min, c_max;
+    leg_reach(rb, leg, &c_min, &c_max);
+    leg_goal(rb, leg, &pelvis->R, sole, c_min, c_max, &g);
     unsigned f = leg_solve(rb, &g, pelvis->p_m, &fr, c, s);
     f |= leg_angles(rb, leg, c, s, q);
     for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
@@ -532,19 +517,66 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
 
 /* ---- COM tracking ---------------------------------------------------------------------------- */
 
+/* The table's part of COM tracking (kin.h's kin_track_model_t). */
+static void track_model(const robot_t *rb, kin_track_model_t *md)
+{
+    const robot_link_t *ln = rb->leg;
+    md->rb = rb;
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
+        leg_reach(rb, (robot_leg_t)l, &md->c_min_m[l], &md->c_max_m[l]);
+    }
+    md->n_off = 0;
+    for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
+        const double *c = ln[k].com_m;
+        for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
+            md->mc[l][k][0] = ln[k].mass_kg * c[0];
+            md->mc[l][k][1] = ln[k].mass_kg * side_y((robot_leg_t)l, c[1]);
+            md->mc[l][k][2] = ln[k].mass_kg * c[2];
+        }
+        if (!(fabs(c[0]) + fabs(c[1]) + fabs(c[2]) <= 0.0)) {
+            md->off[md->n_off++] = k;
+        }
+    }
+    md->m_hip_kg = ln[0].mass_kg + ln[1].mass_kg + ln[2].mass_kg;
+    md->m_knee_kg = ln[3].mass_kg;
+    md->m_ankle_kg = ln[4].mass_kg + ln[5].mass_kg;
+    md->m_all_kg = rb->body.mass_kg + 2.0 * (md->m_hip_kg + md->m_knee_kg + md->m_ankle_kg);
+}
+
 /* What stays fixed while a tracking call moves the pelvis: its rotation, the body COM's offset
- * from the pelvis origin, both legs' goals. */
+ * from the pelvis origin, both legs' goals, the table's model. */
 typedef struct {
     double body_w[3];                 /* body COM - pelvis origin, world */
     leg_goal_t leg[STRIDE_NUM_LEGS];
+    const kin_track_model_t *md;
 } track_call_t;
 
-static void track_call(const robot_t *rb, const kin_rot_t *Rp,
+static void track_call(const robot_t *rb, const kin_track_model_t *md, const kin_rot_t *Rp,
                        const kin_pose_t sole[STRIDE_NUM_LEGS], track_call_t *tc)
 {
     mat_vec(Rp, rb->body.com_m, tc->body_w);
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
-        leg_goal(rb, (robot_leg_t)l, Rp, &sole[l], &tc->leg[l]);
+        leg_goal(rb, (robot_leg_t)l, Rp, &sole[l], md->c_min_m[l], md->c_max_m[l], &tc->leg[l]);
+    }
+    tc->md = md;
+}
+
+/* One leg's mass-weighted link COMs (world) added to acc, from its frames: leg_com_acc with
+ * the masses and offsets of tc. */
+static void leg_com_tc(const track_call_t *tc, unsigned l, const kin_leg_frames_t *fr,
+                       double acc[3])
+{
+    for (unsigned i = 0; i < 3u; i++) {
+        acc[i] += tc->md->m_hip_kg * fr->link[0].p_m[i] + tc->md->m_knee_kg * fr->link[3].p_m[i] +
+                  tc->md->m_ankle_kg * fr->link[4].p_m[i];
+    }
+    for (unsigned n = 0; n < tc->md->n_off; n++) {
+        unsigned k = tc->md->off[n];
+        double w[3];
+        mat_vec(&fr->link[k].R, tc->md->mc[l][k], w);
+        for (unsigned i = 0; i < 3u; i++) {
+            acc[i] += w[i];
+        }
     }
 }
 
@@ -561,7 +593,6 @@ static unsigned track_eval(const robot_t *rb, const track_call_t *tc, const kin_
     for (unsigned i = 0; i < 3u; i++) {
         acc[i] = rb->body.mass_kg * (pelvis->p_m[i] + tc->body_w[i]);
     }
-    double m = rb->body.mass_kg;
     unsigned f = 0;
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
         robot_leg_t leg = (robot_leg_t)l;
@@ -575,10 +606,10 @@ static unsigned track_eval(const robot_t *rb, const track_call_t *tc, const kin_
             }
             f |= lim;
         }
-        m += leg_com_acc(rb, leg, &fr[l], acc);
+        leg_com_tc(tc, l, &fr[l], acc);
     }
     for (unsigned i = 0; i < 3u; i++) {
-        com[i] = acc[i] / m;
+        com[i] = acc[i] / tc->md->m_all_kg;
     }
     return f;
 }
@@ -599,8 +630,10 @@ static unsigned nominal_eval(const robot_t *rb, double x, double y, double q[STR
         sole[l].p_m[1] = (l == 0u) ? rb->stand_foot_y_m : -rb->stand_foot_y_m;
         sole[l].p_m[2] = 0.0;
     }
+    kin_track_model_t md;
+    track_model(rb, &md);
     track_call_t tc;
-    track_call(rb, &pelvis.R, sole, &tc);
+    track_call(rb, &md, &pelvis.R, sole, &tc);
     return track_eval(rb, &tc, &pelvis, q, fr, com);
 }
 
@@ -647,6 +680,7 @@ int kin_tracker_init(kin_tracker_t *tr, const robot_t *rb)
     tr->jinv[0][1] = -J[0][1] / det;
     tr->jinv[1][0] = -J[1][0] / det;
     tr->jinv[1][1] = J[0][0] / det;
+    track_model(rb, &tr->model);
     tr->nominal_offset_m[0] = c0[0];
     tr->nominal_offset_m[1] = c0[1];
     tr->nominal_offset_m[2] = c0[2] - rb->stand_pelvis_z_m;
@@ -721,8 +755,13 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
         return -EINVAL;
     }
 
+    /* the pelvis rotation, kin_rot_rpy's, keeping the yaw's cosine and sine for the Jacobian */
     kin_pose_t pelvis;
-    kin_rot_rpy(tgt->pelvis_rpy_rad[0], tgt->pelvis_rpy_rad[1], tgt->pelvis_rpy_rad[2], &pelvis.R);
+    double cy = cos(tgt->pelvis_rpy_rad[2]), sy = sin(tgt->pelvis_rpy_rad[2]);
+    rot_identity(&pelvis.R);
+    rot_mul_z(&pelvis.R, cy, sy, &pelvis.R);
+    rot_mul_y(&pelvis.R, cos(tgt->pelvis_rpy_rad[1]), sin(tgt->pelvis_rpy_rad[1]), &pelvis.R);
+    rot_mul_x(&pelvis.R, cos(tgt->pelvis_rpy_rad[0]), sin(tgt->pelvis_rpy_rad[0]), &pelvis.R);
 
     /* start: the target less the last (or nominal) COM offset, turned with the pelvis */
     double off_w[3];
@@ -733,15 +772,20 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
 
     /* the inverse Jacobian in the world: Rz(yaw) Jinv Rz(yaw)^T, the nominal one and the one
      * this call starts from */
-    double cy = cos(tgt->pelvis_rpy_rad[2]), sy = sin(tgt->pelvis_rpy_rad[2]);
     double Wn[2][2], W[2][2];
     const int warm = tr->warm;
     turn2(tr->jinv, cy, sy, Wn);
     turn2(warm ? tr->jinv_warm : tr->jinv, cy, sy, W);
     const unsigned steps = warm ? KIN_TRACK_ITERS_WARM : KIN_TRACK_ITERS;
 
+    kin_track_model_t md_now;
+    const kin_track_model_t *md = &tr->model;
+    if (md->rb != rb) {
+        track_model(rb, &md_now);
+        md = &md_now;
+    }
     track_call_t tc;
-    track_call(rb, &pelvis.R, tgt->sole, &tc);
+    track_call(rb, md, &pelvis.R, tgt->sole, &tc);
     kin_leg_frames_t fr[STRIDE_NUM_LEGS];
     double q[STRIDE_NUM_JOINTS] = { 0.0 }, com[3], c_prev[2] = { 0.0, 0.0 }, dp[2] = { 0.0, 0.0 };
     unsigned f = 0;

@@ -139,7 +139,20 @@ typedef struct {
     unsigned flags;           /* KIN_FLAG_* of the final IK of either leg */
 } kin_track_solution_t;
 
+/* What COM tracking needs of the robot table besides the pose: each leg's reach bounds and its
+ * mass model (m_k c_k of the links whose COM is off their joint, the masses at the hip, knee and
+ * ankle). kin_tracker_init computes it once; kin_track_com uses it when called with the same
+ * table (rb pointer), or computes it afresh. Private to kin.c. */
 typedef struct {
+    const robot_t *rb;
+    double c_min_m[STRIDE_NUM_LEGS], c_max_m[STRIDE_NUM_LEGS];
+    double mc[STRIDE_NUM_LEGS][STRIDE_JOINTS_PER_LEG][3];
+    unsigned off[STRIDE_JOINTS_PER_LEG], n_off;
+    double m_hip_kg, m_knee_kg, m_ankle_kg, m_all_kg;
+} kin_track_model_t;
+
+typedef struct {
+    kin_track_model_t model;  /* the table's reach bounds and mass model (kin_tracker_init) */
     double jinv[2][2];        /* inverse COM Jacobian in the pelvis-yaw frame (walking posture) */
     double jinv_warm[2][2];   /* the same refined by the last call's steps (warm calls start
                                  from it) */

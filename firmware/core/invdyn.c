@@ -56,27 +56,41 @@ static void coms_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
             double c[3];
             double *o = pos_m->v[1u + STRIDE_JOINTS_PER_LEG * l + k];
             link_offset(rb, l, k, c);
-            rot_apply(&fr[l].link[k].R, c, w);
-            for (i = 0; i < 3u; i++) o[i] = fr[l].link[k].p_m[i] + w[i];
+            if (fabs(c[0]) + fabs(c[1]) + fabs(c[2]) > 0.0) {
+                rot_apply(&fr[l].link[k].R, c, w);
+                for (i = 0; i < 3u; i++) o[i] = fr[l].link[k].p_m[i] + w[i];
+            } else {
+                for (i = 0; i < 3u; i++) o[i] = fr[l].link[k].p_m[i]; /* COM on the joint */
+            }
         }
     }
 }
 
-static int pose_finite(const kin_pose_t *p)
+/* 1 if every entry of the n poses is finite, from their sum: a NaN or an infinity anywhere
+ * makes it NaN or infinite. (Entries so large that the sum overflows, near 1e308, are refused
+ * too; no pose of a robot has them.) */
+static int poses_finite(const kin_pose_t *p, unsigned n)
 {
-    return finite3(p->p_m) && finite3(p->R.m[0]) && finite3(p->R.m[1]) && finite3(p->R.m[2]);
+    double sum = 0.0;
+    unsigned k, i, j;
+    for (k = 0; k < n; k++) {
+        for (i = 0; i < 3u; i++) {
+            sum += p[k].p_m[i];
+            for (j = 0; j < 3u; j++) sum += p[k].R.m[i][j];
+        }
+    }
+    return isfinite(sum);
 }
 
 int invdyn_posture_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
                                const kin_leg_frames_t fr[STRIDE_NUM_LEGS], invdyn_posture_t *out)
 {
-    unsigned l, k;
-    if (rb == NULL || pelvis == NULL || fr == NULL || out == NULL || !pose_finite(pelvis))
+    unsigned l;
+    if (rb == NULL || pelvis == NULL || fr == NULL || out == NULL || !poses_finite(pelvis, 1u))
         return -EINVAL;
     for (l = 0; l < STRIDE_NUM_LEGS; l++) {
-        if (!pose_finite(&fr[l].sole)) return -EINVAL;
-        for (k = 0; k < STRIDE_JOINTS_PER_LEG; k++)
-            if (!pose_finite(&fr[l].link[k])) return -EINVAL;
+        if (!poses_finite(&fr[l].sole, 1u) || !poses_finite(fr[l].link, STRIDE_JOINTS_PER_LEG))
+            return -EINVAL;
     }
     out->pelvis = *pelvis;
     if (fr != out->leg) {
@@ -185,16 +199,16 @@ int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
         for (k = STRIDE_JOINTS_PER_LEG; k-- > 0u;) {
             unsigned li = 1u + STRIDE_JOINTS_PER_LEG * l + k, j = STRIDE_JOINTS_PER_LEG * l + k;
             const double *o = fr[l].link[k].p_m;
-            double pxf[3], o_x_f[3], o_x_fl[3], axis[3], t[3];
+            double pxf[3], o_x_f[3], df[3], axis[3], t[3];
             cross(pos->v[li], force[li], pxf);
             for (i = 0; i < 3u; i++) {
                 mom[i] += pxf[i];
                 fsum[i] += force[li][i];
             }
-            /* sum (p_i - o) x f_i - (p_F - o) x F = mom - o x fsum - p_F x F + o x F */
-            cross(o, fsum, o_x_f);
-            cross(o, fl, o_x_fl);
-            for (i = 0; i < 3u; i++) t[i] = mom[i] - o_x_f[i] - pf_x_f[i] + o_x_fl[i];
+            /* sum (p_i - o) x f_i - (p_F - o) x F = mom - p_F x F - o x (fsum - F) */
+            for (i = 0; i < 3u; i++) df[i] = fsum[i] - fl[i];
+            cross(o, df, o_x_f);
+            for (i = 0; i < 3u; i++) t[i] = mom[i] - pf_x_f[i] - o_x_f[i];
             rot_apply(&fr[l].link[k].R, rb->joint[j].axis, axis);
             tau[j] = axis[0] * t[0] + axis[1] * t[1] + axis[2] * t[2];
         }

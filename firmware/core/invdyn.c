@@ -142,30 +142,37 @@ int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
 {
     const kin_leg_frames_t *fr;
     const invdyn_links_t *pos;
-    double force[INVDYN_LINKS][3], mass[INVDYN_LINKS];
+    double force[INVDYN_LINKS][3];
     double f_tot[3] = { 0.0, 0.0, 0.0 }, share[STRIDE_NUM_LEGS], point[STRIDE_NUM_LEGS][3];
-    double tau[STRIDE_NUM_JOINTS];
+    double tau[STRIDE_NUM_JOINTS], sum = 0.0;
     const double g = STRIDE_GRAVITY_MPS2;
     unsigned i, l, k;
     if (rb == NULL || ps == NULL || zmp_m == NULL || tau_Nm == NULL || support > 2u ||
         !isfinite(zmp_m[0]) || !isfinite(zmp_m[1]))
         return -EINVAL;
-    if (acc_mps2 != NULL)
-        for (i = 0; i < INVDYN_LINKS; i++)
-            if (!finite3(acc_mps2->v[i])) return -EINVAL;
+    if (acc_mps2 != NULL) {
+        /* all finite iff their sum is (as poses_finite) */
+        for (i = 0; i < INVDYN_LINKS; i++) sum += acc_mps2->v[i][0] + acc_mps2->v[i][1] + acc_mps2->v[i][2];
+        if (!isfinite(sum)) return -EINVAL;
+    }
     fr = ps->leg;
     pos = &ps->com_m;
 
     /* the force each link needs, m (acc + g e_z), and the ground's total */
-    mass[0] = rb->body.mass_kg;
-    for (l = 0; l < STRIDE_NUM_LEGS; l++)
-        for (k = 0; k < STRIDE_JOINTS_PER_LEG; k++)
-            mass[1u + STRIDE_JOINTS_PER_LEG * l + k] = rb->leg[k].mass_kg;
     for (i = 0; i < INVDYN_LINKS; i++) {
-        unsigned a;
-        for (a = 0; a < 3u; a++)
-            force[i][a] = mass[i] * ((acc_mps2 != NULL ? acc_mps2->v[i][a] : 0.0) + (a == 2u ? g : 0.0));
-        for (a = 0; a < 3u; a++) f_tot[a] += force[i][a];
+        const double m = i == 0u ? rb->body.mass_kg : rb->leg[(i - 1u) % STRIDE_JOINTS_PER_LEG].mass_kg;
+        if (acc_mps2 != NULL) {
+            force[i][0] = m * acc_mps2->v[i][0];
+            force[i][1] = m * acc_mps2->v[i][1];
+            force[i][2] = m * (acc_mps2->v[i][2] + g);
+        } else {
+            force[i][0] = 0.0;
+            force[i][1] = 0.0;
+            force[i][2] = m * g;
+        }
+        f_tot[0] += force[i][0];
+        f_tot[1] += force[i][1];
+        f_tot[2] += force[i][2];
     }
 
     /* where the ground pushes, and how much on each foot */
@@ -189,33 +196,35 @@ int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
         point[sl][1] = zmp_m[1];
     }
 
-    /* each joint, from the foot up: the distal links' needs less the ground's push */
+    /* each joint, from the foot up: the distal links' needs less the ground's push. With
+     * mom = sum over the distal links of p_i x f_i - p_F x F and fsum = sum f_i - F, the moment
+     * about the joint origin o is sum (p_i - o) x f_i - (p_F - o) x F = mom - o x fsum. */
+    sum = 0.0;
     for (l = 0; l < STRIDE_NUM_LEGS; l++) {
-        double mom[3] = { 0.0, 0.0, 0.0 }; /* sum over distal links of p_i x f_i */
-        double fsum[3] = { 0.0, 0.0, 0.0 };
-        double fl[3], pf_x_f[3];
+        double mom[3], fsum[3], fl[3];
         for (i = 0; i < 3u; i++) fl[i] = share[l] * f_tot[i];
-        cross(point[l], fl, pf_x_f);
+        cross(point[l], fl, mom);
+        for (i = 0; i < 3u; i++) {
+            mom[i] = -mom[i];
+            fsum[i] = -fl[i];
+        }
         for (k = STRIDE_JOINTS_PER_LEG; k-- > 0u;) {
             unsigned li = 1u + STRIDE_JOINTS_PER_LEG * l + k, j = STRIDE_JOINTS_PER_LEG * l + k;
             const double *o = fr[l].link[k].p_m;
-            double pxf[3], o_x_f[3], df[3], axis[3], t[3];
+            double pxf[3], oxf[3], axis[3];
             cross(pos->v[li], force[li], pxf);
             for (i = 0; i < 3u; i++) {
                 mom[i] += pxf[i];
                 fsum[i] += force[li][i];
             }
-            /* sum (p_i - o) x f_i - (p_F - o) x F = mom - p_F x F - o x (fsum - F) */
-            for (i = 0; i < 3u; i++) df[i] = fsum[i] - fl[i];
-            cross(o, df, o_x_f);
-            for (i = 0; i < 3u; i++) t[i] = mom[i] - pf_x_f[i] - o_x_f[i];
+            cross(o, fsum, oxf);
             rot_apply(&fr[l].link[k].R, rb->joint[j].axis, axis);
-            tau[j] = axis[0] * t[0] + axis[1] * t[1] + axis[2] * t[2];
+            tau[j] = axis[0] * (mom[0] - oxf[0]) + axis[1] * (mom[1] - oxf[1]) +
+                     axis[2] * (mom[2] - oxf[2]);
+            sum += tau[j];
         }
     }
-    for (i = 0; i < STRIDE_NUM_JOINTS; i++) {
-        if (!isfinite(tau[i])) return -EINVAL;
-    }
+    if (!isfinite(sum)) return -EINVAL;
     for (i = 0; i < STRIDE_NUM_JOINTS; i++) tau_Nm[i] = tau[i];
     return 0;
 }

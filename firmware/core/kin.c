@@ -285,8 +285,10 @@ static void leg_goal(const robot_t *rb, robot_leg_t leg, const kin_rot_t *Rp,
  * from the foot up: link 5 is the foot, link 4 = foot Rx(-q5), link 3 = link 4 Ry(-q4), the
  * thigh link 2 = link 3 Ry(-q3), link 1 = link 2 Ry(-q2), link 0 = pelvis Rz(q0). They are the
  * frames forward kinematics of (c, s) gives, to rounding, so the COM needs no second pass down
- * the chain. Joint limits are not applied here (leg_angles does). Returns KIN_FLAG_REACH or 0. */
-static unsigned leg_solve(const robot_t *rb, const leg_goal_t *g, const double p[3],
+ * the chain. With hip_angles 0 the hip angles and the frames of links 0 and 1 are left out (c, s of
+ * the hip joints 1, 0; link[0].R, link[1].R unwritten). Joint limits are not applied here
+ * (leg_angles does). Returns KIN_FLAG_REACH or 0. */
+static unsigned leg_solve(const robot_t *rb, const leg_goal_t *g, const double p[3], int hip_angles,
                           kin_leg_frames_t *fr, double c[STRIDE_JOINTS_PER_LEG],
                           double s[STRIDE_JOINTS_PER_LEG])
 {
@@ -338,23 +340,30 @@ static unsigned leg_solve(const robot_t *rb, const leg_goal_t *g, const double p
     rot_mul_y(&fr->link[4].R, c4, -s4, &fr->link[3].R);
     rot_mul_y(&fr->link[3].R, c3, -s3, &fr->link[2].R);
 
-    /* hip: M = R_pelvis^T R_thigh = Rz(q0) Rx(q1) Ry(q2), the entries that give the angles */
-    const double (*T)[3] = (const double (*)[3])fr->link[2].R.m;
-    const double (*P)[3] = (const double (*)[3])Rp->m;
-    double M01 = P[0][0] * T[0][1] + P[1][0] * T[1][1] + P[2][0] * T[2][1];
-    double M11 = P[0][1] * T[0][1] + P[1][1] * T[1][1] + P[2][1] * T[2][1];
-    double M21 = P[0][2] * T[0][1] + P[1][2] * T[1][1] + P[2][2] * T[2][1];
-    double M20 = P[0][2] * T[0][0] + P[1][2] * T[1][0] + P[2][2] * T[2][0];
-    double M22 = P[0][2] * T[0][2] + P[1][2] * T[1][2] + P[2][2] * T[2][2];
-    double cb = sqrt(M01 * M01 + M11 * M11); /* cos q1 >= 0 */
-    double c0 = ratio(M11, cb, 1.0), s0 = ratio(-M01, cb, 0.0);
-    double n1 = sqrt(M21 * M21 + cb * cb);
-    double c1 = ratio(cb, n1, 1.0), s1 = ratio(M21, n1, 0.0);
-    double n2 = sqrt(M20 * M20 + M22 * M22);
-    double c2 = ratio(M22, n2, 1.0), s2 = ratio(-M20, n2, 0.0);
-
-    rot_mul_y(&fr->link[2].R, c2, -s2, &fr->link[1].R);
-    rot_mul_z(Rp, c0, s0, &fr->link[0].R);
+    /* hip (only when asked: COM tracking's inner steps need no hip angles when the hip links'
+     * COMs do not depend on them, see track_model): M = R_pelvis^T R_thigh = Rz(q0) Rx(q1)
+     * Ry(q2), the entries that give the angles */
+    double c0 = 1.0, s0 = 0.0, c1 = 1.0, s1 = 0.0, c2 = 1.0, s2 = 0.0;
+    if (hip_angles) {
+        const double (*T)[3] = (const double (*)[3])fr->link[2].R.m;
+        const double (*P)[3] = (const double (*)[3])Rp->m;
+        double M01 = P[0][0] * T[0][1] + P[1][0] * T[1][1] + P[2][0] * T[2][1];
+        double M11 = P[0][1] * T[0][1] + P[1][1] * T[1][1] + P[2][1] * T[2][1];
+        double M21 = P[0][2] * T[0][1] + P[1][2] * T[1][1] + P[2][2] * T[2][1];
+        double M20 = P[0][2] * T[0][0] + P[1][2] * T[1][0] + P[2][2] * T[2][0];
+        double M22 = P[0][2] * T[0][2] + P[1][2] * T[1][2] + P[2][2] * T[2][2];
+        double cb = sqrt(M01 * M01 + M11 * M11); /* cos q1 >= 0 */
+        c0 = ratio(M11, cb, 1.0);
+        s0 = ratio(-M01, cb, 0.0);
+        double n1 = sqrt(M21 * M21 + cb * cb);
+        c1 = ratio(cb, n1, 1.0);
+        s1 = ratio(M21, n1, 0.0);
+        double n2 = sqrt(M20 * M20 + M22 * M22);
+        c2 = ratio(M22, n2, 1.0);
+        s2 = ratio(-M20, n2, 0.0);
+        rot_mul_y(&fr->link[2].R, c2, -s2, &fr->link[1].R);
+        rot_mul_z(Rp, c0, s0, &fr->link[0].R);
+    }
 
     /* joint origins: hip point, knee thigh_m down the thigh, ankle shank_m down the shank (the
      * target ankle unless the reach was clamped) */
@@ -449,7 +458,7 @@ int kin_leg_ik(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
     double c_min, c_max;
     leg_reach(rb, leg, &c_min, &c_max);
     leg_goal(rb, leg, &pelvis->R, sole, c_min, c_max, &g);
-    unsigned f = leg_solve(rb, &g, pelvis->p_m, &fr, c, s);
+    unsigned f = leg_solve(rb, &g, pelvis->p_m, 1, &fr, c, s);
     f |= leg_angles(rb, leg, c, s, q);
     for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
         q_rad[k] = q[k];
@@ -536,6 +545,24 @@ static void track_model(const robot_t *rb, kin_track_model_t *md)
         if (!(fabs(c[0]) + fabs(c[1]) + fabs(c[2]) <= 0.0)) {
             md->off[md->n_off++] = k;
         }
+        /* R_k c = R_(k-1) Rot(axis_k, q_k) c = R_(k-1) c when c lies on joint k's axis */
+        for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
+            const double *a = rb->joint[robot_joint_index((robot_leg_t)l, (robot_joint_kind_t)k)].axis;
+            const double *mc = md->mc[l][k];
+            double x[3] = { mc[1] * a[2] - mc[2] * a[1], mc[2] * a[0] - mc[0] * a[2],
+                            mc[0] * a[1] - mc[1] * a[0] };
+            int on_axis = fabs(x[0]) + fabs(x[1]) + fabs(x[2]) <= 0.0;
+            md->frame[l][k] = on_axis ? (int)k - 1 : (int)k;
+        }
+    }
+    md->inner_hip = 0;
+    for (unsigned n = 0; n < md->n_off; n++) {
+        for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
+            int fk = md->frame[l][md->off[n]];
+            if (fk == 0 || fk == 1) {
+                md->inner_hip = 1;
+            }
+        }
     }
     md->m_hip_kg = ln[0].mass_kg + ln[1].mass_kg + ln[2].mass_kg;
     md->m_knee_kg = ln[3].mass_kg;
@@ -563,8 +590,8 @@ static void track_call(const robot_t *rb, const kin_track_model_t *md, const kin
 
 /* One leg's mass-weighted link COMs (world) added to acc, from its frames: leg_com_acc with
  * the masses and offsets of tc. */
-static void leg_com_tc(const track_call_t *tc, unsigned l, const kin_leg_frames_t *fr,
-                       double acc[3])
+static void leg_com_tc(const track_call_t *tc, unsigned l, const kin_rot_t *Rp,
+                       const kin_leg_frames_t *fr, double acc[3])
 {
     for (unsigned i = 0; i < 3u; i++) {
         acc[i] += tc->md->m_hip_kg * fr->link[0].p_m[i] + tc->md->m_knee_kg * fr->link[3].p_m[i] +
@@ -573,7 +600,8 @@ static void leg_com_tc(const track_call_t *tc, unsigned l, const kin_leg_frames_
     for (unsigned n = 0; n < tc->md->n_off; n++) {
         unsigned k = tc->md->off[n];
         double w[3];
-        mat_vec(&fr->link[k].R, tc->md->mc[l][k], w);
+        int fk = tc->md->frame[l][k];
+        mat_vec(fk < 0 ? Rp : &fr->link[fk].R, tc->md->mc[l][k], w);
         for (unsigned i = 0; i < 3u; i++) {
             acc[i] += w[i];
         }
@@ -596,7 +624,7 @@ static unsigned track_eval(const robot_t *rb, const track_call_t *tc, const kin_
     unsigned f = 0;
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
         robot_leg_t leg = (robot_leg_t)l;
-        f |= leg_solve(rb, &tc->leg[l], pelvis->p_m, &fr[l], c, s);
+        f |= leg_solve(rb, &tc->leg[l], pelvis->p_m, q != NULL || tc->md->inner_hip, &fr[l], c, s);
         if (q != NULL) {
             unsigned lim = leg_angles(rb, leg, c, s, &q[l * STRIDE_JOINTS_PER_LEG]);
             if (lim != 0u) {
@@ -606,7 +634,7 @@ static unsigned track_eval(const robot_t *rb, const track_call_t *tc, const kin_
             }
             f |= lim;
         }
-        leg_com_tc(tc, l, &fr[l], acc);
+        leg_com_tc(tc, l, &pelvis->R, &fr[l], acc);
     }
     for (unsigned i = 0; i < 3u; i++) {
         com[i] = acc[i] / tc->md->m_all_kg;

@@ -148,6 +148,9 @@ typedef struct {
     double c_min_m[STRIDE_NUM_LEGS], c_max_m[STRIDE_NUM_LEGS];
     double mc[STRIDE_NUM_LEGS][STRIDE_JOINTS_PER_LEG][3];
     unsigned off[STRIDE_JOINTS_PER_LEG], n_off;
+    int frame[STRIDE_NUM_LEGS][STRIDE_JOINTS_PER_LEG]; /* the frame that turns link k's COM
+                                 offset: k, or k - 1 (-1 the pelvis) when it lies on joint k's axis */
+    int inner_hip;            /* the inner steps need the hip angles (a hip link's COM needs them) */
     double m_hip_kg, m_knee_kg, m_ankle_kg, m_all_kg;
 } kin_track_model_t;
 

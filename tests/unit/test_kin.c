@@ -832,6 +832,50 @@ START_TEST(test_gravity_walking_posture)
 }
 END_TEST
 
+/* Another table: link COMs off their joints in ways the walking table has not (the hip links'
+ * off their axes, the ankle pitch link's on its axis): tracking still puts the reference COM on
+ * the target, cold and warm. */
+START_TEST(test_track_other_table)
+{
+    robot_t rb2 = *robot_table();
+    const robot_t *rb = &rb2;
+    rb2.leg[0].com_m[0] = 0.01;
+    rb2.leg[1].com_m[0] = 0.015;
+    rb2.leg[1].com_m[1] = 0.01;
+    rb2.leg[1].com_m[2] = -0.02;
+    rb2.leg[4].com_m[1] = 0.01;
+    kin_tracker_t tr;
+    ck_assert_int_eq(kin_tracker_init(&tr, rb), 0);
+    double worst = 0.0;
+    for (unsigned n = 0; n < 5u; n++) {
+        const track_case_t *k = &track_cases[n];
+        kin_track_target_t t;
+        t.com_m[0] = k->cx;
+        t.com_m[1] = k->cy;
+        t.pelvis_z_m = rb->stand_pelvis_z_m;
+        t.pelvis_rpy_rad[0] = 0.0;
+        t.pelvis_rpy_rad[1] = 0.0;
+        t.pelvis_rpy_rad[2] = k->yaw;
+        make_pose(&t.sole[0], k->lx, k->ly, 0.0, 0.0, 0.0, k->lyaw);
+        make_pose(&t.sole[1], k->rx, k->ry, k->rz, 0.0, 0.0, k->ryaw);
+        for (int pass = 0; pass < 2; pass++) { /* cold, then warm on the same target */
+            if (pass == 0) {
+                kin_tracker_reset(&tr);
+            }
+            kin_track_solution_t s;
+            ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
+            ck_assert_uint_eq(s.flags, 0u);
+            double r[3];
+            ref_com(rb, &s.pelvis, s.q_rad, r);
+            worst = fmax(worst, hypot(r[0] - k->cx, r[1] - k->cy));
+            ck_assert_double_le(fabs(hypot(r[0] - k->cx, r[1] - k->cy) - s.com_err_m), 1e-12);
+        }
+    }
+    printf("kin: COM tracking, another table's masses: worst reference |COM - target| %.2e m\n", worst);
+    ck_assert_double_le(worst, 1e-6);
+}
+END_TEST
+
 /* Worst difference between the frames of both legs and the reference chain for (pelvis, q). */
 static double frames_vs_ref(const robot_t *rb, const kin_pose_t *pelvis, const double q[12],
                             const kin_leg_frames_t fr[2])
@@ -932,6 +976,7 @@ static Suite *kin_suite(void)
     tcase_add_test(tc, test_track_tilted_pelvis);
     tcase_add_test(tc, test_track_rejects_and_clamps);
     tcase_add_test(tc, test_tracker_fk);
+    tcase_add_test(tc, test_track_other_table);
     tcase_add_test(tc, test_rates_fd);
     tcase_add_test(tc, test_gravity_virtual_work);
     tcase_add_test(tc, test_gravity_walking_posture);

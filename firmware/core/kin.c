@@ -90,7 +90,7 @@ static int rot_valid(const kin_rot_t *R)
         }
     }
     for (unsigned i = 0; i < 3u; i++) {
-        for (unsigned j = 0; j < 3u; j++) {
+        for (unsigned j = i; j < 3u; j++) { /* R^T R is symmetric: its upper triangle */
             double d = R->m[0][i] * R->m[0][j] + R->m[1][i] * R->m[1][j] + R->m[2][i] * R->m[2][j];
             double e = (i == j) ? d - 1.0 : d;
             if (fabs(e) > 1e-6) {
@@ -120,12 +120,29 @@ static double side_y(robot_leg_t leg, double y)
     return leg == ROBOT_RIGHT ? -y : y;
 }
 
+/* cos a and sin a; for a zero angle (the walk's roll and pitch) without the library call:
+ * cos(+-0) = 1 and sin(+-0) = +-0 exactly, so the result is the same bit for bit. */
+static void cos_sin(double a, double *c, double *s)
+{
+    if (fabs(a) > 0.0 || !isfinite(a)) {
+        *c = cos(a);
+        *s = sin(a);
+    } else {
+        *c = 1.0;
+        *s = a;
+    }
+}
+
 void kin_rot_rpy(double roll_rad, double pitch_rad, double yaw_rad, kin_rot_t *R)
 {
+    double c, s;
     rot_identity(R);
-    rot_mul_z(R, cos(yaw_rad), sin(yaw_rad), R);
-    rot_mul_y(R, cos(pitch_rad), sin(pitch_rad), R);
-    rot_mul_x(R, cos(roll_rad), sin(roll_rad), R);
+    cos_sin(yaw_rad, &c, &s);
+    rot_mul_z(R, c, s, R);
+    cos_sin(pitch_rad, &c, &s);
+    rot_mul_y(R, c, s, R);
+    cos_sin(roll_rad, &c, &s);
+    rot_mul_x(R, c, s, R);
 }
 
 /* ---- forward kinematics -------------------------------------------------------------------- */
@@ -785,11 +802,14 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
 
     /* the pelvis rotation, kin_rot_rpy's, keeping the yaw's cosine and sine for the Jacobian */
     kin_pose_t pelvis;
-    double cy = cos(tgt->pelvis_rpy_rad[2]), sy = sin(tgt->pelvis_rpy_rad[2]);
+    double cy, sy, ca, sa;
+    cos_sin(tgt->pelvis_rpy_rad[2], &cy, &sy);
     rot_identity(&pelvis.R);
     rot_mul_z(&pelvis.R, cy, sy, &pelvis.R);
-    rot_mul_y(&pelvis.R, cos(tgt->pelvis_rpy_rad[1]), sin(tgt->pelvis_rpy_rad[1]), &pelvis.R);
-    rot_mul_x(&pelvis.R, cos(tgt->pelvis_rpy_rad[0]), sin(tgt->pelvis_rpy_rad[0]), &pelvis.R);
+    cos_sin(tgt->pelvis_rpy_rad[1], &ca, &sa);
+    rot_mul_y(&pelvis.R, ca, sa, &pelvis.R);
+    cos_sin(tgt->pelvis_rpy_rad[0], &ca, &sa);
+    rot_mul_x(&pelvis.R, ca, sa, &pelvis.R);
 
     /* start: the target less the last (or nominal) COM offset, turned with the pelvis */
     double off_w[3];

@@ -119,8 +119,9 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
  * applies them, so a clamped solution is flagged and its COM is the clamped posture's. The COM
  * height is not tracked: it is what the legs make of the fixed pelvis height (it varies by a few
  * mm).
- * Measured (tests/unit/test_kin.c): cold start |COM - target| < 1e-7 m over the test's targets,
- * warm (a walk-like sweep) < 1e-8 m; about 9k instructions per warm call on x86-64. */
+ * Measured (tests/unit/test_kin.c): cold start |COM - target| < 1e-7 m over the test's targets
+ * (4.4e-8), warm (a walk-like sweep) < 1e-8 m (1.6e-9), a warm call after a 2 cm jump 1.7e-7 m;
+ * about 9k instructions per warm call on x86-64 (make bench). */
 #define KIN_TRACK_ITERS 3u      /* steps of a cold call */
 #define KIN_TRACK_ITERS_WARM 2u /* steps of a warm call */
 

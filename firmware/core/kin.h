@@ -11,8 +11,9 @@
  * vector from the body frame to the world (its columns are the body axes); rpy angles mean
  * R = Rz(yaw) Ry(pitch) Rx(roll).
  *
- * Numbers: double (the 1e-9 FK/IK acceptance needs it). Cost is fixed: no loop depends on the
- * data, every function below is RT-safe (no allocation, no I/O, no globals) and never writes a
+ * Numbers: double (the 1e-9 FK/IK acceptance needs it). Cost is fixed (COM tracking: fixed per
+ * kind of call, cold or warm, see there): no loop depends on the data, every function below is
+ * RT-safe (no allocation, no I/O, no globals) and never writes a
  * NaN. Errors are negative errno values; on an error nothing the caller owns is written, so a
  * caller's output keeps the last good solution.
  *

@@ -4,7 +4,8 @@
 #  1. bench_tick: nanoseconds per tick of the full ctrl_tick and of its parts (pattern, COM
 #     tracking, 12-joint IK, PD, MIT encode/decode), stand-in drives in the process.
 #  2. The same walking ticks under valgrind --tool=callgrind, collecting only inside
-#     bench_walk_ticks(): instructions per tick, inclusive, per part; then the plain tick
+#     bench_walk_ticks(): instructions per tick, inclusive, per part (the look-ahead's COM
+#     tracking, inside mbzmp_update, is counted in the tracking lines too); then the plain tick
 #     (3D-LIPM COM and PD only: no legs' compensation, feed-forward or torso feedback).
 #  3. walkctl --loopback --clock monotonic (the in-memory bus with in-process stand-in drives:
 #     no CAN needed) for BENCH_SECONDS (default 10) beside cyclictest (rt-tests) with the same
@@ -38,18 +39,21 @@ fi
 valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
   "$bench" --callgrind "$CG_TICKS" >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
 callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null
-# inclusive Ir of a function (first line that names it), divided by the ticks
+# inclusive Ir of a function (first line that names it, also as a compiler clone such as
+# name.isra.0), divided by the ticks
 per_tick() {
   awk -v fn="$1" -v n="$CG_TICKS" '
-    { for (i = 1; i <= NF; i++) if ($i ~ (":" fn "$")) { gsub(",", "", $1); printf "%.0f", $1 / n; exit } }' "$tmp/cg.txt"
+    { for (i = 1; i <= NF; i++) if ($i ~ (":" fn "([.][a-z]+[.][0-9]+)?$")) { gsub(",", "", $1); printf "%.0f", $1 / n; exit } }' "$tmp/cg.txt"
 }
 printf '  %-44s %8s instructions\n' "full ctrl_tick (walking)" "$(per_tick ctrl_tick)"
 printf '  %-44s %8s\n' "legs' dynamics compensation (mbzmp_update)" "$(per_tick mbzmp_update)"
 printf '  %-44s %8s\n' "inverse dynamics (invdyn_torques_posture)" "$(per_tick invdyn_torques_posture)"
-printf '  %-44s %8s\n' "its frames and link COMs (invdyn_posture)" "$(per_tick invdyn_posture)"
+printf '  %-44s %8s\n' "its frames, the tracker's (kin_tracker_fk)" "$(per_tick kin_tracker_fk)"
+printf '  %-44s %8s\n' "its link COMs (invdyn_posture_from_frames)" "$(per_tick invdyn_posture_from_frames)"
 printf '  %-44s %8s\n' "pattern (gait_sample)" "$(per_tick gait_sample)"
 printf '  %-44s %8s\n' "COM tracking (kin_track_com, includes the IK)" "$(per_tick kin_track_com)"
-printf '  %-44s %8s\n' "12-joint IK inside tracking (leg_ik_core)" "$(per_tick leg_ik_core)"
+printf '  %-44s %8s\n' "  leg IK of its steps (leg_solve)" "$(per_tick leg_solve)"
+printf '  %-44s %8s\n' "  joint angles of its solution (leg_angles)" "$(per_tick leg_angles)"
 printf '  %-44s %8s\n' "joint rates (kin_rates_fd)" "$(per_tick kin_rates_fd)"
 printf '  %-44s %8s\n' "PD, 12 joints (pd_torque)" "$(per_tick pd_torque)"
 printf '  %-44s %8s\n' "encode, 12 commands (servo_encode_cmd)" "$(per_tick servo_encode_cmd)"

@@ -13,8 +13,7 @@
  *
  * Numbers: double (the 1e-9 FK/IK acceptance needs it). Cost is fixed (COM tracking: fixed per
  * kind of call, cold or warm, see there): no loop depends on the data, every function below is
- * RT-safe (no allocation, no I/O, no globals) and never writes a
- * NaN. Errors are negative errno values; on an error nothing the caller owns is written, so a
+ * RT-safe (no allocation, no I/O, no globals) and never writes a NaN. Errors are negative errno values; on an error nothing the caller owns is written, so a
  * caller's output keeps the last good solution.
  *
  * Joint velocity reference (for the PD): kin_rates_fd() — the backward difference of two
@@ -106,10 +105,12 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
  * foot up and the COM is taken from them, so no separate FK pass; the pelvis rotation, hip
  * offsets, ankles and reach bounds are computed once a call). After each step W is refined by
  * the step's own secant (Broyden's update: W dc = dp for the step dp and the COM change dc it
- * made), accepted only when it is well conditioned (dp above 1e-8 m, dp . W dc > dp . dp / 2)
- * and kept only while W stays within half the nominal Jacobian's size of it.
+ * made), accepted only when it is well conditioned (|dp| above 1e-8 m, dp . W dc > dp . dp / 2);
+ * should an entry of W stray from the nominal W's by more than half the nominal diagonal's mean,
+ * W falls back to the nominal one. The inner steps skip the hip angles when no hip link's COM
+ * depends on them (a link COM on its joint's axis turns with the parent link).
  * Two kinds of call, each of fixed cost:
- *   cold (the first after kin_tracker_init / _reset, or after a flagged or refused solution):
+ *   cold (the first after kin_tracker_init / _reset, or after a flagged solution):
  *     KIN_TRACK_ITERS steps from the walking posture's COM offset (or the last solution's),
  *     W starting from the Jacobian measured once in the walking posture (kin_tracker_init) and
  *     rotated with the pelvis yaw;
@@ -144,7 +145,8 @@ typedef struct {
 /* What COM tracking needs of the robot table besides the pose: each leg's reach bounds and its
  * mass model (m_k c_k of the links whose COM is off their joint, the masses at the hip, knee and
  * ankle). kin_tracker_init computes it once; kin_track_com uses it when called with the same
- * table (rb pointer), or computes it afresh. Private to kin.c. */
+ * table (rb pointer), or computes it afresh (a table changed in place after kin_tracker_init
+ * needs a new kin_tracker_init). Private to kin.c. */
 typedef struct {
     const robot_t *rb;
     double c_min_m[STRIDE_NUM_LEGS], c_max_m[STRIDE_NUM_LEGS];

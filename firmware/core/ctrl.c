@@ -38,6 +38,7 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->zmp_comp = 1;
     cfg->torso_k = 5000.0;
     cfg->use_imu = 1;
+    cfg->imu_stale_ticks = 25u;
     cfg->stale_ticks = 3u;
     cfg->limit_margin_rad = 0.05;
     cfg->t_damp_s = 0.5;
@@ -54,7 +55,7 @@ static int config_ok(const ctrl_config_t *cfg)
 {
     return fin(cfg->period_s) && cfg->period_s > 0.0 && fin(cfg->kp_scale) &&
            cfg->kp_scale >= 0.0 && fin(cfg->kd_scale) && cfg->kd_scale >= 0.0 &&
-           cfg->stale_ticks >= 1u && fin(cfg->limit_margin_rad) && cfg->limit_margin_rad >= 0.0 &&
+           cfg->stale_ticks >= 1u && cfg->imu_stale_ticks >= 1u && fin(cfg->limit_margin_rad) && cfg->limit_margin_rad >= 0.0 &&
            fin(cfg->t_damp_s) && cfg->t_damp_s >= 0.0 && fin(cfg->t_exit_s) && cfg->t_exit_s > 0.0 &&
            fin(cfg->torso_k) && cfg->torso_k >= 0.0;
 }
@@ -125,6 +126,7 @@ static int rx_imu(ctrl_t *c, const ctrl_frame_t *fr)
         c->imu_quat[3] = q.z;
         c->tilt_rad = imu_tilt_rad(&q);
         c->imu_seen = 1u;
+        c->imu_age_ticks = 0u;
         c->cnt.rx_imu++;
     } else if (k == IMU_FRAME_RATE) {
         if (!fin(w[0]) || !fin(w[1]) || !fin(w[2])) {
@@ -184,6 +186,8 @@ static void enter_mode(ctrl_t *c, ctrl_mode_t m)
     unsigned j;
     c->mode = m;
     c->t_mode_s = c->t_s;
+    /* the IMU's silence counts from the first mode that needs it, unless it has spoken */
+    if (m == CTRL_MODE_STAND && !c->imu_seen) c->imu_age_ticks = 0u;
     if (m == CTRL_MODE_ENABLE || m == CTRL_MODE_EXIT)
         for (j = 0; j < STRIDE_NUM_JOINTS; j++) c->joint[j].answered = 0u;
 }
@@ -212,7 +216,7 @@ static int all_answered(const ctrl_t *c, int *first_missing)
     return 1;
 }
 
-/* Stale replies and joint limits (tilt is checked as frames arrive: see safety_tilt). */
+/* Stale replies, joint limits, the torso tilt, the IMU's silence. */
 static void safety(ctrl_t *c)
 {
     const robot_t *r = c->robot;
@@ -231,6 +235,8 @@ static void safety(ctrl_t *c)
     if (c->fault == CTRL_FAULT_NONE && c->cfg.use_imu && c->imu_seen &&
         c->tilt_rad > r->tilt_limit_rad)
         latch(c, CTRL_FAULT_TILT, -1, (int)r->imu.quat_bus, c->tilt_rad);
+    if (c->fault == CTRL_FAULT_NONE && c->cfg.use_imu && c->imu_age_ticks >= c->cfg.imu_stale_ticks)
+        latch(c, CTRL_FAULT_IMU_STALE, -1, (int)r->imu.quat_bus, (double)c->imu_age_ticks);
 }
 
 /* References for STAND: the smoothstep ramp. */
@@ -578,6 +584,7 @@ int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl
     c->cnt.ticks++;
     for (j = 0; j < STRIDE_NUM_JOINTS; j++)
         if (c->joint[j].age_ticks < UINT32_MAX) c->joint[j].age_ticks++;
+    if (c->imu_age_ticks < UINT32_MAX) c->imu_age_ticks++;
     for (i = 0; i < n_rx; i++) rx_frame(c, &rx[i]);
 
     advance_mode(c);
@@ -675,6 +682,7 @@ const char *ctrl_fault_name(ctrl_fault_t f)
     case CTRL_FAULT_ENABLE_TIMEOUT: return "enable-timeout";
     case CTRL_FAULT_PATTERN: return "pattern";
     case CTRL_FAULT_REQUESTED: return "requested";
+    case CTRL_FAULT_IMU_STALE: return "imu-stale";
     }
     return "unknown";
 }

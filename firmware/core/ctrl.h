@@ -30,8 +30,10 @@
  * comes at most 3 ticks after the first missing reply), an error frame reporting bus-off
  * (HAL_CAN_ERR_BUSOFF) or ctrl_note_bus_off(), a
  * measured joint past its limit by more than limit_margin_rad, the torso tilt (from the IMU
- * orientation frame, when use_imu) past the robot table's tilt_limit_rad, a pattern or
- * kinematics error (non-finite or unreachable). A fault is never cleared.
+ * orientation frame, when use_imu) past the robot table's tilt_limit_rad, the IMU silent (no
+ * valid orientation frame for imu_stale_ticks, when use_imu: a robot told to use its IMU does
+ * not walk blind), a pattern or kinematics error (non-finite or unreachable). A fault is never
+ * cleared.
  *
  * PD: by default the firmware computes tau = kp (q_ref - q) + kd (qd_ref - qd) + tau_ff itself
  * (pd.h), saturated to the joint's torque limit, and sends it with kp = kd = 0 on the wire
@@ -102,10 +104,11 @@ typedef enum {
     CTRL_FAULT_TILT = 4,           /* value: the torso tilt in rad */
     CTRL_FAULT_ENABLE_TIMEOUT = 5, /* joint: the first drive that had not answered by t_enable_s */
     CTRL_FAULT_PATTERN = 6,        /* the pattern generator or the kinematics failed (value: err) */
-    CTRL_FAULT_REQUESTED = 7       /* damping asked for from outside (ctrl_damp(): an operator) */
+    CTRL_FAULT_REQUESTED = 7,      /* damping asked for from outside (ctrl_damp(): an operator) */
+    CTRL_FAULT_IMU_STALE = 8       /* bus: the IMU's; value: ticks without an orientation frame */
 } ctrl_fault_t;
 
-#define CTRL_NUM_FAULTS 8u
+#define CTRL_NUM_FAULTS 9u
 
 /* The inverse-dynamics feed-forward takes link accelerations as second differences of the
  * reference link COMs CTRL_ID_STEP ticks apart (5 ms at 1 kHz: the COM tracking's micrometre
@@ -131,7 +134,12 @@ typedef struct {
                                   WALK / STOP each supporting hip's roll and pitch torque gets
                                   torso_k x the torso's roll and pitch from the IMU frame, which
                                   stands the torso back up over the support leg; needs use_imu */
-    int use_imu;               /* 1: decode the IMU frames and check the tilt */
+    int use_imu;               /* 1: decode the IMU frames, check the tilt and the IMU's
+                                  freshness (imu_stale_ticks) */
+    uint32_t imu_stale_ticks;  /* with use_imu: no valid orientation frame for this many ticks
+                                  (counted from the last one, or from the start of STAND if none
+                                  came yet) latches CTRL_FAULT_IMU_STALE; >= 1, default 25 (six
+                                  of the robot table's 4-tick IMU periods at 1 kHz) */
     uint32_t stale_ticks;      /* missing replies in a row that latch damping, >= 1 */
     double limit_margin_rad;   /* slack beyond the joint limits before it is a fault, >= 0 */
     double t_damp_s;           /* damping hold before exit, >= 0 */
@@ -211,6 +219,8 @@ typedef struct {
     double imu_rate_rad_s[3];
     double tilt_rad;           /* from imu_quat; 0 until a frame arrived */
     uint8_t imu_seen;
+    uint32_t imu_age_ticks;    /* ticks since the last valid orientation frame (see
+                                  imu_stale_ticks) */
 
     gait_sample_t pattern;     /* the pattern at the last tick in WALK / STOP */
     uint8_t pattern_valid;

@@ -3,6 +3,7 @@
 
 #include <string.h>
 
+#include "imu.h"
 #include "servo.h"
 
 void fakedrv_init(fakedrv_t *d, const robot_t *robot, const double *q0_rad)
@@ -58,4 +59,18 @@ unsigned fakedrv_in_motor_mode(const fakedrv_t *d)
     unsigned j, n = 0;
     for (j = 0; j < STRIDE_NUM_JOINTS; j++) n += d->motor_mode[j];
     return n;
+}
+
+unsigned fakedrv_imu(const fakedrv_t *d, uint64_t tick, hal_can_frame_t out[2], unsigned bus[2])
+{
+    const robot_imu_t *imu = &d->robot->imu;
+    const imu_quat_t up = {1.0, 0.0, 0.0, 0.0};
+    const double still[3] = {0.0, 0.0, 0.0};
+    if (imu->period_ticks == 0u || tick % imu->period_ticks != 0u) return 0u;
+    if (imu_encode_quat(imu->quat_id, &up, &out[0]) != 0 ||
+        imu_encode_rate(imu->rate_id, still, &out[1], NULL) != 0)
+        return 0u;
+    bus[0] = imu->quat_bus;
+    bus[1] = imu->rate_bus;
+    return 2u;
 }

@@ -334,15 +334,20 @@ static void send_frames(uint32_t n_tx)
     }
 }
 
-/* Loopback: the stand-in drives answer what was just sent. RT-safe. */
-static void serve_fake_drives(void)
+/* Loopback: the stand-in drives answer what was just sent, and the stand-in IMU sends its
+ * frames when due (unless --no-imu). RT-safe. */
+static void serve_fake_drives(uint64_t k)
 {
-    unsigned b;
+    unsigned b, i, n, bus[2];
+    hal_can_frame_t imu[2];
     for (b = 0; b < W.n_bus; b++) {
         hal_can_frame_t in, out;
         while (loop_drive_recv(b, &in) == 1)
             if (fakedrv_handle(&W.drv, b, &in, &out)) loop_drive_send(b, &out);
     }
+    n = W.opt.no_imu ? 0u : fakedrv_imu(&W.drv, k, imu, bus);
+    for (i = 0; i < n; i++)
+        if (bus[i] < W.n_bus) loop_drive_send(bus[i], &imu[i]);
 }
 
 /* One controller tick at tick index k: the frames in W.rx, the frames out sent. RT-safe. */
@@ -361,7 +366,7 @@ static void tick(uint64_t k)
     (void)ctrl_tick(&W.ctrl, t_s, W.rx, W.n_rx, W.tx, STRIDE_MAX_TX_PER_TICK, &n_tx);
     W.n_rx = 0;
     send_frames(n_tx);
-    if (W.opt.loopback) serve_fake_drives();
+    if (W.opt.loopback) serve_fake_drives(k);
 
     if (W.ctrl.mode != W.last_mode) {
         if (W.n_modes < MODE_LOG_MAX) {
@@ -554,6 +559,10 @@ static void damping_reason(char *buf, size_t cap)
             break;
         case CTRL_FAULT_REQUESTED:
             snprintf(buf, cap, "damping requested by an operator command");
+            break;
+        case CTRL_FAULT_IMU_STALE:
+            snprintf(buf, cap, "no IMU orientation frame (bus %d) for %.0f ticks (--no-imu to run "
+                     "without one)", c->fault_bus, c->fault_value);
             break;
         case CTRL_FAULT_NONE:
             break;

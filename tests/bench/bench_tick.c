@@ -63,6 +63,16 @@ static void one_tick(void)
             NRX++;
         }
     }
+    {
+        /* the stand-in IMU (an upright torso), as on the robot every 4 ticks */
+        hal_can_frame_t imu[2];
+        unsigned ib[2], ni = fakedrv_imu(&D, K, imu, ib);
+        for (i = 0; i < ni; i++) {
+            RX[NRX].bus = (uint8_t)ib[i];
+            RX[NRX].f = imu[i];
+            NRX++;
+        }
+    }
     K++;
 }
 

@@ -71,6 +71,16 @@ static void one_tick(void *ctx, uint64_t k, tlm_t *tlm)
             NRX++;
         }
     }
+    {
+        /* the stand-in IMU (an upright torso), as on the robot every 4 ticks */
+        hal_can_frame_t imu[2];
+        unsigned ib[2], ni = fakedrv_imu(&D, kc, imu, ib);
+        for (unsigned i = 0; i < ni; i++) {
+            RX[NRX].bus = (uint8_t)ib[i];
+            RX[NRX].f = imu[i];
+            NRX++;
+        }
+    }
     if (tlm != NULL) {
         tlm_walkctl_loop_t l;
         memset(&l, 0, sizeof l);

@@ -87,6 +87,15 @@ START_TEST(walk_telemetry_matches_the_pattern)
                 nrx++;
             }
         }
+        {
+            hal_can_frame_t imu[2];
+            unsigned ib[2], ni = fakedrv_imu(&D, k, imu, ib);
+            for (unsigned i = 0; i < ni; i++) {
+                rx[nrx].bus = (uint8_t)ib[i];
+                rx[nrx].f = imu[i];
+                nrx++;
+            }
+        }
         rt_hist_add(&lat, 1000 + (int64_t)(k % 49u) * 1000); /* 1..49 us */
         rt_hist_add(&comp, 5000);
         if (C.mode != prev) {

@@ -104,6 +104,7 @@ typedef struct {
     double q[N_J], qd[N_J], tau[N_J];
     int motor_mode[N_J];
     int64_t silent_from[N_J]; /* tick from which the drive answers nothing (-1: never) */
+    int64_t imu_silent_from;  /* tick from which the scripted IMU sends nothing (-1: never) */
     int answers_enter[N_J];   /* 0: ignores the enter frame */
     /* what went over the wire */
     uint32_t enter_seen[N_J], exit_seen[N_J], cmd_seen[N_J];
@@ -180,12 +181,15 @@ static void rig_setup(uint32_t n_steps, int drive_pd)
     for (j = 0; j < N_J; j++) {
         R.q[j] = 0.0;
         R.silent_from[j] = -1;
+    R.imu_silent_from = -1;
         R.answers_enter[j] = 1;
     }
     R.q[3] = R.q[9] = 0.3; /* knees a little bent at power-up */
 }
 
 /* Deliver a frame to the controller's side of bus b (injection: garbage, error frames). */
+static void pack_quat_x(double a, hal_can_frame_t *f);
+
 static void inject(unsigned b, const hal_can_frame_t *f)
 {
     ck_assert_int_eq(R.inj_end[b].ops->send(R.inj_end[b].ctx, f), 0);
@@ -284,6 +288,12 @@ static int rig_tick(void)
     if (R.n_tx > 0) {
         for (j = 0; j < N_J; j++)
             if (per_drive[j] != 1u) R.frames_per_tick_bad++;
+    }
+    /* the scripted IMU: an upright torso every period_ticks ticks, hand-packed */
+    if (R.k % R.rb->imu.period_ticks == 0u && (R.imu_silent_from < 0 || (int64_t)R.k < R.imu_silent_from)) {
+        hal_can_frame_t up;
+        pack_quat_x(0.0, &up);
+        inject(R.rb->imu.quat_bus, &up);
     }
     drain_injectors();
     R.k++;
@@ -536,6 +546,49 @@ START_TEST(garbage_is_ignored_and_counted)
 }
 END_TEST
 
+/* The IMU falling silent in WALK latches damping imu_stale_ticks after its last frame; an IMU
+ * that never speaks latches it imu_stale_ticks after STAND begins; without use_imu a silent IMU
+ * is no fault. */
+START_TEST(silent_imu_latches_damping)
+{
+    uint64_t k0, n;
+    rig_setup(4, 0);
+    run_until(CTRL_MODE_WALK, 1000);
+    ck_assert_int_eq(R.c.fault, CTRL_FAULT_NONE);
+    ck_assert(R.c.imu_seen);
+    /* the frame the rig sends at tick k reaches the controller at tick k + 1 */
+    while (R.k % R.rb->imu.period_ticks != 1u) ck_assert_int_eq(rig_tick(), 0);
+    R.imu_silent_from = (int64_t)R.k;
+    k0 = R.k; /* the controller's tick k0 saw the last frame */
+    n = run_until(CTRL_MODE_DAMPING, 1000);
+    ck_assert_int_eq(R.c.fault, CTRL_FAULT_IMU_STALE);
+    ck_assert_int_eq(R.c.fault_bus, (int)R.rb->imu.quat_bus);
+    ck_assert_uint_eq(R.k - k0 - 1u, R.cfg.imu_stale_ticks);
+    ck_assert_double_eq(R.c.fault_value, (double)R.cfg.imu_stale_ticks);
+    ck_assert_uint_eq(n, R.cfg.imu_stale_ticks + 1u); /* ticks k0 .. k0 + imu_stale_ticks */
+
+    /* never a frame: from the start of STAND */
+    rig_setup(4, 0);
+    R.imu_silent_from = 0;
+    run_until(CTRL_MODE_STAND, 1000);
+    k0 = R.k - 1u; /* the tick that entered STAND */
+    run_until(CTRL_MODE_DAMPING, 1000);
+    ck_assert_int_eq(R.c.fault, CTRL_FAULT_IMU_STALE);
+    ck_assert_uint_eq(R.k - 1u - k0, R.cfg.imu_stale_ticks);
+    ck_assert(!R.c.imu_seen);
+
+    /* use_imu off: the silence is no fault, the walk ends normally */
+    rig_setup(4, 0);
+    R.cfg.use_imu = 0;
+    ck_assert_int_eq(ctrl_init(&R.c, &R.cfg, R.rb, &R.scn), 0);
+    R.imu_silent_from = 0;
+    run_until(CTRL_MODE_DONE, 20000);
+    ck_assert_int_eq(R.c.fault, CTRL_FAULT_NONE);
+    ck_assert_int_eq(R.max_mode, CTRL_MODE_STOP);
+    ck_assert_str_eq(ctrl_fault_name(CTRL_FAULT_IMU_STALE), "imu-stale");
+}
+END_TEST
+
 START_TEST(bus_off_latches_damping)
 {
     rig_setup(4, 0);
@@ -601,13 +654,15 @@ static void pack_quat_x(double a, hal_can_frame_t *f)
 START_TEST(tilt_past_limit_latches_damping)
 {
     hal_can_frame_t f;
+    uint64_t n_imu;
     rig_setup(4, 0);
     run_until(CTRL_MODE_WALK, 1000);
+    n_imu = R.c.cnt.rx_imu; /* the rig's upright frames so far */
     pack_quat_x(0.2, &f); /* below the 0.35 rad limit */
     inject(R.rb->imu.quat_bus, &f);
     ck_assert_int_eq(rig_tick(), 0);
     ck_assert_int_eq(R.c.fault, CTRL_FAULT_NONE);
-    ck_assert_uint_eq(R.c.cnt.rx_imu, 1);
+    ck_assert_uint_ge(R.c.cnt.rx_imu, n_imu + 1u);
     ck_assert_double_eq_tol(R.c.tilt_rad, 0.2, 1e-3);
     pack_quat_x(-0.5, &f);
     inject(R.rb->imu.quat_bus, &f);
@@ -793,6 +848,9 @@ START_TEST(bad_config_is_refused)
     cfg.stale_ticks = 0;
     ck_assert_int_eq(ctrl_init(&c, &cfg, robot_table(), &s), -EINVAL);
     ctrl_default_config(&cfg);
+    cfg.imu_stale_ticks = 0;
+    ck_assert_int_eq(ctrl_init(&c, &cfg, robot_table(), &s), -EINVAL);
+    ctrl_default_config(&cfg);
     s.t_walk_s = 0.1; /* before the end of the stand ramp */
     ck_assert_int_eq(ctrl_init(&c, &cfg, robot_table(), &s), -EINVAL);
 }
@@ -813,6 +871,7 @@ static Suite *ctrl_suite(void)
     tcase_add_test(tc, other_error_frames_are_counted_only);
     tcase_add_test(tc, joint_past_limit_latches_damping);
     tcase_add_test(tc, tilt_past_limit_latches_damping);
+    tcase_add_test(tc, silent_imu_latches_damping);
     tcase_add_test(tc, enable_times_out_when_a_drive_never_answers);
     tcase_add_test(tc, stop_request_goes_through_damping_and_exit);
     tcase_add_test(tc, stop_before_start_sends_nothing);

@@ -261,7 +261,9 @@ static void stand_refs(ctrl_t *c)
         c->q_ref_rad[j] = c->q_start_rad[j] + w * d;
         c->q_plan_rad[j] = c->q_ref_rad[j]; /* the pattern's first qd_ref differences from here */
         c->qd_ref_rad_s[j] = dw * d;
-        c->tau_ff_Nm[j] = 0.0;
+        /* the walking posture's gravity torques come in with the posture, so the walk's
+         * feed-forward starts where the stand's ends (no torque step at t_walk) */
+        c->tau_ff_Nm[j] = (c->cfg.dyn_ff || c->cfg.gravity_ff) ? w * c->tau_stand_ff_Nm[j] : 0.0;
     }
     c->have_ref = 1u;
 }
@@ -558,6 +560,13 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
     if (err) return err;
     err = posture_from_pattern(c, &p, c->q_walk_rad, &c->pelvis_ref);
     if (err) return err;
+    {
+        /* at rest at t_walk: both feet down, the ground force at the pattern's ZMP */
+        const double still[3] = {0.0, 0.0, 0.0};
+        err = kin_gravity_torques(robot, &c->pelvis_ref, c->q_walk_rad, (unsigned)p.support, p.zmp_m,
+                                  still, c->tau_stand_ff_Nm);
+        if (err) return err;
+    }
     for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
         if (!fin(c->q_walk_rad[j])) return -EDOM;
         c->kp_Nm_per_rad[j] = robot->joint[j].kp_Nm_per_rad * cfg->kp_scale;

@@ -40,7 +40,9 @@
  * (the drive's own loop only adds the torque). With drive_pd the drive runs the PD: the frame
  * carries q_ref, qd_ref, kp, kd and tau_ff. Every command is clamped to the drive's ranges
  * before it is encoded (servo.h), and clamps are counted.
- * Feed-forward (WALK and STOP; STAND keeps tau_ff = 0): by default (dyn_ff) the inverse
+ * Feed-forward (WALK and STOP; in STAND, when dyn_ff or gravity_ff, the walking posture's
+ * gravity torques at rest, ramped in with the posture so that the walk starts on them): by
+ * default (dyn_ff) the inverse
  * dynamics of the reference motion (invdyn.h: 13 point masses, ground force at the pattern's
  * ZMP, link accelerations from references CTRL_ID_STEP ticks apart); with dyn_ff = 0 and
  * gravity_ff, kin_gravity_torques() of the reference posture; with both 0, none. The torso
@@ -214,6 +216,8 @@ typedef struct {
     double kp_Nm_per_rad[STRIDE_NUM_JOINTS]; /* scaled gains */
     double kd_Nms_per_rad[STRIDE_NUM_JOINTS];
     uint8_t have_ref;          /* q_ref of the previous tick is valid (for qd_ref) */
+    double tau_stand_ff_Nm[STRIDE_NUM_JOINTS]; /* gravity torques of the walking posture at rest
+                                  at t_walk (the stand ramp's feed-forward target) */
 
     double imu_quat[4];        /* w, x, y, z of the last orientation frame */
     double imu_rate_rad_s[3];

@@ -776,6 +776,37 @@ START_TEST(firmware_pd_torque_matches_hand_pd)
 }
 END_TEST
 
+/* The stand ramp brings the walking posture's gravity torques in with the posture: about zero
+ * when STAND begins, and at the first WALK tick the walk's own feed-forward (the inverse
+ * dynamics) continues from where the stand's ended, no torque step (the knees carry ~20 Nm). */
+START_TEST(feed_forward_continuous_into_the_walk)
+{
+    unsigned j;
+    double last[N_J], first_stand = 0.0, jump = 0.0, knee = 0.0;
+    int seen_stand = 0;
+    rig_setup(4, 0);
+    while (R.c.mode != CTRL_MODE_WALK && R.k < 2000u) {
+        ck_assert_int_eq(rig_tick(), 0);
+        if (R.c.mode == CTRL_MODE_STAND) {
+            if (!seen_stand)
+                for (j = 0; j < N_J; j++)
+                    if (fabs(R.c.tau_ff_Nm[j]) > first_stand) first_stand = fabs(R.c.tau_ff_Nm[j]);
+            seen_stand = 1;
+            memcpy(last, R.c.tau_ff_Nm, sizeof last);
+        }
+    }
+    ck_assert(seen_stand);
+    ck_assert_int_eq(R.c.mode, CTRL_MODE_WALK);
+    for (j = 0; j < N_J; j++) {
+        if (fabs(R.c.tau_ff_Nm[j] - last[j]) > jump) jump = fabs(R.c.tau_ff_Nm[j] - last[j]);
+        if (fabs(last[j]) > knee && (j % 6u) == 3u) knee = fabs(last[j]);
+    }
+    ck_assert_double_lt(first_stand, 0.5);
+    ck_assert_double_gt(knee, 10.0);
+    ck_assert_double_lt(jump, 0.5);
+}
+END_TEST
+
 START_TEST(gravity_feed_forward_goes_on_the_wire)
 {
     unsigned j, l;
@@ -878,6 +909,7 @@ static Suite *ctrl_suite(void)
     tcase_add_test(tc, drive_pd_puts_the_gains_on_the_wire);
     tcase_add_test(tc, firmware_pd_torque_matches_hand_pd);
     tcase_add_test(tc, gravity_feed_forward_goes_on_the_wire);
+    tcase_add_test(tc, feed_forward_continuous_into_the_walk);
     tcase_add_test(tc, bad_arguments_change_nothing);
     tcase_add_test(tc, bad_config_is_refused);
     suite_add_tcase(s, tc);

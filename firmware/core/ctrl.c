@@ -158,7 +158,7 @@ static void rx_frame(ctrl_t *c, const ctrl_frame_t *fr)
     if (c->cfg.use_imu && (fr->f.id == c->robot->imu.quat_id || fr->f.id == c->robot->imu.rate_id) &&
         rx_imu(c, fr))
         return;
-    j = servo_decode_reply(c->robot, fr->bus, &fr->f, &rep, NULL);
+    j = servo_decode_reply_checked(c->robot, fr->bus, &fr->f, &rep, NULL); /* ctrl_init checked */
     if (j < 0 || j >= (int)STRIDE_NUM_JOINTS) {
         c->cnt.rx_garbage++;
         return;
@@ -438,7 +438,7 @@ static int emit(ctrl_t *c, unsigned j, const servo_cmd_t *cmd, servo_msg_kind_t 
     if (cmd == NULL) {
         err = servo_encode_special(d, special, &out->f);
     } else {
-        err = servo_encode_cmd(d, cmd, &out->f, &clamped);
+        err = servo_encode_cmd_checked(d, cmd, &out->f, &clamped); /* ctrl_init checked */
         if (clamped) c->cnt.tx_clamped++;
     }
     if (err) return err;

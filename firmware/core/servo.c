@@ -87,12 +87,10 @@ static int is_special(const uint8_t *b)
     return b[7] >= SERVO_SPECIAL_ENTER_BYTE;
 }
 
-int servo_encode_cmd(const robot_drive_t *d, const servo_cmd_t *c, hal_can_frame_t *f,
-                     unsigned *clamped)
+/* servo_encode_cmd without the profile check (d non-NULL and checked by the caller). */
+static int encode_cmd(const robot_drive_t *d, const servo_cmd_t *c, hal_can_frame_t *f,
+                      unsigned *clamped)
 {
-    if (c == NULL || f == NULL || servo_profile_check(d) != 0) {
-        return -EINVAL;
-    }
     if (!isfinite(c->p_rad) || !isfinite(c->v_rad_s) || !isfinite(c->kp_Nm_per_rad) ||
         !isfinite(c->kd_Nms_per_rad) || !isfinite(c->t_Nm)) {
         return -EINVAL;
@@ -126,6 +124,24 @@ int servo_encode_cmd(const robot_drive_t *d, const servo_cmd_t *c, hal_can_frame
         *clamped = cl;
     }
     return 0;
+}
+
+int servo_encode_cmd(const robot_drive_t *d, const servo_cmd_t *c, hal_can_frame_t *f,
+                     unsigned *clamped)
+{
+    if (c == NULL || f == NULL || servo_profile_check(d) != 0) {
+        return -EINVAL;
+    }
+    return encode_cmd(d, c, f, clamped);
+}
+
+int servo_encode_cmd_checked(const robot_drive_t *d, const servo_cmd_t *c, hal_can_frame_t *f,
+                             unsigned *clamped)
+{
+    if (d == NULL || c == NULL || f == NULL) {
+        return -EINVAL;
+    }
+    return encode_cmd(d, c, f, clamped);
 }
 
 int servo_encode_special(const robot_drive_t *d, servo_msg_kind_t kind, hal_can_frame_t *f)
@@ -212,8 +228,9 @@ static int count(servo_rx_stats_t *st, int err)
     return err;
 }
 
-int servo_decode_reply(const robot_t *robot, unsigned bus, const hal_can_frame_t *f,
-                       servo_reply_t *out, servo_rx_stats_t *st)
+/* servo_decode_reply; the found drive's profile is checked when check_profile is set. */
+static int decode_reply(const robot_t *robot, unsigned bus, const hal_can_frame_t *f,
+                        servo_reply_t *out, servo_rx_stats_t *st, int check_profile)
 {
     if (robot == NULL || f == NULL || out == NULL) {
         return -EINVAL; /* a programmer error, not a frame: not counted */
@@ -248,12 +265,24 @@ int servo_decode_reply(const robot_t *robot, unsigned bus, const hal_can_frame_t
     if (d->bus != bus) {
         return count(st, -EXDEV);
     }
-    if (servo_profile_check(d) != 0) {
+    if (check_profile && servo_profile_check(d) != 0) {
         return -EINVAL; /* a broken table, not a broken frame */
     }
     unpack_reply(d, f, out);
     (void)count(st, 0);
     return found;
+}
+
+int servo_decode_reply(const robot_t *robot, unsigned bus, const hal_can_frame_t *f,
+                       servo_reply_t *out, servo_rx_stats_t *st)
+{
+    return decode_reply(robot, bus, f, out, st, 1);
+}
+
+int servo_decode_reply_checked(const robot_t *robot, unsigned bus, const hal_can_frame_t *f,
+                               servo_reply_t *out, servo_rx_stats_t *st)
+{
+    return decode_reply(robot, bus, f, out, st, 0);
 }
 
 int servo_drive_decode(const robot_drive_t *d, const hal_can_frame_t *f, servo_drive_msg_t *out)

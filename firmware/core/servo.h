@@ -124,6 +124,16 @@ int servo_profile_check(const robot_drive_t *d);
 int servo_encode_cmd(const robot_drive_t *d, const servo_cmd_t *c, hal_can_frame_t *f,
                      unsigned *clamped);
 
+/* servo_encode_cmd for a caller that has checked the profile itself: the profile checked by the
+ * caller with servo_profile_check (returning 0), and not changed since. Everything else as
+ * servo_encode_cmd (clamping, the special-frame rule, -EINVAL for a NULL pointer or a non-finite
+ * field with *f and *clamped untouched), the same frame bit for bit; the profile's ranges are
+ * not looked at again, so a profile that fails the check must never reach it (its ranges would
+ * go into the float-to-integer conversion unchecked). For the loop: ctrl.c checks every drive
+ * at ctrl_init and keeps the table it was given. */
+int servo_encode_cmd_checked(const robot_drive_t *d, const servo_cmd_t *c, hal_can_frame_t *f,
+                             unsigned *clamped);
+
 /* Encode a special frame (kind ENTER, EXIT or ZERO) to the drive. Returns 0, or -EINVAL for
  * SERVO_MSG_CMD or a bad profile. */
 int servo_encode_special(const robot_drive_t *d, servo_msg_kind_t kind, hal_can_frame_t *f);
@@ -137,6 +147,14 @@ int servo_encode_special(const robot_drive_t *d, servo_msg_kind_t kind, hal_can_
  * Returns the global joint index (>= 0) with *out filled, or the negative errno (*out untouched). */
 int servo_decode_reply(const robot_t *robot, unsigned bus, const hal_can_frame_t *f,
                        servo_reply_t *out, servo_rx_stats_t *st);
+
+/* servo_decode_reply for a caller whose table has every drive's profile checked by the caller
+ * with servo_profile_check (returning 0), and not changed since: the same checks of the frame
+ * in the same order, the same counts, the same result and *out, without re-checking the found
+ * drive's profile (servo_decode_reply's -EINVAL for a broken table is not looked for). For the
+ * loop: ctrl.c checks every drive at ctrl_init and keeps the table it was given. */
+int servo_decode_reply_checked(const robot_t *robot, unsigned bus, const hal_can_frame_t *f,
+                               servo_reply_t *out, servo_rx_stats_t *st);
 
 /* Decode a reply against one known profile (no lookup, no bus check): -EIO/-EPROTO as above,
  * -ENOENT when f->id is not d->reply_id, -EINVAL for the length, -EBADMSG for byte 0.

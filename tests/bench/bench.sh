@@ -56,8 +56,8 @@ printf '  %-44s %8s\n' "  leg IK of its steps (leg_solve)" "$(per_tick leg_solve
 printf '  %-44s %8s\n' "  joint angles of its solution (leg_angles)" "$(per_tick leg_angles)"
 printf '  %-44s %8s\n' "joint rates (kin_rates_fd)" "$(per_tick kin_rates_fd)"
 printf '  %-44s %8s\n' "PD, 12 joints (pd_torque)" "$(per_tick pd_torque)"
-printf '  %-44s %8s\n' "encode, 12 commands (servo_encode_cmd)" "$(per_tick servo_encode_cmd)"
-printf '  %-44s %8s\n' "decode, 12 replies (servo_decode_reply)" "$(per_tick servo_decode_reply)"
+printf '  %-44s %8s\n' "encode, 12 commands (servo_encode_cmd_checked)" "$(per_tick servo_encode_cmd_checked)"
+printf '  %-44s %8s\n' "decode, 12 replies (servo_decode_reply_checked)" "$(per_tick servo_decode_reply_checked)"
 valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
   "$bench" --callgrind "$CG_TICKS" --plain >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
 callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null

@@ -389,6 +389,95 @@ START_TEST(test_robot_table_profiles)
 }
 END_TEST
 
+START_TEST(test_checked_entry_points_same)
+{
+    /* The entry points for a caller that checked the profile (ctrl.c): the hand-packed golden
+     * frame, then the same frame, flags and errors as the checking ones for commands inside,
+     * at and beyond the ranges, the special-frame case and non-finite fields. */
+    const uint8_t golden[8] = {0x8A, 0x3D, 0x88, 0x83, 0x33, 0x66, 0x63, 0x8E};
+    robot_drive_t d = profile(4, 1);
+    ck_assert_int_eq(servo_profile_check(&d), 0);
+    servo_cmd_t g = {1.0, 2.0, 100.0, 2.0, -10.0};
+    hal_can_frame_t f, fc;
+    unsigned cl = 99u, clc = 77u;
+    ck_assert_int_eq(servo_encode_cmd_checked(&d, &g, &f, &cl), 0);
+    ck_assert_uint_eq(cl, 0u);
+    ck_assert_uint_eq(f.id, 4u);
+    ck_assert_uint_eq(f.len, 8u);
+    ck_assert_mem_eq(f.data, golden, 8);
+
+    const servo_cmd_t cases[] = {
+        {1.0, 2.0, 100.0, 2.0, -10.0},      {-12.5, 30.0, 0.0, 5.0, -18.0},
+        {-100.0, -1e6, -5.0, -0.1, -1e9},   {1.0, 2.0, 100.0, 2.0, 18.0001},
+        {13.0, 31.0, 501.0, 6.0, 19.0},     {0.3, -0.7, 55.5, 1.25, 3.3},
+        {NAN, 0.0, 0.0, 0.0, 0.0},          {0.0, 0.0, 0.0, 0.0, INFINITY},
+        {0.0, 0.0, -INFINITY, 0.0, 0.0},
+    };
+    for (unsigned i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        memset(&f, 0xA5, sizeof f);
+        memset(&fc, 0xA5, sizeof fc);
+        cl = 99u;
+        clc = 99u;
+        const int e = servo_encode_cmd(&d, &cases[i], &f, &cl);
+        ck_assert_int_eq(servo_encode_cmd_checked(&d, &cases[i], &fc, &clc), e);
+        ck_assert_mem_eq(&fc, &f, sizeof f);
+        ck_assert_uint_eq(clc, cl);
+    }
+    ck_assert_int_eq(servo_encode_cmd_checked(&d, &cases[5], &fc, NULL), 0);
+    ck_assert_int_eq(servo_encode_cmd_checked(NULL, &cases[5], &fc, NULL), -EINVAL);
+    ck_assert_int_eq(servo_encode_cmd_checked(&d, NULL, &fc, NULL), -EINVAL);
+    ck_assert_int_eq(servo_encode_cmd_checked(&d, &cases[5], NULL, NULL), -EINVAL);
+
+    /* Replies: the good one and every malformed kind, with counters, against both. */
+    robot_t r = test_robot();
+    const uint8_t good[6] = {0x05, 0x7A, 0xE1, 0x79, 0x96, 0x39};
+    const uint8_t long8[8] = {0x05, 0x7A, 0xE1, 0x79, 0x96, 0x39, 0x00, 0x00};
+    const uint8_t wrong_byte0[6] = {0x06, 0x7A, 0xE1, 0x79, 0x96, 0x39};
+    hal_can_frame_t fr[12];
+    unsigned bus[12];
+    unsigned n = 0;
+    fr[n] = test_frame(0x105, 6, good); bus[n++] = 1;
+    fr[n] = test_frame(0x105, 5, good); bus[n++] = 1;
+    fr[n] = test_frame(0x105, 8, long8); bus[n++] = 1;
+    fr[n] = test_frame(0x1FF, 6, good); bus[n++] = 1;
+    fr[n] = test_frame(0x005, 6, good); bus[n++] = 1;
+    fr[n] = test_frame(0x105, 6, good); bus[n++] = 0;
+    fr[n] = test_frame(0x105, 6, good); bus[n++] = 7;
+    fr[n] = test_frame(0x105, 6, wrong_byte0); bus[n++] = 1;
+    fr[n] = test_frame(0x105, 6, good); fr[n].flags = HAL_CAN_FLAG_RTR; bus[n++] = 1;
+    fr[n] = test_frame(0x105, 6, good); fr[n].flags = HAL_CAN_FLAG_EXT; bus[n++] = 1;
+    fr[n] = test_frame(0x105, 6, good); fr[n].flags = HAL_CAN_FLAG_ERR; bus[n++] = 1;
+    fr[n] = test_frame(0x105, 6, good); fr[n].id = 0x905u; bus[n++] = 1;
+    servo_rx_stats_t st, stc;
+    memset(&st, 0, sizeof st);
+    memset(&stc, 0, sizeof stc);
+    for (unsigned i = 0; i < n; i++) {
+        servo_reply_t out, outc;
+        memset(&out, 0x5A, sizeof out);
+        memset(&outc, 0x5A, sizeof outc);
+        const int e = servo_decode_reply(&r, bus[i], &fr[i], &out, &st);
+        ck_assert_int_eq(servo_decode_reply_checked(&r, bus[i], &fr[i], &outc, &stc), e);
+        ck_assert_mem_eq(&outc, &out, sizeof out);
+        if (i == 0) {
+            /* the golden reply of drive 5: joint 4 */
+            ck_assert_int_eq(e, 4);
+        }
+    }
+    ck_assert_mem_eq(&stc, &st, sizeof st);
+    ck_assert_uint_eq(stc.ok, 1u);
+    ck_assert_uint_eq(stc.bad_len, 2u);
+    ck_assert_uint_eq(stc.unknown_id, 2u);
+    ck_assert_uint_eq(stc.wrong_bus, 2u);
+    ck_assert_uint_eq(stc.id_mismatch, 1u);
+    ck_assert_uint_eq(stc.not_data, 3u);
+    ck_assert_uint_eq(stc.err_frame, 1u);
+    servo_reply_t o;
+    ck_assert_int_eq(servo_decode_reply_checked(NULL, 1, &fr[0], &o, NULL), -EINVAL);
+    ck_assert_int_eq(servo_decode_reply_checked(&r, 1, NULL, &o, NULL), -EINVAL);
+    ck_assert_int_eq(servo_decode_reply_checked(&r, 1, &fr[0], NULL, NULL), -EINVAL);
+}
+END_TEST
+
 static Suite *servo_suite(void)
 {
     Suite *s = suite_create("servo");
@@ -404,6 +493,7 @@ static Suite *servo_suite(void)
     tcase_add_test(tc, test_malformed_replies_counted);
     tcase_add_test(tc, test_shared_reply_id_profile);
     tcase_add_test(tc, test_robot_table_profiles);
+    tcase_add_test(tc, test_checked_entry_points_same);
     suite_add_tcase(s, tc);
     return s;
 }

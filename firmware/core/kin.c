@@ -691,6 +691,7 @@ void kin_tracker_reset(kin_tracker_t *tr)
         tr->offset_m[i] = tr->nominal_offset_m[i];
     }
     tr->have_last = 0;
+    tr->have_prev = 0;
     tr->warm = 0;
     tr->frames_ok = 0;
 }
@@ -812,8 +813,14 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     rot_mul_x(&pelvis.R, ca, sa, &pelvis.R);
 
     /* start: the target less the last (or nominal) COM offset, turned with the pelvis */
-    double off_w[3];
-    mat_vec(&pelvis.R, tr->offset_m, off_w);
+    double off_w[3], off_start[3];
+    const int warm = tr->warm;
+    for (unsigned i = 0; i < 3u; i++) {
+        /* warm after two solutions: the offset extrapolated by its last change */
+        off_start[i] = warm && tr->have_prev ? 2.0 * tr->offset_m[i] - tr->offset_prev_m[i]
+                                             : tr->offset_m[i];
+    }
+    mat_vec(&pelvis.R, off_start, off_w);
     pelvis.p_m[0] = tgt->com_m[0] - off_w[0];
     pelvis.p_m[1] = tgt->com_m[1] - off_w[1];
     pelvis.p_m[2] = tgt->pelvis_z_m;
@@ -821,10 +828,9 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     /* the inverse Jacobian in the world: Rz(yaw) Jinv Rz(yaw)^T, the nominal one and the one
      * this call starts from */
     double Wn[2][2], W[2][2];
-    const int warm = tr->warm;
     turn2(tr->jinv, cy, sy, Wn);
     turn2(warm ? tr->jinv_warm : tr->jinv, cy, sy, W);
-    const unsigned steps = warm ? KIN_TRACK_ITERS_WARM : KIN_TRACK_ITERS;
+    unsigned steps = warm ? KIN_TRACK_ITERS_WARM : KIN_TRACK_ITERS;
 
     kin_track_model_t md_now;
     const kin_track_model_t *md = &tr->model;
@@ -849,6 +855,9 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
             break;
         }
         double ex = tgt->com_m[0] - com[0], ey = tgt->com_m[1] - com[1];
+        if (warm && it == 0u && fabs(ex) + fabs(ey) <= KIN_TRACK_WARM_NEAR_M) {
+            steps = 1u; /* a warm start this near needs one step (kin.h) */
+        }
         dp[0] = W[0][0] * ex + W[0][1] * ey;
         dp[1] = W[1][0] * ex + W[1][1] * ey;
         c_prev[0] = com[0];
@@ -886,6 +895,10 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     count_flags(&tr->stats, f);
 
     double dw[3] = { com[0] - pelvis.p_m[0], com[1] - pelvis.p_m[1], com[2] - pelvis.p_m[2] };
+    for (unsigned i = 0; i < 3u; i++) {
+        tr->offset_prev_m[i] = tr->offset_m[i];
+    }
+    tr->have_prev = tr->have_last;
     mat_t_vec(&pelvis.R, dw, tr->offset_m);
     tr->have_last = 1;
     return 0;

@@ -12,7 +12,7 @@
  * R = Rz(yaw) Ry(pitch) Rx(roll).
  *
  * Numbers: double (the 1e-9 FK/IK acceptance needs it). Cost is fixed (COM tracking: fixed per
- * kind of call, cold or warm, see there): no loop depends on the data, every function below is
+ * kind of call, cold, warm or warm and near, see there): no loop depends on the data, every function below is
  * RT-safe (no allocation, no I/O, no globals) and never writes a NaN. Errors are negative errno values; on an error nothing the caller owns is written, so a
  * caller's output keeps the last good solution.
  *
@@ -115,17 +115,22 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
  *     W starting from the Jacobian measured once in the walking posture (kin_tracker_init) and
  *     rotated with the pelvis yaw;
  *   warm (the last solution was clean): KIN_TRACK_ITERS_WARM steps from the last solution's
- *     pelvis-COM offset (pelvis frame) with the last call's refined W, so in a walk the first
- *     step starts micrometres from the answer with a Jacobian fitted to the current posture.
+ *     pelvis-COM offset (pelvis frame), extrapolated by its change from the solution before
+ *     when there is one (2 off_last - off_before), with the last call's refined W, so in a walk
+ *     the first step starts micrometres from the answer with a Jacobian fitted to the current
+ *     posture; when that start is within KIN_TRACK_WARM_NEAR_M of the target (|ex| + |ey|) one
+ *     step is taken instead (a warm call costs 1 or KIN_TRACK_ITERS_WARM steps, never more).
  * The inner steps leave the joint limits out (they only move the pelvis); the last evaluation
  * applies them, so a clamped solution is flagged and its COM is the clamped posture's. The COM
  * height is not tracked: it is what the legs make of the fixed pelvis height (it varies by a few
  * mm).
  * Measured (tests/unit/test_kin.c): cold start |COM - target| < 1e-7 m over the test's targets
- * (4.4e-8), warm (a walk-like sweep) < 1e-8 m (1.6e-9), a warm call after a 2 cm jump 1.7e-7 m;
- * about 9k instructions per warm call on x86-64 (make bench). */
+ * (4.4e-8), warm (a walk-like sweep) < 1e-8 m (1.8e-9), a warm call after a 2 cm jump 2.0e-6 m;
+ * the walk scenarios tracked every 1 ms: worst 6.6e-8 m (rms 2e-9), every 5 ms (the look-ahead's
+ * grid): worst 1e-8 m; about 7.5k instructions per warm call on x86-64 (make bench). */
 #define KIN_TRACK_ITERS 3u      /* steps of a cold call */
 #define KIN_TRACK_ITERS_WARM 2u /* steps of a warm call */
+#define KIN_TRACK_WARM_NEAR_M 5e-6 /* a warm call that starts this near (|ex| + |ey|) takes 1 step */
 
 typedef struct {
     double com_m[2];          /* target COM x, y (world) */
@@ -164,8 +169,10 @@ typedef struct {
     double jinv_warm[2][2];   /* the same refined by the last call's steps (warm calls start
                                  from it) */
     double offset_m[3];       /* COM - pelvis of the last solution, pelvis frame */
+    double offset_prev_m[3];  /* the same of the solution before it; valid if have_prev */
     double nominal_offset_m[3];
     int have_last;
+    int have_prev;
     int warm;                 /* the next call is warm (the last solution was unflagged) */
     kin_stats_t stats;        /* clamps count once per tracking call (not per iteration) */
     /* the last solution's pelvis, angles and leg frames (kin_tracker_fk); valid if frames_ok */
@@ -187,7 +194,8 @@ void kin_tracker_reset(kin_tracker_t *tr);
 /* Track the target COM. Returns 0 with *out written (clamps flagged in out->flags and counted
  * in tr->stats), or -EINVAL for NULL or non-finite / malformed input (out untouched, counted in
  * tr->stats.rejects, the tracker otherwise unchanged). RT-safe, fixed cost per kind of call:
- * (KIN_TRACK_ITERS + 1) x (2 leg IK + 1 COM) cold, (KIN_TRACK_ITERS_WARM + 1) x (...) warm. */
+ * (KIN_TRACK_ITERS + 1) x (2 leg IK + 1 COM) cold, (KIN_TRACK_ITERS_WARM + 1) x (...) warm, or
+ * 2 x (...) for a warm call that starts within KIN_TRACK_WARM_NEAR_M (the walk's usual case). */
 int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t *tgt,
                   kin_track_solution_t *out);
 

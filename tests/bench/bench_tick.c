@@ -265,7 +265,7 @@ int main(int argc, char **argv)
     printf("  full ctrl_tick (walking)      %8.0f ns%s\n", time_part(part_full_tick, ticks),
            PLAIN ? "   (plain: no compensation, no feed-forward)" : "");
     printf("  pattern (gait_sample)         %8.0f ns\n", time_part(part_pattern, ticks));
-    printf("  COM tracking (kin_track_com)  %8.0f ns   (warm: %u quasi-Newton steps, cold %u; 2 leg IK + COM each)\n",
+    printf("  COM tracking (kin_track_com)  %8.0f ns   (warm: 1 or %u quasi-Newton steps, cold %u; 2 leg IK + COM each)\n",
            time_part(part_track, ticks), (unsigned)KIN_TRACK_ITERS_WARM, (unsigned)KIN_TRACK_ITERS);
     printf("  12-joint IK (2 x kin_leg_ik)  %8.0f ns\n", time_part(part_ik12, ticks));
     printf("  PD, 12 joints                 %8.0f ns\n", time_part(part_pd12, ticks));

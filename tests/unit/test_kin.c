@@ -609,6 +609,52 @@ START_TEST(test_track_warm_sweep)
 }
 END_TEST
 
+/* A finer walk-like sweep (the COM 0.2 mm per call, as a 1 kHz walk's; a foot swings and
+ * turns): warm calls from the extrapolated offset, most of them within KIN_TRACK_WARM_NEAR_M and
+ * so of one step. Every solution's COM, from the test's own FK of its angles, is on the target;
+ * a reset tracker gives the fresh tracker's solution bit for bit (no extrapolation left over). */
+START_TEST(test_track_warm_fine_sweep)
+{
+    const robot_t *rb = robot_table();
+    kin_tracker_t tr, fresh;
+    ck_assert_int_eq(kin_tracker_init(&tr, rb), 0);
+    double worst = 0.0;
+    kin_track_solution_t s, s2;
+    kin_track_target_t t;
+    for (int i = 0; i <= 1000; i++) {
+        double ph = i / 1000.0;
+        t.com_m[0] = -0.05 + 0.2 * ph;
+        t.com_m[1] = 0.03 * sin(2.0 * 3.14159265358979 * ph);
+        t.pelvis_z_m = rb->stand_pelvis_z_m;
+        t.pelvis_rpy_rad[0] = 0.0;
+        t.pelvis_rpy_rad[1] = 0.0;
+        t.pelvis_rpy_rad[2] = 0.2 * ph;
+        make_pose(&t.sole[0], 0.05, 0.06, 0.0, 0.0, 0.0, 0.0);
+        make_pose(&t.sole[1], -0.1 + 0.25 * ph, -0.06, 0.04 * sin(3.14159265358979 * ph), 0.0,
+                  0.0, 0.2 * ph);
+        ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
+        ck_assert_uint_eq(s.flags, 0u);
+        double r[3];
+        ref_com(rb, &s.pelvis, s.q_rad, r);
+        worst = fmax(worst, hypot(r[0] - t.com_m[0], r[1] - t.com_m[1]));
+    }
+    printf("kin: COM tracking, fine warm sweep of 1001 targets: worst reference |COM - target| %.2e m\n",
+           worst);
+    ck_assert_double_le(worst, 1e-7);
+    ck_assert_int_eq(kin_tracker_init(&fresh, rb), 0);
+    kin_tracker_reset(&tr);
+    ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
+    ck_assert_int_eq(kin_track_com(&fresh, rb, &t, &s2), 0);
+    ck_assert_mem_eq(s.q_rad, s2.q_rad, sizeof s.q_rad);
+    ck_assert_mem_eq(&s.pelvis, &s2.pelvis, sizeof s.pelvis);
+    /* and the second call of each, warm from one solution (no extrapolation yet), too */
+    t.com_m[0] += 2e-4;
+    ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
+    ck_assert_int_eq(kin_track_com(&fresh, rb, &t, &s2), 0);
+    ck_assert_mem_eq(s.q_rad, s2.q_rad, sizeof s.q_rad);
+}
+END_TEST
+
 START_TEST(test_track_rejects_and_clamps)
 {
     const robot_t *rb = robot_table();
@@ -973,6 +1019,7 @@ static Suite *kin_suite(void)
     tcase_add_test(tc, test_body_com_matches_reference);
     tcase_add_test(tc, test_track_converges);
     tcase_add_test(tc, test_track_warm_sweep);
+    tcase_add_test(tc, test_track_warm_fine_sweep);
     tcase_add_test(tc, test_track_tilted_pelvis);
     tcase_add_test(tc, test_track_rejects_and_clamps);
     tcase_add_test(tc, test_tracker_fk);

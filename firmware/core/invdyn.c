@@ -51,12 +51,15 @@ static void coms_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
     double w[3];
     rot_apply(&pelvis->R, rb->body.com_m, w);
     for (i = 0; i < 3u; i++) pos_m->v[0][i] = pelvis->p_m[i] + w[i];
-    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
-        for (k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
-            double c[3];
+    for (k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
+        /* off its joint or not, the same in both legs (the mirror keeps zeros) */
+        const double *ct = rb->leg[k].com_m;
+        const int off = fabs(ct[0]) + fabs(ct[1]) + fabs(ct[2]) > 0.0;
+        for (l = 0; l < STRIDE_NUM_LEGS; l++) {
             double *o = pos_m->v[1u + STRIDE_JOINTS_PER_LEG * l + k];
-            link_offset(rb, l, k, c);
-            if (fabs(c[0]) + fabs(c[1]) + fabs(c[2]) > 0.0) {
+            if (off) {
+                double c[3];
+                link_offset(rb, l, k, c);
                 rot_apply(&fr[l].link[k].R, c, w);
                 for (i = 0; i < 3u; i++) o[i] = fr[l].link[k].p_m[i] + w[i];
             } else {
@@ -82,16 +85,32 @@ static int poses_finite(const kin_pose_t *p, unsigned n)
     return isfinite(sum);
 }
 
+/* 1 if the pelvis and every leg frame (soles, links) are finite. */
+static int frames_finite(const kin_pose_t *pelvis, const kin_leg_frames_t fr[STRIDE_NUM_LEGS])
+{
+    unsigned l;
+    if (!poses_finite(pelvis, 1u)) return 0;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        if (!poses_finite(&fr[l].sole, 1u) || !poses_finite(fr[l].link, STRIDE_JOINTS_PER_LEG))
+            return 0;
+    }
+    return 1;
+}
+
+int invdyn_link_coms_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
+                                 const kin_leg_frames_t fr[STRIDE_NUM_LEGS], invdyn_links_t *pos_m)
+{
+    if (rb == NULL || pelvis == NULL || fr == NULL || pos_m == NULL || !frames_finite(pelvis, fr))
+        return -EINVAL;
+    coms_from_frames(rb, pelvis, fr, pos_m);
+    return 0;
+}
+
 int invdyn_posture_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
                                const kin_leg_frames_t fr[STRIDE_NUM_LEGS], invdyn_posture_t *out)
 {
-    unsigned l;
-    if (rb == NULL || pelvis == NULL || fr == NULL || out == NULL || !poses_finite(pelvis, 1u))
+    if (rb == NULL || pelvis == NULL || fr == NULL || out == NULL || !frames_finite(pelvis, fr))
         return -EINVAL;
-    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
-        if (!poses_finite(&fr[l].sole, 1u) || !poses_finite(fr[l].link, STRIDE_JOINTS_PER_LEG))
-            return -EINVAL;
-    }
     out->pelvis = *pelvis;
     if (fr != out->leg) {
         out->leg[0] = fr[0];
@@ -159,8 +178,11 @@ int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
     pos = &ps->com_m;
 
     /* the force each link needs, m (acc + g e_z), and the ground's total */
+    k = 0u;
     for (i = 0; i < INVDYN_LINKS; i++) {
-        const double m = i == 0u ? rb->body.mass_kg : rb->leg[(i - 1u) % STRIDE_JOINTS_PER_LEG].mass_kg;
+        /* link i: the body, then each leg's links in order (k counts them without a division) */
+        const double m = i == 0u ? rb->body.mass_kg : rb->leg[k].mass_kg;
+        if (i > 0u) k = k + 1u == STRIDE_JOINTS_PER_LEG ? 0u : k + 1u;
         if (acc_mps2 != NULL) {
             force[i][0] = m * acc_mps2->v[i][0];
             force[i][1] = m * acc_mps2->v[i][1];

@@ -51,6 +51,12 @@ int invdyn_posture(const robot_t *rb, const kin_pose_t *pelvis,
 int invdyn_posture_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
                                const kin_leg_frames_t fr[STRIDE_NUM_LEGS], invdyn_posture_t *out);
 
+/* invdyn_posture_from_frames's com_m alone, the same bit for bit, written straight to *pos_m
+ * (no posture to fill: for a caller that needs the link COMs only). Returns 0, or -EINVAL for
+ * NULL or a non-finite frame entry (pos_m untouched). RT-safe. */
+int invdyn_link_coms_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
+                                 const kin_leg_frames_t fr[STRIDE_NUM_LEGS], invdyn_links_t *pos_m);
+
 /* Link COMs (world) of the posture (pelvis, q_rad): invdyn_posture's com_m.
  * Returns 0, or -EINVAL for NULL / non-finite input. */
 int invdyn_link_coms(const robot_t *rb, const kin_pose_t *pelvis,

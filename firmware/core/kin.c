@@ -81,19 +81,16 @@ static int finite3(const double v[3])
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
-/* A finite proper rotation: R^T R = I to 1e-6 and det R > 0. */
+/* A finite proper rotation: R^T R = I to 1e-6 and det R > 0. No separate finiteness test: the
+ * diagonal of R^T R holds every entry squared, so a NaN or an infinity anywhere (or an entry
+ * whose square overflows) makes one of them NaN or infinite, which the test refuses. */
 static int rot_valid(const kin_rot_t *R)
 {
-    for (unsigned i = 0; i < 3u; i++) {
-        if (!finite3(R->m[i])) {
-            return 0;
-        }
-    }
     for (unsigned i = 0; i < 3u; i++) {
         for (unsigned j = i; j < 3u; j++) { /* R^T R is symmetric: its upper triangle */
             double d = R->m[0][i] * R->m[0][j] + R->m[1][i] * R->m[1][j] + R->m[2][i] * R->m[2][j];
             double e = (i == j) ? d - 1.0 : d;
-            if (fabs(e) > 1e-6) {
+            if (!(fabs(e) <= 1e-6)) {
                 return 0;
             }
         }
@@ -890,7 +887,10 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     for (unsigned i = 0; i < 3u; i++) {
         out->com_m[i] = com[i];
     }
-    out->com_err_m = hypot(tgt->com_m[0] - com[0], tgt->com_m[1] - com[1]);
+    /* both finite and of metres: the squares cannot overflow, and only an error below 1e-154 m
+     * would lose digits to underflow, so no hypot */
+    const double ex = tgt->com_m[0] - com[0], ey = tgt->com_m[1] - com[1];
+    out->com_err_m = sqrt(ex * ex + ey * ey);
     out->flags = f;
     count_flags(&tr->stats, f);
 

@@ -100,19 +100,18 @@ static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double zmp[2])
     gait_sample_t p;
     kin_track_target_t tgt;
     kin_track_solution_t sol;
-    invdyn_posture_t ps;
     double t = m->t0_s + (double)k * MBZMP_DT_S, w2 = m->look->p.g_mps2 / m->look->p.z_c_m;
     int err = gait_sample(m->look, t, &p);
     if (err) return err;
     mbzmp_track_target(r, &p, NULL, &tgt);
     err = kin_track_com(&m->kin, r, &tgt, &sol);
     if (err) return err;
-    /* sol is the look-ahead tracker's last solution: the frames its IK built, no FK */
-    err = kin_tracker_fk(&m->kin, r, &sol.pelvis, sol.q_rad, ps.leg);
+    /* sol is the look-ahead tracker's last solution: the frames its IK built (the tracker's
+     * last_frames, what kin_tracker_fk gives for sol; frames_ok after a successful call), no FK
+     * and no copy of them */
+    if (!m->kin.frames_ok) return -EINVAL;
+    err = invdyn_link_coms_from_frames(r, &sol.pelvis, m->kin.last_frames, pos);
     if (err) return err;
-    err = invdyn_posture_from_frames(r, &sol.pelvis, ps.leg, &ps);
-    if (err) return err;
-    *pos = ps.com_m;
     zmp[0] = p.com_m[0] - p.com_acc_mps2[0] / w2;
     zmp[1] = p.com_m[1] - p.com_acc_mps2[1] / w2;
     return 0;

@@ -141,7 +141,7 @@ START_TEST(test_posture_entries_agree)
     kin_pose_t pelvis;
     kin_leg_frames_t fr[STRIDE_NUM_LEGS], one;
     invdyn_posture_t ps, ps2, keep_ps;
-    invdyn_links_t pos, acc;
+    invdyn_links_t pos, pos2, acc, keep_pos;
     double q[STRIDE_NUM_JOINTS], ta[STRIDE_NUM_JOINTS], tb[STRIDE_NUM_JOINTS], keep[STRIDE_NUM_JOINTS];
     const double zmp[2] = { 0.03, 0.01 };
     unsigned i, j, l, a;
@@ -165,6 +165,9 @@ START_TEST(test_posture_entries_agree)
     ck_assert_mem_eq(&ps.com_m, &pos, sizeof pos);
     ck_assert_int_eq(invdyn_posture_from_frames(r, &pelvis, fr, &ps2), 0);
     ck_assert_mem_eq(&ps2.com_m, &pos, sizeof pos);
+    memset(&pos2, 0x5A, sizeof pos2);
+    ck_assert_int_eq(invdyn_link_coms_from_frames(r, &pelvis, fr, &pos2), 0);
+    ck_assert_mem_eq(&pos2, &pos, sizeof pos);
     for (j = 0; j <= 2u; j++) {
         ck_assert_int_eq(invdyn_torques(r, &pelvis, q, &acc, j, zmp, ta), 0);
         ck_assert_int_eq(invdyn_torques_posture(r, &ps, &acc, j, zmp, tb), 0);
@@ -184,6 +187,14 @@ START_TEST(test_posture_entries_agree)
     fr[1].link[3].R.m[2][2] = INFINITY;
     ck_assert_int_eq(invdyn_posture_from_frames(r, &pelvis, fr, &ps2), -EINVAL);
     ck_assert_mem_eq(&keep_ps, &ps2, sizeof ps2);
+    keep_pos = pos2;
+    ck_assert_int_eq(invdyn_link_coms_from_frames(r, &pelvis, fr, &pos2), -EINVAL);
+    fr[1].link[3].R.m[2][2] = 1.0;
+    fr[0].sole.p_m[1] = NAN;
+    ck_assert_int_eq(invdyn_link_coms_from_frames(r, &pelvis, fr, &pos2), -EINVAL);
+    ck_assert_int_eq(invdyn_link_coms_from_frames(r, &pelvis, NULL, &pos2), -EINVAL);
+    ck_assert_int_eq(invdyn_link_coms_from_frames(NULL, &pelvis, fr, &pos2), -EINVAL);
+    ck_assert_mem_eq(&keep_pos, &pos2, sizeof pos2);
     pelvis.R.m[0][1] += 0.1; /* not a rotation */
     ck_assert_int_eq(invdyn_posture(r, &pelvis, q, &ps2), -EINVAL);
     ck_assert_int_eq(kin_legs_fk(r, &pelvis, q, fr), -EINVAL);

@@ -413,6 +413,32 @@ START_TEST(test_ik_unreachable_clamped)
 }
 END_TEST
 
+/* The rotation check refuses a non-finite (or overflowing) value in any one of the nine
+ * entries, of the pelvis and of the sole, and accepts the rotation itself. */
+START_TEST(test_rotation_check_every_entry)
+{
+    const robot_t *rb = robot_table();
+    kin_pose_t pelvis = stand_pelvis(rb), sole;
+    make_pose(&sole, 0.01, 0.06, 0.0, 0.02, -0.03, 0.2);
+    const double badv[4] = { NAN, INFINITY, -INFINITY, 1e200 };
+    double q[6];
+    ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &pelvis, &sole, q, NULL, NULL), 0);
+    for (unsigned i = 0; i < 3u; i++) {
+        for (unsigned j = 0; j < 3u; j++) {
+            for (unsigned v = 0; v < 4u; v++) {
+                kin_pose_t bp = pelvis, bs = sole;
+                bp.R.m[i][j] = badv[v];
+                bs.R.m[i][j] = badv[v];
+                ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &bp, &sole, q, NULL, NULL), -EINVAL);
+                ck_assert_int_eq(kin_leg_ik(rb, ROBOT_LEFT, &pelvis, &bs, q, NULL, NULL), -EINVAL);
+                kin_leg_frames_t fr;
+                ck_assert_int_eq(kin_leg_fk(rb, ROBOT_LEFT, &bp, q, &fr), -EINVAL);
+            }
+        }
+    }
+}
+END_TEST
+
 START_TEST(test_ik_rejects_bad_input)
 {
     const robot_t *rb = robot_table();
@@ -1016,6 +1042,7 @@ static Suite *kin_suite(void)
     tcase_add_test(tc, test_ik_fk_joint_identity);
     tcase_add_test(tc, test_ik_unreachable_clamped);
     tcase_add_test(tc, test_ik_rejects_bad_input);
+    tcase_add_test(tc, test_rotation_check_every_entry);
     tcase_add_test(tc, test_body_com_matches_reference);
     tcase_add_test(tc, test_track_converges);
     tcase_add_test(tc, test_track_warm_sweep);

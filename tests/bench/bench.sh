@@ -47,6 +47,7 @@ per_tick() {
 }
 printf '  %-44s %8s instructions\n' "full ctrl_tick (walking)" "$(per_tick ctrl_tick)"
 printf '  %-44s %8s\n' "legs' dynamics compensation (mbzmp_update)" "$(per_tick mbzmp_update)"
+printf '  %-44s %8s\n' "  its link COMs (invdyn_link_coms_from_frames)" "$(per_tick invdyn_link_coms_from_frames)"
 printf '  %-44s %8s\n' "inverse dynamics (invdyn_torques_posture)" "$(per_tick invdyn_torques_posture)"
 printf '  %-44s %8s\n' "its frames, the tracker's (kin_tracker_fk)" "$(per_tick kin_tracker_fk)"
 printf '  %-44s %8s\n' "its link COMs (invdyn_posture_from_frames)" "$(per_tick invdyn_posture_from_frames)"

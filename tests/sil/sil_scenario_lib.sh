@@ -72,17 +72,27 @@ sil_walk() {
 }
 
 # The same scenario in process (walksim --inproc: the same controller tick, the in-memory bus)
-# must give the same run: lockstep makes the SIL deterministic.
+# must give the same run: lockstep makes the SIL deterministic. On the same CPU, that is: the
+# host's libm picks its code by the CPU's features (FMA, AVX2), and the VM's emulated CPU has
+# others, so a last-bit difference in a sine grows over 16 s of contacts to a tenth of a
+# millimetre. When the vcan run was in the VM, the in-process one runs there too.
 sil_same_as_inproc() {
-  local w=${BUILDDIR:-build}/walksim k a b ok=1
-  if ! "$w" --inproc --scenario "$scen" --results "$dir/inproc.json" --quiet > /dev/null 2>&1; then
-    fail "$scen: walksim --inproc did not finish"; return
+  local w=${BUILDDIR:-build}/walksim k a b ok=1 where=here
+  if grep -q '^vm' "$dir/environment.txt" 2>/dev/null; then
+    where="in the VM"
+    BUILDDIR=${BUILDDIR:-build} sil/run exec --env vm --results "$dir" --timeout "${SIL_TIMEOUT:-1200}" -- \
+      "$w" --inproc --scenario "$scen" --results "$dir/inproc.json" --quiet > /dev/null 2> "$dir/.inproc.err"
+  else
+    "$w" --inproc --scenario "$scen" --results "$dir/inproc.json" --quiet > /dev/null 2> "$dir/.inproc.err"
+  fi
+  if [ $? -ne 0 ] || [ ! -s "$dir/inproc.json" ]; then
+    fail "$scen: walksim --inproc ($where) did not finish: $(tail -n 1 "$dir/.inproc.err")"; return
   fi
   for k in ticks final_x_m final_y_m final_z_m final_yaw_rad com_rms_m foot_sep_min_m; do
     a=$(simval "$k")
     b=$(sed -nE "s/^  \"$k\": \"?([^\",]*)\"?,?$/\1/p" "$dir/inproc.json" | head -n 1)
     [ -n "$a" ] && [ "$a" = "$b" ] || { ok=0; echo "  $k: vcan $a, inproc $b"; }
   done
-  [ $ok = 1 ] && pass "$scen: over vcan and in process the run is the same, tick for tick" \
+  [ $ok = 1 ] && pass "$scen: over vcan and in process ($where) the run is the same, tick for tick" \
               || fail "$scen: the vcan run differs from the in-process one (above)"
 }

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <lcm/lcm.h>
 
@@ -39,6 +40,7 @@ void tlm_default_config(tlm_config_t *c, double loop_rate_hz)
     memset(c, 0, sizeof *c);
     c->url = NULL;
     c->loop_rate_hz = loop_rate_hz;
+    c->loop_cpu = -1;
     c->rate_hz[TLM_CH_JOINTS] = loop_rate_hz;
     c->rate_hz[TLM_CH_WALK] = 100.0;
     c->rate_hz[TLM_CH_TIMING] = 10.0;
@@ -442,12 +444,26 @@ static void *subscriber_main(void *arg)
     return NULL;
 }
 
-static int start_thread(pthread_t *th, void *(*fn)(void *), void *arg)
+static int start_thread(pthread_t *th, void *(*fn)(void *), void *arg, int loop_cpu)
 {
     pthread_attr_t a;
     int err = pthread_attr_init(&a);
     if (err)
         return -err;
+    /* Off the loop's CPU when it has one (and there is another to go to). */
+    long n_cpu = sysconf(_SC_NPROCESSORS_ONLN);
+    if (loop_cpu >= 0 && n_cpu > 1 && n_cpu <= CPU_SETSIZE) {
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        for (long c = 0; c < n_cpu; c++)
+            if (c != loop_cpu)
+                CPU_SET((size_t)c, &set);
+        err = pthread_attr_setaffinity_np(&a, sizeof set, &set);
+        if (err) {
+            pthread_attr_destroy(&a);
+            return -err;
+        }
+    }
     /* Never inherit the loop's real-time policy. */
     struct sched_param sp;
     memset(&sp, 0, sizeof sp);
@@ -475,14 +491,14 @@ int tlm_start(tlm_t *t)
             return -EIO;
     }
     __atomic_store_n(&t->running, 1, __ATOMIC_RELEASE);
-    int err = start_thread(&t->pub_thread, publisher_main, t);
+    int err = start_thread(&t->pub_thread, publisher_main, t, t->cfg.loop_cpu);
     if (err) {
         __atomic_store_n(&t->running, 0, __ATOMIC_RELEASE);
         return err;
     }
     t->started = 1;
     if (t->cfg.commands) {
-        err = start_thread(&t->sub_thread, subscriber_main, t);
+        err = start_thread(&t->sub_thread, subscriber_main, t, t->cfg.loop_cpu);
         if (err) {
             __atomic_store_n(&t->running, 0, __ATOMIC_RELEASE);
             pthread_join(t->pub_thread, NULL);

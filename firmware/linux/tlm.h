@@ -77,6 +77,10 @@ typedef struct {
     double rate_hz[TLM_CH_COUNT];  /* per channel; <= 0 off; >= loop_rate_hz every tick */
     int commands;                  /* 1: listen on STRIDE_CMD (walkctl --commands) */
     cmd_limits_t cmd_limits;       /* the envelope and rate limit for commands */
+    int loop_cpu;                  /* >= 0: the CPU the real-time loop is pinned to; the
+                                      telemetry threads then run on every other online CPU
+                                      (their UDP sends run the loopback's softirq on their own
+                                      CPU, not the loop's). -1 (default): wherever they start */
 } tlm_config_t;
 
 typedef struct {

@@ -53,6 +53,7 @@ int tlm_bench_run(const tlm_bench_config_t *cfg, tlm_t *tlm, tlm_bench_tick_fn t
         tlm_config_t tc;
         tlm_default_config(&tc, cfg->rate_hz);
         tc.url = cfg->url;
+        tc.loop_cpu = cfg->loop_cpu;
         int err = tlm_open(tlm, &tc);
         if (err == 0)
             err = tlm_start(tlm);

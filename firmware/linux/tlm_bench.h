@@ -26,6 +26,7 @@ typedef struct {
     double seconds;     /* total, both sides, > 0 */
     unsigned segments;  /* even, >= 2 (default 4 when 0) */
     const char *url;    /* LCM URL for the telemetry side (NULL: TLM_DEFAULT_URL) */
+    int loop_cpu;       /* the loop's CPU (-1: not pinned), tlm_config_t.loop_cpu */
 } tlm_bench_config_t;
 
 typedef struct {

@@ -726,6 +726,7 @@ static int telemetry_open(void)
     tlm_default_config(&tc, W.opt.rate_hz);
     tc.url = W.opt.lcm_url;
     tc.commands = W.opt.commands;
+    tc.loop_cpu = W.opt.cpu; /* the loop's pin (--cpu): the telemetry threads keep off it */
     (void)tlm_config_rates(&tc, W.opt.lcm_rates); /* checked when the options were parsed */
     /* Commands: the scenario's gait limits, at most 20 a second (bursts of 5). */
     if (W.opt.commands && cmd_limits_from_gait(&W.scn.gait, 20.0, 5.0, &tc.cmd_limits) != 0) {

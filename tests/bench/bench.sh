@@ -118,7 +118,10 @@ if [ -x "$tlm_bench" ] && [ "$(id -u)" = 0 ]; then
   ns=stride-bench-$$
   if ip netns add "$ns" && ip netns exec "$ns" ip link set lo up &&
      ip netns exec "$ns" ip route add 224.0.0.0/4 dev lo; then
-    ip netns exec "$ns" "$tlm_bench" --seconds "$SECS" --rate "$RATE" --prio "$PRIO" || echo "bench: bench_tlm failed"
+    # the loop pinned to the last CPU, the telemetry threads on the others (as walkctl --cpu)
+    cpu_opt=(); n_cpu=$(nproc); [ "$n_cpu" -gt 1 ] && cpu_opt=(--cpu $((n_cpu - 1)))
+    ip netns exec "$ns" "$tlm_bench" --seconds "$SECS" --rate "$RATE" --prio "$PRIO" "${cpu_opt[@]}" ||
+      echo "bench: bench_tlm failed"
   else
     echo "bench: cannot set up a network namespace for bench_tlm"
   fi

@@ -129,6 +129,7 @@ int main(int argc, char **argv)
         }
     }
     bc.rate_hz = RATE;
+    bc.loop_cpu = rc.cpu; /* the telemetry threads keep off the loop's CPU */
     if (scenario_by_name("circle", &S) != 0) {
         fprintf(stderr, "bench_tlm: no circle scenario\n");
         return 1;

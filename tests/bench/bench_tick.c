@@ -49,30 +49,12 @@ static int64_t now_ns(void)
 /* One tick of the loop: controller, then the stand-in drives answer into RX. */
 static void one_tick(void)
 {
-    uint32_t i;
     if (ctrl_tick(&C, (double)K * C.cfg.period_s, RX, NRX, TX, STRIDE_MAX_TX_PER_TICK, &NTX) != 0) {
         fprintf(stderr, "bench_tick: ctrl_tick failed\n");
         exit(1);
     }
-    NRX = 0;
-    for (i = 0; i < NTX; i++) {
-        hal_can_frame_t rep;
-        if (fakedrv_handle(&D, TX[i].bus, &TX[i].f, &rep)) {
-            RX[NRX].bus = TX[i].bus;
-            RX[NRX].f = rep;
-            NRX++;
-        }
-    }
-    {
-        /* the stand-in IMU (an upright torso), as on the robot every 4 ticks */
-        hal_can_frame_t imu[2];
-        unsigned ib[2], ni = fakedrv_imu(&D, K, imu, ib);
-        for (i = 0; i < ni; i++) {
-            RX[NRX].bus = (uint8_t)ib[i];
-            RX[NRX].f = imu[i];
-            NRX++;
-        }
-    }
+    /* the drives' replies and the stand-in IMU (an upright torso, every 4 ticks) */
+    NRX = fakedrv_answer(&D, K, TX, NTX, RX, STRIDE_MAX_RX_PER_TICK);
     K++;
 }
 

@@ -62,25 +62,8 @@ static void one_tick(void *ctx, uint64_t k, tlm_t *tlm)
         fprintf(stderr, "bench_tlm: ctrl_tick failed\n");
         exit(1);
     }
-    NRX = 0;
-    for (uint32_t i = 0; i < ntx; i++) {
-        hal_can_frame_t rep;
-        if (fakedrv_handle(&D, TX[i].bus, &TX[i].f, &rep)) {
-            RX[NRX].bus = TX[i].bus;
-            RX[NRX].f = rep;
-            NRX++;
-        }
-    }
-    {
-        /* the stand-in IMU (an upright torso), as on the robot every 4 ticks */
-        hal_can_frame_t imu[2];
-        unsigned ib[2], ni = fakedrv_imu(&D, kc, imu, ib);
-        for (unsigned i = 0; i < ni; i++) {
-            RX[NRX].bus = (uint8_t)ib[i];
-            RX[NRX].f = imu[i];
-            NRX++;
-        }
-    }
+    /* the drives' replies and the stand-in IMU (an upright torso, every 4 ticks) */
+    NRX = fakedrv_answer(&D, kc, TX, ntx, RX, STRIDE_MAX_RX_PER_TICK);
     if (tlm != NULL) {
         tlm_walkctl_loop_t l;
         memset(&l, 0, sizeof l);

@@ -78,24 +78,7 @@ START_TEST(walk_telemetry_matches_the_pattern)
     for (k = 0; k < 60000u && !ctrl_done(&C); k++) {
         double t_s = (double)k * 0.001;
         ck_assert_int_eq(ctrl_tick(&C, t_s, rx, nrx, tx, STRIDE_MAX_TX_PER_TICK, &ntx), 0);
-        nrx = 0;
-        for (uint32_t i = 0; i < ntx; i++) {
-            hal_can_frame_t rep;
-            if (fakedrv_handle(&D, tx[i].bus, &tx[i].f, &rep)) {
-                rx[nrx].bus = tx[i].bus;
-                rx[nrx].f = rep;
-                nrx++;
-            }
-        }
-        {
-            hal_can_frame_t imu[2];
-            unsigned ib[2], ni = fakedrv_imu(&D, k, imu, ib);
-            for (unsigned i = 0; i < ni; i++) {
-                rx[nrx].bus = (uint8_t)ib[i];
-                rx[nrx].f = imu[i];
-                nrx++;
-            }
-        }
+        nrx = fakedrv_answer(&D, k, tx, ntx, rx, STRIDE_MAX_RX_PER_TICK);
         rt_hist_add(&lat, 1000 + (int64_t)(k % 49u) * 1000); /* 1..49 us */
         rt_hist_add(&comp, 5000);
         if (C.mode != prev) {

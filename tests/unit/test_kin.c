@@ -590,6 +590,22 @@ START_TEST(test_track_tilted_pelvis)
 }
 END_TEST
 
+/* A walk-like tracking target: COM (cx, cy), upright pelvis at the table's height turned by
+ * yaw, the left sole flat at (0.05, 0.06), the right (swing) sole at (sx, -0.06, sz) turned by
+ * yaw too. */
+static void sweep_target(const robot_t *rb, double cx, double cy, double yaw, double sx, double sz,
+                         kin_track_target_t *t)
+{
+    t->com_m[0] = cx;
+    t->com_m[1] = cy;
+    t->pelvis_z_m = rb->stand_pelvis_z_m;
+    t->pelvis_rpy_rad[0] = 0.0;
+    t->pelvis_rpy_rad[1] = 0.0;
+    t->pelvis_rpy_rad[2] = yaw;
+    make_pose(&t->sole[0], 0.05, 0.06, 0.0, 0.0, 0.0, 0.0);
+    make_pose(&t->sole[1], sx, -0.06, sz, 0.0, 0.0, yaw);
+}
+
 /* A walk-like sweep: the COM moves 1 mm per call, a foot swings; warm starts. */
 START_TEST(test_track_warm_sweep)
 {
@@ -601,15 +617,8 @@ START_TEST(test_track_warm_sweep)
     for (int i = 0; i <= 400; i++) {
         double ph = i / 400.0;
         kin_track_target_t t;
-        t.com_m[0] = -0.05 + 0.2 * ph;
-        t.com_m[1] = 0.04 * sin(2.0 * 3.14159265358979 * ph);
-        t.pelvis_z_m = rb->stand_pelvis_z_m;
-        t.pelvis_rpy_rad[0] = 0.0;
-        t.pelvis_rpy_rad[1] = 0.0;
-        t.pelvis_rpy_rad[2] = 0.3 * ph;
-        make_pose(&t.sole[0], 0.05, 0.06, 0.0, 0.0, 0.0, 0.0);
-        make_pose(&t.sole[1], -0.1 + 0.3 * ph, -0.06, 0.05 * sin(3.14159265358979 * ph), 0.0,
-                  0.0, 0.3 * ph);
+        sweep_target(rb, -0.05 + 0.2 * ph, 0.04 * sin(2.0 * 3.14159265358979 * ph), 0.3 * ph,
+                     -0.1 + 0.3 * ph, 0.05 * sin(3.14159265358979 * ph), &t);
         ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
         ck_assert_uint_eq(s.flags, 0u);
         worst = fmax(worst, s.com_err_m);
@@ -619,14 +628,8 @@ START_TEST(test_track_warm_sweep)
     /* a jump while warm (the COM 2 cm, the swing foot 5 cm and 0.1 rad in one call): the warm
      * call's two steps with the refined Jacobian still land within the warm bound */
     kin_track_target_t t;
-    t.com_m[0] = 0.17;
-    t.com_m[1] = 0.02;
-    t.pelvis_z_m = rb->stand_pelvis_z_m;
-    t.pelvis_rpy_rad[0] = 0.0;
-    t.pelvis_rpy_rad[1] = 0.0;
-    t.pelvis_rpy_rad[2] = 0.3;
-    make_pose(&t.sole[0], 0.05, 0.06, 0.0, 0.0, 0.0, 0.0);
-    make_pose(&t.sole[1], 0.25, -0.06, 0.05, 0.0, 0.0, 0.4);
+    sweep_target(rb, 0.17, 0.02, 0.3, 0.25, 0.05, &t);
+    make_pose(&t.sole[1], 0.25, -0.06, 0.05, 0.0, 0.0, 0.4); /* the swing foot turned further */
     ck_assert(tr.warm);
     ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
     ck_assert_uint_eq(s.flags, 0u);
@@ -649,15 +652,8 @@ START_TEST(test_track_warm_fine_sweep)
     kin_track_target_t t;
     for (int i = 0; i <= 1000; i++) {
         double ph = i / 1000.0;
-        t.com_m[0] = -0.05 + 0.2 * ph;
-        t.com_m[1] = 0.03 * sin(2.0 * 3.14159265358979 * ph);
-        t.pelvis_z_m = rb->stand_pelvis_z_m;
-        t.pelvis_rpy_rad[0] = 0.0;
-        t.pelvis_rpy_rad[1] = 0.0;
-        t.pelvis_rpy_rad[2] = 0.2 * ph;
-        make_pose(&t.sole[0], 0.05, 0.06, 0.0, 0.0, 0.0, 0.0);
-        make_pose(&t.sole[1], -0.1 + 0.25 * ph, -0.06, 0.04 * sin(3.14159265358979 * ph), 0.0,
-                  0.0, 0.2 * ph);
+        sweep_target(rb, -0.05 + 0.2 * ph, 0.03 * sin(2.0 * 3.14159265358979 * ph), 0.2 * ph,
+                     -0.1 + 0.25 * ph, 0.04 * sin(3.14159265358979 * ph), &t);
         ck_assert_int_eq(kin_track_com(&tr, rb, &t, &s), 0);
         ck_assert_uint_eq(s.flags, 0u);
         double r[3];

@@ -55,7 +55,8 @@ static int config_ok(const ctrl_config_t *cfg)
 {
     return fin(cfg->period_s) && cfg->period_s > 0.0 && fin(cfg->kp_scale) &&
            cfg->kp_scale >= 0.0 && fin(cfg->kd_scale) && cfg->kd_scale >= 0.0 &&
-           cfg->stale_ticks >= 1u && cfg->imu_stale_ticks >= 1u && fin(cfg->limit_margin_rad) && cfg->limit_margin_rad >= 0.0 &&
+           cfg->stale_ticks >= 1u && cfg->imu_stale_ticks >= 1u && fin(cfg->limit_margin_rad) &&
+           cfg->limit_margin_rad >= 0.0 &&
            fin(cfg->t_damp_s) && cfg->t_damp_s >= 0.0 && fin(cfg->t_exit_s) && cfg->t_exit_s > 0.0 &&
            fin(cfg->torso_k) && cfg->torso_k >= 0.0;
 }

@@ -102,7 +102,7 @@ else
 PROGRAMS += $(B)/walkctl
 endif
 
-.PHONY: all test demo deps plots bench cross-mcu cross-aarch64 sanitize analyze clean check-core-heap spy unit unit-build
+.PHONY: all test fresh-test demo deps plots bench cross-mcu cross-aarch64 sanitize analyze clean check-core-heap spy unit unit-build
 all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(VCAN_TESTS) $(BENCHES))
 
 # ---- compile -------------------------------------------------------------------------------
@@ -299,18 +299,29 @@ cross-aarch64:
 
 unit-build: $(UNIT_TESTS)
 
-test: deps
-	$(MAKE) all vm
-	$(MAKE) check-core-heap cross-mcu cross-aarch64
+# make test: deps, build, tests; it prints (and writes to $(B)/stage-times.txt) how long each took.
+test:
+	@t0=$$(date +%s); \
+	$(MAKE) --no-print-directory deps || exit 1; t1=$$(date +%s); \
+	{ $(MAKE) all vm && $(MAKE) check-core-heap cross-mcu cross-aarch64; } || exit 1; t2=$$(date +%s); \
 	tests/run $(UNIT_TESTS) $(INTEG_TESTS) \
 	  $(addprefix qemu:,$(patsubst $(B)/%,$(AARCH64_B)/%,$(UNIT_TESTS))) \
-	  $(SIL_TESTS)
+	  $(SIL_TESTS); rc=$$?; t3=$$(date +%s); \
+	mkdir -p $(B); \
+	echo "stage times: deps $$((t1 - t0))s, build $$((t2 - t1))s, tests $$((t3 - t2))s" | tee $(B)/stage-times.txt; \
+	exit $$rc
+
+# make fresh-test: make test in a bare Debian 12 root made for the run (mmdebstrap), from a clone
+# of this repository's HEAD, as on a user's new machine; removed afterwards. Needs root. CI runs it.
+.PHONY: fresh-test
+fresh-test:
+	tests/fresh/fresh_root.sh test
 
 # ---- Debian packages -----------------------------------------------------------------------
 DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev liblcm-bin \
   liblcm-java libjchart2d-java openjdk-17-jdk-headless gnuplot-nox xvfb xauth imagemagick \
   can-utils iproute2 rt-tests valgrind qemu-system-x86 qemu-user busybox-static cpio kmod \
-  linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu
+  linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu libc6-dev-arm64-cross
 DEB_PKGS_ARM64 := check:arm64 libsubunit-dev:arm64
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 deps:

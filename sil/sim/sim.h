@@ -56,6 +56,7 @@
 #include "scenario.h"
 #include "sim_drive.h"
 #include "sim_world.h"
+#include "sim_worldfile.h"
 
 #define SIM_SYNC_ID 0x080u
 #define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u)
@@ -75,6 +76,8 @@ typedef struct {
     double snap_t_s[SIM_MAX_SNAPSHOTS]; /* instants for robot snapshots (controller time) */
     unsigned n_snap;
     int footsep;              /* 1: foot clearance every tick (libccd) */
+    const sim_worldfile_t *wf; /* imperfections, pushes, terrain (sim_worldfile.h); NULL: none.
+                                  The caller keeps it alive for the run. */
 } sim_config_t;
 
 typedef struct {
@@ -136,7 +139,8 @@ typedef struct {
     unsigned n_snap_taken;
 } sim_t;
 
-/* Defaults: 1 ms, 2 substeps, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots. */
+/* Defaults: 1 ms, 2 substeps, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
+ * world file (the perfect robot). */
 void sim_default_config(sim_config_t *c);
 
 /* Build the world at the scenario's start pose (harness on), the drives, the pattern.

@@ -382,7 +382,7 @@ void sim_summary(const sim_t *s, char *buf, size_t n)
              (unsigned long long)m->lockstep_misses, (unsigned long long)m->nan_ticks);
 }
 
-int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
+int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s, const char *more)
 {
     const sim_metrics_t *m = &s->m;
     const robot_t *r = s->r;
@@ -420,6 +420,7 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
     fprintf(f, "  \"pelvis_z_nominal_m\": %.6f,\n", r->stand_pelvis_z_m);
     fprintf(f, "  \"pelvis_z_min_m\": %.6f,\n", m->pelvis_z_min_m);
     fprintf(f, "  \"tilt_max_rad\": %.6f,\n", m->tilt_max_rad);
+    fprintf(f, "  \"tilt_limit_rad\": %.6f,\n", r->tilt_limit_rad);
     fprintf(f, "  \"fell\": %d,\n", fell);
     fprintf(f, "  \"foot_sep_min_m\": %.6f,\n", num(m->foot_sep_min_m));
     fprintf(f, "  \"foot_collisions\": %llu,\n", (unsigned long long)m->foot_collisions);
@@ -445,7 +446,8 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
     fprintf(f, "  \"wall_s\": %.6f,\n", wall_s);
     fprintf(f, "  \"realtime_factor\": %.3f,\n", wall_s > 0.0 ? simt / wall_s : -1.0);
     fprintf(f, "  \"ode_wall_s\": %.6f,\n", ode);
-    fprintf(f, "  \"ode_share\": %.4f\n", wall_s > 0.0 ? ode / wall_s : -1.0);
+    fprintf(f, "  \"ode_share\": %.4f%s\n", wall_s > 0.0 ? ode / wall_s : -1.0, more ? "," : "");
+    if (more) fprintf(f, "%s\n", more);
     fprintf(f, "}\n");
     return ferror(f) ? -EIO : 0;
 }

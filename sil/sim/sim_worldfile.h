@@ -11,17 +11,23 @@
  *   push [body=NAME] (t=S | step=N phase=ss|ds [at=F]) (impulse=NS | force=N) [duration=S]
  *        [dir=DEG] [frame=body|world] [up=DEG]
  *       A force on body NAME (default torso; or a link name, e.g. l_knee) through its COM,
- *       constant for duration seconds (default 0.1). impulse=NS gives the force NS/duration.
+ *       constant for duration seconds (0.001..10, default 0.1). force 0..2000 N; impulse
+ *       0..200 N s gives the force NS/duration (2000 N at most). t 0..86400 s, step 1..10000.
  *       When: controller time t=S, or a phase of the walk: step N (1 = the first step of the
  *       scenario) in single (ss) or double (ds) support, at fraction F of that phase (default
  *       0.5: mid single support). dir: horizontal direction in degrees, 0 forward, 90 left,
  *       measured from the pelvis heading at the push's start (frame=body, default) or from the
- *       world x axis (frame=world); up: elevation in degrees (default 0).
+ *       world x axis (frame=world), |dir| <= 360; up: elevation in degrees (|up| <= 90,
+ *       default 0).
  *   link NAME [mass=F] [com=DX,DY,DZ] [inertia=F] [length=F]
  *       Model error of the simulated body only (the controller keeps its table): mass and
  *       inertia scale factors (0.2..5), COM offset in metres added in the link frame (each
- *       |d| <= 0.1), and for thigh and shank links a length scale (0.9..1.1). NAME: torso, a
- *       joint's link name (l_hip_yaw ... r_ankle_roll), or legs (every leg link).
+ *       |d| <= 0.1), and for thigh and shank links a length scale (0.9..1.1). NAME: torso (the
+ *       body block), a joint's link name (l_hip_yaw ... r_ankle_roll: the link that joint
+ *       moves; the thigh is l_hip_pitch / r_hip_pitch, the shank l_knee / r_knee), or legs
+ *       (every leg link; length= then scales the thighs and shanks). mass scales the mass
+ *       alone, inertia the principal inertia alone. length moves the next joint, the link's
+ *       COM and its box along the link. The COM offset moves the mass, not the box.
  *   ground [mu=F] [erp=F] [cfm=F] [bounce=F]
  *       Foot-ground friction (0.05..3), contact ERP (0.01..0.9), CFM (1e-9..1e-2 m/(N s)),
  *       restitution (0..1).
@@ -32,7 +38,7 @@
  *       [period=TICKS]
  *       Orientation noise (sd per axis, <= 0.1), angular-rate noise (sd, <= 1) and bias
  *       (|x| <= 0.5, on every axis, its sign drawn), bias random walk, frames delayed by whole
- *       ticks (<= 50), frame period (1..50 ticks; default the table's).
+ *       ticks (<= 50), frame period (1..50 ticks; default the table's); drift <= 0.1.
  *   drive [joint=NAME|all] [bandwidth=HZ] [delay=TICKS] [viscous=NMS] [coulomb=NM]
  *         [backlash=RAD] [ripple=F] [silent=S] [late=TICKS]
  *       Torque first-order lag (1..5000 Hz), command delay in whole ticks (<= 20), joint
@@ -45,14 +51,20 @@
  *       Per bus: frame drop probability (0..1), a delay of whole ticks (<= 20), probability of
  *       swapping a frame with the next (0..1), of a corrupted payload (bad length or
  *       out-of-range field) (0..1), of an error frame per tick (0..1), and a bus-off episode
- *       from controller time T0 for DURATION seconds.
+ *       from controller time T0 for DURATION seconds (0 <= T0, 0 < DURATION <= 86400).
  *   slope angle=DEG [dir=DEG] [x=M]
  *       The ground tilts up by angle (|angle| <= 30) toward direction dir (world, degrees) from
- *       the line through x (metres along dir, default 0.5); flat before it.
+ *       the line through x (metres along dir, |x| <= 100, default 0.5); flat before it.
+ *       Negative angles go down. One slope line at most.
  *   box x=M y=M lx=M ly=M h=M [yaw=DEG]
- *       A box standing on the ground (a step, an obstacle): centre x, y, size lx, ly, height h.
+ *       A box standing on z = 0 (a step, an obstacle): centre x, y (|x|, |y| <= 100), size
+ *       lx, ly (0.001..20), height h (0.001..2), turned by yaw about z.
  *
- * Counts: SIM_WF_MAX_PUSHES pushes, SIM_WF_MAX_BOXES boxes; more is an error.
+ * Every directive but seed and slope may repeat: a later line overrides the fields it gives
+ * (e.g. `link legs mass=1.2` then `link l_knee mass=1.5`). A directive must set something
+ * (`link torso` alone, `drive joint=all` alone are errors), a field may not be given twice on a
+ * line, a line is at most 512 characters. Counts: SIM_WF_MAX_PUSHES pushes, SIM_WF_MAX_BOXES
+ * boxes; more is an error.
  */
 #ifndef STRIDE_SIM_WORLDFILE_H
 #define STRIDE_SIM_WORLDFILE_H
@@ -65,6 +77,7 @@
 
 #define SIM_WF_MAX_PUSHES 64u
 #define SIM_WF_MAX_BOXES 32u
+#define SIM_WF_NAME_MAX 256u
 #define SIM_WF_NUM_LINKS (1u + STRIDE_NUM_JOINTS) /* 0 torso (the body block), 1 + j joint j's link */
 
 typedef enum { SIM_PUSH_AT_TIME = 0, SIM_PUSH_AT_PHASE = 1 } sim_push_when_t;
@@ -139,19 +152,22 @@ typedef struct {
     sim_slope_t slope;
     sim_box_spec_t box[SIM_WF_MAX_BOXES];
     unsigned n_box;
+    char name[SIM_WF_NAME_MAX];         /* the name it was parsed as (the file's path), cut short */
 } sim_worldfile_t;
 
 /* The perfect robot: seed 1, nothing on (every scale 1, every offset, noise and probability 0,
  * ground fields < 0, silent_t_s < 0). */
 void sim_worldfile_default(sim_worldfile_t *w);
 
-/* Parse text (NUL-terminated) named `name` (for messages) against robot r's link and joint
- * names into *w. Returns 0, or -EINVAL with a one-line message "name:LINE: ..." in err[0..n);
- * *w is unchanged on an error. */
+/* Parse text (NUL-terminated) named `name` (for messages and w->name) against robot r's link
+ * and joint names: *w becomes the perfect robot plus the text's directives. Returns 0, or
+ * -EINVAL with a one-line message "name:LINE: ..." in err[0..n) (NUL-terminated, cut short to
+ * fit); *w is unchanged on an error. Start-up code: uses about 10 KiB of stack. */
 int sim_worldfile_parse(sim_worldfile_t *w, const robot_t *r, const char *name, const char *text,
                         char *err, size_t n);
 
-/* Read and parse a file. -ENOENT / -EIO (message says so), or sim_worldfile_parse's error. */
+/* Read and parse a file (64 KiB at most, no NUL bytes: else -EINVAL "path: ..."). -ENOENT
+ * (cannot open) / -EIO (read error), the message says so, or sim_worldfile_parse's error. */
 int sim_worldfile_load(sim_worldfile_t *w, const robot_t *r, const char *path, char *err,
                        size_t n);
 

@@ -61,6 +61,7 @@ int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario
     wp.y_m = scn->start_y_m;
     wp.yaw_rad = scn->start_yaw_rad;
     wp.harness = 1;
+    wp.wf = cfg->wf;
     int err = sim_world_create(&s->world, r, &wp);
     if (err) return err;
     s->m.pattern_ok = plan_pattern(s) == 0;
@@ -76,6 +77,8 @@ int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario
     s->m.damping_t_s = -1.0;
     s->m.walk_end_t_s = -1.0;
     s->m.release_t_s = -1.0;
+    s->m.first_touch_body = -1;
+    s->m.first_touch_t_s = -1.0;
     s->foot_sep_m = NAN;
     {
         double com_xy[2] = {scn->start_x_m, scn->start_y_m};
@@ -229,6 +232,16 @@ static void measure(sim_t *s)
     /* snapshots */
     while (s->n_snap_taken < s->cfg.n_snap && ts >= s->cfg.snap_t_s[s->n_snap_taken])
         take_snapshot(s, ts);
+    /* a body other than the feet touching the ground (counted through damping: a fall) */
+    for (unsigned b = 0, hit = 0; b < SIM_NUM_BODIES && !hit; ++b) {
+        if (t->link_contact[b] <= 0) continue;
+        hit = 1;
+        m->body_touch_ticks++;
+        if (m->first_touch_body < 0) {
+            m->first_touch_body = (int)b;
+            m->first_touch_t_s = ts;
+        }
+    }
 
     double yaw = t->pelvis_yaw_rad;
     m->yaw_unwrapped_rad += wrap_pi(yaw - m->last_yaw_rad);
@@ -380,6 +393,23 @@ void sim_summary(const sim_t *s, char *buf, size_t n)
              fabs(wrap_pi(m->final_yaw_rad - m->start_yaw_rad)) * 180.0 / SIM_PI, num(com_rms(m)),
              num(m->foot_sep_min_m), m->pelvis_z_min_m, m->tilt_max_rad * 180.0 / SIM_PI,
              (unsigned long long)m->lockstep_misses, (unsigned long long)m->nan_ticks);
+    size_t len = strlen(buf);
+    if (m->body_touch_ticks && len < n)
+        snprintf(buf + len, n - len, "  body touches %llu ticks (first %s at %.3f s)",
+                 (unsigned long long)m->body_touch_ticks,
+                 sim_world_body_name(s->r, (unsigned)m->first_touch_body), m->first_touch_t_s);
+}
+
+/* A JSON string (quotes, backslashes and control characters escaped). */
+static void json_str(FILE *f, const char *v)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)v; *p; ++p) {
+        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
+        else if (*p < 0x20u) fprintf(f, "\\u%04x", *p);
+        else fputc(*p, f);
+    }
+    fputc('"', f);
 }
 
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
@@ -392,6 +422,10 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
     fprintf(f, "{\n");
     fprintf(f, "  \"scenario\": \"%s\",\n", s->scn.name);
     fprintf(f, "  \"mode\": \"%s\",\n", mode);
+    fprintf(f, "  \"world\": ");
+    if (s->cfg.wf) json_str(f, s->cfg.wf->name);
+    else fprintf(f, "null");
+    fprintf(f, ",\n  \"seed\": %llu,\n", (unsigned long long)(s->cfg.wf ? s->cfg.wf->seed : 1u));
     fprintf(f, "  \"period_s\": %.6f,\n", s->cfg.period_s);
     fprintf(f, "  \"substeps\": %u,\n", s->cfg.substeps);
     fprintf(f, "  \"ticks\": %llu,\n", (unsigned long long)m->ticks);
@@ -423,6 +457,11 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
     fprintf(f, "  \"fell\": %d,\n", fell);
     fprintf(f, "  \"foot_sep_min_m\": %.6f,\n", num(m->foot_sep_min_m));
     fprintf(f, "  \"foot_collisions\": %llu,\n", (unsigned long long)m->foot_collisions);
+    fprintf(f, "  \"body_touch_ticks\": %llu,\n", (unsigned long long)m->body_touch_ticks);
+    fprintf(f, "  \"first_touch_body\": ");
+    if (m->first_touch_body >= 0) json_str(f, sim_world_body_name(r, (unsigned)m->first_touch_body));
+    else fprintf(f, "null");
+    fprintf(f, ",\n  \"first_touch_t_s\": %.6f,\n", m->first_touch_t_s);
     fprintf(f, "  \"lockstep_misses\": %llu,\n", (unsigned long long)m->lockstep_misses);
     fprintf(f, "  \"drive_frames_missing\": %llu,\n", (unsigned long long)m->drive_frames_missing);
     fprintf(f, "  \"frames_early\": %llu,\n", (unsigned long long)m->frames_early);

@@ -41,6 +41,9 @@
  *   where they stand (sim_world_stand_target: the simulator's own kinematics).
  *   min pelvis height, max tilt, min foot separation, foot collisions (separation <= 0),
  *   NaN ticks (any non-finite state), contact force mean in double support at rest.
+ * Body touches are counted over the whole run, damping or not (a fall ends in damping): ticks
+ * on which a body other than the feet (the body block, any other link) touches the ground or
+ * the terrain, and the first such body and instant.
  *
  * Not RT code (ODE allocates); no allocation of ours after sim_init.
  */
@@ -107,6 +110,9 @@ typedef struct {
     uint64_t foot_collisions;
     double fz_sum_N;
     uint64_t fz_n;
+    uint64_t body_touch_ticks;    /* ticks with a body other than the feet on the ground */
+    int first_touch_body;         /* its body index (sim_world_body_name), -1 none */
+    double first_touch_t_s;       /* < 0 none */
     /* timeline */
     double damping_t_s;           /* first damping command, < 0 none */
     double walk_end_t_s;          /* pattern came to rest, < 0 not yet */

@@ -66,16 +66,17 @@ static double now_s(void)
 /* ---- the link chain from the table ------------------------------------------------------- */
 
 /* Position of joint (leg l, kind k) in the frame of the joint before it (the pelvis for k = 0),
- * at the zero pose. */
-static void joint_offset(const robot_t *r, unsigned l, unsigned k, double out[3])
+ * at the zero pose; seg: thigh and shank lengths, leg after leg (NULL: the table's). */
+static void joint_offset(const robot_t *r, const double *seg, unsigned l, unsigned k,
+                         double out[3])
 {
     out[0] = out[1] = out[2] = 0.0;
     switch ((robot_joint_kind_t)k) {
     case ROBOT_HIP_YAW:
         memcpy(out, r->hip_offset_m[l], sizeof(double) * 3);
         break;
-    case ROBOT_KNEE: out[2] = -r->thigh_m; break;
-    case ROBOT_ANKLE_PITCH: out[2] = -r->shank_m; break;
+    case ROBOT_KNEE: out[2] = -(seg ? seg[2 * l] : r->thigh_m); break;
+    case ROBOT_ANKLE_PITCH: out[2] = -(seg ? seg[2 * l + 1] : r->shank_m); break;
     case ROBOT_HIP_ROLL:
     case ROBOT_HIP_PITCH:
     case ROBOT_ANKLE_ROLL:
@@ -99,9 +100,11 @@ static void foot_box_centre(const robot_t *r, unsigned l, double out[3])
 }
 
 /* Forward kinematics of all link frames: origin p[b] and rotation R[b] of body b's link frame
- * (b = 0 the pelvis frame, 1 + j the frame of joint j) for joint angles q and a pelvis pose. */
-static void chain_fk(const robot_t *r, const double q[STRIDE_NUM_JOINTS], const double p0[3],
-                     const double R0[9], double p[SIM_NUM_BODIES][3], double R[SIM_NUM_BODIES][9])
+ * (b = 0 the pelvis frame, 1 + j the frame of joint j) for joint angles q and a pelvis pose;
+ * seg as for joint_offset. */
+static void chain_fk(const robot_t *r, const double *seg, const double q[STRIDE_NUM_JOINTS],
+                     const double p0[3], const double R0[9], double p[SIM_NUM_BODIES][3],
+                     double R[SIM_NUM_BODIES][9])
 {
     memcpy(p[0], p0, sizeof(double) * 3);
     memcpy(R[0], R0, sizeof(double) * 9);
@@ -110,7 +113,7 @@ static void chain_fk(const robot_t *r, const double q[STRIDE_NUM_JOINTS], const 
         for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; ++k) {
             unsigned j = l * STRIDE_JOINTS_PER_LEG + k, b = 1 + j;
             double off[3], d[3], Rq[9];
-            joint_offset(r, l, k, off);
+            joint_offset(r, seg, l, k, off);
             m3_apply(R[prev], off, d);
             for (int i = 0; i < 3; ++i) p[b][i] = p[prev][i] + d[i];
             m3_axis_angle(r->joint[j].axis, q[j], Rq);
@@ -140,10 +143,9 @@ static void place_bodies(sim_world_t *w, double p[SIM_NUM_BODIES][3],
                          double R[SIM_NUM_BODIES][9])
 {
     for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
-        double c[3], d[3];
+        double d[3];
         dMatrix3 Ro;
-        body_com_local(w->r, b, c);
-        m3_apply(R[b], c, d);
+        m3_apply(R[b], w->com_local_m[b], d);
         dBodySetPosition(w->body[b], (dReal)(p[b][0] + d[0]), (dReal)(p[b][1] + d[1]),
                          (dReal)(p[b][2] + d[2]));
         to_ode_R(R[b], Ro);
@@ -209,7 +211,7 @@ static void posture_com(const robot_t *r, const double q[STRIDE_NUM_JOINTS], con
                         const double R0[9], double com[3])
 {
     double p[SIM_NUM_BODIES][3], R[SIM_NUM_BODIES][9], m = 0.0;
-    chain_fk(r, q, p0, R0, p, R);
+    chain_fk(r, NULL, q, p0, R0, p, R);
     com[0] = com[1] = com[2] = 0.0;
     for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
         double c[3], d[3], mb = body_link(r, b)->mass_kg;
@@ -262,6 +264,130 @@ void sim_world_default_params(const robot_t *r, sim_world_params_t *p)
     p->harness = 0;
 }
 
+/* ---- the world file: model error, ground, terrain ---------------------------------------- */
+#define SLOPE_LEN_M 100.0  /* the slope's and the flat box's size: far more than any walk */
+#define SLOPE_WIDTH_M 200.0
+#define SLOPE_THICK_M 10.0
+#define BOUNCE_VEL_MPS 0.01
+
+const char *sim_world_body_name(const robot_t *r, unsigned b)
+{
+    if (b == 0) return "torso";
+    return b <= STRIDE_NUM_JOINTS && r->joint[b - 1].name ? r->joint[b - 1].name : "?";
+}
+
+/* The link's length scale applies along z: the thigh (hip pitch) and shank (knee) links. */
+static int is_segment(unsigned b, unsigned *leg, unsigned *which)
+{
+    if (b == 0) return 0;
+    unsigned k = (b - 1) % STRIDE_JOINTS_PER_LEG;
+    *leg = (b - 1) / STRIDE_JOINTS_PER_LEG;
+    *which = k == ROBOT_HIP_PITCH ? 0u : 1u;
+    return k == ROBOT_HIP_PITCH || k == ROBOT_KNEE;
+}
+
+/* Masses, inertias, COMs, box sizes and segment lengths of the simulated body: the table's, with
+ * the world file's link errors. box_ctr: each box's centre in its link frame (the table's COM,
+ * moved along a scaled segment). */
+static void body_model(sim_world_t *w, const sim_worldfile_t *wf, double mass[SIM_NUM_BODIES],
+                       double inertia[SIM_NUM_BODIES][3], double box_ctr[SIM_NUM_BODIES][3])
+{
+    const robot_t *r = w->r;
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        w->seg_m[l][0] = r->thigh_m;
+        w->seg_m[l][1] = r->shank_m;
+    }
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
+        const robot_link_t *lk = body_link(r, b);
+        mass[b] = lk->mass_kg;
+        memcpy(inertia[b], lk->inertia_kgm2, sizeof inertia[b]);
+        for (int i = 0; i < 3; ++i) w->box_m[b][i] = lk->box_m[i] > 0.0 ? lk->box_m[i] : 0.01;
+        body_com_local(r, b, box_ctr[b]);
+        memcpy(w->com_local_m[b], box_ctr[b], sizeof box_ctr[b]);
+    }
+    if (!wf) return;
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
+        const sim_link_error_t *e = &wf->link[b];
+        unsigned l = 0, which = 0;
+        mass[b] *= e->mass_scale;
+        for (int i = 0; i < 3; ++i) inertia[b][i] *= e->inertia_scale;
+        if (is_segment(b, &l, &which)) {
+            w->seg_m[l][which] *= e->length_scale;
+            box_ctr[b][2] *= e->length_scale;
+            w->box_m[b][2] *= e->length_scale;
+        }
+        for (int i = 0; i < 3; ++i) w->com_local_m[b][i] = box_ctr[b][i] + e->com_offset_m[i];
+    }
+}
+
+/* A fixed box of size sz, centre c, rotation R; added to the terrain. */
+static void add_terrain_box(sim_world_t *w, const double sz[3], const double c[3], const double R[9])
+{
+    dMatrix3 Ro;
+    dGeomID g = dCreateBox(0, (dReal)sz[0], (dReal)sz[1], (dReal)sz[2]);
+    dGeomSetPosition(g, (dReal)c[0], (dReal)c[1], (dReal)c[2]);
+    to_ode_R(R, Ro);
+    dGeomSetRotation(g, Ro);
+    w->terrain[w->n_terrain++] = g;
+}
+
+static void build_terrain(sim_world_t *w, const sim_worldfile_t *wf)
+{
+    const double zaxis[3] = {0, 0, 1};
+    w->plane_on = !(wf && wf->slope.angle_rad < 0.0);
+    w->n_terrain = 0;
+    if (w->plane_on) w->terrain[w->n_terrain++] = w->ground;
+    if (!wf) return;
+    const sim_slope_t *sl = &wf->slope;
+    if (sl->angle_rad > 0.0 || sl->angle_rad < 0.0) {
+        double Rd[9], Rt[9], Ru[9], d[3], c[3];
+        double cd = cos(sl->dir_rad), sd = sin(sl->dir_rad);
+        const double u[3] = {-sd, cd, 0.0};  /* the slope's line: rotating about it tilts dir up */
+        const double p0[3] = {sl->x_m * cd, sl->x_m * sd, 0.0};
+        const double sz[3] = {SLOPE_LEN_M, SLOPE_WIDTH_M, SLOPE_THICK_M};
+        m3_axis_angle(zaxis, sl->dir_rad, Rd);
+        m3_axis_angle(u, -sl->angle_rad, Ru);
+        m3_mul(Ru, Rd, Rt);
+        const double v[3] = {0.5 * SLOPE_LEN_M, 0.0, -0.5 * SLOPE_THICK_M};
+        m3_apply(Rt, v, d);
+        for (int i = 0; i < 3; ++i) c[i] = p0[i] + d[i];
+        add_terrain_box(w, sz, c, Rt);
+        if (!w->plane_on) {
+            const double vb[3] = {-0.5 * SLOPE_LEN_M, 0.0, -0.5 * SLOPE_THICK_M};
+            m3_apply(Rd, vb, d);
+            for (int i = 0; i < 3; ++i) c[i] = p0[i] + d[i];
+            add_terrain_box(w, sz, c, Rd);
+        }
+    }
+    for (unsigned i = 0; i < wf->n_box; ++i) {
+        const sim_box_spec_t *b = &wf->box[i];
+        double R[9];
+        const double sz[3] = {b->lx_m, b->ly_m, b->h_m}, c[3] = {b->x_m, b->y_m, 0.5 * b->h_m};
+        m3_axis_angle(zaxis, b->yaw_rad, R);
+        add_terrain_box(w, sz, c, R);
+    }
+}
+
+double sim_world_ground_z(const sim_world_t *w, double x, double y)
+{
+    double z = w->plane_on ? 0.0 : -HUGE_VAL;
+    const sim_worldfile_t *wf = w->wf;
+    if (!wf) return z;
+    const sim_slope_t *sl = &wf->slope;
+    if (sl->angle_rad > 0.0 || sl->angle_rad < 0.0) {
+        double s = x * cos(sl->dir_rad) + y * sin(sl->dir_rad) - sl->x_m;
+        double zs = s >= 0.0 ? s * tan(sl->angle_rad) : 0.0;
+        if (zs > z) z = zs;
+    }
+    for (unsigned i = 0; i < wf->n_box; ++i) {
+        const sim_box_spec_t *b = &wf->box[i];
+        double dx = x - b->x_m, dy = y - b->y_m, c = cos(b->yaw_rad), sn = sin(b->yaw_rad);
+        double lx = c * dx + sn * dy, ly = -sn * dx + c * dy;
+        if (fabs(lx) <= 0.5 * b->lx_m && fabs(ly) <= 0.5 * b->ly_m && b->h_m > z) z = b->h_m;
+    }
+    return z;
+}
+
 /* ---- build -------------------------------------------------------------------------------- */
 static int ode_users;
 
@@ -277,7 +403,19 @@ int sim_world_create(sim_world_t *w, const robot_t *r, const sim_world_params_t 
     }
     memset(w, 0, sizeof *w);
     w->r = r;
+    w->wf = prm->wf;
     w->substep_s = prm->substep_s;
+    {
+        double h = w->substep_s;
+        const sim_ground_t *g = prm->wf ? &prm->wf->ground : NULL;
+        w->mu = g && g->mu >= 0.0 ? g->mu : SIM_CONTACT_MU;
+        w->erp = g && g->erp >= 0.0 ? g->erp
+                                    : h * SIM_CONTACT_K_N_PER_M / (h * SIM_CONTACT_K_N_PER_M + SIM_CONTACT_C_NS_PER_M);
+        w->cfm = g && g->cfm >= 0.0 ? g->cfm : 1.0 / (h * SIM_CONTACT_K_N_PER_M + SIM_CONTACT_C_NS_PER_M);
+        w->bounce = g && g->bounce > 0.0 ? g->bounce : 0.0;
+    }
+    double mass[SIM_NUM_BODIES], inertia[SIM_NUM_BODIES][3], box_ctr[SIM_NUM_BODIES][3];
+    body_model(w, prm->wf, mass, inertia, box_ctr);
     if (ode_users++ == 0) dInitODE2(0);
 
     w->world = dWorldCreate();
@@ -287,22 +425,21 @@ int sim_world_create(sim_world_t *w, const robot_t *r, const sim_world_params_t 
     dWorldSetContactSurfaceLayer(w->world, (dReal)0.0);
     w->contact_group = dJointGroupCreate(0);
     w->ground = dCreatePlane(0, 0, 0, 1, 0);
+    build_terrain(w, prm->wf);
 
     /* 1. bodies at the zero pose, pelvis origin 1 m up */
     double q0[STRIDE_NUM_JOINTS] = {0};
     double p[SIM_NUM_BODIES][3], R[SIM_NUM_BODIES][9];
     const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     const double up[3] = {0, 0, 1.0};
-    chain_fk(r, q0, up, I3, p, R);
+    chain_fk(r, &w->seg_m[0][0], q0, up, I3, p, R);
     for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
-        const robot_link_t *lk = body_link(r, b);
         dMass m;
         w->body[b] = dBodyCreate(w->world);
         dMassSetZero(&m);
-        dMassSetParameters(&m, (dReal)lk->mass_kg, 0, 0, 0, (dReal)lk->inertia_kgm2[0],
-                           (dReal)lk->inertia_kgm2[1], (dReal)lk->inertia_kgm2[2], 0, 0, 0);
+        dMassSetParameters(&m, (dReal)mass[b], 0, 0, 0, (dReal)inertia[b][0], (dReal)inertia[b][1],
+                           (dReal)inertia[b][2], 0, 0, 0);
         dBodySetMass(w->body[b], &m);
-        for (int i = 0; i < 3; ++i) w->box_m[b][i] = lk->box_m[i] > 0.0 ? lk->box_m[i] : 0.01;
     }
     place_bodies(w, p, R);
 
@@ -326,17 +463,22 @@ int sim_world_create(sim_world_t *w, const robot_t *r, const sim_world_params_t 
         }
     }
 
-    /* 3. collision geoms: feet (at the sole), the body block; drawn boxes for the rest */
+    /* 3. collision geoms: feet (at the sole), every link's box (the foot links' is the foot) */
     for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
+        const double *c = box_ctr[b], *com = w->com_local_m[b];
         w->geom[b] = dCreateBox(0, (dReal)w->box_m[b][0], (dReal)w->box_m[b][1],
                                 (dReal)w->box_m[b][2]);
         dGeomSetBody(w->geom[b], w->body[b]);
+        if (c[0] - com[0] < 0.0 || c[0] - com[0] > 0.0 || c[1] - com[1] < 0.0 ||
+            c[1] - com[1] > 0.0 || c[2] - com[2] < 0.0 || c[2] - com[2] > 0.0)
+            dGeomSetOffsetPosition(w->geom[b], (dReal)(c[0] - com[0]), (dReal)(c[1] - com[1]),
+                                   (dReal)(c[2] - com[2]));
     }
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
         unsigned b = 1 + robot_joint_index((robot_leg_t)l, ROBOT_ANKLE_ROLL);
-        double c[3], com[3];
+        double c[3];
+        const double *com = w->com_local_m[b];
         foot_box_centre(r, l, c);
-        body_com_local(r, b, com);
         w->foot_geom[l] = dCreateBox(0, (dReal)r->foot_length_m, (dReal)r->foot_width_m,
                                      (dReal)foot_thick(r));
         dGeomSetBody(w->foot_geom[l], w->body[b]);
@@ -344,12 +486,12 @@ int sim_world_create(sim_world_t *w, const robot_t *r, const sim_world_params_t 
                                (dReal)(c[2] - com[2]));
     }
 
-    /* 4. the posture: FK at the heading, then shift the lowest sole corner to z = 0 */
+    /* 4. the posture: FK at the heading, then shift the lowest sole corner onto the ground */
     double Rz[9];
     const double zaxis[3] = {0, 0, 1};
     const double org[3] = {0, 0, 0};
     m3_axis_angle(zaxis, prm->yaw_rad, Rz);
-    chain_fk(r, prm->q0_rad, org, Rz, p, R);
+    chain_fk(r, &w->seg_m[0][0], prm->q0_rad, org, Rz, p, R);
     double zmin = 1e9;
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
         unsigned b = 1 + robot_joint_index((robot_leg_t)l, ROBOT_ANKLE_ROLL);
@@ -360,7 +502,9 @@ int sim_world_create(sim_world_t *w, const robot_t *r, const sim_world_params_t 
                 double v[3] = {c[0] + 0.5 * sx * r->foot_length_m, c[1] + 0.5 * sy * r->foot_width_m,
                                c[2] - 0.5 * foot_thick(r)}, d[3];
                 m3_apply(R[b], v, d);
-                if (p[b][2] + d[2] < zmin) zmin = p[b][2] + d[2];
+                double gz = w->wf ? sim_world_ground_z(w, p[b][0] + d[0] + prm->x_m,
+                                                       p[b][1] + d[1] + prm->y_m) : 0.0;
+                if (p[b][2] + d[2] - gz < zmin) zmin = p[b][2] + d[2] - gz;
             }
     }
     for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
@@ -384,6 +528,7 @@ void sim_world_destroy(sim_world_t *w)
     if (!w || !w->world) return;
     for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) dGeomDestroy(w->geom[b]);
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) dGeomDestroy(w->foot_geom[l]);
+    for (unsigned i = w->plane_on ? 1u : 0u; i < w->n_terrain; ++i) dGeomDestroy(w->terrain[i]);
     dGeomDestroy(w->ground);
     dJointGroupDestroy(w->contact_group);
     dWorldDestroy(w->world);
@@ -408,20 +553,33 @@ void sim_world_joints(const sim_world_t *w, double q[STRIDE_NUM_JOINTS], double 
 }
 
 /* ---- step --------------------------------------------------------------------------------- */
+static int aabb_apart(dGeomID a, dGeomID b)
+{
+    dReal x[6], y[6];
+    dGeomGetAABB(a, x);
+    dGeomGetAABB(b, y);
+    return x[1] < y[0] || y[1] < x[0] || x[3] < y[2] || y[3] < x[2] || x[5] < y[4] || y[5] < x[4];
+}
+
 static void add_contacts(sim_world_t *w, dGeomID g, dBodyID body, int owner)
 {
+    for (unsigned t = 0; t < w->n_terrain; ++t) {
     dContactGeom cg[SIM_MAX_CONTACTS_PER_GEOM];
-    int n = dCollide(g, w->ground, (int)SIM_MAX_CONTACTS_PER_GEOM, cg, (int)sizeof cg[0]);
-    double h = w->substep_s;
-    dReal erp = (dReal)(h * SIM_CONTACT_K_N_PER_M / (h * SIM_CONTACT_K_N_PER_M + SIM_CONTACT_C_NS_PER_M));
-    dReal cfm = (dReal)(1.0 / (h * SIM_CONTACT_K_N_PER_M + SIM_CONTACT_C_NS_PER_M));
+    dGeomID ground = w->terrain[t];
+    if (ground != w->ground && aabb_apart(g, ground)) continue;
+    int n = dCollide(g, ground, (int)SIM_MAX_CONTACTS_PER_GEOM, cg, (int)sizeof cg[0]);
     for (int i = 0; i < n && w->n_fb < SIM_MAX_CONTACTS; ++i) {
         dContact c;
         memset(&c, 0, sizeof c);
         c.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
-        c.surface.mu = (dReal)SIM_CONTACT_MU;
-        c.surface.soft_erp = erp;
-        c.surface.soft_cfm = cfm;
+        c.surface.mu = (dReal)w->mu;
+        c.surface.soft_erp = (dReal)w->erp;
+        c.surface.soft_cfm = (dReal)w->cfm;
+        if (w->bounce > 0.0) {
+            c.surface.mode |= dContactBounce;
+            c.surface.bounce = (dReal)w->bounce;
+            c.surface.bounce_vel = (dReal)BOUNCE_VEL_MPS;
+        }
         c.geom = cg[i];
         dJointID cj = dJointCreateContact(w->world, w->contact_group, &c);
         dJointAttach(cj, body, 0);
@@ -429,6 +587,7 @@ static void add_contacts(sim_world_t *w, dGeomID g, dBodyID body, int owner)
         dJointSetFeedback(cj, &w->fb[w->n_fb]);
         w->fb_owner[w->n_fb] = owner;
         w->n_fb++;
+    }
     }
 }
 
@@ -440,6 +599,9 @@ void sim_world_step(sim_world_t *w, const double tau[STRIDE_NUM_JOINTS])
         add_contacts(w, w->foot_geom[l],
                      w->body[1 + robot_joint_index((robot_leg_t)l, ROBOT_ANKLE_ROLL)], (int)l);
     add_contacts(w, w->geom[0], w->body[0], 2);
+    for (unsigned b = 1; b < SIM_NUM_BODIES; ++b) /* the foot links' box is the foot box */
+        if ((b - 1) % STRIDE_JOINTS_PER_LEG != ROBOT_ANKLE_ROLL)
+            add_contacts(w, w->geom[b], w->body[b], (int)(2 + b));
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
         dJointAddHingeTorque(w->joint[j], (dReal)tau[j]);
     double t0 = now_s();
@@ -486,11 +648,10 @@ void sim_world_truth(const sim_world_t *w, sim_truth_t *o)
 {
     const robot_t *r = w->r;
     memset(o, 0, sizeof *o);
-    double R[9], c[3], d[3];
+    double R[9], d[3];
     from_ode_R(dBodyGetRotation(w->body[0]), R);
     const dReal *bp = dBodyGetPosition(w->body[0]);
-    body_com_local(r, 0, c);
-    m3_apply(R, c, d);
+    m3_apply(R, w->com_local_m[0], d);
     for (int i = 0; i < 3; ++i) o->pelvis_m[i] = (double)bp[i] - d[i];
     memcpy(o->pelvis_R, R, sizeof R);
     R_to_quat(R, o->pelvis_quat);
@@ -528,22 +689,27 @@ void sim_world_truth(const sim_world_t *w, sim_truth_t *o)
     }
     for (unsigned i = 0; i < w->n_fb; ++i) {
         const dJointFeedback *f = &w->fb[i];
-        double *dst = w->fb_owner[i] == 2 ? o->body_force_N : o->foot_force_N[w->fb_owner[i]];
+        int own = w->fb_owner[i];
+        if (own >= 2) {
+            o->link_contact[own - 2]++;
+            if (own > 2) continue;
+        }
+        double *dst = own == 2 ? o->body_force_N : o->foot_force_N[own];
         for (int k = 0; k < 3; ++k) dst[k] += (double)f->f1[k];
-        if (w->fb_owner[i] == 2) o->body_contact++;
-        else o->foot_contact[w->fb_owner[i]]++;
+        if (own == 2) o->body_contact++;
+        else o->foot_contact[own]++;
     }
 }
 
 void sim_world_boxes(const sim_world_t *w, sim_box_t out[SIM_NUM_BODIES])
 {
     for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
-        const dReal *pp = dBodyGetPosition(w->body[b]);
+        const dReal *pp = dGeomGetPosition(w->geom[b]);
         for (int i = 0; i < 3; ++i) {
             out[b].c_m[i] = (double)pp[i];
             out[b].size_m[i] = w->box_m[b][i];
         }
-        from_ode_R(dBodyGetRotation(w->body[b]), out[b].R);
+        from_ode_R(dGeomGetRotation(w->geom[b]), out[b].R);
     }
 }
 

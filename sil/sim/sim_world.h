@@ -11,8 +11,22 @@
  * joint angle positively.
  *
  * Collision: the two feet (boxes foot_length x foot_width x the foot link's box height, their
- * bottom face at the sole) and the body block collide with the ground plane z = 0; links never collide with
- * each other (the foot-to-foot clearance is measured separately, sim_footsep.h).
+ * bottom face at the sole), the body block and every other link's box collide with the ground
+ * plane z = 0 and the terrain; links never collide with each other (the foot-to-foot clearance
+ * is measured separately, sim_footsep.h). The foot link's own box is the foot box.
+ *
+ * World file (sim_world_params_t.wf, sim_worldfile.h; NULL: none of this):
+ *   link: the ODE bodies' mass, inertia and COM, and the thigh / shank lengths (the next joint,
+ *     the link's COM and its box move along the link; a COM offset moves the body's mass but
+ *     not its box). The controller's table is not touched: this is the robot it does not know.
+ *   ground: friction, contact ERP / CFM (both given directly, in place of the spring-damper
+ *     below) and restitution (bounce above 0.01 m/s).
+ *   slope: a box 100 m long, 200 m wide, 10 m thick whose top face is the slope, its back top
+ *     edge on the slope's line. Uphill it rests on the plane z = 0; downhill the flat ground
+ *     before the line is a box of the same size (top at z = 0, front face on the line) in place
+ *     of the plane, so the ground does go down.
+ *   box: fixed boxes on z = 0.
+ *   The robot starts with its lowest sole corner on the ground under it (the terrain's height).
  *
  * Contact model (documented choice): friction mu = 1 (friction pyramid scaled by the normal
  * force, dContactApprox1), no bounce, soft contact equivalent to a spring-damper of
@@ -33,11 +47,13 @@
 
 #include <ode/ode.h>
 #include "robot.h"
+#include "sim_worldfile.h"
 #include "stride_config.h"
 
 #define SIM_NUM_BODIES (1u + STRIDE_NUM_JOINTS)
 #define SIM_MAX_CONTACTS_PER_GEOM 8u
-#define SIM_MAX_CONTACTS (3u * SIM_MAX_CONTACTS_PER_GEOM)
+#define SIM_MAX_CONTACTS 64u         /* contact joints of one substep (all geoms) */
+#define SIM_MAX_TERRAIN (3u + SIM_WF_MAX_BOXES) /* plane, slope, flat box, boxes */
 #define SIM_CONTACT_K_N_PER_M 1.0e6    /* per contact point */
 #define SIM_CONTACT_C_NS_PER_M 2.0e3   /* per contact point */
 #define SIM_CONTACT_MU 1.0
@@ -47,6 +63,7 @@ typedef struct {
     double q0_rad[STRIDE_NUM_JOINTS]; /* initial joint angles */
     double x_m, y_m, yaw_rad;  /* initial position of the pelvis origin on the ground, heading */
     int harness;               /* 1: start with the pelvis held fixed (released by the caller) */
+    const sim_worldfile_t *wf; /* model error, ground, terrain (parsed, so in range); NULL: none */
 } sim_world_params_t;
 
 /* A box for drawing: centre, rotation (row-major 3x3, columns are the box axes), size. */
@@ -74,15 +91,26 @@ typedef struct {
     int foot_contact[STRIDE_NUM_LEGS];   /* contact points this substep */
     double body_force_N[3];    /* contact force on the body block (a fall) */
     int body_contact;
+    int link_contact[SIM_NUM_BODIES]; /* contact points of every body but the feet: 0 the body
+                                         block (= body_contact), 1 + j link j (0 for the foot
+                                         links: their contacts are foot_contact) */
 } sim_truth_t;
 
 typedef struct {
     const robot_t *r;
+    const sim_worldfile_t *wf;      /* the params' (NULL: none) */
     dWorldID world;
     dJointGroupID contact_group;
     dGeomID ground;
-    dGeomID geom[SIM_NUM_BODIES];   /* boxes; feet and body collide with the ground */
+    dGeomID geom[SIM_NUM_BODIES];   /* boxes; all but the foot links' collide with the ground */
     dGeomID foot_geom[STRIDE_NUM_LEGS];
+    dGeomID terrain[SIM_MAX_TERRAIN]; /* what the robot stands on: the plane (unless a downhill
+                                         slope), then the slope, the boxes */
+    unsigned n_terrain;
+    int plane_on;
+    double mu, erp, cfm, bounce;      /* contact surface */
+    double com_local_m[SIM_NUM_BODIES][3]; /* each body's COM in its link frame (with errors) */
+    double seg_m[STRIDE_NUM_LEGS][2];      /* thigh and shank lengths (with errors) */
     dBodyID body[SIM_NUM_BODIES];
     dJointID joint[STRIDE_NUM_JOINTS];
     dJointID harness;
@@ -90,7 +118,7 @@ typedef struct {
     double substep_s;
     double box_m[SIM_NUM_BODIES][3];  /* drawn box sizes */
     dJointFeedback fb[SIM_MAX_CONTACTS];
-    int fb_owner[SIM_MAX_CONTACTS];   /* 0 left foot, 1 right foot, 2 body */
+    int fb_owner[SIM_MAX_CONTACTS];   /* 0 left foot, 1 right foot, 2 + b body b's own box */
     unsigned n_fb;
     double t_s;                /* simulated time since creation */
     double ode_wall_s;         /* wall time spent inside dWorldStep (CLOCK_MONOTONIC) */
@@ -112,8 +140,9 @@ void sim_world_default_params(const robot_t *r, sim_world_params_t *p);
  * table's geometry. -ERANGE when the table's posture cannot be reached. */
 int sim_world_stand_posture(const robot_t *r, double q_rad[STRIDE_NUM_JOINTS]);
 
-/* Build the world. The robot is put in the posture q0 with the lower sole on z = 0.
- * -EINVAL bad parameters (non-finite, substep <= 0, a posture outside the joint limits). */
+/* Build the world. The robot is put in the posture q0 with the lower sole on the ground (z = 0
+ * without terrain). -EINVAL bad parameters (non-finite, substep <= 0, a posture outside the
+ * joint limits). */
 int sim_world_create(sim_world_t *w, const robot_t *r, const sim_world_params_t *p);
 void sim_world_destroy(sim_world_t *w);
 
@@ -129,6 +158,12 @@ void sim_world_step(sim_world_t *w, const double tau_Nm[STRIDE_NUM_JOINTS]);
 
 /* Ground truth now (contact forces from the last substep). */
 void sim_world_truth(const sim_world_t *w, sim_truth_t *out);
+
+/* Height of the ground (plane, slope, boxes) at world x, y. */
+double sim_world_ground_z(const sim_world_t *w, double x_m, double y_m);
+
+/* The name of body b: "torso" for 0, the joint's name for 1 + j (the world file's link names). */
+const char *sim_world_body_name(const robot_t *r, unsigned b);
 
 /* The drawn boxes of all bodies (SIM_NUM_BODIES of them). */
 void sim_world_boxes(const sim_world_t *w, sim_box_t out[SIM_NUM_BODIES]);

@@ -5,6 +5,8 @@
  *   walksim --inproc --scenario NAME ...     the controller tick (ctrl.h) in this process, the
  *                                            same frames handed over in memory, no sockets
  *   walksim --inproc --steps FILE --push SCHEDULE   and operator commands at given instants
+ *   walksim ... --world FILE                 a real robot's imperfections, pushes and terrain
+ *                                            (sim_worldfile.h); a bad file: exit status 2
  *
  * Lockstep over CAN (the contracts): before the controller's first frame, a SYNC every 20 ms of
  * wall time and no physics. Then, per tick: wait until every drive has its frame (at most
@@ -66,6 +68,7 @@ typedef struct {
     int gravity_ff;
     double kp_scale, kd_scale;
     const char *push_file;
+    const char *world;
     int quiet;
 } opts_t;
 
@@ -82,6 +85,7 @@ static struct {
     const robot_t *robot;
     scenario_t scn;
     sim_config_t cfg;
+    sim_worldfile_t wf;       /* --world, alive for the run */
     sim_t sim;
     /* in-process controller */
     ctrl_config_t ccfg;
@@ -115,7 +119,8 @@ static void usage(FILE *f)
             "               [--snap FILE] [--snap-times T1,T2,...] [--lcm URL] [--lcm-every N]\n"
             "               [--realtime] [--rate HZ] [--substeps N] [--timeout-ms MS]\n"
             "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
-            "               [--no-footsep] [--drive-pd] [--push FILE] [--quiet] [--help]\n"
+            "               [--no-footsep] [--drive-pd] [--push FILE] [--world FILE]\n"
+            "               [--quiet] [--help]\n"
             "  --can LIST      the buses, bus 0 first (SocketCAN; vcan in SIL)\n"
             "  --inproc        run the controller tick in this process (no sockets)\n"
             "  --scenario NAME a built-in scenario:");
@@ -136,7 +141,11 @@ static void usage(FILE *f)
                "                  the reference motion's inverse dynamics), gain scales\n"
                "  --push FILE     (--inproc) operator commands at controller times, one per line:\n"
                "                  'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop' (T ascending,\n"
-               "                  '#' comments); the controller keeps walking until the stop\n");
+               "                  '#' comments); the controller keeps walking until the stop\n"
+               "  --world FILE    the simulated robot's imperfections, pushes and terrain, one\n"
+               "                  directive a line: seed, push, link, ground, encoder, imu, drive,\n"
+               "                  can, slope, box (sim/sim_worldfile.h); the results JSON names\n"
+               "                  the file and its seed; a bad file is an error (status 2)\n");
 }
 
 static int parse_uint(const char *s, unsigned lo, unsigned hi, unsigned *out)
@@ -206,6 +215,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
         else if (!strcmp(a, "--kd-scale")) err = parse_double(v, 0.0, 10.0, &o->kd_scale);
         else if (!strcmp(a, "--watchdog-ms")) err = parse_uint(v, 1, 60000, &o->watchdog_ms);
         else if (!strcmp(a, "--push")) o->push_file = v;
+        else if (!strcmp(a, "--world")) o->world = v;
         else {
             fprintf(stderr, "walksim: unknown option %s (see --help)\n", a);
             return -EINVAL;
@@ -548,11 +558,19 @@ int main(int argc, char **argv)
     W.robot = robot_table();
     if (load_scenario() != 0) return 2;
     if (W.o.push_file && load_push() != 0) return 2;
+    if (W.o.world) {
+        char msg[512];
+        if (sim_worldfile_load(&W.wf, W.robot, W.o.world, msg, sizeof msg) != 0) {
+            fprintf(stderr, "walksim: %s\n", msg);
+            return 2;
+        }
+    }
     sim_default_config(&W.cfg);
     W.cfg.period_s = 1.0 / W.o.rate_hz;
     W.cfg.substeps = W.o.substeps;
     W.cfg.watchdog_ticks = (uint32_t)ceil(W.o.watchdog_ms * 1e-3 / W.cfg.period_s);
     W.cfg.footsep = !W.o.no_footsep;
+    W.cfg.wf = W.o.world ? &W.wf : NULL;
     if (W.o.snap && snap_times(&W.cfg) != 0) return 2;
     int err = sim_init(&W.sim, &W.cfg, W.robot, &W.scn);
     if (err) {

@@ -66,6 +66,12 @@ int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario
     s->m.pattern_ok = plan_pattern(s) == 0;
 
     sim_world_truth(&s->world, &s->truth);
+    err = sim_pushes_init(&s->push, cfg->wf, &s->gait, s->m.pattern_ok, scn->t_walk_s, wp.substep_s);
+    if (!err) err = sim_sensors_init(&s->sens, cfg->wf, r, cfg->period_s, &s->truth);
+    if (err) {
+        sim_world_destroy(&s->world);
+        return err;
+    }
     sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
     memcpy(s->m.start_pelvis_m, s->truth.pelvis_m, sizeof s->m.start_pelvis_m);
     memcpy(s->m.final_pelvis_m, s->truth.pelvis_m, sizeof s->m.final_pelvis_m);
@@ -286,8 +292,10 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
         sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
         for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
             tau[j] = sim_drive_torque(&s->drive[j], s->q_rad[j], s->qd_rad_s[j]);
+        sim_pushes_substep(&s->push, &s->world, s->tick * s->cfg.substeps + k);
         sim_world_step(&s->world, tau);
     }
+    sim_pushes_end_tick(&s->push);
     s->tick++;
     s->m.ticks = s->tick;
     sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
@@ -299,21 +307,18 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
         sim_frame_t *o = &out[*n];
         memset(o, 0, sizeof *o);
-        if (sim_drive_reply(&s->drive[j], s->q_rad[j], s->qd_rad_s[j], &o->f) == 1) {
+        double q_meas = sim_sensors_encoder(&s->sens, j, s->q_rad[j]);
+        if (sim_drive_reply(&s->drive[j], q_meas, s->qd_rad_s[j], &o->f) == 1) {
             o->bus = s->drive[j].prof->bus;
             (*n)++;
         }
     }
-    /* IMU, every period_ticks (counted from the controller's first tick) */
+    /* IMU, every period_ticks (counted from the controller's first tick; sim_sensor.h) */
     const robot_imu_t *imu = &s->r->imu;
-    uint32_t every = imu->period_ticks ? imu->period_ticks : 1u;
-    if ((s->tick - 1u) % every == 0u) {
-        const sim_truth_t *t = &s->truth;
-        imu_quat_t q = {t->pelvis_quat[0], t->pelvis_quat[1], t->pelvis_quat[2], t->pelvis_quat[3]};
-        double wb[3];
-        for (int i = 0; i < 3; ++i) /* body rate = R^T w_world */
-            wb[i] = t->pelvis_R[i] * t->pelvis_omega_rad_s[0] + t->pelvis_R[3 + i] * t->pelvis_omega_rad_s[1] +
-                    t->pelvis_R[6 + i] * t->pelvis_omega_rad_s[2];
+    sim_imu_sample_t is;
+    if (sim_sensors_imu(&s->sens, s->tick, &s->truth, &is)) {
+        imu_quat_t q = {is.quat[0], is.quat[1], is.quat[2], is.quat[3]};
+        const double *wb = is.rate_rad_s;
         memset(&out[*n], 0, sizeof out[0]);
         if (imu_encode_quat(imu->quat_id, &q, &out[*n].f) == 0) {
             out[*n].bus = imu->quat_bus;
@@ -442,6 +447,7 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
     fprintf(f, "  \"t_walk_s\": %.6f,\n", s->scn.t_walk_s);
     fprintf(f, "  \"t_rest_s\": %.6f,\n", s->scn.t_rest_s);
     fprintf(f, "  \"mass_kg\": %.6f,\n", s->truth.mass_kg);
+    sim_pushes_write_json(&s->push, r, f);
     fprintf(f, "  \"wall_s\": %.6f,\n", wall_s);
     fprintf(f, "  \"realtime_factor\": %.3f,\n", wall_s > 0.0 ? simt / wall_s : -1.0);
     fprintf(f, "  \"ode_wall_s\": %.6f,\n", ode);
@@ -454,7 +460,8 @@ void sim_traj_header(FILE *f)
 {
     fprintf(f, "t_s,pelvis_x,pelvis_y,pelvis_z,pelvis_yaw,tilt,com_x,com_y,com_z,"
                "pat_com_x,pat_com_y,pat_com_z,lfoot_x,lfoot_y,lfoot_z,rfoot_x,rfoot_y,rfoot_z,"
-               "lcontact,rcontact,lfz_N,rfz_N,foot_sep_m,lfoot_yaw,rfoot_yaw\n");
+               "lcontact,rcontact,lfz_N,rfz_N,foot_sep_m,lfoot_yaw,rfoot_yaw,"
+               "push_fx_N,push_fy_N,push_fz_N,push_Ns\n");
 }
 
 void sim_traj_row(const sim_t *s, FILE *f)
@@ -467,11 +474,13 @@ void sim_traj_row(const sim_t *s, FILE *f)
             t->com_m[2]);
     if (hp) fprintf(f, "%.5f,%.5f,%.5f,", pc[0], pc[1], pc[2]);
     else fprintf(f, ",,,");
-    fprintf(f, "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,%.5f,%.5f,%.5f\n", t->sole_m[0][0],
+    fprintf(f, "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,%.5f,%.5f,%.5f,", t->sole_m[0][0],
             t->sole_m[0][1], t->sole_m[0][2], t->sole_m[1][0], t->sole_m[1][1], t->sole_m[1][2],
             t->foot_contact[0] > 0, t->foot_contact[1] > 0, t->foot_force_N[0][2],
             t->foot_force_N[1][2], isfinite(s->foot_sep_m) ? s->foot_sep_m : -1.0,
             t->foot_yaw_rad[0], t->foot_yaw_rad[1]);
+    fprintf(f, "%.3f,%.3f,%.3f,%.3f\n", s->push.tick_force_N[0], s->push.tick_force_N[1],
+            s->push.tick_force_N[2], s->push.tick_impulse_Ns);
 }
 
 static void box_edges(FILE *f, const sim_box_t *b)

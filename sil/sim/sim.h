@@ -55,6 +55,8 @@
 #include "robot.h"
 #include "scenario.h"
 #include "sim_drive.h"
+#include "sim_push.h"
+#include "sim_sensor.h"
 #include "sim_world.h"
 #include "sim_worldfile.h"
 
@@ -134,6 +136,8 @@ typedef struct {
     uint8_t sync_counter;
     uint64_t tick;
     sim_metrics_t m;
+    sim_pushes_t push;                /* the world file's pushes (sim_push.h) */
+    sim_sensors_t sens;               /* encoder and IMU imperfections (sim_sensor.h) */
     sim_box_t snap[SIM_MAX_SNAPSHOTS][SIM_NUM_BODIES + STRIDE_NUM_LEGS];
     double snap_taken_t_s[SIM_MAX_SNAPSHOTS];
     unsigned n_snap_taken;
@@ -143,8 +147,10 @@ typedef struct {
  * world file (the perfect robot). */
 void sim_default_config(sim_config_t *c);
 
-/* Build the world at the scenario's start pose (harness on), the drives, the pattern.
- * -EINVAL bad configuration; the world's or the pattern's error otherwise. */
+/* Build the world at the scenario's start pose (harness on), the drives, the pattern, the
+ * pushes and sensors of cfg->wf. -EINVAL bad configuration (or world file values outside its
+ * contract); -ERANGE a push at a phase the pattern does not have; the world's error otherwise.
+ * Nothing is left allocated on an error. */
 int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario_t *scn);
 void sim_free(sim_t *s);
 
@@ -174,7 +180,8 @@ double sim_time_s(const sim_t *s);
 void sim_summary(const sim_t *s, char *buf, size_t n);
 /* JSON results (stable keys); wall_s and ctrl (may be NULL) from the caller. Returns 0 or -EIO. */
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
-/* Trajectory CSV: header, then one row per call. */
+/* Trajectory CSV: header, then one row per call. The last four columns: the pushes' mean force
+ * over the tick (world frame, N) and the impulse (N s) of the push acting in it (0: none). */
 void sim_traj_header(FILE *f);
 void sim_traj_row(const sim_t *s, FILE *f);
 /* Robot snapshots for gnuplot: one index per instant, each box as its 12 edges, one per line

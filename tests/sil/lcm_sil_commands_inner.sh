@@ -59,7 +59,7 @@ echo "# no steps of its own: the walk is the commands'" >"$out/.none.txt"
 echo "10 3 0 0 0 0 0 0 0" >"$out/.stop.txt"
 
 # simulated time: the first field of the last whole row of walksim's trajectory CSV
-simt() { tail -n 2 "$out/traj.csv" 2>/dev/null | awk -F, 'NF == 25 && $1 ~ /^[0-9.]+$/ { t = $1 } END { print t + 0 }'; }
+simt() { tail -n 2 "$out/traj.csv" 2>/dev/null | awk -F, 'NF == 29 && $1 ~ /^[0-9.]+$/ { t = $1 } END { print t + 0 }'; }
 wait_simt() { # wait_simt T LIMIT_S: until simulated time >= T (0: gave up after LIMIT_S wall seconds)
   local s=$SECONDS
   while awk -v t="$(simt)" -v w="$1" 'BEGIN { exit !(t < w) }'; do

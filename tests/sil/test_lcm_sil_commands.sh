@@ -48,7 +48,7 @@ fi
 
 simval() { sed -nE "s/^  \"$1\": \"?([^\",]*)\"?,?$/\1/p" "$out/sim.json" | head -n 1; }
 # the pelvis at simulated time T (the trajectory row at or just before T): "x y yaw"
-at() { awk -F, -v t="$1" 'NR > 1 && NF == 25 && $1 <= t + 1e-9 { r = $2 " " $3 " " $5 } END { print r }' "$out/traj.csv"; }
+at() { awk -F, -v t="$1" 'NR > 1 && NF == 29 && $1 <= t + 1e-9 { r = $2 " " $3 " " $5 } END { print r }' "$out/traj.csv"; }
 t_fwd=$(awk '$1 == "forward" { print $3 }' "$out/times.txt")
 t_turn=$(awk '$1 == "turn" { print $3 }' "$out/times.txt")
 t_h0=$(tv hostile_begin); t_h1=$(tv hostile_end)
@@ -156,7 +156,7 @@ fi
 # walkctl's own mode log (walksim's walk_end_t_s is that of its own, empty, step file)
 mt() { grep -o "{\"t_s\": [0-9.]*, \"mode\": \"$1\"}" "$out/ctl.json" 2>/dev/null | head -1 | sed -E 's/.*t_s": ([0-9.]+).*/\1/'; }
 we=$(mt stop); dt=$(mt damping)
-rest=$(awk -F, -v a="${we:-1e9}" -v b="${dt:-0}" 'NR > 1 && NF == 25 && $1 >= a && $1 <= b - 0.05 {
+rest=$(awk -F, -v a="${we:-1e9}" -v b="${dt:-0}" 'NR > 1 && NF == 29 && $1 >= a && $1 <= b - 0.05 {
     if (!n++) { x0 = $2; y0 = $3 } d = sqrt(($2 - x0)^2 + ($3 - y0)^2); if (d > dm) dm = d }
   END { if (n) printf "%.4f", dm }' "$out/traj.csv")
 if grep -q 'ended in done' "$out/walkctl.log" && [ -n "$we" ] && [ -n "$dt" ] &&

@@ -50,7 +50,7 @@ else
   fail "sil-push: turn and forward" "turned '$yt' rad (want 0.8 +- 0.0873), forward '$dx' m (want > 0.4)"
 fi
 # the first lift-off (a sole out of contact) after the first command at 3.1 s
-lift=$(awk -F, 'NR > 1 && NF == 25 && $1 > 3.1 && ($19 == 0 || $20 == 0) { print $1; exit }' "$dir/a.csv")
+lift=$(awk -F, 'NR > 1 && NF == 29 && $1 > 3.1 && ($19 == 0 || $20 == 0) { print $1; exit }' "$dir/a.csv")
 if [ -n "$lift" ] && awk -v l="$lift" 'BEGIN { exit !(l >= 3.9 && l <= 5.1) }'; then
   pass "sil-push: the first foot lifted at $lift s, $(awk -v l="$lift" 'BEGIN { printf "%.2f", l - 3.1 }') s after the first command (0.8 s look-ahead + the start's shift)"
 else

@@ -417,7 +417,7 @@ static void json_str(FILE *f, const char *v)
     fputc('"', f);
 }
 
-int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s, const char *more)
+int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
 {
     const sim_metrics_t *m = &s->m;
     const robot_t *r = s->r;
@@ -491,8 +491,7 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s, 
     fprintf(f, "  \"wall_s\": %.6f,\n", wall_s);
     fprintf(f, "  \"realtime_factor\": %.3f,\n", wall_s > 0.0 ? simt / wall_s : -1.0);
     fprintf(f, "  \"ode_wall_s\": %.6f,\n", ode);
-    fprintf(f, "  \"ode_share\": %.4f%s\n", wall_s > 0.0 ? ode / wall_s : -1.0, more ? "," : "");
-    if (more) fprintf(f, "%s\n", more);
+    fprintf(f, "  \"ode_share\": %.4f\n", wall_s > 0.0 ? ode / wall_s : -1.0);
     fprintf(f, "}\n");
     return ferror(f) ? -EIO : 0;
 }

@@ -184,10 +184,8 @@ double sim_time_s(const sim_t *s);
 
 /* Outputs. The summary is one line without a newline. */
 void sim_summary(const sim_t *s, char *buf, size_t n);
-/* JSON results (stable keys; tilt_limit_rad is the robot table's); wall_s from the caller, and
- * `more` (may be NULL): further members written last, `  "key": value` lines joined by ",\n"
- * without a trailing comma (walksim --inproc: the controller's end). Returns 0 or -EIO. */
-int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s, const char *more);
+/* JSON results (stable keys); wall_s and ctrl (may be NULL) from the caller. Returns 0 or -EIO. */
+int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
 /* Trajectory CSV: header, then one row per call. The last four columns: the pushes' mean force
  * over the tick (world frame, N) and the impulse (N s) of the push acting in it (0: none). */
 void sim_traj_header(FILE *f);

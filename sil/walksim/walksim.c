@@ -18,9 +18,7 @@
  * (default 10 s wall; before the first frame --start-s, default 120 s), or at --max-s of
  * simulated time.
  *
- * Outputs: a one-line summary on stdout; --results FILE.json (sim.h lists the keys; --inproc
- * adds the controller's end: ctrl_mode, ctrl_fault ("none" or the fault that latched damping),
- * ctrl_fault_t_s (-1: none), ctrl_fault_joint, ctrl_fault_bus, ctrl_fault_value);
+ * Outputs: a one-line summary on stdout; --results FILE.json (sim.h lists the keys);
  * --traj FILE.csv every --traj-every ticks (default 10); --snap FILE robot snapshots for
  * gnuplot at --snap-times T1,T2,... (default: 8 instants over the walk); --lcm URL publishes
  * the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every --lcm-every ticks.
@@ -621,18 +619,8 @@ int main(int argc, char **argv)
                 wall > 0 ? 100.0 * W.sim.world.ode_wall_s / wall : 0.0, (unsigned long long)W.io.tx_failed,
                 (unsigned long long)W.io.rx_failed);
     if (W.o.results) {
-        /* in process, the controller's end too: its last mode and the fault that latched
-         * damping, if any (over CAN walkctl --results has them) */
-        char more[320];
-        const ctrl_t *c = &W.ctrl;
-        snprintf(more, sizeof more,
-                 "  \"ctrl_mode\": \"%s\",\n  \"ctrl_fault\": \"%s\",\n  \"ctrl_fault_t_s\": %.6f,\n"
-                 "  \"ctrl_fault_joint\": %d,\n  \"ctrl_fault_bus\": %d,\n  \"ctrl_fault_value\": %.6f",
-                 ctrl_mode_name(c->mode), ctrl_fault_name(c->fault), c->fault == CTRL_FAULT_NONE ? -1.0 : c->fault_t_s,
-                 c->fault_joint, c->fault_bus, c->fault == CTRL_FAULT_NONE ? 0.0 : c->fault_value);
         FILE *f = fopen(W.o.results, "w");
-        if (!f || sim_write_results(&W.sim, f, W.o.inproc ? "inproc" : W.o.realtime ? "realtime" : "lockstep", wall,
-                                    W.o.inproc ? more : NULL) != 0) {
+        if (!f || sim_write_results(&W.sim, f, W.o.inproc ? "inproc" : W.o.realtime ? "realtime" : "lockstep", wall) != 0) {
             fprintf(stderr, "walksim: cannot write %s\n", W.o.results);
             rc = 1;
         }

@@ -88,8 +88,8 @@ if [ "$smoke" = 1 ]; then
   # one known to survive, one push no robot of 56 kg could take, one imperfection level,
   # one gait, one standing push: every part of the pipeline, a few seconds each
   line "gait-walk6" gait - "$walk6" 1 "gait=walk6,param=default,value=0"
-  line "push-walk-ss50-d090-j500" push-walk "push step=3 phase=ss at=0.5 impulse=500 dir=90" "$walk6" 1 \
-    "mode=walk,phase=ss50,dir=90,impulse=500"
+  line "push-walk-ss50-d090-j150" push-walk "push step=3 phase=ss at=0.5 impulse=150 dir=90" "$walk6" 1 \
+    "mode=walk,phase=ss50,dir=90,impulse=150"
   line "push-stand-d000-j005" push-stand "push t=4.5 impulse=5 dir=0" stand 1 "mode=stand,phase=stand,dir=0,impulse=5"
   line "sensor-encoder-noise-l1-s1" sensor "encoder noise=0.0005" "$walk6" 1 \
     "category=sensor,kind=encoder-noise,level=1,value=0.0005"

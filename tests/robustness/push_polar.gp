@@ -5,11 +5,16 @@
 # degrees, the first again at 360, '?' where a phase has no trial.
 if (!exists("dat")) dat = 'build/robustness/push_polar.dat'
 if (!exists("out")) out = 'build/robustness/push_polar.png'
-set terminal pngcairo size 900,900 font ",11"
+set terminal pngcairo size 900,900 font ",11" noenhanced
 set output out
 set datafile missing '?'
 stats dat using 2 nooutput
 ncol = STATS_columns
+rmax = 0
+do for [c=2:ncol] {
+  stats dat using c nooutput
+  if (STATS_max > rmax) { rmax = STATS_max }
+}
 set polar
 set angles degrees
 set theta top ccw
@@ -22,5 +27,5 @@ set rtics axis scale 0.5
 set ttics 0, 45 format "%g°"
 set key outside right top title "phase"
 set title "largest impulse survived (N s over 0.1 s, torso), by push direction\n0° forward, 90° left of the pelvis heading; walking: 3rd step of 6"
-set rrange [0:*]
+set rrange [0:(rmax > 0 ? 1.1 * rmax : 1)]
 plot for [c=2:ncol] dat using 1:c with linespoints lw 2 pt 7 ps 1.2 title columnhead(c)

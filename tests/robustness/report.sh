@@ -154,9 +154,10 @@ END {
   }
 
   # ---- model error, terrain, scenarios and gaits -----------------------------------------
-  print ""
-  printf "%-30s %-22s %9s %8s %8s %9s %8s\n", "trial", "outcome", "closure", "yaw", "COM rms", "COM max", "tilt"
-  printf "%-30s %-22s %9s %8s %8s %9s %8s\n", "", "", "m", "deg", "mm", "mm", "deg"
+  nsc = 0; for (i = 1; i <= n; i++) if (grp[i] == "model" || grp[i] == "terrain" || grp[i] == "gait") nsc++
+  if (nsc > 0) print ""
+  if (nsc > 0) printf "%-30s %-22s %9s %8s %8s %9s %8s\n", "trial", "outcome", "closure", "yaw", "COM rms", "COM max", "tilt"
+  if (nsc > 0) printf "%-30s %-22s %9s %8s %8s %9s %8s\n", "", "", "m", "deg", "mm", "mm", "deg"
   printf "" > (out "/scenarios.dat")
   for (i = 1; i <= n; i++) {
     if (grp[i] != "model" && grp[i] != "terrain" && grp[i] != "gait") continue

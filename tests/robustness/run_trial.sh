@@ -50,7 +50,7 @@ wall=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')
 res=$tmp/r.json
 [ -s "$res" ] || res=/dev/null
 awk -v rc="$rc" -v id="$id" -v group="$group" -v wall="$wall" -v params="$params" \
-    -v msg="$(grep -v '^walksim: --push' "$tmp/err" | head -n 1 | tr '\t' ' ')" '
+    -v msg="$(grep -v '^walksim: --push' "$tmp/err" | head -n 1 | sed "s|$tmp/||g" | tr '\t' ' ')" '
   /^  "[a-z_0-9]+": / {
     k = $1; gsub(/[":]/, "", k)
     v = $0; sub(/^  "[a-z_0-9]+": /, "", v); sub(/,$/, "", v); gsub(/"/, "", v)

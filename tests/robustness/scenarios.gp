@@ -4,7 +4,7 @@
 # dat (report.sh): a row per trial: "name" closure_m com_rms_mm survived(0/1), NaN if unknown.
 if (!exists("dat")) dat = 'build/robustness/scenarios.dat'
 if (!exists("out")) out = 'build/robustness/scenarios.png'
-set terminal pngcairo size 1400,900 font ",11"
+set terminal pngcairo size 1400,900 font ",11" noenhanced
 set output out
 set multiplot layout 2,1 title "the default scenarios and the gait envelope (blue survived, red not)"
 set style fill solid 0.8 border -1

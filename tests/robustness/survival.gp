@@ -5,7 +5,7 @@
 # "level KIND1 KIND2 ...", a row per level 0..4, rates 0..1, '?' where a level has no trial.
 if (!exists("dir")) dir = 'build/robustness'
 if (!exists("out")) out = dir.'/survival.png'
-set terminal pngcairo size 1500,520 font ",11"
+set terminal pngcairo size 1500,520 font ",11" noenhanced
 set output out
 set datafile missing '?'
 set multiplot layout 1,3 title "survival rate per imperfection level (walk6: 6 steps of 0.15 m)"

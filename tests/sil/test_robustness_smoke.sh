@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# tests/sil/test_robustness_smoke.sh — the robustness benchmark (make robustness) on a handful
+# of trials, so that the benchmark itself cannot rot: generator, GNU parallel, the one-trial
+# runner, its classification, the report (table, JSON, PNGs).
+#  1. the pipeline (tests/robustness/robustness.sh --smoke) runs its 4 trials and writes the
+#     table, robustness.json with every trial, and three PNGs;
+#  2. the undisturbed 6-step walk survives, and so does a 5 N s push on the standing robot
+#     (0.09 m/s for 56 kg: well inside what the ankles hold);
+#  3. a 150 N s sideways push in mid single support (2.7 m/s for 56 kg) is a fall, with its
+#     reasons: a body other than the feet on the ground and the controller's tilt fault;
+#  4. the runner does not guess: a world file walksim refuses is an error naming the line, and
+#     results without the body-touch key are an error naming the key (a stand-in walksim).
+set -u
+cd "$(dirname "$0")/../.." || exit 1
+B=${BUILDDIR:-build}
+W=$B/walksim
+pass() { echo "PASS: $*"; }
+fail() { echo "FAIL: $1: $2"; }
+[ -x "$W" ] || { fail "robustness-smoke" "$W is not built"; exit 0; }
+command -v parallel >/dev/null || { fail "robustness-smoke" "GNU parallel is not installed (make deps)"; exit 0; }
+dir=$(mktemp -d /tmp/stride-robust-smoke.XXXXXX)
+trap 'rm -rf "$dir"' EXIT
+
+# 1. the pipeline
+tests/robustness/robustness.sh --smoke --walksim "$W" --out "$dir/out" >"$dir/table.txt" 2>"$dir/err"
+rc=$?
+n=$(awk -F'\t' 'NF >= 15' "$dir/out/results.tsv" 2>/dev/null | wc -l)
+njson=$(grep -c '^    {"id": ' "$dir/out/robustness.json" 2>/dev/null)
+pngs=0
+for p in push_polar survival scenarios; do
+  head -c 8 "$dir/out/$p.png" 2>/dev/null | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a' && pngs=$((pngs + 1))
+done
+if [ $rc -eq 0 ] && [ "$n" -eq 4 ] && [ "${njson:-0}" -eq 4 ] && [ $pngs -eq 3 ] &&
+   grep -q '^robustness: 4 trials, [0-9]* survived' "$dir/table.txt" && grep -q '^largest impulse survived' "$dir/table.txt"; then
+  pass "robustness-smoke: 4 trials through GNU parallel, table, JSON (4 trials), 3 PNGs ($(grep -o '4 trials in [0-9]* s wall' "$dir/table.txt"))"
+else
+  fail "robustness-smoke: pipeline" "exit $rc, $n result lines, ${njson:-0} JSON trials, $pngs PNGs (want 0, 4, 4, 3); $(tail -n 2 "$dir/err" | tr '\n' ' ')"
+fi
+
+# the outcome and reasons of trial ID
+outcome() { awk -F'\t' -v id="$1" '$1 == id { print $3 }' "$dir/out/results.tsv" 2>/dev/null; }
+reasons() { awk -F'\t' -v id="$1" '$1 == id { print $4 }' "$dir/out/results.tsv" 2>/dev/null; }
+
+# 2. known survivors
+for id in gait-walk6 push-stand-d000-j005; do
+  o=$(outcome "$id")
+  if [ "$o" = survived ]; then
+    pass "robustness-smoke: $id survived (tilt $(awk -F'\t' -v id="$id" '$1 == id { printf "%.1f deg", $9 * 57.2958 }' "$dir/out/results.tsv"))"
+  else
+    fail "robustness-smoke: $id" "outcome '${o:-none}' ($(reasons "$id")), want survived"
+  fi
+done
+
+# 3. a push no 56 kg robot takes
+id=push-walk-ss50-d090-j150
+o=$(outcome "$id") r=$(reasons "$id")
+case "$o,$r" in
+  touch:*,*fault:tilt*) pass "robustness-smoke: $id is a fall: $r" ;;
+  *) fail "robustness-smoke: $id" "outcome '${o:-none}', reasons '${r:-none}', want touch:BODY first and fault:tilt among them" ;;
+esac
+
+# 4. refusals and missing keys are errors, never survived
+line=$(printf 'bad-world\tpush-walk\tpush t=1 impulse=500\tstand\t1\tmode=stand')
+r=$(tests/robustness/run_trial.sh "$W" - "$line" | cut -f3)
+case "$r" in
+  error:refused:*world.txt:2:*) pass "robustness-smoke: a world file walksim refuses is an error naming its line ($r)" ;;
+  *) fail "robustness-smoke: refused world file" "outcome '${r:-none}', want error:refused:...world.txt:2:..." ;;
+esac
+cat >"$dir/fakesim" <<'EOF'
+#!/usr/bin/env bash
+# a stand-in walksim: results with everything but the body-touch keys
+while [ $# -gt 0 ]; do [ "$1" = --results ] && out=$2; shift; done
+printf '{\n  "tilt_max_rad": 0.01,\n  "tilt_limit_rad": 0.35,\n  "ctrl_fault": "none",\n  "walk_end_t_s": 7.5,\n  "damping_t_s": 8.5,\n  "t_rest_s": 1.0,\n  "all_exited": 1,\n  "period_s": 0.001\n}\n' >"$out"
+EOF
+chmod +x "$dir/fakesim"
+line=$(printf 'no-touch-key\tgait\t-\tstand\t1\tgait=stand')
+r=$(tests/robustness/run_trial.sh "$dir/fakesim" - "$line" | cut -f3)
+if [ "$r" = "error:results-lack:body_touch_ticks/first_touch_body" ]; then
+  pass "robustness-smoke: results without the body-touch keys are an error naming them ($r)"
+else
+  fail "robustness-smoke: missing keys" "outcome '${r:-none}', want error:results-lack:body_touch_ticks/first_touch_body"
+fi

@@ -52,6 +52,13 @@ int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario
     s->scn = *scn;
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
         int err = sim_drive_init(&s->drive[j], r, j, cfg->watchdog_ticks);
+        if (!err && cfg->wf)
+            err = sim_drive_set_err(&s->drive[j], &cfg->wf->drive[j], cfg->period_s / (double)cfg->substeps,
+                                    cfg->period_s);
+        if (err) return err;
+    }
+    {
+        int err = sim_canfault_init(&s->canf, cfg->wf, r, cfg->period_s);
         if (err) return err;
     }
     sim_world_params_t wp;
@@ -118,7 +125,7 @@ static int deliver(sim_t *s, unsigned j, const hal_can_frame_t *f)
     s->got_mask |= 1u << j;
     if (d->motor_mode) s->entered[j] = 1;
     /* a damping command: kp 0 and kd > 0 (the controller's end of run, or a fault) */
-    if (d->last_kind == (int)SERVO_MSG_CMD && d->cmd.kp_Nm_per_rad < 1e-9 && d->cmd.kd_Nms_per_rad > 1e-9 &&
+    if (d->last_kind == (int)SERVO_MSG_CMD && d->rx_cmd.kp_Nm_per_rad < 1e-9 && d->rx_cmd.kd_Nms_per_rad > 1e-9 &&
         s->m.damping_t_s < 0.0)
         s->m.damping_t_s = sim_time_s(s);
     return 0;
@@ -159,7 +166,7 @@ int sim_ready(const sim_t *s)
 int sim_all_exited(const sim_t *s)
 {
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
-        if (!s->entered[j] || s->drive[j].motor_mode) return 0;
+        if (!s->entered[j] || (s->drive[j].motor_mode && !sim_drive_silent(&s->drive[j]))) return 0;
     return 1;
 }
 
@@ -282,6 +289,7 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
         }
     }
     double tau[STRIDE_NUM_JOINTS];
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) sim_drive_begin_tick(&s->drive[j]);
     for (unsigned k = 0; k < s->cfg.substeps; ++k) {
         sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
         for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
@@ -342,6 +350,11 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
         sim_sync_frame(s, &out[*n]);
         (*n)++;
     }
+    if (s->canf.on) { /* the controller's lane of the CAN faults */
+        sim_frame_t made[SIM_MAX_OUT];
+        memcpy(made, out, sizeof made[0] * *n);
+        *n = sim_canfault_pass(&s->canf, SIM_CF_TO_CTRL, s->tick - 1u, made, *n, out, SIM_MAX_OUT);
+    }
     s->m.watchdog_trips = s->m.tau_saturated = s->m.rx_off = 0;
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
         s->m.watchdog_trips += s->drive[j].st.watchdog_trips;
@@ -382,14 +395,66 @@ void sim_summary(const sim_t *s, char *buf, size_t n)
              (unsigned long long)m->lockstep_misses, (unsigned long long)m->nan_ticks);
 }
 
+/* "drive_faults" and "can_faults": what the world file's imperfections did, per joint / bus. */
+static void write_fault_counts(const sim_t *s, FILE *f)
+{
+    fprintf(f, "  \"drive_faults\": [");
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        const sim_drive_stats_t *st = &s->drive[j].st;
+        fprintf(f, "%s{\"joint\": %u, \"silent\": %d, \"rx_silent\": %llu, \"cmds_delayed\": %llu, "
+                "\"replies_late\": %llu, \"replies_lost\": %llu, \"gap_substeps\": %llu}",
+                j ? ", " : "", j, sim_drive_silent(&s->drive[j]), (unsigned long long)st->rx_silent,
+                (unsigned long long)st->cmds_delayed, (unsigned long long)st->replies_late,
+                (unsigned long long)st->replies_lost, (unsigned long long)st->gap_substeps);
+    }
+    fprintf(f, "],\n  \"can_faults\": [");
+    sim_cf_counts_t tot;
+    uint64_t tot_corrupted_to_ctrl = 0;
+    memset(&tot, 0, sizeof tot);
+    for (unsigned b = 0; b < STRIDE_MAX_BUSES; ++b) {
+        sim_cf_counts_t c;
+        sim_canfault_counts(&s->canf, b, &c);
+        const sim_cf_counts_t *tc = &s->canf.lane[SIM_CF_TO_CTRL][b].c;
+        fprintf(f, "%s{\"bus\": %u, \"dropped\": %llu, \"delayed\": %llu, \"reordered\": %llu, "
+                "\"corrupted\": %llu, \"corrupted_to_ctrl\": %llu, \"error_frames\": %llu, "
+                "\"busoff_ticks\": %llu, \"busoff_lost\": %llu, \"ring_full\": %llu}",
+                b ? ", " : "", b, (unsigned long long)c.dropped, (unsigned long long)c.delayed,
+                (unsigned long long)c.reordered, (unsigned long long)c.corrupted,
+                (unsigned long long)tc->corrupted, (unsigned long long)c.error_frames,
+                (unsigned long long)c.busoff_ticks, (unsigned long long)c.busoff_lost,
+                (unsigned long long)c.ring_full);
+        tot.dropped += c.dropped;
+        tot.delayed += c.delayed;
+        tot.reordered += c.reordered;
+        tot.corrupted += c.corrupted;
+        tot.error_frames += c.error_frames;
+        tot.busoff_ticks += c.busoff_ticks;
+        tot_corrupted_to_ctrl += tc->corrupted;
+    }
+    fprintf(f, "],\n");
+    fprintf(f, "  \"can_dropped\": %llu,\n  \"can_delayed\": %llu,\n  \"can_reordered\": %llu,\n"
+               "  \"can_corrupted\": %llu,\n  \"can_corrupted_to_ctrl\": %llu,\n  \"can_error_frames\": %llu,\n"
+               "  \"can_busoff_ticks\": %llu,\n",
+            (unsigned long long)tot.dropped, (unsigned long long)tot.delayed, (unsigned long long)tot.reordered,
+            (unsigned long long)tot.corrupted, (unsigned long long)tot_corrupted_to_ctrl,
+            (unsigned long long)tot.error_frames, (unsigned long long)tot.busoff_ticks);
+}
+
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
+{
+    fprintf(f, "{\n");
+    int err = sim_write_results_keys(s, f, mode, wall_s);
+    fprintf(f, "\n}\n");
+    return err || ferror(f) ? -EIO : 0;
+}
+
+int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wall_s)
 {
     const sim_metrics_t *m = &s->m;
     const robot_t *r = s->r;
     double simt = sim_time_s(s);
     double ode = s->world.ode_wall_s;
     int fell = m->pelvis_z_min_m < 0.8 * r->stand_pelvis_z_m || m->tilt_max_rad > 15.0 * SIM_PI / 180.0;
-    fprintf(f, "{\n");
     fprintf(f, "  \"scenario\": \"%s\",\n", s->scn.name);
     fprintf(f, "  \"mode\": \"%s\",\n", mode);
     fprintf(f, "  \"period_s\": %.6f,\n", s->cfg.period_s);
@@ -445,8 +510,8 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
     fprintf(f, "  \"wall_s\": %.6f,\n", wall_s);
     fprintf(f, "  \"realtime_factor\": %.3f,\n", wall_s > 0.0 ? simt / wall_s : -1.0);
     fprintf(f, "  \"ode_wall_s\": %.6f,\n", ode);
-    fprintf(f, "  \"ode_share\": %.4f\n", wall_s > 0.0 ? ode / wall_s : -1.0);
-    fprintf(f, "}\n");
+    write_fault_counts(s, f);
+    fprintf(f, "  \"ode_share\": %.4f", wall_s > 0.0 ? ode / wall_s : -1.0);
     return ferror(f) ? -EIO : 0;
 }
 

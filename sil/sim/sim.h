@@ -42,6 +42,12 @@
  *   min pelvis height, max tilt, min foot separation, foot collisions (separation <= 0),
  *   NaN ticks (any non-finite state), contact force mean in double support at rest.
  *
+ * Imperfections (cfg.wf): each drive gets its `drive` line (sim_drive.h: its torque pipeline,
+ * command delay, silence and late replies); the frames a step produces pass the controller's
+ * lane of the CAN faults (sim_canfault.h) before they are returned. A silent drive counts as
+ * out of motor mode for sim_all_exited (it has no power). The results carry "drive_faults"
+ * and "can_faults" (counts of what was injected) whether or not anything is on.
+ *
  * Not RT code (ODE allocates); no allocation of ours after sim_init.
  */
 #ifndef STRIDE_SIM_H
@@ -54,19 +60,15 @@
 #include "hal_can.h"
 #include "robot.h"
 #include "scenario.h"
+#include "sim_canfault.h"
 #include "sim_drive.h"
 #include "sim_world.h"
 #include "sim_worldfile.h"
 
 #define SIM_SYNC_ID 0x080u
-#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u)
+#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u + 2u * STRIDE_MAX_BUSES) /* + error frames */
 #define SIM_MAX_SNAPSHOTS 16u
 #define SIM_MAX_EARLY 4u /* frames a drive may hold for later ticks */
-
-typedef struct {
-    uint8_t bus;
-    hal_can_frame_t f;
-} sim_frame_t;
 
 typedef struct {
     double period_s;          /* controller tick, > 0 (1 ms) */
@@ -137,6 +139,7 @@ typedef struct {
     sim_box_t snap[SIM_MAX_SNAPSHOTS][SIM_NUM_BODIES + STRIDE_NUM_LEGS];
     double snap_taken_t_s[SIM_MAX_SNAPSHOTS];
     unsigned n_snap_taken;
+    sim_canfault_t canf;              /* the world file's CAN faults (sim_canfault.h) */
 } sim_t;
 
 /* Defaults: 1 ms, 2 substeps, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
@@ -172,8 +175,11 @@ double sim_time_s(const sim_t *s);
 
 /* Outputs. The summary is one line without a newline. */
 void sim_summary(const sim_t *s, char *buf, size_t n);
-/* JSON results (stable keys); wall_s and ctrl (may be NULL) from the caller. Returns 0 or -EIO. */
+/* JSON results (stable keys); wall_s from the caller. Returns 0 or -EIO. */
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
+/* The same keys without the braces and without a newline after the last, for a caller that
+ * adds keys of its own (sim_io.h). Returns 0 or -EIO. */
+int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wall_s);
 /* Trajectory CSV: header, then one row per call. */
 void sim_traj_header(FILE *f);
 void sim_traj_row(const sim_t *s, FILE *f);

@@ -5,6 +5,8 @@
 #include <math.h>
 #include <string.h>
 
+#define TWO_PI 6.283185307179586
+
 int sim_drive_init(sim_drive_t *d, const robot_t *r, unsigned joint, uint32_t watchdog_ticks)
 {
     if (!d || !r || joint >= STRIDE_NUM_JOINTS || watchdog_ticks == 0) return -EINVAL;
@@ -14,7 +16,79 @@ int sim_drive_init(sim_drive_t *d, const robot_t *r, unsigned joint, uint32_t wa
     d->joint = joint;
     d->watchdog_ticks = watchdog_ticks;
     d->last_kind = -1;
+    d->imp.e.silent_t_s = -1.0;
+    d->imp.silent_tick = UINT64_MAX;
     return 0;
+}
+
+static int in_range(double v, double lo, double hi)
+{
+    return isfinite(v) && v >= lo && v <= hi;
+}
+
+int sim_drive_set_err(sim_drive_t *d, const sim_drive_err_t *e, double substep_s, double period_s)
+{
+    if (!d || !isfinite(substep_s) || !(substep_s > 0.0) || !isfinite(period_s) || !(period_s > 0.0))
+        return -EINVAL;
+    sim_drive_imp_t *m = &d->imp;
+    if (!e) {
+        memset(m, 0, sizeof *m);
+        m->e.silent_t_s = -1.0;
+        m->silent_tick = UINT64_MAX;
+        return 0;
+    }
+    /* bandwidth: 0 (off) or 1..5000 Hz */
+    int bw_ok = in_range(e->bandwidth_hz, 0.0, 5000.0) && !(e->bandwidth_hz > 0.0 && e->bandwidth_hz < 1.0);
+    if (!bw_ok || e->delay_ticks > SIM_DRIVE_MAX_DELAY || e->late_ticks > SIM_DRIVE_MAX_DELAY ||
+        !in_range(e->viscous_Nms, 0.0, 10.0) || !in_range(e->coulomb_Nm, 0.0, 20.0) ||
+        !in_range(e->backlash_rad, 0.0, 0.05) || !in_range(e->ripple, 0.0, 0.5) || !isfinite(e->silent_t_s))
+        return -EINVAL;
+    memset(m, 0, sizeof *m);
+    m->e = *e;
+    m->h_s = substep_s;
+    m->lag_a = e->bandwidth_hz > 0.0 ? 1.0 - exp(-TWO_PI * e->bandwidth_hz * substep_s) : 0.0;
+    m->silent_tick = UINT64_MAX;
+    if (!(e->silent_t_s < 0.0)) {
+        double k = ceil(e->silent_t_s / period_s - 1e-9);
+        m->silent_tick = k > 0.0 ? (uint64_t)k : 0u;
+    }
+    m->on = e->bandwidth_hz > 0.0 || e->delay_ticks > 0u || e->late_ticks > 0u || e->viscous_Nms > 0.0 ||
+            e->coulomb_Nm > 0.0 || e->backlash_rad > 0.0 || e->ripple > 0.0 || !(e->silent_t_s < 0.0);
+    return 0;
+}
+
+int sim_drive_silent(const sim_drive_t *d)
+{
+    return d->tick >= d->imp.silent_tick;
+}
+
+/* The angle and speed the drive measures (its encoder is on the motor). */
+static void sensed(const sim_drive_t *d, double q_rad, double qd_rad_s, double *th, double *w)
+{
+    const sim_drive_imp_t *m = &d->imp;
+    if (!(m->e.backlash_rad > 0.0) || !m->bl_started) {
+        *th = q_rad;
+        *w = qd_rad_s;
+    } else if (m->contact != 0) {
+        *th = q_rad + 0.5 * m->e.backlash_rad * (double)m->contact;
+        *w = qd_rad_s;
+    } else {
+        *th = m->theta_m_rad;
+        *w = m->w_m_rad_s;
+    }
+}
+
+static void clear_delay(sim_drive_imp_t *m)
+{
+    memset(m->dcmd_has, 0, sizeof m->dcmd_has);
+}
+
+static void apply_cmd(sim_drive_t *d, const servo_cmd_t *c)
+{
+    d->cmd = *c;
+    d->have_cmd = 1;
+    d->ticks_since_cmd = 0;
+    d->tripped = 0;
 }
 
 int sim_drive_rx(sim_drive_t *d, const hal_can_frame_t *f, double q_rad)
@@ -22,6 +96,10 @@ int sim_drive_rx(sim_drive_t *d, const hal_can_frame_t *f, double q_rad)
     servo_drive_msg_t m;
     if (f->id != d->prof->cmd_id || (f->flags & (HAL_CAN_FLAG_EXT | HAL_CAN_FLAG_ERR)) != 0)
         return -ENOENT;
+    if (sim_drive_silent(d)) {
+        d->st.rx_silent++;
+        return 0;
+    }
     int err = servo_drive_decode(d->prof, f, &m);
     if (err) {
         d->st.rx_bad++;
@@ -31,15 +109,21 @@ int sim_drive_rx(sim_drive_t *d, const hal_can_frame_t *f, double q_rad)
     case SERVO_MSG_ENTER:
         d->motor_mode = 1;
         d->have_cmd = 0;
+        clear_delay(&d->imp);
         d->st.rx_special++;
         break;
     case SERVO_MSG_EXIT:
         d->motor_mode = 0;
         d->have_cmd = 0;
+        clear_delay(&d->imp);
         d->st.rx_special++;
         break;
     case SERVO_MSG_ZERO:
-        if (isfinite(q_rad)) d->zero_rad = q_rad;
+        if (isfinite(q_rad)) {
+            double th = q_rad, w = 0.0;
+            sensed(d, q_rad, 0.0, &th, &w);
+            d->zero_rad = th;
+        }
         d->st.rx_special++;
         break;
     case SERVO_MSG_CMD:
@@ -52,10 +136,14 @@ int sim_drive_rx(sim_drive_t *d, const hal_can_frame_t *f, double q_rad)
             d->st.rx_off++;
             break;
         }
-        d->cmd = m.cmd;
-        d->have_cmd = 1;
-        d->ticks_since_cmd = 0;
-        d->tripped = 0;
+        d->rx_cmd = m.cmd;
+        if (d->imp.e.delay_ticks == 0u) {
+            apply_cmd(d, &m.cmd);
+        } else {
+            unsigned slot = (unsigned)(d->tick % SIM_DRIVE_RING);
+            d->imp.dcmd[slot] = m.cmd;
+            d->imp.dcmd_has[slot] = 1u;
+        }
         d->st.rx_cmd++;
         break;
     }
@@ -64,13 +152,61 @@ int sim_drive_rx(sim_drive_t *d, const hal_can_frame_t *f, double q_rad)
     return 0;
 }
 
+void sim_drive_begin_tick(sim_drive_t *d)
+{
+    sim_drive_imp_t *m = &d->imp;
+    if (m->e.delay_ticks == 0u || d->tick < m->e.delay_ticks) return;
+    unsigned slot = (unsigned)((d->tick - m->e.delay_ticks) % SIM_DRIVE_RING);
+    if (!m->dcmd_has[slot]) return;
+    m->dcmd_has[slot] = 0u;
+    if (d->motor_mode) {
+        apply_cmd(d, &m->dcmd[slot]);
+        d->st.cmds_delayed++;
+    }
+}
+
+/* Backlash: the torque tau the motor produces reaches the joint, or not (see sim_drive.h). */
+static double through_gap(sim_drive_t *d, double tau, double q_rad, double qd_rad_s)
+{
+    sim_drive_imp_t *m = &d->imp;
+    const double half = 0.5 * m->e.backlash_rad;
+    if (m->contact != 0 && tau * (double)m->contact >= 0.0) return tau; /* pushing its flank */
+    if (m->contact != 0) { /* pulled off its flank: into the gap */
+        m->theta_m_rad = q_rad + half * (double)m->contact;
+        m->w_m_rad_s = qd_rad_s;
+        m->contact = 0;
+    }
+    m->w_m_rad_s += tau / SIM_DRIVE_MOTOR_INERTIA_KGM2 * m->h_s;
+    m->theta_m_rad += m->w_m_rad_s * m->h_s;
+    d->st.gap_substeps++;
+    return 0.0;
+}
+
 double sim_drive_torque(sim_drive_t *d, double q_rad, double qd_rad_s)
 {
+    sim_drive_imp_t *m = &d->imp;
+    double th = q_rad, w = qd_rad_s;
+    if (m->e.backlash_rad > 0.0) {
+        const double half = 0.5 * m->e.backlash_rad;
+        if (!m->bl_started) {
+            m->theta_m_rad = q_rad;
+            m->w_m_rad_s = qd_rad_s;
+            m->contact = 0;
+            m->bl_started = 1;
+        } else if (m->contact == 0) { /* the gap closed by the joint's motion: a plastic impact */
+            double delta = m->theta_m_rad - q_rad;
+            if (delta >= half || delta <= -half) {
+                m->contact = delta > 0.0 ? 1 : -1;
+                m->w_m_rad_s = qd_rad_s;
+            }
+        }
+        sensed(d, q_rad, qd_rad_s, &th, &w);
+    }
     double tau = 0.0;
-    if (d->motor_mode && d->have_cmd && !d->tripped) {
+    if (d->motor_mode && d->have_cmd && !d->tripped && !sim_drive_silent(d)) {
         const servo_cmd_t *c = &d->cmd;
-        double q = q_rad - d->zero_rad;
-        tau = c->kp_Nm_per_rad * (c->p_rad - q) + c->kd_Nms_per_rad * (c->v_rad_s - qd_rad_s) + c->t_Nm;
+        double q = th - d->zero_rad;
+        tau = c->kp_Nm_per_rad * (c->p_rad - q) + c->kd_Nms_per_rad * (c->v_rad_s - w) + c->t_Nm;
         if (!isfinite(tau)) tau = 0.0;
         if (tau > d->prof->t_max_Nm) {
             tau = d->prof->t_max_Nm;
@@ -80,12 +216,29 @@ double sim_drive_torque(sim_drive_t *d, double q_rad, double qd_rad_s)
             d->st.tau_saturated++;
         }
     }
+    if (!m->on) {
+        d->tau_Nm = tau;
+        d->tau_joint_Nm = tau;
+        return tau;
+    }
+    if (m->lag_a > 0.0) {
+        m->tau_m_Nm += m->lag_a * (tau - m->tau_m_Nm);
+        tau = m->tau_m_Nm;
+    }
     d->tau_Nm = tau;
+    if (m->e.ripple > 0.0) tau *= 1.0 + m->e.ripple * sin(SIM_DRIVE_RIPPLE_PER_RAD * th);
+    if (m->e.backlash_rad > 0.0) tau = through_gap(d, tau, q_rad, qd_rad_s);
+    if (m->e.viscous_Nms > 0.0) tau -= m->e.viscous_Nms * qd_rad_s;
+    if (m->e.coulomb_Nm > 0.0) tau -= m->e.coulomb_Nm * tanh(qd_rad_s / SIM_DRIVE_COULOMB_V_RAD_S);
+    d->tau_joint_Nm = tau;
     return tau;
 }
 
 void sim_drive_end_tick(sim_drive_t *d)
 {
+    d->tick++;
+    if (d->imp.e.delay_ticks > 0u) /* this slot is the next tick's: a command never applied */
+        d->imp.dcmd_has[d->tick % SIM_DRIVE_RING] = 0u;
     if (!d->motor_mode || !d->have_cmd) return;
     if (d->ticks_since_cmd < UINT32_MAX) d->ticks_since_cmd++;
     if (!d->tripped && d->ticks_since_cmd >= d->watchdog_ticks) {
@@ -96,15 +249,46 @@ void sim_drive_end_tick(sim_drive_t *d)
 
 int sim_drive_reply(sim_drive_t *d, double q_rad, double qd_rad_s, hal_can_frame_t *f)
 {
-    if (d->rx_this_tick == 0) return 0;
-    servo_reply_t r;
-    r.motor_id = d->prof->motor_id;
-    r.p_rad = q_rad - d->zero_rad;
-    r.v_rad_s = qd_rad_s;
-    r.t_Nm = d->tau_Nm;
-    int err = servo_encode_reply(d->prof, &r, f, NULL);
-    if (err) return err;
-    d->rx_this_tick = 0;
-    d->st.replies++;
-    return 1;
+    sim_drive_imp_t *m = &d->imp;
+    if (m->on && sim_drive_silent(d)) {
+        d->rx_this_tick = 0;
+        d->st.replies_lost += m->late_n;
+        m->late_n = 0;
+        return 0;
+    }
+    if (d->rx_this_tick > 0) {
+        servo_reply_t r;
+        hal_can_frame_t g;
+        double th = q_rad, w = qd_rad_s;
+        if (m->on) sensed(d, q_rad, qd_rad_s, &th, &w);
+        r.motor_id = d->prof->motor_id;
+        r.p_rad = th - d->zero_rad;
+        r.v_rad_s = w;
+        r.t_Nm = d->tau_Nm;
+        int err = servo_encode_reply(d->prof, &r, m->e.late_ticks ? &g : f, NULL);
+        if (err) return err;
+        d->rx_this_tick = 0;
+        if (m->e.late_ticks == 0u) {
+            d->st.replies++;
+            return 1;
+        }
+        if (m->late_n == SIM_DRIVE_RING) { /* cannot happen (one a tick, late <= 20): oldest lost */
+            m->late_head = (m->late_head + 1u) % SIM_DRIVE_RING;
+            m->late_n--;
+            d->st.replies_lost++;
+        }
+        unsigned slot = (m->late_head + m->late_n) % SIM_DRIVE_RING;
+        m->late[slot] = g;
+        m->late_due[slot] = d->tick + m->e.late_ticks;
+        m->late_n++;
+    }
+    if (m->late_n > 0u && m->late_due[m->late_head] <= d->tick) {
+        *f = m->late[m->late_head];
+        m->late_head = (m->late_head + 1u) % SIM_DRIVE_RING;
+        m->late_n--;
+        d->st.replies++;
+        d->st.replies_late++;
+        return 1;
+    }
+    return 0;
 }

@@ -32,6 +32,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
+
+#include <linux/can.h>
+#include <linux/can/error.h>
 
 #include "ctrl.h"
 #include "hal_socketcan.h"
@@ -486,6 +490,27 @@ static void close_buses(void)
     W.n_bus = 0;
 }
 
+/* An error frame of the world file's CAN faults (sim_canfault.h), written on the bus as the
+ * CAN controller would report it (linux/can/error.h: CAN_ERR_FLAG, the class in the id;
+ * vcan passes such frames to every socket whose error mask admits the class). */
+static int write_err_frame(void *ctx, unsigned bus, uint32_t bits)
+{
+    (void)ctx;
+    if (bus >= W.n_bus) return -EINVAL;
+    struct can_frame cf;
+    memset(&cf, 0, sizeof cf);
+    cf.can_dlc = CAN_ERR_DLC;
+    if (bits & HAL_CAN_ERR_BUSOFF) cf.can_id |= CAN_ERR_BUSOFF;
+    if (bits & HAL_CAN_ERR_RESTARTED) cf.can_id |= CAN_ERR_RESTARTED;
+    if (bits & HAL_CAN_ERR_WARNING) {
+        cf.can_id |= CAN_ERR_CRTL;
+        cf.data[1] = CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING;
+    }
+    cf.can_id |= CAN_ERR_FLAG;
+    ssize_t n = write(hal_socketcan_fd(&W.sc[bus]), &cf, sizeof cf);
+    return n == (ssize_t)sizeof cf ? 0 : -EIO;
+}
+
 /* Wait up to wait_s for a frame on any bus; take every waiting frame. Returns frames taken. */
 static unsigned wait_frames(double wait_s)
 {
@@ -530,7 +555,7 @@ static int run_can(void)
         }
         unsigned n = 0;
         sim_step(&W.sim, out, &n);
-        sim_io_send(W.bus, W.n_bus, out, n, &W.io);
+        sim_io_send_err(W.bus, W.n_bus, out, n, &W.io, write_err_frame, NULL);
         after_step();
         if (now_s() - last_rx > W.o.idle_s) {
             fprintf(stderr, "walksim: nothing from the controller for %.1f s: ending\n", W.o.idle_s);
@@ -602,7 +627,10 @@ int main(int argc, char **argv)
                 (unsigned long long)W.io.rx_failed);
     if (W.o.results) {
         FILE *f = fopen(W.o.results, "w");
-        if (!f || sim_write_results(&W.sim, f, W.o.inproc ? "inproc" : W.o.realtime ? "realtime" : "lockstep", wall) != 0) {
+        int werr = !f ? -EIO
+                   : W.o.inproc ? sim_inproc_write_results(&IP, &W.sim, &W.ctrl, f, wall)
+                                : sim_write_results(&W.sim, f, W.o.realtime ? "realtime" : "lockstep", wall);
+        if (werr != 0) {
             fprintf(stderr, "walksim: cannot write %s\n", W.o.results);
             rc = 1;
         }

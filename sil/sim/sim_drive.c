@@ -62,20 +62,12 @@ int sim_drive_silent(const sim_drive_t *d)
     return d->tick >= d->imp.silent_tick;
 }
 
-/* The angle and speed the drive measures (its encoder is on the motor). */
-static void sensed(const sim_drive_t *d, double q_rad, double qd_rad_s, double *th, double *w)
+/* The motor's angle: the joint's, or inside the backlash gap its own. */
+static double motor_angle(const sim_drive_imp_t *m, double q_rad)
 {
-    const sim_drive_imp_t *m = &d->imp;
-    if (!(m->e.backlash_rad > 0.0) || !m->bl_started) {
-        *th = q_rad;
-        *w = qd_rad_s;
-    } else if (m->contact != 0) {
-        *th = q_rad + 0.5 * m->e.backlash_rad * (double)m->contact;
-        *w = qd_rad_s;
-    } else {
-        *th = m->theta_m_rad;
-        *w = m->w_m_rad_s;
-    }
+    if (!(m->e.backlash_rad > 0.0) || !m->bl_started) return q_rad;
+    if (m->contact != 0) return q_rad + 0.5 * m->e.backlash_rad * (double)m->contact;
+    return m->theta_m_rad;
 }
 
 static void clear_delay(sim_drive_imp_t *m)
@@ -119,11 +111,7 @@ int sim_drive_rx(sim_drive_t *d, const hal_can_frame_t *f, double q_rad)
         d->st.rx_special++;
         break;
     case SERVO_MSG_ZERO:
-        if (isfinite(q_rad)) {
-            double th = q_rad, w = 0.0;
-            sensed(d, q_rad, 0.0, &th, &w);
-            d->zero_rad = th;
-        }
+        if (isfinite(q_rad)) d->zero_rad = q_rad;
         d->st.rx_special++;
         break;
     case SERVO_MSG_CMD:
@@ -185,7 +173,6 @@ static double through_gap(sim_drive_t *d, double tau, double q_rad, double qd_ra
 double sim_drive_torque(sim_drive_t *d, double q_rad, double qd_rad_s)
 {
     sim_drive_imp_t *m = &d->imp;
-    double th = q_rad, w = qd_rad_s;
     if (m->e.backlash_rad > 0.0) {
         const double half = 0.5 * m->e.backlash_rad;
         if (!m->bl_started) {
@@ -200,13 +187,12 @@ double sim_drive_torque(sim_drive_t *d, double q_rad, double qd_rad_s)
                 m->w_m_rad_s = qd_rad_s;
             }
         }
-        sensed(d, q_rad, qd_rad_s, &th, &w);
     }
     double tau = 0.0;
     if (d->motor_mode && d->have_cmd && !d->tripped && !sim_drive_silent(d)) {
         const servo_cmd_t *c = &d->cmd;
-        double q = th - d->zero_rad;
-        tau = c->kp_Nm_per_rad * (c->p_rad - q) + c->kd_Nms_per_rad * (c->v_rad_s - w) + c->t_Nm;
+        double q = q_rad - d->zero_rad;
+        tau = c->kp_Nm_per_rad * (c->p_rad - q) + c->kd_Nms_per_rad * (c->v_rad_s - qd_rad_s) + c->t_Nm;
         if (!isfinite(tau)) tau = 0.0;
         if (tau > d->prof->t_max_Nm) {
             tau = d->prof->t_max_Nm;
@@ -226,7 +212,7 @@ double sim_drive_torque(sim_drive_t *d, double q_rad, double qd_rad_s)
         tau = m->tau_m_Nm;
     }
     d->tau_Nm = tau;
-    if (m->e.ripple > 0.0) tau *= 1.0 + m->e.ripple * sin(SIM_DRIVE_RIPPLE_PER_RAD * th);
+    if (m->e.ripple > 0.0) tau *= 1.0 + m->e.ripple * sin(SIM_DRIVE_RIPPLE_PER_RAD * motor_angle(m, q_rad));
     if (m->e.backlash_rad > 0.0) tau = through_gap(d, tau, q_rad, qd_rad_s);
     if (m->e.viscous_Nms > 0.0) tau -= m->e.viscous_Nms * qd_rad_s;
     if (m->e.coulomb_Nm > 0.0) tau -= m->e.coulomb_Nm * tanh(qd_rad_s / SIM_DRIVE_COULOMB_V_RAD_S);
@@ -250,7 +236,7 @@ void sim_drive_end_tick(sim_drive_t *d)
 int sim_drive_reply(sim_drive_t *d, double q_rad, double qd_rad_s, hal_can_frame_t *f)
 {
     sim_drive_imp_t *m = &d->imp;
-    if (m->on && sim_drive_silent(d)) {
+    if (m->on && d->tick > m->silent_tick) { /* this reply is to a frame of a silent tick */
         d->rx_this_tick = 0;
         d->st.replies_lost += m->late_n;
         m->late_n = 0;
@@ -259,11 +245,9 @@ int sim_drive_reply(sim_drive_t *d, double q_rad, double qd_rad_s, hal_can_frame
     if (d->rx_this_tick > 0) {
         servo_reply_t r;
         hal_can_frame_t g;
-        double th = q_rad, w = qd_rad_s;
-        if (m->on) sensed(d, q_rad, qd_rad_s, &th, &w);
         r.motor_id = d->prof->motor_id;
-        r.p_rad = th - d->zero_rad;
-        r.v_rad_s = w;
+        r.p_rad = q_rad - d->zero_rad;
+        r.v_rad_s = qd_rad_s;
         r.t_Nm = d->tau_Nm;
         int err = servo_encode_reply(d->prof, &r, m->e.late_ticks ? &g : f, NULL);
         if (err) return err;

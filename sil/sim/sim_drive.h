@@ -18,8 +18,8 @@
  *
  * Imperfections (sim_drive_set_err, the world file's `drive` line; all off by default, and then
  * every number is what the ideal drive above gives, bit for bit). Per physics substep:
- *   1. PD: tau_cmd as above, on the motor's angle and speed (backlash below: the encoder is on
- *      the motor), saturated. A silent drive commands 0.
+ *   1. PD: tau_cmd as above (on the joint's angle and speed: the drive's encoder is on the
+ *      output), saturated. A silent drive commands 0.
  *   2. Torque bandwidth f (first-order lag, time constant 1 / (2 pi f)): the motor torque
  *      tau_m follows tau_cmd, discretised exactly for a command held over the substep h:
  *      tau_m += (1 - exp(-2 pi f h)) (tau_cmd - tau_m). tau_m starts at 0; the reply reports it.
@@ -33,7 +33,8 @@
  *      at -b/2 a torque <= 0 (rigidly: the motor then moves with the joint). A torque away from
  *      the flank, or a motor inside the gap, passes nothing: the motor flies freely,
  *      J w_m' = torque (semi-implicit Euler per substep), until it meets a flank, where the
- *      impact is plastic (w_m becomes the joint's speed). The drive measures theta_m and w_m.
+ *      impact is plastic (w_m becomes the joint's speed). So every reversal of the torque
+ *      reaches the joint only after the motor has crossed the gap: sqrt(2 b J / |tau|).
  *   5. Friction at the joint: - viscous qd - coulomb tanh(qd / SIM_DRIVE_COULOMB_V_RAD_S):
  *      Coulomb smoothed through zero velocity over 0.02 rad/s (at 0.02 rad/s 76% of it, from
  *      0.06 rad/s on over 99.5%); near rest it acts as a damping of coulomb / 0.02 Nm s/rad.
@@ -46,7 +47,8 @@
  *     replies still on their way are lost too) and commands zero torque (step 1, through the
  *     lag); the joint keeps its friction. Motor mode and the watchdog no longer matter.
  *   - Late N ticks: the reply to tick k's frame leaves after tick k + N's step (a FIFO of
- *     frames), with the state measured at tick k.
+ *     frames), with the state measured at tick k. The reply to the last tick before the
+ *     silence is the last one sent.
  *
  * No allocation; O(1) per call.
  */
@@ -153,7 +155,7 @@ void sim_drive_end_tick(sim_drive_t *d);
 
 /* The reply after the tick's step, when a frame arrived in it (late: the one held back for
  * this tick): returns 1 with *f filled, 0 when no reply is due, or -EINVAL if the state cannot
- * be encoded (non-finite). q, qd: the joint's true state (the reply reports the motor's). */
+ * be encoded (non-finite). q, qd: the joint's true state. Call after sim_drive_end_tick. */
 int sim_drive_reply(sim_drive_t *d, double q_rad, double qd_rad_s, hal_can_frame_t *f);
 
 #endif /* STRIDE_SIM_DRIVE_H */

@@ -542,10 +542,20 @@ static int do_line(ctx_t *c, sim_worldfile_t *w, char *s)
     }
     if (nw == 0) return 0;
     c->kw = word[0];
+    static const char *const known[] = {"seed", "push", "link", "ground", "encoder", "imu",
+                                        "drive", "can", "slope", "box", NULL};
+    int is_known = 0;
+    for (const char *const *k = known; *k; ++k) is_known |= !strcmp(*k, c->kw);
+    if (!is_known)
+        return fail(c, "unknown directive '%s' (seed push link ground encoder imu drive can slope box)",
+                    c->kw);
+    if (!strcmp(c->kw, "seed")) {
+        c->nf = 0;
+        return do_seed(c, w, nw == 2 && !strchr(word[1], '=') ? word[1] : NULL);
+    }
     unsigned first = 1;
     const char *arg = NULL;
-    int takes_arg = !strcmp(word[0], "seed") || !strcmp(word[0], "link");
-    if (takes_arg && nw > 1 && !strchr(word[1], '=')) {
+    if (!strcmp(c->kw, "link") && nw > 1 && !strchr(word[1], '=')) {
         arg = word[1];
         first = 2;
     }
@@ -559,7 +569,6 @@ static int do_line(ctx_t *c, sim_worldfile_t *w, char *s)
         c->f[c->nf].val = eq + 1;
         c->nf++;
     }
-    if (!strcmp(c->kw, "seed")) return do_seed(c, w, arg);
     if (!strcmp(c->kw, "push")) return do_push(c, w);
     if (!strcmp(c->kw, "link")) return do_link(c, w, arg);
     if (!strcmp(c->kw, "ground")) return do_ground(c, w);
@@ -568,9 +577,7 @@ static int do_line(ctx_t *c, sim_worldfile_t *w, char *s)
     if (!strcmp(c->kw, "drive")) return do_drive(c, w);
     if (!strcmp(c->kw, "can")) return do_can(c, w);
     if (!strcmp(c->kw, "slope")) return do_slope(c, w);
-    if (!strcmp(c->kw, "box")) return do_box(c, w);
-    return fail(c, "unknown directive '%s' (seed push link ground encoder imu drive can slope box)",
-                c->kw);
+    return do_box(c, w);
 }
 
 int sim_worldfile_parse(sim_worldfile_t *w, const robot_t *r, const char *name, const char *text,

@@ -1,0 +1,412 @@
+/* The world file's parser: every directive into the struct, every range and malformed line
+ * refused with its line number and the struct left as it was, names, counts, files. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "../unit/check_main.h"
+#include "sim_worldfile.h"
+
+#define RAD_90 1.5707963267948966   /* 90 deg */
+#define RAD_45 0.78539816339744831  /* 45 deg */
+#define RAD_30 0.52359877559829887  /* 30 deg */
+#define RAD_10 0.17453292519943295  /* 10 deg */
+#define RAD_M5 (-0.087266462599716478) /* -5 deg */
+
+static sim_worldfile_t W;
+static char E[512];
+
+static int parse(const char *text)
+{
+    return sim_worldfile_parse(&W, robot_table(), "t.wf", text, E, sizeof E);
+}
+
+START_TEST(test_empty_is_default)
+{
+    sim_worldfile_t d;
+    sim_worldfile_default(&d);
+    ck_assert_uint_eq(d.seed, 1u);
+    ck_assert_uint_eq(d.n_push, 0u);
+    ck_assert_uint_eq(d.n_box, 0u);
+    ck_assert_double_eq(d.link[0].mass_scale, 1.0);
+    ck_assert_double_eq(d.link[SIM_WF_NUM_LINKS - 1u].length_scale, 1.0);
+    ck_assert(d.ground.mu < 0.0 && d.ground.erp < 0.0 && d.ground.cfm < 0.0 && d.ground.bounce < 0.0);
+    ck_assert(d.drive[5].silent_t_s < 0.0);
+    ck_assert_double_eq(d.slope.angle_rad, 0.0);
+    memset(&W, 0x5a, sizeof W);
+    ck_assert_int_eq(parse(""), 0);
+    ck_assert_str_eq(W.name, "t.wf");
+    memcpy(d.name, W.name, sizeof d.name);
+    ck_assert_int_eq(memcmp(&W, &d, sizeof d), 0);
+    /* comments, blank lines, spaces and tabs, CRLF line ends: still nothing */
+    ck_assert_int_eq(parse("# a comment\n\n   \t\n# seed 7\r\n\r\n  # indented comment\n"), 0);
+    ck_assert_int_eq(memcmp(&W, &d, sizeof d), 0);
+    ck_assert_str_eq(E, "");
+}
+END_TEST
+
+START_TEST(test_every_directive)
+{
+    const char *text =
+        "seed 12345678901234 # the run's draws\n"
+        "push t=2.5 force=80 duration=0.2 dir=90 frame=world up=10\n"
+        "push body=l_knee step=3 phase=ds at=0.25 impulse=20 duration=0.1 dir=-5\n"
+        "push step=1 phase=ss impulse=10\n"
+        "link torso mass=1.3 com=0.01,-0.02,0.03 inertia=0.8\n"
+        "link l_hip_pitch length=1.05 mass=0.9\n"
+        "link r_knee length=0.95\n"
+        "ground mu=0.4 erp=0.3 cfm=1e-5 bounce=0.2\n"
+        "encoder noise=0.001\n"
+        "encoder joint=r_ankle_roll offset=-0.02\n"
+        "imu noise=0.01 rate_noise=0.05 bias=-0.02 drift=0.001 latency=3 period=2\n"
+        "drive joint=l_knee bandwidth=200 delay=2 viscous=0.5 coulomb=1.5 backlash=0.01 ripple=0.1 "
+        "silent=8 late=3\n"
+        "can bus=2 drop=0.01 delay=1 reorder=0.02 corrupt=0.001 error=0.005 busoff=5,0.2\n"
+        "slope angle=-5 dir=45 x=1.5\n"
+        "box x=1 y=-0.5 lx=0.4 ly=2 h=0.05 yaw=30\n"
+        "box x=3 y=0 lx=1 ly=1 h=0.1\n";
+    ck_assert_msg(parse(text) == 0, "%s", E);
+    ck_assert_uint_eq(W.seed, 12345678901234ull);
+    ck_assert_uint_eq(W.n_push, 3u);
+    const sim_push_t *p = &W.push[0];
+    ck_assert_uint_eq(p->body, 0u);
+    ck_assert_int_eq(p->when, SIM_PUSH_AT_TIME);
+    ck_assert_double_eq_tol(p->t_s, 2.5, 1e-12);
+    ck_assert_double_eq_tol(p->force_N, 80.0, 1e-12);
+    ck_assert_double_eq_tol(p->duration_s, 0.2, 1e-12);
+    ck_assert_double_eq_tol(p->dir_rad, RAD_90, 1e-12);
+    ck_assert_double_eq_tol(p->up_rad, RAD_10, 1e-12);
+    ck_assert_int_eq(p->world_frame, 1);
+    p = &W.push[1];
+    ck_assert_uint_eq(p->body, 1u + 3u); /* l_knee is joint 3 */
+    ck_assert_int_eq(p->when, SIM_PUSH_AT_PHASE);
+    ck_assert_uint_eq(p->step, 3u);
+    ck_assert_int_eq(p->phase, SIM_PHASE_DS);
+    ck_assert_double_eq_tol(p->at, 0.25, 1e-12);
+    ck_assert_double_eq_tol(p->force_N, 200.0, 1e-9); /* 20 N s over 0.1 s */
+    ck_assert_double_eq_tol(p->dir_rad, RAD_M5, 1e-12);
+    ck_assert_int_eq(p->world_frame, 0);
+    p = &W.push[2]; /* the defaults: torso, mid single support, 0.1 s, forward, level */
+    ck_assert_uint_eq(p->body, 0u);
+    ck_assert_int_eq(p->phase, SIM_PHASE_SS);
+    ck_assert_double_eq_tol(p->at, 0.5, 1e-12);
+    ck_assert_double_eq_tol(p->duration_s, 0.1, 1e-12);
+    ck_assert_double_eq_tol(p->force_N, 100.0, 1e-9);
+    ck_assert_double_eq(p->dir_rad, 0.0);
+    ck_assert_double_eq(p->up_rad, 0.0);
+
+    ck_assert_double_eq_tol(W.link[0].mass_scale, 1.3, 1e-12);
+    ck_assert_double_eq_tol(W.link[0].inertia_scale, 0.8, 1e-12);
+    ck_assert_double_eq_tol(W.link[0].com_offset_m[0], 0.01, 1e-12);
+    ck_assert_double_eq_tol(W.link[0].com_offset_m[1], -0.02, 1e-12);
+    ck_assert_double_eq_tol(W.link[0].com_offset_m[2], 0.03, 1e-12);
+    ck_assert_double_eq(W.link[0].length_scale, 1.0);
+    ck_assert_double_eq_tol(W.link[1 + 2].length_scale, 1.05, 1e-12); /* l_hip_pitch: the thigh */
+    ck_assert_double_eq_tol(W.link[1 + 2].mass_scale, 0.9, 1e-12);
+    ck_assert_double_eq_tol(W.link[1 + 9].length_scale, 0.95, 1e-12); /* r_knee: the shank */
+    ck_assert_double_eq(W.link[1 + 8].mass_scale, 1.0);                /* r_hip_pitch untouched */
+
+    ck_assert_double_eq_tol(W.ground.mu, 0.4, 1e-12);
+    ck_assert_double_eq_tol(W.ground.erp, 0.3, 1e-12);
+    ck_assert_double_eq_tol(W.ground.cfm, 1e-5, 1e-18);
+    ck_assert_double_eq_tol(W.ground.bounce, 0.2, 1e-12);
+
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
+        ck_assert_double_eq_tol(W.encoder[j].noise_rad, 0.001, 1e-15);
+    ck_assert_double_eq_tol(W.encoder[11].offset_rad, -0.02, 1e-15);
+    ck_assert_double_eq(W.encoder[10].offset_rad, 0.0);
+
+    ck_assert_double_eq_tol(W.imu.noise_rad, 0.01, 1e-15);
+    ck_assert_double_eq_tol(W.imu.rate_noise_rad_s, 0.05, 1e-15);
+    ck_assert_double_eq_tol(W.imu.bias_rad_s, -0.02, 1e-15);
+    ck_assert_double_eq_tol(W.imu.drift_rad_s_sqrt_s, 0.001, 1e-15);
+    ck_assert_uint_eq(W.imu.latency_ticks, 3u);
+    ck_assert_uint_eq(W.imu.period_ticks, 2u);
+
+    const sim_drive_err_t *d = &W.drive[3];
+    ck_assert_double_eq_tol(d->bandwidth_hz, 200.0, 1e-12);
+    ck_assert_uint_eq(d->delay_ticks, 2u);
+    ck_assert_double_eq_tol(d->viscous_Nms, 0.5, 1e-12);
+    ck_assert_double_eq_tol(d->coulomb_Nm, 1.5, 1e-12);
+    ck_assert_double_eq_tol(d->backlash_rad, 0.01, 1e-15);
+    ck_assert_double_eq_tol(d->ripple, 0.1, 1e-15);
+    ck_assert_double_eq_tol(d->silent_t_s, 8.0, 1e-12);
+    ck_assert_uint_eq(d->late_ticks, 3u);
+    ck_assert_double_eq(W.drive[2].bandwidth_hz, 0.0); /* the others stay ideal */
+    ck_assert(W.drive[9].silent_t_s < 0.0);
+
+    const sim_can_err_t *c = &W.can[2];
+    ck_assert_double_eq_tol(c->drop_p, 0.01, 1e-15);
+    ck_assert_uint_eq(c->delay_ticks, 1u);
+    ck_assert_double_eq_tol(c->reorder_p, 0.02, 1e-15);
+    ck_assert_double_eq_tol(c->corrupt_p, 0.001, 1e-15);
+    ck_assert_double_eq_tol(c->error_p, 0.005, 1e-15);
+    ck_assert_double_eq_tol(c->busoff_t_s, 5.0, 1e-12);
+    ck_assert_double_eq_tol(c->busoff_dur_s, 0.2, 1e-12);
+    ck_assert_double_eq(W.can[1].drop_p, 0.0);
+
+    ck_assert_double_eq_tol(W.slope.angle_rad, RAD_M5, 1e-12);
+    ck_assert_double_eq_tol(W.slope.dir_rad, RAD_45, 1e-12);
+    ck_assert_double_eq_tol(W.slope.x_m, 1.5, 1e-12);
+
+    ck_assert_uint_eq(W.n_box, 2u);
+    ck_assert_double_eq_tol(W.box[0].x_m, 1.0, 1e-12);
+    ck_assert_double_eq_tol(W.box[0].y_m, -0.5, 1e-12);
+    ck_assert_double_eq_tol(W.box[0].lx_m, 0.4, 1e-12);
+    ck_assert_double_eq_tol(W.box[0].ly_m, 2.0, 1e-12);
+    ck_assert_double_eq_tol(W.box[0].h_m, 0.05, 1e-12);
+    ck_assert_double_eq_tol(W.box[0].yaw_rad, RAD_30, 1e-12);
+    ck_assert_double_eq(W.box[1].yaw_rad, 0.0);
+}
+END_TEST
+
+/* One bad line (line 3 of a file whose first two lines are good): refused, the message names
+ * t.wf:3 and says `want`, the struct is what it was. */
+static void refused(const char *line, const char *want)
+{
+    char text[2048];
+    sim_worldfile_t before;
+    snprintf(text, sizeof text, "ground mu=0.9\n# fine so far\n%s\nbox x=0 y=0 lx=1 ly=1 h=0.1\n", line);
+    memset(&W, 0x5a, sizeof W);
+    before = W;
+    E[0] = 'x';
+    int err = parse(text);
+    ck_assert_msg(err == -EINVAL, "'%s' accepted (%d)", line, err);
+    ck_assert_msg(!strncmp(E, "t.wf:3: ", 8), "'%s': message '%s' does not start t.wf:3:", line, E);
+    ck_assert_msg(strstr(E, want) != NULL, "'%s': message '%s' does not say '%s'", line, E, want);
+    ck_assert_msg(!strchr(E, '\n'), "'%s': message on more than one line", line);
+    ck_assert_msg(memcmp(&W, &before, sizeof W) == 0, "'%s': the struct was changed", line);
+}
+
+START_TEST(test_ranges)
+{
+    static const char *const cases[][2] = {
+        {"seed -1", "whole number"}, {"seed 18446744073709551616", "whole number"},
+        {"seed 1.5", "whole number"},
+        {"push t=1 force=2001", "force=2001"}, {"push t=1 force=-1", "force=-1"},
+        {"push t=1 impulse=201", "impulse=201"}, {"push t=1 impulse=50 duration=0.01", "2000 N"},
+        {"push t=1 force=10 duration=0", "duration=0"}, {"push t=1 force=10 duration=11", "duration=11"},
+        {"push t=-0.5 force=10", "t=-0.5"}, {"push t=86401 force=10", "t=86401"},
+        {"push step=0 phase=ss force=10", "step=0"}, {"push step=10001 phase=ss force=10", "step=10001"},
+        {"push step=2 phase=ss at=1.5 force=10", "at=1.5"}, {"push step=2 phase=ss at=-0.1 force=10", "at=-0.1"},
+        {"push t=1 force=10 dir=361", "dir=361"}, {"push t=1 force=10 up=91", "up=91"},
+        {"push t=1 force=10 up=-91", "up=-91"},
+        {"link torso mass=0.19", "mass=0.19"}, {"link torso mass=5.1", "mass=5.1"},
+        {"link legs inertia=0.1", "inertia=0.1"}, {"link torso inertia=6", "inertia=6"},
+        {"link torso com=0.11,0,0", "com=0.11,0,0"}, {"link torso com=0,0,-0.2", "com=0,0,-0.2"},
+        {"link l_knee length=0.89", "length=0.89"}, {"link l_knee length=1.11", "length=1.11"},
+        {"ground mu=0.04", "mu=0.04"}, {"ground mu=3.1", "mu=3.1"}, {"ground erp=0.005", "erp=0.005"},
+        {"ground erp=0.95", "erp=0.95"}, {"ground cfm=1e-10", "cfm=1e-10"}, {"ground cfm=0.02", "cfm=0.02"},
+        {"ground bounce=1.1", "bounce=1.1"}, {"ground bounce=-0.1", "bounce=-0.1"},
+        {"encoder noise=0.051", "noise=0.051"}, {"encoder offset=0.11", "offset=0.11"},
+        {"encoder offset=-0.11", "offset=-0.11"}, {"encoder noise=-0.001", "noise=-0.001"},
+        {"imu noise=0.11", "noise=0.11"}, {"imu rate_noise=1.1", "rate_noise=1.1"},
+        {"imu bias=0.51", "bias=0.51"}, {"imu bias=-0.51", "bias=-0.51"}, {"imu drift=0.2", "drift=0.2"},
+        {"imu latency=51", "latency=51"}, {"imu period=0", "period=0"}, {"imu period=51", "period=51"},
+        {"drive bandwidth=0.5", "bandwidth=0.5"}, {"drive bandwidth=5001", "bandwidth=5001"},
+        {"drive delay=21", "delay=21"}, {"drive viscous=10.5", "viscous=10.5"},
+        {"drive coulomb=21", "coulomb=21"}, {"drive backlash=0.06", "backlash=0.06"},
+        {"drive ripple=0.6", "ripple=0.6"}, {"drive silent=-1", "silent=-1"}, {"drive late=21", "late=21"},
+        {"drive joint=l_knee delay=-1", "delay=-1"},
+        {"can bus=4 drop=0.1", "bus=4"}, {"can drop=1.1", "drop=1.1"}, {"can delay=21", "delay=21"},
+        {"can reorder=-0.1", "reorder=-0.1"}, {"can corrupt=2", "corrupt=2"}, {"can error=1.5", "error=1.5"},
+        {"can busoff=1,0", "busoff=1,0"}, {"can busoff=-1,1", "busoff=-1,1"},
+        {"slope angle=31", "angle=31"}, {"slope angle=-31", "angle=-31"}, {"slope angle=5 x=101", "x=101"},
+        {"slope angle=5 dir=-361", "dir=-361"},
+        {"box x=0 y=0 lx=0 ly=1 h=0.1", "lx=0"}, {"box x=0 y=0 lx=1 ly=21 h=0.1", "ly=21"},
+        {"box x=0 y=0 lx=1 ly=1 h=2.1", "h=2.1"}, {"box x=101 y=0 lx=1 ly=1 h=0.1", "x=101"},
+        {"box x=0 y=0 lx=1 ly=1 h=0.1 yaw=400", "yaw=400"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) refused(cases[i][0], cases[i][1]);
+}
+END_TEST
+
+START_TEST(test_malformed)
+{
+    static const char *const cases[][2] = {
+        {"frobnicate x=1", "unknown directive 'frobnicate'"},
+        {"Seed 3", "unknown directive 'Seed'"},
+        {"box x=0 y=0 lx=1 ly=1 h=0.1 colour=red", "unknown field 'colour'"},
+        {"push t=1 force=10 strength=3", "unknown field 'strength'"},
+        {"ground mu=0.5 mu=0.6", "given twice"},
+        {"seed", "seed N"}, {"seed 1 2", "seed N"}, {"seed=3", "unknown directive 'seed=3'"},
+        {"push t=1", "impulse"}, {"push force=10", "t=S and step=N"},
+        {"push t=1 step=2 phase=ss force=10", "t=S and step=N"},
+        {"push step=2 force=10", "phase="}, {"push t=1 phase=ss force=10", "go with step="},
+        {"push t=1 at=0.5 force=10", "go with step="},
+        {"push step=2 phase=xx force=10", "phase=xx"}, {"push t=1 force=10 frame=pelvis", "frame=pelvis"},
+        {"push t=1 force=10 impulse=1", "impulse=NS and force=N"},
+        {"push t=1 force=abc", "force=abc"}, {"push t=1 force=1.5x", "force=1.5x"},
+        {"push t=1 force=nan", "force=nan"}, {"push t=1 force=inf", "force=inf"},
+        {"push t=1 force=1e400", "force=1e400"}, {"push t=1 force=", "want key=value"},
+        {"push t=1 force", "want key=value"}, {"push t=1 =10", "want key=value"},
+        {"push step=2.5 phase=ss force=10", "step=2.5"}, {"push step=+2 phase=ss force=10", "step=+2"},
+        {"push body=legs t=1 force=10", "not a link"}, {"push body=l_elbow t=1 force=10", "not a link"},
+        {"link", "link NAME"}, {"link torso", "nothing to set"}, {"link l_elbow mass=1", "not a link"},
+        {"link l_hip_yaw length=1.05", "thigh and shank"}, {"link torso length=1.05", "thigh and shank"},
+        {"link torso com=0.01,0", "3 numbers"}, {"link torso com=0,0,0,0", "3 numbers"},
+        {"link torso com=0,,0", "3 numbers"}, {"link torso com=0,0,0,", "3 numbers"},
+        {"ground", "nothing to set"}, {"imu", "nothing to set"}, {"drive joint=all", "nothing to set"},
+        {"encoder joint=l_knee", "nothing to set"}, {"can bus=1", "nothing to set"},
+        {"encoder joint=l_elbow noise=0.01", "not a joint"}, {"drive joint=knee delay=1", "not a joint"},
+        {"can bus=one drop=0.1", "bus=one"}, {"can busoff=1", "2 numbers"},
+        {"imu latency=2.5", "latency=2.5"},
+        {"slope dir=10", "angle= is needed"}, {"box x=0 lx=1 ly=1 h=0.1", "y= is needed"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) refused(cases[i][0], cases[i][1]);
+    /* a line too long: 600 characters of a comment */
+    char lng[700];
+    memset(lng, ' ', sizeof lng);
+    lng[0] = '#';
+    lng[600] = '\0';
+    refused(lng, "longer than 512");
+    /* the second seed and the second slope are refused on their own line */
+    memset(&W, 0, sizeof W);
+    ck_assert_int_eq(parse("seed 1\nseed 2\n"), -EINVAL);
+    ck_assert_msg(!strncmp(E, "t.wf:2: ", 8) && strstr(E, "twice"), "%s", E);
+    ck_assert_int_eq(parse("slope angle=1\n\nslope angle=2\n"), -EINVAL);
+    ck_assert_msg(!strncmp(E, "t.wf:3: ", 8) && strstr(E, "twice"), "%s", E);
+    /* a message cut short to a small buffer stays terminated */
+    char small[12];
+    memset(small, 'x', sizeof small);
+    ck_assert_int_eq(sim_worldfile_parse(&W, robot_table(), "t.wf", "bogus\n", small, sizeof small), -EINVAL);
+    ck_assert_uint_eq(strlen(small), sizeof small - 1u);
+    ck_assert_int_eq(sim_worldfile_parse(&W, robot_table(), "t.wf", "bogus\n", NULL, 0), -EINVAL);
+    ck_assert_int_eq(sim_worldfile_parse(NULL, robot_table(), "t.wf", "", E, sizeof E), -EINVAL);
+    ck_assert_int_eq(sim_worldfile_parse(&W, NULL, "t.wf", "", E, sizeof E), -EINVAL);
+    ck_assert_int_eq(sim_worldfile_parse(&W, robot_table(), "t.wf", NULL, E, sizeof E), -EINVAL);
+}
+END_TEST
+
+START_TEST(test_counts)
+{
+    static char text[SIM_WF_MAX_PUSHES * 40u + 200u];
+    size_t at = 0;
+    for (unsigned i = 0; i < SIM_WF_MAX_PUSHES; ++i)
+        at += (size_t)snprintf(text + at, sizeof text - at, "push t=%u force=10\n", i);
+    ck_assert_msg(parse(text) == 0, "%s", E);
+    ck_assert_uint_eq(W.n_push, SIM_WF_MAX_PUSHES);
+    ck_assert_double_eq_tol(W.push[SIM_WF_MAX_PUSHES - 1u].t_s, (double)(SIM_WF_MAX_PUSHES - 1u), 1e-12);
+    snprintf(text + at, sizeof text - at, "push t=99 force=10\n");
+    sim_worldfile_t before = W;
+    ck_assert_int_eq(parse(text), -EINVAL);
+    char want[32];
+    snprintf(want, sizeof want, "t.wf:%u: ", SIM_WF_MAX_PUSHES + 1u);
+    ck_assert_msg(!strncmp(E, want, strlen(want)) && strstr(E, "more than 64 pushes"), "%s", E);
+    ck_assert_int_eq(memcmp(&W, &before, sizeof W), 0);
+
+    at = 0;
+    for (unsigned i = 0; i <= SIM_WF_MAX_BOXES; ++i)
+        at += (size_t)snprintf(text + at, sizeof text - at, "box x=%u y=0 lx=0.5 ly=0.5 h=0.1\n", i);
+    ck_assert_int_eq(parse(text), -EINVAL);
+    snprintf(want, sizeof want, "t.wf:%u: ", SIM_WF_MAX_BOXES + 1u);
+    ck_assert_msg(!strncmp(E, want, strlen(want)) && strstr(E, "more than 32 boxes"), "%s", E);
+}
+END_TEST
+
+START_TEST(test_names)
+{
+    const robot_t *r = robot_table();
+    char text[256];
+    /* every joint's name for encoder, drive, link and push */
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        snprintf(text, sizeof text,
+                 "encoder joint=%s offset=0.01\ndrive joint=%s delay=4\nlink %s mass=2\n"
+                 "push body=%s t=1 force=5\n",
+                 r->joint[j].name, r->joint[j].name, r->joint[j].name, r->joint[j].name);
+        ck_assert_msg(parse(text) == 0, "%s", E);
+        for (unsigned k = 0; k < STRIDE_NUM_JOINTS; ++k) {
+            ck_assert_double_eq(W.encoder[k].offset_rad, k == j ? 0.01 : 0.0);
+            ck_assert_uint_eq(W.drive[k].delay_ticks, k == j ? 4u : 0u);
+        }
+        for (unsigned b = 0; b < SIM_WF_NUM_LINKS; ++b)
+            ck_assert_double_eq(W.link[b].mass_scale, b == 1u + j ? 2.0 : 1.0);
+        ck_assert_uint_eq(W.push[0].body, 1u + j);
+    }
+    /* legs: every leg link, not the torso; length only on the thighs and shanks; a later line
+     * overrides one link */
+    ck_assert_msg(parse("link legs mass=1.2 length=1.04\nlink l_knee mass=1.5\nlink torso com=0,0,0.02\n") == 0,
+                  "%s", E);
+    ck_assert_double_eq(W.link[0].mass_scale, 1.0);
+    ck_assert_double_eq_tol(W.link[0].com_offset_m[2], 0.02, 1e-15);
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        unsigned k = j % STRIDE_JOINTS_PER_LEG;
+        int seg = k == 2u || k == 3u; /* hip pitch moves the thigh, the knee the shank */
+        ck_assert_double_eq_tol(W.link[1 + j].mass_scale, j == 3u ? 1.5 : 1.2, 1e-12);
+        ck_assert_double_eq_tol(W.link[1 + j].length_scale, seg ? 1.04 : 1.0, 1e-12);
+        ck_assert_double_eq(W.link[1 + j].com_offset_m[2], 0.0);
+    }
+    /* bus numbers and all */
+    ck_assert_msg(parse("can drop=0.1\ncan bus=3 drop=0.5\n") == 0, "%s", E);
+    ck_assert_double_eq_tol(W.can[0].drop_p, 0.1, 1e-15);
+    ck_assert_double_eq_tol(W.can[2].drop_p, 0.1, 1e-15);
+    ck_assert_double_eq_tol(W.can[3].drop_p, 0.5, 1e-15);
+    ck_assert_msg(parse("drive joint=all coulomb=2\nencoder joint=all noise=0.002\n") == 0, "%s", E);
+    ck_assert_double_eq_tol(W.drive[11].coulomb_Nm, 2.0, 1e-12);
+    ck_assert_double_eq_tol(W.encoder[0].noise_rad, 0.002, 1e-15);
+}
+END_TEST
+
+START_TEST(test_load)
+{
+    char path[] = "/tmp/stride-test-worldfile.XXXXXX";
+    int fd = mkstemp(path);
+    ck_assert_int_ge(fd, 0);
+    FILE *f = fdopen(fd, "w");
+    ck_assert_ptr_nonnull(f);
+    fputs("# a heavy torso\nseed 42\nlink torso mass=1.3\n", f);
+    fclose(f);
+    memset(&W, 0, sizeof W);
+    ck_assert_msg(sim_worldfile_load(&W, robot_table(), path, E, sizeof E) == 0, "%s", E);
+    ck_assert_uint_eq(W.seed, 42u);
+    ck_assert_double_eq_tol(W.link[0].mass_scale, 1.3, 1e-12);
+    ck_assert_str_eq(W.name, path);
+    /* a bad line: the path and its line number */
+    f = fopen(path, "w");
+    fputs("seed 42\n\nlink torso mass=9\n", f);
+    fclose(f);
+    sim_worldfile_t before = W;
+    ck_assert_int_eq(sim_worldfile_load(&W, robot_table(), path, E, sizeof E), -EINVAL);
+    char want[64];
+    snprintf(want, sizeof want, "%s:3: ", path);
+    ck_assert_msg(!strncmp(E, want, strlen(want)), "%s", E);
+    ck_assert_int_eq(memcmp(&W, &before, sizeof W), 0);
+    /* a NUL byte: not a text file */
+    f = fopen(path, "wb");
+    fwrite("seed 1\n\0x\n", 1, 10, f);
+    fclose(f);
+    ck_assert_int_eq(sim_worldfile_load(&W, robot_table(), path, E, sizeof E), -EINVAL);
+    ck_assert_msg(strstr(E, "NUL") != NULL, "%s", E);
+    /* more than 64 KiB */
+    f = fopen(path, "w");
+    for (int i = 0; i < 7000; ++i) fputs("#########\n", f);
+    fclose(f);
+    ck_assert_int_eq(sim_worldfile_load(&W, robot_table(), path, E, sizeof E), -EINVAL);
+    ck_assert_msg(strstr(E, "longer than 65536 bytes") != NULL, "%s", E);
+    unlink(path);
+    ck_assert_int_eq(sim_worldfile_load(&W, robot_table(), path, E, sizeof E), -ENOENT);
+    ck_assert_msg(strstr(E, path) && strstr(E, "cannot open"), "%s", E);
+    ck_assert_int_eq(memcmp(&W, &before, sizeof W), 0);
+}
+END_TEST
+
+static Suite *worldfile_suite(void)
+{
+    Suite *s = suite_create("sim_worldfile");
+    TCase *tc = tcase_create("parse");
+    tcase_add_test(tc, test_empty_is_default);
+    tcase_add_test(tc, test_every_directive);
+    tcase_add_test(tc, test_ranges);
+    tcase_add_test(tc, test_malformed);
+    tcase_add_test(tc, test_counts);
+    tcase_add_test(tc, test_names);
+    tcase_add_test(tc, test_load);
+    suite_add_tcase(s, tc);
+    return s;
+}
+
+STRIDE_CHECK_MAIN(worldfile_suite)

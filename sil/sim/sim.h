@@ -45,6 +45,12 @@
  * on which a body other than the feet (the body block, any other link) touches the ground or
  * the terrain, and the first such body and instant.
  *
+ * Imperfections (cfg.wf): each drive gets its `drive` line (sim_drive.h: its torque pipeline,
+ * command delay, silence and late replies); the frames a step produces pass the controller's
+ * lane of the CAN faults (sim_canfault.h) before they are returned. A silent drive counts as
+ * out of motor mode for sim_all_exited (it has no power). The results carry "drive_faults"
+ * and "can_faults" (counts of what was injected) whether or not anything is on.
+ *
  * Not RT code (ODE allocates); no allocation of ours after sim_init.
  */
 #ifndef STRIDE_SIM_H
@@ -57,6 +63,7 @@
 #include "hal_can.h"
 #include "robot.h"
 #include "scenario.h"
+#include "sim_canfault.h"
 #include "sim_drive.h"
 #include "sim_push.h"
 #include "sim_sensor.h"
@@ -64,14 +71,9 @@
 #include "sim_worldfile.h"
 
 #define SIM_SYNC_ID 0x080u
-#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u)
+#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u + 2u * STRIDE_MAX_BUSES) /* + error frames */
 #define SIM_MAX_SNAPSHOTS 16u
 #define SIM_MAX_EARLY 4u /* frames a drive may hold for later ticks */
-
-typedef struct {
-    uint8_t bus;
-    hal_can_frame_t f;
-} sim_frame_t;
 
 typedef struct {
     double period_s;          /* controller tick, > 0 (1 ms) */
@@ -147,6 +149,7 @@ typedef struct {
     sim_box_t snap[SIM_MAX_SNAPSHOTS][SIM_NUM_BODIES + STRIDE_NUM_LEGS];
     double snap_taken_t_s[SIM_MAX_SNAPSHOTS];
     unsigned n_snap_taken;
+    sim_canfault_t canf;              /* the world file's CAN faults (sim_canfault.h) */
 } sim_t;
 
 /* Defaults: 1 ms, 2 substeps, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
@@ -184,8 +187,11 @@ double sim_time_s(const sim_t *s);
 
 /* Outputs. The summary is one line without a newline. */
 void sim_summary(const sim_t *s, char *buf, size_t n);
-/* JSON results (stable keys); wall_s and ctrl (may be NULL) from the caller. Returns 0 or -EIO. */
+/* JSON results (stable keys); wall_s from the caller. Returns 0 or -EIO. */
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
+/* The same keys without the braces and without a newline after the last, for a caller that
+ * adds keys of its own (sim_io.h). Returns 0 or -EIO. */
+int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wall_s);
 /* Trajectory CSV: header, then one row per call. The last four columns: the pushes' mean force
  * over the tick (world frame, N) and the impulse (N s) of the push acting in it (0: none). */
 void sim_traj_header(FILE *f);

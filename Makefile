@@ -7,6 +7,7 @@
 #   make plots      draw the pattern generator's pictures (PNG, gnuplot)
 #   make demo-plan  the circle through walkplan, its pictures, and where they are
 #   make bench      benchmarks (cost per tick, latency, real-time factors)
+#   make robustness the robustness benchmark: pushes, model error, imperfections, gaits (README)
 #   make cross-mcu  the portable core for a Cortex-M4F (arm-none-eabi), with its sizes
 #   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board
 #   make sanitize   unit tests under ASan + UBSan
@@ -102,7 +103,7 @@ else
 PROGRAMS += $(B)/walkctl
 endif
 
-.PHONY: all test fresh-test demo deps plots bench cross-mcu cross-aarch64 sanitize analyze clean check-core-heap spy unit unit-build
+.PHONY: all test fresh-test demo deps plots bench robustness cross-mcu cross-aarch64 sanitize analyze clean check-core-heap spy unit unit-build
 all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(VCAN_TESTS) $(BENCHES))
 
 # ---- compile -------------------------------------------------------------------------------
@@ -243,6 +244,16 @@ bench: bench-sim
 bench-sim: $(B)/bench/bench_sim
 	$(B)/bench/bench_sim circle
 
+# make robustness: many in-process walks (pushes, model error, imperfect sensors, drives and CAN,
+# the gait across its envelope) side by side through GNU parallel, then the report in
+# $(B)/robustness/ (tables, robustness.json, PNGs). ROBUST_ARGS passes options to
+# tests/robustness/robustness.sh, e.g. ROBUST_ARGS="--compare old.json" or
+# ROBUST_ARGS="--sshlogin :,8/user@host" (README). make test runs its smoke version.
+.PHONY: robustness
+robustness: deps
+	$(MAKE) --no-print-directory $(B)/walksim
+	BUILDDIR=$(B) tests/robustness/robustness.sh --walksim $(B)/walksim --out $(B)/robustness $(ROBUST_ARGS)
+
 # ---- tests ---------------------------------------------------------------------------------
 # tests/unit: core + hal only (also built and run for aarch64 under qemu).
 # tests/integ: may use everything (simulator, LCM, ODE).
@@ -321,7 +332,8 @@ fresh-test:
 DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev liblcm-bin \
   liblcm-java libjchart2d-java openjdk-17-jdk-headless gnuplot-nox xvfb xauth imagemagick \
   can-utils iproute2 rt-tests valgrind qemu-system-x86 qemu-user busybox-static cpio kmod \
-  linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu libc6-dev-arm64-cross
+  linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu libc6-dev-arm64-cross \
+  parallel
 DEB_PKGS_ARM64 := check:arm64 libsubunit-dev:arm64
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 deps:

@@ -9,7 +9,9 @@
 #  3. a 150 N s sideways push in mid single support (2.7 m/s for 56 kg) is a fall, with its
 #     reasons: a body other than the feet on the ground and the controller's tilt fault;
 #  4. the runner does not guess: a world file walksim refuses is an error naming the line, and
-#     results without the body-touch key are an error naming the key (a stand-in walksim).
+#     results without the body-touch key are an error naming the key (a stand-in walksim);
+#  5. compare.sh finds nothing changed between the run and itself, and names the trial and the
+#     push limit when a copy has the walk fallen and the standing push limit lowered.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 B=${BUILDDIR:-build}
@@ -79,4 +81,18 @@ if [ "$r" = "error:results-lack:body_touch_ticks/first_touch_body" ]; then
   pass "robustness-smoke: results without the body-touch keys are an error naming them ($r)"
 else
   fail "robustness-smoke: missing keys" "outcome '${r:-none}', want error:results-lack:body_touch_ticks/first_touch_body"
+fi
+
+# 5. comparing two runs
+J=$dir/out/robustness.json
+sed -e 's/"id": "gait-walk6", "group": "gait", "outcome": "survived"/"id": "gait-walk6", "group": "gait", "outcome": "tilt"/' \
+    -e 's/"phase": "stand", "dir_deg": 0, "max_Ns": 5,/"phase": "stand", "dir_deg": 0, "max_Ns": 0,/' "$J" >"$dir/changed.json" 2>/dev/null
+same=$(tests/robustness/compare.sh "$J" "$J" 2>&1 | tail -n +2)
+diff=$(tests/robustness/compare.sh "$J" "$dir/changed.json" 2>&1 | tail -n +2)
+if [ "$same" = "  no trial changed its outcome, no push limit moved, tracking within 20% / 1 mm and closure within 1 cm" ] &&
+   [ "$(printf '%s\n' "$diff" | grep -c 'gait-walk6 *survived -> tilt\|push stand .*dir *0 deg: largest impulse survived 5 -> 0 N s')" -eq 2 ] &&
+   [ "$(printf '%s\n' "$diff" | wc -l)" -eq 2 ]; then
+  pass "robustness-smoke: compare.sh: nothing against itself; the fallen walk and the lowered push limit against a changed copy"
+else
+  fail "robustness-smoke: compare.sh" "against itself '$same'; against the changed copy '$(printf '%s' "$diff" | tr '\n' '|')'"
 fi

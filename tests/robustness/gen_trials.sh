@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # tests/robustness/gen_trials.sh — the robustness benchmark's trials, one line each on stdout.
 #
-#   gen_trials.sh [--smoke] [--seeds N] [--impulses "J1 J2 ..."]
+#   gen_trials.sh [--smoke] [--seeds N] [--impulses "J1 J2 ..."]   (whole N s, default 5 10 15 20 30 45)
 #
 # A line is six tab-separated fields, all a trial needs (no file of its own, so that GNU
 # parallel can hand it to another machine as it is):
@@ -40,7 +40,8 @@ while [ $# -gt 0 ]; do
 done
 case "$seeds" in ''|*[!0-9]*|0) echo "gen_trials.sh: --seeds wants a whole number >= 1" >&2; exit 2 ;; esac
 for j in $impulses; do
-  awk -v j="$j" 'BEGIN { exit !(j + 0 == j && j > 0) }' || { echo "gen_trials.sh: bad impulse '$j'" >&2; exit 2; }
+  case "$j" in ''|*[!0-9]*|0) echo "gen_trials.sh: impulses are whole N s, 1..200: '$j'" >&2; exit 2 ;; esac
+  [ "$j" -le 200 ] || { echo "gen_trials.sh: impulses are whole N s, 1..200: '$j'" >&2; exit 2; }
 done
 
 T=$'\t'

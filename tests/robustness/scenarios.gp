@@ -8,7 +8,8 @@ set terminal pngcairo size 1400,900 font ",11" noenhanced
 set output out
 set multiplot layout 2,1 title "the default scenarios and the gait envelope (blue survived, red not)"
 set style fill solid 0.8 border -1
-set boxwidth 0.7
+set boxwidth 0.7 absolute
+set offsets 0.5, 0.5, 0, 0
 set grid ytics
 set xtics rotate by -40 font ",9" nomirror
 set yrange [0:*]

@@ -59,7 +59,7 @@ if [ -n "$only" ]; then
   mv "$out/trials.only" "$out/trials.tsv"
 fi
 n=$(wc -l <"$out/trials.tsv")
-where="$jobs at once on $(hostname)"
+where="$jobs at once on $(uname -n)"
 par=(--will-cite --jobs "$jobs" --halt never)
 if [ -n "$sshlogin" ]; then
   par=(--will-cite --sshlogin "$sshlogin" --workdir "$PWD" --halt never)

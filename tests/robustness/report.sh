@@ -36,21 +36,23 @@ function jstr(s) { gsub(/\\/, "\\\\", s); gsub(/"/, "\\\"", s); return "\"" s "\
 function jnum(s) { return (s == "-" || s == "") ? "null" : s + 0 }
 function deg(r) { return (r == "-" || r == "") ? "-" : sprintf("%.1f", r * 57.29577951308232) }
 function ok(i) { return outc[i] == "survived" }
-NF >= 15 {
+NF >= 16 {
   n++; id[n] = $1; grp[n] = $2; outc[n] = $3; why[n] = $4; clo[n] = $5; cloy[n] = $6
-  rms[n] = $7; emax[n] = $8; tilt[n] = $9; touch[n] = $10; fault[n] = $11; wall[n] = $14; par[n] = $15
+  rms[n] = $7; emax[n] = $8; tilt[n] = $9; touch[n] = $10; fault[n] = $11; wall[n] = $14; cpu[n] = $15
+  par[n] = $16
+  sumcpu += cpu[n]
   gn[$2]++; if (ok(n)) gs[$2]++; else { split($3, r1, ":"); rc[$2 SUBSEP $3]++ }
   if (!($2 in gseen)) { gseen[$2] = 1; gorder[++ng] = $2 }
   sumwall += $14
   if ($2 == "push-walk" || $2 == "push-stand") {
-    cell = pget($15, "phase") SUBSEP pget($15, "dir"); J = pget($15, "impulse") + 0
+    cell = pget(par[n], "phase") SUBSEP pget(par[n], "dir"); J = pget(par[n], "impulse") + 0
     if (!(cell in ncell)) { ncell[cell] = 0 }
     k = ++ncell[cell]; cj[cell, k] = J; cok[cell, k] = ok(n); cwhy[cell, k] = $3
-    phases[pget($15, "phase")] = 1; dirs[pget($15, "dir") + 0] = 1
+    phases[pget(par[n], "phase")] = 1; dirs[pget(par[n], "dir") + 0] = 1
   } else if ($2 == "sensor" || $2 == "drive" || $2 == "can") {
-    kd = $2 SUBSEP pget($15, "kind"); lv = pget($15, "level") + 0
+    kd = $2 SUBSEP pget(par[n], "kind"); lv = pget(par[n], "level") + 0
     if (!(kd in kseen)) { kseen[kd] = 1; korder[++nk] = kd }
-    ln[kd, lv]++; if (ok(n)) ls[kd, lv]++; lval[kd, lv] = pget($15, "value")
+    ln[kd, lv]++; if (ok(n)) ls[kd, lv]++; lval[kd, lv] = pget(par[n], "value")
     if (!ok(n)) lwhy[kd, lv] = lwhy[kd, lv] (lwhy[kd, lv] == "" ? "" : " ") $3
     if (lv > kmax[kd]) kmax[kd] = lv
   }
@@ -59,7 +61,7 @@ NF >= 15 {
 END {
   if (n == 0) { print "report: no trial lines" > "/dev/stderr"; exit 1 }
   nsurv = 0; for (i = 1; i <= n; i++) if (ok(i)) nsurv++
-  printf "robustness: %d trials, %d survived (%.0f%%), %.0f s of trial time%s\n", n, nsurv, 100 * nsurv / n, sumwall, label == "" ? "" : " (" label ")"
+  printf "robustness: %d trials, %d survived (%.0f%%); %.0f s of walksim CPU time (%.1f s a trial)%s\n", n, nsurv, 100 * nsurv / n, sumcpu, sumcpu / n, label == "" ? "" : " (" label ")"
   print ""
   printf "%-11s %9s  %s\n", "group", "survived", "why the others did not"
   for (g = 1; g <= ng; g++) {
@@ -171,7 +173,7 @@ END {
 
   # ---- JSON ------------------------------------------------------------------------------
   J = out "/robustness.json"
-  printf "{\n  \"format\": \"stride-robustness 1\",\n  \"label\": %s,\n  \"trials\": %d,\n  \"survived\": %d,\n  \"trial_wall_s\": %.1f,\n", jstr(label), n, nsurv, sumwall > J
+  printf "{\n  \"format\": \"stride-robustness 1\",\n  \"label\": %s,\n  \"trials\": %d,\n  \"survived\": %d,\n  \"trial_wall_s\": %.1f,\n  \"trial_cpu_s\": %.1f,\n", jstr(label), n, nsurv, sumwall, sumcpu > J
   printf "  \"groups\": [\n" >> J
   for (g = 1; g <= ng; g++) printf "    {\"group\": %s, \"trials\": %d, \"survived\": %d}%s\n", jstr(gorder[g]), gn[gorder[g]], gs[gorder[g]] + 0, (g < ng ? "," : "") >> J
   printf "  ],\n  \"push_max\": [\n" >> J
@@ -192,7 +194,7 @@ END {
   }
   printf "  ],\n  \"results\": [\n" >> J
   for (i = 1; i <= n; i++)
-    printf "    {\"id\": %s, \"group\": %s, \"outcome\": %s, \"reasons\": %s, \"closure_m\": %s, \"closure_yaw_rad\": %s, \"com_rms_m\": %s, \"com_err_max_m\": %s, \"tilt_max_rad\": %s, \"body_touch_ticks\": %s, \"ctrl_fault\": %s, \"wall_s\": %s, \"params\": %s}%s\n", jstr(id[i]), jstr(grp[i]), jstr(outc[i]), jstr(why[i]), jnum(clo[i]), jnum(cloy[i]), jnum(rms[i]), jnum(emax[i]), jnum(tilt[i]), jnum(touch[i]), jstr(fault[i]), jnum(wall[i]), jstr(par[i]), (i < n ? "," : "") >> J
+    printf "    {\"id\": %s, \"group\": %s, \"outcome\": %s, \"reasons\": %s, \"closure_m\": %s, \"closure_yaw_rad\": %s, \"com_rms_m\": %s, \"com_err_max_m\": %s, \"tilt_max_rad\": %s, \"body_touch_ticks\": %s, \"ctrl_fault\": %s, \"wall_s\": %s, \"cpu_s\": %s, \"params\": %s}%s\n", jstr(id[i]), jstr(grp[i]), jstr(outc[i]), jstr(why[i]), jnum(clo[i]), jnum(cloy[i]), jnum(rms[i]), jnum(emax[i]), jnum(tilt[i]), jnum(touch[i]), jstr(fault[i]), jnum(wall[i]), jnum(cpu[i]), jstr(par[i]), (i < n ? "," : "") >> J
   printf "  ]\n}\n" >> J
 }'
 

@@ -8,7 +8,8 @@
 # directory of its own; its results JSON is kept as KEEPDIR/ID.json (KEEPDIR '-': not kept).
 # Prints one tab-separated line:
 #   id group outcome reasons closure_m closure_yaw_rad com_rms_m com_err_max_m tilt_max_rad
-#   body_touch_ticks ctrl_fault walk_end_t_s damping_t_s wall_s params
+#   body_touch_ticks ctrl_fault walk_end_t_s damping_t_s wall_s cpu_s params
+# (cpu_s: walksim's user + system time, what the trial costs on a free core)
 # outcome is 'survived' or the first reason; reasons lists every one that applies, in order:
 #   error:WHAT       walksim refused the trial (bad world or step file, exit 2: its message),
 #                    or wrote no results, or they lack a key the criteria need
@@ -41,15 +42,17 @@ case "$scenario" in
   *) args+=(--scenario "$scenario") ;;
 esac
 t0=$(date +%s.%N)
-timeout 300 "$walksim" "${args[@]}" >"$tmp/out" 2>"$tmp/err"
+TIMEFORMAT='%U %S'
+{ time timeout 300 "$walksim" "${args[@]}" >"$tmp/out" 2>"$tmp/err"; } 2>"$tmp/time"
 rc=$?
 wall=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')
+cpu=$(awk '{ c = $1 + $2 } END { printf "%.2f", c }' "$tmp/time")
 [ "$keep" != - ] && [ -s "$tmp/r.json" ] && cp "$tmp/r.json" "$keep/$id.json"
 
 # the flat top-level "key": value lines of walksim's results
 res=$tmp/r.json
 [ -s "$res" ] || res=/dev/null
-awk -v rc="$rc" -v id="$id" -v group="$group" -v wall="$wall" -v params="$params" \
+awk -v rc="$rc" -v id="$id" -v group="$group" -v wall="$wall" -v cpu="$cpu" -v params="$params" \
     -v msg="$(grep -v '^walksim: --push' "$tmp/err" | head -n 1 | sed "s|$tmp/||g" | tr '\t' ' ')" '
   /^  "[a-z_0-9]+": / {
     k = $1; gsub(/[":]/, "", k)
@@ -80,7 +83,7 @@ awk -v rc="$rc" -v id="$id" -v group="$group" -v wall="$wall" -v params="$params
     out = ""
     for (i = 1; i <= n; i++) out = out "\t" ((ks[i] in j) ? j[ks[i]] : "-")
     first = reasons; sub(/,.*/, "", first)
-    printf "%s\t%s\t%s\t%s%s\t%s\t%s\n", id, group, reasons == "" ? "survived" : first,
-           reasons == "" ? "-" : reasons, out, wall, params
+    printf "%s\t%s\t%s\t%s%s\t%s\t%s\t%s\n", id, group, reasons == "" ? "survived" : first,
+           reasons == "" ? "-" : reasons, out, wall, cpu, params
   }' "$res"
 exit 0

@@ -26,7 +26,7 @@ trap 'rm -rf "$dir"' EXIT
 # 1. the pipeline
 tests/robustness/robustness.sh --smoke --walksim "$W" --out "$dir/out" >"$dir/table.txt" 2>"$dir/err"
 rc=$?
-n=$(awk -F'\t' 'NF >= 15' "$dir/out/results.tsv" 2>/dev/null | wc -l)
+n=$(awk -F'\t' 'NF >= 16' "$dir/out/results.tsv" 2>/dev/null | wc -l)
 njson=$(grep -c '^    {"id": ' "$dir/out/robustness.json" 2>/dev/null)
 pngs=0
 for p in push_polar survival scenarios; do

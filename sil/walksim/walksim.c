@@ -639,11 +639,12 @@ int main(int argc, char **argv)
     sim_summary(&W.sim, line, sizeof line);
     printf("%s\n", line);
     if (!W.o.quiet)
-        fprintf(stderr, "walksim: %.3f s simulated in %.3f s wall (x%.2f), ODE %.0f%%, tx failed %llu, rx failed %llu%s\n",
+        fprintf(stderr, "walksim: %.3f s simulated in %.3f s wall (x%.2f), ODE %.0f%%, tx failed %llu, rx failed %llu\n",
                 sim_time_s(&W.sim), wall, wall > 0 ? sim_time_s(&W.sim) / wall : 0.0,
                 wall > 0 ? 100.0 * W.sim.world.ode_wall_s / wall : 0.0, (unsigned long long)W.io.tx_failed,
-                (unsigned long long)W.io.rx_failed, W.io.err_unsent ? ", error frames not written" : "");
-        if (W.io.err_unsent) fprintf(stderr, "walksim: %llu error frames could not be written\n", (unsigned long long)W.io.err_unsent);
+                (unsigned long long)W.io.rx_failed);
+    if (W.io.err_unsent)
+        fprintf(stderr, "walksim: %llu error frames could not be written\n", (unsigned long long)W.io.err_unsent);
     if (W.o.results) {
         FILE *f = fopen(W.o.results, "w");
         int werr = !f ? -EIO

@@ -10,7 +10,8 @@
 #  - latches damping with fault bus-off on bus 2 within 5 ticks of 2.5 s (the error frame goes
 #    out after the simulator's step of tick 2500 and is read on the controller's next tick;
 #    the SYNC clock may put the two a tick apart),
-#  - ends normally: damping, every drive out of motor mode.
+#  - ends through the fault: damping, every drive out of motor mode, walksim exit 0 and walkctl
+#    exit 3 (walkctl's status for a run ended by a fault; sil/run then exits non-zero).
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 BUILDDIR=${BUILDDIR:-build}
@@ -52,8 +53,9 @@ else
   fail "vcan-faults: bus-off" "walkctl's fault '$f' on bus '$fb' at '$ft' s (want bus-off on 2 in 2.4985 .. 2.5055 s); $(cv damping_reason)"
 fi
 dt=$(sv damping_t_s)
-if [ $rc -eq 0 ] && [ "$(sv all_exited)" = 1 ] && awk -v d="$dt" 'BEGIN { exit !(d >= 2.4985 && d <= 2.5065) }'; then
-  pass "vcan-faults: the drives got damping at $dt s and every drive left motor mode (sil/run exited 0)"
+ex=$(sed -nE 's/.*walksim exit ([0-9]+), walkctl exit ([0-9]+).*/\1 \2/p' "$dir/.runner.err" | tail -n 1)
+if [ "$ex" = "0 3" ] && [ "$(sv all_exited)" = 1 ] && awk -v d="$dt" 'BEGIN { exit !(d >= 2.4985 && d <= 2.5065) }'; then
+  pass "vcan-faults: the drives got damping at $dt s (simulator's clock) and every drive left motor mode; walksim exit 0, walkctl exit 3 (ended by a fault)"
 else
-  fail "vcan-faults: the end" "sil/run exited $rc, damping at '$dt' s, all exited '$(sv all_exited)'"
+  fail "vcan-faults: the end" "exit statuses (walksim walkctl) '$ex', want '0 3'; damping at '$dt' s, all exited '$(sv all_exited)'"
 fi

@@ -42,13 +42,13 @@ per_bus() { sed -nE 's/^  "buses": \[(.*)\],?$/\1/p' "$dir/ctl.json" | grep -oE 
   fail "vcan-faults: walksim's world: '$(sv world)', want $dir/faults.wf"
 se=$(sv can_error_frames); ce=$(cnt rx_err_frames)
 if [ -n "$ce" ] && [ "${ce:-0}" -ge 3 ] && [ "$ce" -le "${se:-0}" ]; then
-  pass "vcan-faults: walkctl saw $ce of the $se error frames walksim wrote (err_frames per bus $(per_bus err_frames); the last ones came after its end)"
+  pass "vcan-faults: walkctl saw $ce of the $se error frames walksim wrote (err_frames per bus $(per_bus err_frames); any missing came after its last tick)"
 else
   fail "vcan-faults: error frames" "walkctl counted '$ce', walksim wrote '$se' (want 3 <= counted <= written); $(grep -i 'error frames' "$dir/walksim.log" | head -n 1)"
 fi
 f=$(cv fault); fb=$(cv fault_bus); ft=$(cv fault_t_s)
 if [ "$f" = bus-off ] && [ "$fb" = 2 ] && awk -v t="$ft" 'BEGIN { exit !(t >= 2.4985 && t <= 2.5055) }'; then
-  pass "vcan-faults: walkctl latched bus-off on bus $fb at $ft s ($(awk -v t="$ft" 'BEGIN { printf "%.0f", (t - 2.5) / 0.001 }') ticks after 2.5 s; bus_off per bus $(per_bus bus_off)), damping: $(cv damping_reason)"
+  pass "vcan-faults: walkctl latched bus-off on bus $fb at $ft s on its own clock (bus_off per bus $(per_bus bus_off)), damping: $(cv damping_reason)"
 else
   fail "vcan-faults: bus-off" "walkctl's fault '$f' on bus '$fb' at '$ft' s (want bus-off on 2 in 2.4985 .. 2.5055 s); $(cv damping_reason)"
 fi

@@ -167,7 +167,9 @@ int sim_ready(const sim_t *s);
 
 /* Step one tick (see above); out[0..*n) are the frames to send (the SYNC last, unless the next
  * tick's frames are all in already: then sim_ready() is true on return and the caller steps
- * again at once). Returns 0. */
+ * again at once). With CAN faults some may be error frames (HAL_CAN_FLAG_ERR, the
+ * HAL_CAN_ERR_* bits in the id) for the transport to write its own way (sim_io_send_err).
+ * Returns 0. */
 int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n);
 
 /* The SYNC to send now (bus 0), with the present tick counter (not incremented: start-up). */

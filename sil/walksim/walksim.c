@@ -7,6 +7,8 @@
  *   walksim --inproc --steps FILE --push SCHEDULE   and operator commands at given instants
  *   walksim ... --world FILE                 a real robot's imperfections, pushes and terrain
  *                                            (sim_worldfile.h); a bad file: exit status 2
+ *                                            (its can lines' error frames go out over
+ *                                            SocketCAN as CAN_ERR_FLAG frames)
  *
  * Lockstep over CAN (the contracts): before the controller's first frame, a SYNC every 20 ms of
  * wall time and no physics. Then, per tick: wait until every drive has its frame (at most

@@ -52,7 +52,7 @@
 
 #define SIM_NUM_BODIES (1u + STRIDE_NUM_JOINTS)
 #define SIM_MAX_CONTACTS_PER_GEOM 8u
-#define SIM_MAX_CONTACTS 64u         /* contact joints of one substep (all geoms) */
+#define SIM_MAX_CONTACTS 128u        /* contact joints of one substep (all geoms; more are dropped) */
 #define SIM_MAX_TERRAIN (3u + SIM_WF_MAX_BOXES) /* plane, slope, flat box, boxes */
 #define SIM_CONTACT_K_N_PER_M 1.0e6    /* per contact point */
 #define SIM_CONTACT_C_NS_PER_M 2.0e3   /* per contact point */

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "../unit/check_main.h"
+#include "sim_world.h"
 #include "sim_worldfile.h"
 
 #define RAD_90 1.5707963267948966   /* 90 deg */
@@ -394,6 +395,124 @@ START_TEST(test_load)
 }
 END_TEST
 
+/* ---- the world built from a file ---------------------------------------------------------- */
+static double anchor_dist(const sim_world_t *w, unsigned a, unsigned b)
+{
+    dVector3 pa, pb;
+    dJointGetHingeAnchor(w->joint[a], pa);
+    dJointGetHingeAnchor(w->joint[b], pb);
+    return sqrt(((double)pa[0] - (double)pb[0]) * ((double)pa[0] - (double)pb[0]) +
+                ((double)pa[1] - (double)pb[1]) * ((double)pa[1] - (double)pb[1]) +
+                ((double)pa[2] - (double)pb[2]) * ((double)pa[2] - (double)pb[2]));
+}
+
+/* v (world) in the pelvis frame, from the midpoint of the hip joints */
+static void pelvis_local(const sim_world_t *w, const dReal *v, double out[3])
+{
+    dVector3 l, r;
+    dJointGetHingeAnchor(w->joint[0], l);
+    dJointGetHingeAnchor(w->joint[6], r);
+    const dReal *R = dBodyGetRotation(w->body[0]);
+    double d[3];
+    for (int i = 0; i < 3; ++i) d[i] = (double)v[i] - 0.5 * ((double)l[i] + (double)r[i]);
+    for (int i = 0; i < 3; ++i) /* R^T d, ODE rows of 4 */
+        out[i] = (double)R[i] * d[0] + (double)R[4 + i] * d[1] + (double)R[8 + i] * d[2];
+}
+
+START_TEST(test_world_model_error)
+{
+    const robot_t *r = robot_table();
+    sim_world_t w;
+    sim_world_params_t p;
+    sim_truth_t t;
+    ck_assert_msg(parse("link torso mass=1.3 com=0.02,0,0\nlink l_hip_pitch length=1.05\n"
+                        "link r_knee length=0.95 mass=0.5\n") == 0, "%s", E);
+    sim_world_default_params(r, &p);
+    p.harness = 1;
+    p.wf = &W;
+    ck_assert_int_eq(sim_world_create(&w, r, &p), 0);
+    sim_world_truth(&w, &t);
+    /* 56 kg + 30% of the 20 kg body - half of a 4 kg shank */
+    ck_assert_double_eq_tol(t.mass_kg, 56.0 + 6.0 - 2.0, 1e-9);
+    /* hip pitch to knee: the left thigh 5% long; knee to ankle: the right shank 5% short */
+    ck_assert_double_eq_tol(anchor_dist(&w, 3, 2), 0.315, 1e-9);
+    ck_assert_double_eq_tol(anchor_dist(&w, 4, 3), 0.300, 1e-9);
+    ck_assert_double_eq_tol(anchor_dist(&w, 9, 8), 0.300, 1e-9);
+    ck_assert_double_eq_tol(anchor_dist(&w, 10, 9), 0.285, 1e-9);
+    ck_assert_double_eq_tol(w.box_m[1 + 2][2], 0.24 * 1.05, 1e-12);
+    /* the body block's mass 2 cm forward of the table's COM (0, 0, 0.2535), its box not */
+    double c[3];
+    pelvis_local(&w, dBodyGetPosition(w.body[0]), c);
+    ck_assert_double_eq_tol(c[0], 0.02, 1e-9);
+    ck_assert_double_eq_tol(c[1], 0.0, 1e-9);
+    ck_assert_double_eq_tol(c[2], 0.2535, 1e-9);
+    pelvis_local(&w, dGeomGetPosition(w.geom[0]), c);
+    ck_assert_double_eq_tol(c[0], 0.0, 1e-9);
+    ck_assert_double_eq_tol(c[2], 0.2535, 1e-9);
+    /* the left thigh's COM at mid-thigh of the longer thigh: 0.1575 m below the hip */
+    dVector3 hip;
+    dJointGetHingeAnchor(w.joint[2], hip);
+    const dReal *tc = dBodyGetPosition(w.body[1 + 2]);
+    double dd = sqrt(((double)tc[0] - (double)hip[0]) * ((double)tc[0] - (double)hip[0]) +
+                     ((double)tc[1] - (double)hip[1]) * ((double)tc[1] - (double)hip[1]) +
+                     ((double)tc[2] - (double)hip[2]) * ((double)tc[2] - (double)hip[2]));
+    ck_assert_double_eq_tol(dd, 0.1575, 1e-9);
+    /* the lower sole (the longer left leg's) on the ground */
+    ck_assert_double_eq_tol(fmin(t.sole_m[0][2], t.sole_m[1][2]), 0.0, 1e-9);
+    ck_assert(t.sole_m[1][2] > t.sole_m[0][2] + 0.02);
+    sim_world_destroy(&w);
+}
+END_TEST
+
+START_TEST(test_world_terrain)
+{
+    const robot_t *r = robot_table();
+    const double t5 = 0.087488663525924; /* tan(5 deg) */
+    sim_world_t w;
+    sim_world_params_t p;
+    sim_truth_t t;
+    /* up 5 deg from x = -1 (the robot stands on it), a tall box turned 45 deg at x = 3 */
+    ck_assert_msg(parse("slope angle=5 x=-1\nbox x=3 y=0 lx=1 ly=1 h=1 yaw=45\n") == 0, "%s", E);
+    sim_world_default_params(r, &p);
+    p.harness = 1;
+    p.wf = &W;
+    ck_assert_int_eq(sim_world_create(&w, r, &p), 0);
+    ck_assert_int_eq(w.plane_on, 1);
+    ck_assert_uint_eq(w.n_terrain, 3u);
+    ck_assert_double_eq_tol(sim_world_ground_z(&w, -2.0, 0.0), 0.0, 1e-12);
+    ck_assert_double_eq_tol(sim_world_ground_z(&w, 0.0, 5.0), t5, 1e-12);
+    ck_assert_double_eq_tol(sim_world_ground_z(&w, 3.0, 0.6), 1.0, 1e-12);  /* (0.42, 0.42) in the box */
+    ck_assert_double_eq_tol(sim_world_ground_z(&w, 3.0, 0.75), 4.0 * t5, 1e-12); /* (0.53, 0.53): out */
+    /* feet flat, under the hips at x = 0: the toes (x = 0.105) rest on the slope */
+    sim_world_truth(&w, &t);
+    ck_assert_double_eq_tol(t.sole_m[0][2], 1.105 * t5, 1e-9);
+    ck_assert_double_eq_tol(t.sole_m[1][2], 1.105 * t5, 1e-9);
+    sim_world_destroy(&w);
+
+    /* down 5 deg from x = 0.5: the plane gives way to a flat box ending at the line */
+    ck_assert_msg(parse("slope angle=-5 x=0.5\n") == 0, "%s", E);
+    ck_assert_int_eq(sim_world_create(&w, r, &p), 0);
+    ck_assert_int_eq(w.plane_on, 0);
+    ck_assert_uint_eq(w.n_terrain, 2u);
+    ck_assert_double_eq_tol(sim_world_ground_z(&w, 0.0, 0.0), 0.0, 1e-12);
+    ck_assert_double_eq_tol(sim_world_ground_z(&w, 1.5, -3.0), -t5, 1e-12);
+    sim_world_truth(&w, &t);
+    ck_assert_double_eq_tol(t.sole_m[0][2], 0.0, 1e-9);
+    /* the slope box's top face centre 50 m down the slope from the line: (0.5 + 50 cos a,
+     * 50 sin a) for a = -5 deg; the flat box's centre 50 m back and 5 m down */
+    double top[3];
+    const dReal *gp = dGeomGetPosition(w.terrain[0]), *gr = dGeomGetRotation(w.terrain[0]);
+    for (int i = 0; i < 3; ++i) top[i] = (double)gp[i] + 5.0 * (double)gr[i * 4 + 2];
+    ck_assert_double_eq_tol(top[0], 0.5 + 49.809734904587276, 1e-9);
+    ck_assert_double_eq_tol(top[1], 0.0, 1e-9);
+    ck_assert_double_eq_tol(top[2], -4.357787137382908, 1e-9);
+    gp = dGeomGetPosition(w.terrain[1]);
+    ck_assert_double_eq_tol((double)gp[0], 0.5 - 50.0, 1e-9);
+    ck_assert_double_eq_tol((double)gp[2], -5.0, 1e-9);
+    sim_world_destroy(&w);
+}
+END_TEST
+
 static Suite *worldfile_suite(void)
 {
     Suite *s = suite_create("sim_worldfile");
@@ -405,6 +524,10 @@ static Suite *worldfile_suite(void)
     tcase_add_test(tc, test_counts);
     tcase_add_test(tc, test_names);
     tcase_add_test(tc, test_load);
+    suite_add_tcase(s, tc);
+    tc = tcase_create("world");
+    tcase_add_test(tc, test_world_model_error);
+    tcase_add_test(tc, test_world_terrain);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -553,41 +553,43 @@ void sim_world_joints(const sim_world_t *w, double q[STRIDE_NUM_JOINTS], double 
 }
 
 /* ---- step --------------------------------------------------------------------------------- */
-static int aabb_apart(dGeomID a, dGeomID b)
+/* g's and the terrain geom t's bounding boxes are apart (the plane's: g is above z = 0), so
+ * they cannot touch: dCollide is skipped. */
+static int aabb_apart(const sim_world_t *w, dGeomID g, dGeomID t)
 {
     dReal x[6], y[6];
-    dGeomGetAABB(a, x);
-    dGeomGetAABB(b, y);
+    dGeomGetAABB(g, x);
+    if (t == w->ground) return x[4] > 0;
+    dGeomGetAABB(t, y);
     return x[1] < y[0] || y[1] < x[0] || x[3] < y[2] || y[3] < x[2] || x[5] < y[4] || y[5] < x[4];
 }
 
 static void add_contacts(sim_world_t *w, dGeomID g, dBodyID body, int owner)
 {
     for (unsigned t = 0; t < w->n_terrain; ++t) {
-    dContactGeom cg[SIM_MAX_CONTACTS_PER_GEOM];
-    dGeomID ground = w->terrain[t];
-    if (ground != w->ground && aabb_apart(g, ground)) continue;
-    int n = dCollide(g, ground, (int)SIM_MAX_CONTACTS_PER_GEOM, cg, (int)sizeof cg[0]);
-    for (int i = 0; i < n && w->n_fb < SIM_MAX_CONTACTS; ++i) {
-        dContact c;
-        memset(&c, 0, sizeof c);
-        c.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
-        c.surface.mu = (dReal)w->mu;
-        c.surface.soft_erp = (dReal)w->erp;
-        c.surface.soft_cfm = (dReal)w->cfm;
-        if (w->bounce > 0.0) {
-            c.surface.mode |= dContactBounce;
-            c.surface.bounce = (dReal)w->bounce;
-            c.surface.bounce_vel = (dReal)BOUNCE_VEL_MPS;
+        dContactGeom cg[SIM_MAX_CONTACTS_PER_GEOM];
+        if (aabb_apart(w, g, w->terrain[t])) continue;
+        int n = dCollide(g, w->terrain[t], (int)SIM_MAX_CONTACTS_PER_GEOM, cg, (int)sizeof cg[0]);
+        for (int i = 0; i < n && w->n_fb < SIM_MAX_CONTACTS; ++i) {
+            dContact c;
+            memset(&c, 0, sizeof c);
+            c.surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
+            c.surface.mu = (dReal)w->mu;
+            c.surface.soft_erp = (dReal)w->erp;
+            c.surface.soft_cfm = (dReal)w->cfm;
+            if (w->bounce > 0.0) {
+                c.surface.mode |= dContactBounce;
+                c.surface.bounce = (dReal)w->bounce;
+                c.surface.bounce_vel = (dReal)BOUNCE_VEL_MPS;
+            }
+            c.geom = cg[i];
+            dJointID cj = dJointCreateContact(w->world, w->contact_group, &c);
+            dJointAttach(cj, body, 0);
+            memset(&w->fb[w->n_fb], 0, sizeof w->fb[0]);
+            dJointSetFeedback(cj, &w->fb[w->n_fb]);
+            w->fb_owner[w->n_fb] = owner;
+            w->n_fb++;
         }
-        c.geom = cg[i];
-        dJointID cj = dJointCreateContact(w->world, w->contact_group, &c);
-        dJointAttach(cj, body, 0);
-        memset(&w->fb[w->n_fb], 0, sizeof w->fb[0]);
-        dJointSetFeedback(cj, &w->fb[w->n_fb]);
-        w->fb_owner[w->n_fb] = owner;
-        w->n_fb++;
-    }
     }
 }
 

@@ -233,14 +233,14 @@ static void measure(sim_t *s)
     while (s->n_snap_taken < s->cfg.n_snap && ts >= s->cfg.snap_t_s[s->n_snap_taken])
         take_snapshot(s, ts);
     /* a body other than the feet touching the ground (counted through damping: a fall) */
-    for (unsigned b = 0, hit = 0; b < SIM_NUM_BODIES && !hit; ++b) {
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
         if (t->link_contact[b] <= 0) continue;
-        hit = 1;
         m->body_touch_ticks++;
         if (m->first_touch_body < 0) {
             m->first_touch_body = (int)b;
             m->first_touch_t_s = ts;
         }
+        break;
     }
 
     double yaw = t->pelvis_yaw_rad;

@@ -318,10 +318,16 @@ fresh-test:
 	tests/fresh/fresh_root.sh test
 
 # ---- Debian packages -----------------------------------------------------------------------
+# Everything make demo and make test use, named here (not left to what another package happens to
+# pull in), installed with --no-install-recommends; each package's Recommends were read and the
+# ones needed are listed: libc6-dev-arm64-cross (of gcc-aarch64-linux-gnu: the cross C library),
+# xauth (of xvfb), libnewlib-arm-none-eabi (of gcc-arm-none-eabi). `file` and python3 are used
+# by the script tests. CI proves the list in a bare Debian 12 root (make fresh-test).
 DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev liblcm-bin \
   liblcm-java libjchart2d-java openjdk-17-jdk-headless gnuplot-nox xvfb xauth imagemagick \
-  can-utils iproute2 rt-tests valgrind qemu-system-x86 qemu-user busybox-static cpio kmod \
-  linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu libc6-dev-arm64-cross
+  can-utils iproute2 rt-tests valgrind file python3 qemu-system-x86 qemu-user busybox-static \
+  cpio kmod linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu \
+  libc6-dev-arm64-cross
 DEB_PKGS_ARM64 := check:arm64 libsubunit-dev:arm64
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 deps:

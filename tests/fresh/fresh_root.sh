@@ -7,9 +7,9 @@
 # The root is Debian's mmdebstrap --variant=apt (apt and the essential packages) plus make, from
 # this machine's own apt sources. The source tree is a `git clone` of DIR (default: the repository
 # this script is in), so it tests what is committed. /proc, /sys, /dev, /dev/pts and /dev/shm are
-# bind-mounted; everything is unmounted and the root removed at the end, also when a test fails or
+# bind-mounted (the root itself too); everything is unmounted and the root removed at the end, also when a test fails or
 # the run is interrupted (--keep leaves the root for a look, and says where). The root's
-# build/test-results is copied back to DIR/build/fresh-test-results. Needs root (chroot, mount).
+# build/test-results, build/demo and build/plots are copied back to DIR/build/fresh/. Needs root.
 # Prints how long each stage took; the exit status is make's.
 set -euo pipefail
 
@@ -71,13 +71,13 @@ cleanup() {
   trap - EXIT INT TERM HUP
   if kill_inside TERM; then sleep 2; kill_inside KILL || true; sleep 1; fi
   # network namespaces a test left: their bind mounts live under the root's /run/netns
-  grep -F " $root/" /proc/mounts | awk '{print $2}' | sort -r | while read -r m; do
+  awk -v r="$root" '$2 ~ "^" r "/" {print $2}' /proc/mounts | sort -r | while read -r m; do
     umount -l "$m" 2>/dev/null || true
   done
   for ((i = ${#mounts[@]} - 1; i >= 0; i--)); do umount -l "${mounts[$i]}" 2>/dev/null || true; done
-  if grep -qF " $root/" /proc/mounts; then
+  if awk -v r="$root" '$2 == r || $2 ~ "^" r "/" {f = 1} END {exit !f}' /proc/mounts; then
     echo "fresh_root: something is still mounted under $root; not removing it" >&2
-    grep -F " $root/" /proc/mounts >&2
+    awk -v r="$root" '$2 == r || $2 ~ "^" r "/"' /proc/mounts >&2
     [ $rc -ne 0 ] || rc=1
   elif [ $keep = 1 ]; then
     echo "fresh_root: root kept at $root (rm -rf --one-file-system $root)"
@@ -96,6 +96,10 @@ cat "${sources[@]}" | mmdebstrap --quiet --variant=apt --include=make bookworm "
   > "$root.mmdebstrap.log" 2>&1 || { cat "$root.mmdebstrap.log" >&2; rm -f "$root.mmdebstrap.log"; exit 1; }
 rm -f "$root.mmdebstrap.log"
 cp /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
+# The root is a mount point of its own, as / is on a machine ("ip netns exec" remounts / as a
+# slave, which needs a mount point).
+mount --bind "$root" "$root"
+mounts+=("$root")
 for m in proc sys dev dev/pts dev/shm; do
   mkdir -p "$root/$m"
   mount --bind "/$m" "$root/$m"
@@ -117,10 +121,13 @@ set +e
 rc=$?
 set -e
 t_make=$(( $(date +%s) - t0 ))
-if [ -d "$root/work/stride/build/test-results" ]; then
-  rm -rf "$src/build/fresh-test-results"; mkdir -p "$src/build"
-  cp -a "$root/work/stride/build/test-results" "$src/build/fresh-test-results" 2>/dev/null || true
-fi
+# What a person looks at afterwards: the test results (screenshots, plots) and the pictures.
+rm -rf "$src/build/fresh"
+for d in test-results demo plots stage-times.txt; do
+  if [ -e "$root/work/stride/build/$d" ]; then
+    mkdir -p "$src/build/fresh" && cp -a "$root/work/stride/build/$d" "$src/build/fresh/" || true
+  fi
+done
 times=$(grep -h '^stage times:' "$root/work/stride/build/stage-times.txt" 2>/dev/null || true)
 echo
 stamp "stage times: root ${t_root}s, make ${targets[*]} ${t_make}s${times:+ (${times#stage times: })}, total $(( $(date +%s) - t_start ))s"

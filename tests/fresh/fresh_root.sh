@@ -8,8 +8,9 @@
 # this machine's own apt sources. The source tree is a `git clone` of DIR (default: the repository
 # this script is in), so it tests what is committed. /proc, /sys, /dev, /dev/pts and /dev/shm are
 # bind-mounted (the root on itself too); everything is unmounted and the root removed at the end,
-# also when a test fails or the run is interrupted (--keep leaves the root for a look, and says where). The root's
-# build/test-results, build/demo and build/plots are copied back to DIR/build/fresh/. Needs root.
+# also when a test fails or the run is interrupted (--keep leaves the root for a look, and says
+# where). The root's build/test-results, build/demo and build/plots are copied back to
+# DIR/build/fresh/. Needs root (mmdebstrap, chroot, mount).
 # Prints how long each stage took; the exit status is make's.
 set -euo pipefail
 

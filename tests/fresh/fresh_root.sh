@@ -14,7 +14,7 @@
 # Prints how long each stage took; the exit status is make's.
 set -euo pipefail
 
-usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
 src=$(cd "$(dirname "$0")/../.." && pwd)
 keep=0
 targets=()

@@ -117,8 +117,10 @@ inside=(chroot "$root" /usr/bin/env -i HOME=/root PATH=/usr/local/sbin:/usr/loca
         LANG=C.UTF-8 TERM="${TERM:-dumb}" CI="${CI:-}" /bin/sh -c)
 stamp "make ${targets[*]} (inside the root)"
 t0=$(date +%s)
+# In the background, so that a signal reaches the trap now, not when make ends.
 set +e
-"${inside[@]}" "cd /work/stride && make ${targets[*]}"
+"${inside[@]}" "cd /work/stride && make ${targets[*]}" &
+wait $!
 rc=$?
 set -e
 t_make=$(( $(date +%s) - t0 ))

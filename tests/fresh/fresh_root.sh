@@ -67,16 +67,31 @@ kill_inside() {
   return $((1 - found))
 }
 
+# Long steps run in the background and are waited for, so that a signal reaches the trap at once.
+child=
+run_bg() {
+  "$@" &
+  child=$!
+  local rc=0
+  wait "$child" || rc=$?
+  child=
+  return $rc
+}
+
+mounted_under() { awk -v r="$root" '$2 == r || $2 ~ "^" r "/" { f = 1 } END { exit !f }' /proc/mounts; }
+
 cleanup() {
   local rc=$? i
   trap - EXIT INT TERM HUP
+  if [ -n "$child" ]; then kill -TERM "$child" 2>/dev/null; wait "$child" 2>/dev/null || true; fi
   if kill_inside TERM; then sleep 2; kill_inside KILL || true; sleep 1; fi
   # network namespaces a test left: their bind mounts live under the root's /run/netns
   awk -v r="$root" '$2 ~ "^" r "/" {print $2}' /proc/mounts | sort -r | while read -r m; do
     umount -l "$m" 2>/dev/null || true
   done
   for ((i = ${#mounts[@]} - 1; i >= 0; i--)); do umount -l "${mounts[$i]}" 2>/dev/null || true; done
-  if awk -v r="$root" '$2 == r || $2 ~ "^" r "/" {f = 1} END {exit !f}' /proc/mounts; then
+  rm -f "$root.sources" "$root.mmdebstrap.log"
+  if mounted_under; then
     echo "fresh_root: something is still mounted under $root; not removing it" >&2
     awk -v r="$root" '$2 == r || $2 ~ "^" r "/"' /proc/mounts >&2
     [ $rc -ne 0 ] || rc=1
@@ -93,9 +108,10 @@ trap 'echo "fresh_root: interrupted" >&2; exit 130' INT TERM HUP
 # ---- stage 1: the bare root ---------------------------------------------------------------------
 stamp "root: mmdebstrap --variant=apt bookworm into $root"
 t0=$(date +%s)
-cat "${sources[@]}" | mmdebstrap --quiet --variant=apt --include=make bookworm "$root" - \
-  > "$root.mmdebstrap.log" 2>&1 || { cat "$root.mmdebstrap.log" >&2; rm -f "$root.mmdebstrap.log"; exit 1; }
-rm -f "$root.mmdebstrap.log"
+log=$root.mmdebstrap.log
+cat "${sources[@]}" > "$root.sources"
+run_bg mmdebstrap --quiet --variant=apt --include=make bookworm "$root" - < "$root.sources" > "$log" 2>&1 ||
+  { cat "$log" >&2; exit 1; }
 cp /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
 # The root is a mount point of its own, as / is on a machine ("ip netns exec" remounts / as a
 # slave, which needs a mount point).
@@ -117,12 +133,8 @@ inside=(chroot "$root" /usr/bin/env -i HOME=/root PATH=/usr/local/sbin:/usr/loca
         LANG=C.UTF-8 TERM="${TERM:-dumb}" CI="${CI:-}" /bin/sh -c)
 stamp "make ${targets[*]} (inside the root)"
 t0=$(date +%s)
-# In the background, so that a signal reaches the trap now, not when make ends.
-set +e
-"${inside[@]}" "cd /work/stride && make ${targets[*]}" &
-wait $!
-rc=$?
-set -e
+rc=0
+run_bg "${inside[@]}" "cd /work/stride && make ${targets[*]}" || rc=$?
 t_make=$(( $(date +%s) - t0 ))
 # What a person looks at afterwards: the test results (screenshots, plots) and the pictures.
 rm -rf "$src/build/fresh"

@@ -46,7 +46,8 @@ if ! command -v mmdebstrap >/dev/null; then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends mmdebstrap >/dev/null
 fi
 
-# The host's apt sources, pasted into the root in the same order (deb822 .sources and one-line).
+# The host's apt sources, pasted into the root in the same order (one-line and deb822 .sources
+# files are both MIRROR arguments of mmdebstrap).
 sources=()
 [ -s /etc/apt/sources.list ] && grep -qE '^\s*deb\s' /etc/apt/sources.list && sources+=(/etc/apt/sources.list)
 for f in /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources; do
@@ -70,7 +71,7 @@ kill_inside() {
 # Long steps run in the background and are waited for, so that a signal reaches the trap at once.
 child=
 run_bg() {
-  "$@" &
+  setsid "$@" &     # its own process group: the cleanup stops the whole tree
   child=$!
   local rc=0
   wait "$child" || rc=$?
@@ -82,15 +83,21 @@ mounted_under() { awk -v r="$root" '$2 == r || $2 ~ "^" r "/" { f = 1 } END { ex
 
 cleanup() {
   local rc=$? i
-  trap - EXIT INT TERM HUP
-  if [ -n "$child" ]; then kill -TERM "$child" 2>/dev/null; wait "$child" 2>/dev/null || true; fi
+  trap - EXIT
+  trap '' INT TERM HUP      # a second Ctrl-C must not cut the cleanup short
+  if [ -n "$child" ]; then
+    kill -TERM -- "-$child" 2>/dev/null
+    for i in $(seq 50); do kill -0 "$child" 2>/dev/null || break; sleep 0.2; done
+    kill -KILL -- "-$child" 2>/dev/null || true
+    wait "$child" 2>/dev/null || true
+  fi
   if kill_inside TERM; then sleep 2; kill_inside KILL || true; sleep 1; fi
   # network namespaces a test left: their bind mounts live under the root's /run/netns
   awk -v r="$root" '$2 ~ "^" r "/" {print $2}' /proc/mounts | sort -r | while read -r m; do
     umount -l "$m" 2>/dev/null || true
   done
   for ((i = ${#mounts[@]} - 1; i >= 0; i--)); do umount -l "${mounts[$i]}" 2>/dev/null || true; done
-  rm -f "$root.sources" "$root.mmdebstrap.log"
+  rm -f "$root.mmdebstrap.log"
   if mounted_under; then
     echo "fresh_root: something is still mounted under $root; not removing it" >&2
     awk -v r="$root" '$2 == r || $2 ~ "^" r "/"' /proc/mounts >&2
@@ -109,8 +116,7 @@ trap 'echo "fresh_root: interrupted" >&2; exit 130' INT TERM HUP
 stamp "root: mmdebstrap --variant=apt bookworm into $root"
 t0=$(date +%s)
 log=$root.mmdebstrap.log
-cat "${sources[@]}" > "$root.sources"
-run_bg mmdebstrap --quiet --variant=apt --include=make bookworm "$root" - < "$root.sources" > "$log" 2>&1 ||
+run_bg mmdebstrap --quiet --variant=apt --include=make bookworm "$root" "${sources[@]}" > "$log" 2>&1 ||
   { cat "$log" >&2; exit 1; }
 cp /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
 # The root is a mount point of its own, as / is on a machine ("ip netns exec" remounts / as a

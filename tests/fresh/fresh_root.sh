@@ -70,8 +70,17 @@ kill_inside() {
 
 # Long steps run in the background and are waited for, so that a signal reaches the trap at once.
 child=
+# run_bg [--log FILE] CMD...: the output goes to FILE inside, not around the call (a trap would
+# inherit a redirection of the call).
 run_bg() {
-  setsid "$@" &     # its own process group: the cleanup stops the whole tree
+  # setsid: its own process group, so that the cleanup stops the whole tree
+  if [ "$1" = --log ]; then
+    local out=$2
+    shift 2
+    setsid "$@" > "$out" 2>&1 &
+  else
+    setsid "$@" &
+  fi
   child=$!
   local rc=0
   wait "$child" || rc=$?
@@ -116,7 +125,7 @@ trap 'echo "fresh_root: interrupted" >&2; exit 130' INT TERM HUP
 stamp "root: mmdebstrap --variant=apt bookworm into $root"
 t0=$(date +%s)
 log=$root.mmdebstrap.log
-run_bg mmdebstrap --quiet --variant=apt --include=make bookworm "$root" "${sources[@]}" > "$log" 2>&1 ||
+run_bg --log "$log" mmdebstrap --quiet --variant=apt --include=make bookworm "$root" "${sources[@]}" ||
   { cat "$log" >&2; exit 1; }
 cp /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
 # The root is a mount point of its own, as / is on a machine ("ip netns exec" remounts / as a

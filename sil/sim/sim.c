@@ -16,7 +16,7 @@ void sim_default_config(sim_config_t *c)
 {
     memset(c, 0, sizeof *c);
     c->period_s = 0.001;
-    c->substeps = 2;
+    c->substeps = 1;
     c->watchdog_ticks = 50;
     c->n_buses = STRIDE_MAX_BUSES;
     c->footsep = 1;

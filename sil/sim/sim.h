@@ -70,7 +70,7 @@ typedef struct {
 
 typedef struct {
     double period_s;          /* controller tick, > 0 (1 ms) */
-    unsigned substeps;        /* physics substeps per tick, >= 1 (2: 0.5 ms) */
+    unsigned substeps;        /* physics substeps per tick, >= 1 (1: 1 ms, sim_world.h) */
     uint32_t watchdog_ticks;  /* drive watchdog (50) */
     unsigned n_buses;         /* buses in use (4); drives on a bus >= n_buses cannot be reached */
     double snap_t_s[SIM_MAX_SNAPSHOTS]; /* instants for robot snapshots (controller time) */
@@ -139,7 +139,7 @@ typedef struct {
     unsigned n_snap_taken;
 } sim_t;
 
-/* Defaults: 1 ms, 2 substeps, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
+/* Defaults: 1 ms, 1 substep, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
  * world file (the perfect robot). */
 void sim_default_config(sim_config_t *c);
 

@@ -18,12 +18,18 @@
  * force, dContactApprox1), no bounce, soft contact equivalent to a spring-damper of
  * SIM_CONTACT_K_N_PER_M and SIM_CONTACT_C_NS_PER_M per contact point:
  *     ERP = h k / (h k + c),   CFM = 1 / (h k + c)      (h = the substep)
- * With h = 0.5 ms: ERP 0.2, CFM 4e-4 m/(N s). Standing on 8 contact points (4 corners per foot)
- * the 56 kg robot sinks m g / (8 k) = 0.07 mm and the contact is over-damped per point, so it
- * neither sinks visibly nor jitters.
+ * recomputed for whatever substep the world runs, so the ground is equally stiff at any h:
+ * h = 1 ms (the simulator's default) ERP 1/3, CFM 3.3e-4 m/(N s); h = 0.5 ms ERP 0.2, CFM 4e-4.
+ * Standing on 8 contact points (4 corners per foot) the 56 kg robot sinks m g / (8 k) = 0.07 mm
+ * and the contact is over-damped per point, so it neither sinks visibly nor jitters
+ * (tests/integ/test_sim_contact.c).
  *
  * Physics: dWorldStep (the direct solver: exact for 13 bodies, deterministic) with a fixed
- * substep; the simulator runs SIM_SUBSTEPS of them per controller tick.
+ * substep; the simulator runs sim_config_t.substeps of them per controller tick (default one
+ * 1 ms step: the 2 x 0.5 ms used before walk the same scenarios to within 0.5 mm of COM rms at
+ * half the cost, and dWorldQuickStep needs about 100 iterations to walk them alike, which costs
+ * twice a direct step). The step's cost is ODE's Dantzig LCP: 60 hinge rows factored, then each
+ * of the 3 rows per contact point added one at a time.
  *
  * Not RT code: create/destroy allocate (ODE), step does not allocate in our code. Not
  * thread-safe: one world per thread.

@@ -126,7 +126,7 @@ static void usage(FILE *f)
                "  --snap FILE     robot snapshots (gnuplot boxes) at the given controller times\n"
                "  --lcm URL       publish ground truth on STRIDE_SIM_TRUTH every N ticks (1)\n"
                "  --realtime      pace on CLOCK_MONOTONIC instead of lockstep\n"
-               "  --rate HZ       tick rate (1000); --substeps N physics steps per tick (2)\n"
+               "  --rate HZ       tick rate (1000); --substeps N physics steps per tick (1)\n"
                "  --timeout-ms    lockstep wait for a tick's frames (2000)\n"
                "  --idle-s S      end when nothing arrives for S s (10); --start-s S before the\n"
                "                  first frame (120); --max-s S simulated seconds at most (600)\n"
@@ -165,7 +165,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
     o->traj_every = 10;
     o->lcm_every = 1;
     o->rate_hz = 1000.0;
-    o->substeps = 2;
+    o->substeps = 1;
     o->timeout_ms = 2000;
     o->idle_s = 10.0;
     o->start_s = 120.0;

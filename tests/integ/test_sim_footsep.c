@@ -1,4 +1,5 @@
-/* Foot clearance with libccd: distances between boxes worked out by hand. */
+/* Foot clearance: distances between boxes worked out by hand, and the closed form against
+ * libccd's bisection (an independent method) on random poses. */
 #include <errno.h>
 #include <math.h>
 #include <string.h>
@@ -68,6 +69,48 @@ START_TEST(test_overlap_negative)
 }
 END_TEST
 
+/* A rotation from yaw, pitch, roll (z-y-x), row-major. */
+static void rot_zyx(double yaw, double pitch, double roll, double R[9])
+{
+    double cy = cos(yaw), sy = sin(yaw), cp = cos(pitch), sp = sin(pitch), cr = cos(roll),
+           sr = sin(roll);
+    double M[9] = {cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+                   sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+                   -sp,     cp * sr,                cp * cr};
+    memcpy(R, M, sizeof M);
+}
+
+static double lcg_uniform(unsigned long *st, double lo, double hi)
+{
+    *st = (*st * 6364136223846793005ul + 1442695040888963407ul) & 0xfffffffffffffffful;
+    return lo + (hi - lo) * (double)(*st >> 11) / 9007199254740992.0;
+}
+
+START_TEST(test_closed_form_matches_ccd)
+{
+    /* two feet 0.21 x 0.10 x 0.06 in 2000 random poses: centres within 0.3 m, any yaw, pitch and
+     * roll up to 0.5 rad (a swing foot's worst), so apart and overlapping both occur */
+    unsigned long st = 12345u;
+    unsigned apart = 0, overlap = 0;
+    for (unsigned n = 0; n < 2000u; ++n) {
+        sim_box_t a = box_at(0, 0, 0.03, 0, 0.21, 0.10, 0.06), b;
+        b = box_at(lcg_uniform(&st, -0.3, 0.3), lcg_uniform(&st, -0.3, 0.3),
+                   lcg_uniform(&st, -0.05, 0.15), 0, 0.21, 0.10, 0.06);
+        rot_zyx(lcg_uniform(&st, -3.2, 3.2), lcg_uniform(&st, -0.5, 0.5),
+                lcg_uniform(&st, -0.5, 0.5), b.R);
+        rot_zyx(lcg_uniform(&st, -0.3, 0.3), lcg_uniform(&st, -0.2, 0.2), 0.0, a.R);
+        double d = NAN, ref = NAN;
+        ck_assert_int_eq(sim_footsep(&a, &b, 1e-7, &d), 0);
+        ck_assert_int_eq(sim_footsep_ccd(&a, &b, 1e-7, &ref), 0);
+        ck_assert_msg(fabs(d - ref) < 2e-6, "pose %u: closed form %.9f, libccd %.9f", n, d, ref);
+        if (ref > 0.0) apart++;
+        else overlap++;
+    }
+    ck_assert_uint_gt(apart, 500u);
+    ck_assert_uint_gt(overlap, 50u);
+}
+END_TEST
+
 START_TEST(test_bad_input)
 {
     sim_box_t a = box_at(0, 0, 0, 0, 1, 1, 1), b = box_at(2, 0, 0, 0, 1, 1, 1);
@@ -94,6 +137,7 @@ static Suite *footsep_suite(void)
     tcase_add_test(tc, test_edge_and_corner);
     tcase_add_test(tc, test_rotated);
     tcase_add_test(tc, test_overlap_negative);
+    tcase_add_test(tc, test_closed_form_matches_ccd);
     tcase_add_test(tc, test_bad_input);
     suite_add_tcase(s, tc);
     return s;

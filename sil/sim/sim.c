@@ -208,7 +208,9 @@ static void measure(sim_t *s)
         sim_box_t fb[STRIDE_NUM_LEGS];
         double sep;
         sim_world_foot_boxes(&s->world, fb);
-        if (sim_footsep(&fb[0], &fb[1], 1e-5, &sep) == 0) {
+        int err = s->cfg.footsep == 2 ? sim_footsep_ccd(&fb[0], &fb[1], 1e-5, &sep)
+                                      : sim_footsep(&fb[0], &fb[1], 1e-5, &sep);
+        if (err == 0) {
             s->foot_sep_m = sep;
             if (m->damping_t_s < 0.0) {
                 if (sep < m->foot_sep_min_m) m->foot_sep_min_m = sep;

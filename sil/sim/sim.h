@@ -75,7 +75,8 @@ typedef struct {
     unsigned n_buses;         /* buses in use (4); drives on a bus >= n_buses cannot be reached */
     double snap_t_s[SIM_MAX_SNAPSHOTS]; /* instants for robot snapshots (controller time) */
     unsigned n_snap;
-    int footsep;              /* 1: foot clearance every tick (libccd) */
+    int footsep;              /* 1: foot clearance every tick (sim_footsep, closed form);
+                                 2: the same by sim_footsep_ccd (libccd bisection, slower) */
     const sim_worldfile_t *wf; /* imperfections, pushes, terrain (sim_worldfile.h); NULL: none.
                                   The caller keeps it alive for the run. */
 } sim_config_t;

@@ -183,39 +183,79 @@ static double seg_seg_d2(const double p1[3], const double d1[3], const double p2
     return q;
 }
 
-/* The 12 edges of box b: start corner and direction (full length). */
-static void box_edges(const sim_box_t *b, double start[12][3], double dir[12][3])
+/* Faces of box a that box b reaches beyond (bit 2 k for the face on the minus side of axis k,
+ * bit 2 k + 1 the plus side): b's extent along the face normal passes the face's plane. */
+static unsigned faces_facing(const sim_box_t *a, const sim_box_t *b)
+{
+    double d[3] = {b->c_m[0] - a->c_m[0], b->c_m[1] - a->c_m[1], b->c_m[2] - a->c_m[2]};
+    unsigned mask = 0;
+    for (int k = 0; k < 3; ++k) {
+        double n[3], reach = 0.0;
+        box_axis(a, k, n);
+        for (int l = 0; l < 3; ++l) {
+            double m[3];
+            box_axis(b, l, m);
+            reach += 0.5 * b->size_m[l] * fabs(dot3(n, m));
+        }
+        double c = dot3(n, d), h = 0.5 * a->size_m[k] - 1e-12;
+        if (c + reach > h) mask |= 2u << (2 * k);  /* beyond the plus face */
+        if (reach - c > h) mask |= 1u << (2 * k);  /* beyond the minus face */
+    }
+    return mask;
+}
+
+/* Face bit of corner v's face across axis k (see faces_facing). */
+static unsigned face_bit(unsigned v, int k)
+{
+    return 1u << (2 * k + (int)((v >> k) & 1u));
+}
+
+/* The edges of box b next to a face in mask (12 at most): start corner and direction (full
+ * length). Returns their number. */
+static int box_edges(const sim_box_t *b, unsigned mask, double start[12][3], double dir[12][3])
 {
     int n = 0;
     for (int k = 0; k < 3; ++k) {
+        int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
         double ax[3];
         box_axis(b, k, ax);
         for (unsigned v = 0; v < 8u; ++v) {
             if ((v >> k) & 1u) continue; /* the edge from the corner on the axis's minus side */
+            if (!(mask & (face_bit(v, k1) | face_bit(v, k2)))) continue;
             box_corner(b, v, start[n]);
             for (int i = 0; i < 3; ++i) dir[n][i] = b->size_m[k] * ax[i];
             n++;
         }
     }
+    return n;
 }
 
-/* Distance between two boxes that do not overlap: the closest points of two convex polyhedra
- * lie on a vertex of one against the other (vertex-face, -edge, -vertex), or on two edges. */
-static double apart_distance(const sim_box_t *a, const sim_box_t *b)
+/* The smallest squared distance from the corners of a next to a face in mask to box b. */
+static double corners_d2(const sim_box_t *a, unsigned mask, const sim_box_t *b)
 {
     double best = INFINITY;
     for (unsigned v = 0; v < 8u; ++v) {
+        if (!(mask & (face_bit(v, 0) | face_bit(v, 1) | face_bit(v, 2)))) continue;
         double p[3];
         box_corner(a, v, p);
         best = fmin(best, point_box_d2(p, b));
-        box_corner(b, v, p);
-        best = fmin(best, point_box_d2(p, a));
     }
+    return best;
+}
+
+/* Distance between two boxes that do not overlap: the closest points of two convex polyhedra
+ * lie on a vertex of one against the other (vertex-face, -edge, -vertex), or on two edges. A
+ * feature of a can hold the closest point only when the direction to b's closest point lies in
+ * its normal cone, so b reaches beyond the plane of one of the faces at that feature: the others
+ * are skipped (about half of them for two feet side by side). */
+static double apart_distance(const sim_box_t *a, const sim_box_t *b)
+{
+    unsigned ma = faces_facing(a, b), mb = faces_facing(b, a);
+    double best = fmin(corners_d2(a, ma, b), corners_d2(b, mb, a));
     double sa[12][3], da[12][3], sb[12][3], db[12][3];
-    box_edges(a, sa, da);
-    box_edges(b, sb, db);
-    for (int i = 0; i < 12; ++i)
-        for (int j = 0; j < 12; ++j) best = fmin(best, seg_seg_d2(sa[i], da[i], sb[j], db[j]));
+    int na = box_edges(a, ma, sa, da), nb = box_edges(b, mb, sb, db);
+    for (int i = 0; i < na; ++i)
+        for (int j = 0; j < nb; ++j) best = fmin(best, seg_seg_d2(sa[i], da[i], sb[j], db[j]));
     return sqrt(best);
 }
 

@@ -16,7 +16,7 @@ void sim_default_config(sim_config_t *c)
 {
     memset(c, 0, sizeof *c);
     c->period_s = 0.001;
-    c->substeps = 2;
+    c->substeps = 1;
     c->watchdog_ticks = 50;
     c->n_buses = STRIDE_MAX_BUSES;
     c->footsep = 1;
@@ -211,7 +211,9 @@ static void measure(sim_t *s)
         sim_box_t fb[STRIDE_NUM_LEGS];
         double sep;
         sim_world_foot_boxes(&s->world, fb);
-        if (sim_footsep(&fb[0], &fb[1], 1e-5, &sep) == 0) {
+        int err = s->cfg.footsep == 2 ? sim_footsep_ccd(&fb[0], &fb[1], 1e-5, &sep)
+                                      : sim_footsep(&fb[0], &fb[1], 1e-5, &sep);
+        if (err == 0) {
             s->foot_sep_m = sep;
             if (m->damping_t_s < 0.0) {
                 if (sep < m->foot_sep_min_m) m->foot_sep_min_m = sep;

@@ -73,12 +73,13 @@ typedef struct {
 
 typedef struct {
     double period_s;          /* controller tick, > 0 (1 ms) */
-    unsigned substeps;        /* physics substeps per tick, >= 1 (2: 0.5 ms) */
+    unsigned substeps;        /* physics substeps per tick, >= 1 (1: 1 ms, sim_world.h) */
     uint32_t watchdog_ticks;  /* drive watchdog (50) */
     unsigned n_buses;         /* buses in use (4); drives on a bus >= n_buses cannot be reached */
     double snap_t_s[SIM_MAX_SNAPSHOTS]; /* instants for robot snapshots (controller time) */
     unsigned n_snap;
-    int footsep;              /* 1: foot clearance every tick (libccd) */
+    int footsep;              /* 1: foot clearance every tick (sim_footsep, closed form);
+                                 2: the same by sim_footsep_ccd (libccd bisection, slower) */
     const sim_worldfile_t *wf; /* imperfections, pushes, terrain (sim_worldfile.h); NULL: none.
                                   The caller keeps it alive for the run. */
 } sim_config_t;
@@ -145,7 +146,7 @@ typedef struct {
     unsigned n_snap_taken;
 } sim_t;
 
-/* Defaults: 1 ms, 2 substeps, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
+/* Defaults: 1 ms, 1 substep, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
  * world file (the perfect robot). */
 void sim_default_config(sim_config_t *c);
 

@@ -19,9 +19,10 @@
  * simulated time.
  *
  * Outputs: a one-line summary on stdout; --results FILE.json (sim.h lists the keys);
- * --traj FILE.csv every --traj-every ticks (default 10); --snap FILE robot snapshots for
- * gnuplot at --snap-times T1,T2,... (default: 8 instants over the walk); --lcm URL publishes
- * the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every --lcm-every ticks.
+ * --traj FILE.csv every --traj-every ticks (default 10) and at each push's first tick; --snap
+ * FILE robot snapshots for gnuplot at --snap-times T1,T2,... (default: 8 instants over the
+ * walk); --lcm URL publishes the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every
+ * --lcm-every ticks.
  * Exit status: 0 the run ended with every drive out of motor mode, 1 it did not (timeout,
  * error), 2 bad options.
  */
@@ -409,7 +410,8 @@ static void publish_truth(void)
 
 static void after_step(void)
 {
-    if (W.traj && W.sim.tick % W.o.traj_every == 0) sim_traj_row(&W.sim, W.traj);
+    /* a row every traj_every ticks, and one at each push's start (fig10.gp draws it there) */
+    if (W.traj && (W.sim.tick % W.o.traj_every == 0 || W.sim.push.tick_started)) sim_traj_row(&W.sim, W.traj);
     if (W.lcm && W.sim.tick % W.o.lcm_every == 0) publish_truth();
 }
 

@@ -16,8 +16,9 @@
  *     by N(0, drift sqrt(period_s)) per axis every tick (stream SIM_RNG_IMU_BIAS).
  * The controller latches damping when no orientation frame came for 25 ticks (ctrl.h,
  * imu_stale_ticks): its age reaches period - 1 just before a frame, so a period of up to 25
- * ticks keeps the IMU fresh and 26..50 (the world file allows 50) trips imu-stale in STAND. A
- * latency delays every frame alike and does not change their spacing.
+ * ticks keeps the IMU fresh and 26..50 (the world file allows 50) latches imu-stale damping
+ * (walksim straight: at 26 ms, before the stand; tests/sil/test_sil_disturb.sh). A latency
+ * delays every frame alike and does not change their spacing.
  *
  * With nothing on (no world file, or zero noise, offset, bias, drift and latency, the table's
  * period) every reading is the truth bit for bit and no number is drawn.

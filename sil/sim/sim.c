@@ -47,6 +47,7 @@ int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario
         cfg->n_buses < 1 || cfg->n_buses > STRIDE_MAX_BUSES || cfg->n_snap > SIM_MAX_SNAPSHOTS)
         return -EINVAL;
     memset(s, 0, sizeof *s);
+    s->push.bad = -1;
     s->r = r;
     s->cfg = *cfg;
     s->scn = *scn;

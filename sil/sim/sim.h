@@ -7,9 +7,11 @@
  *   2. When sim_ready() (every drive has a frame for the tick) or the caller's timeout has
  *      expired, sim_step(): a drive without a frame keeps its last command (a lockstep miss is
  *      counted when any drive is missing), the physics advances one period in
- *      cfg.substeps substeps (drive PD at each), the measurements are taken, and the outgoing
- *      frames are produced in order: every drive's reply (drives that got a frame), the IMU
- *      frames when tick % imu.period_ticks == 0, then the SYNC (id 0x080, bus 0, counter).
+ *      cfg.substeps substeps (drive PD and the world file's pushes at each, sim_push.h), the
+ *      measurements are taken, and the outgoing frames are produced in order: every drive's
+ *      reply (drives that got a frame; the angle as the encoder reads it, sim_sensor.h), the
+ *      IMU frames when tick % imu.period_ticks == 0 (the world file's period and
+ *      imperfections: sim_sensor.h), then the SYNC (id 0x080, bus 0, counter).
  *   Before the controller's first frame the caller sends sim_sync_frame() every 20 ms and does
  *   not step. The SYNC counter counts ticks (mod 256): the start-up SYNCs all carry the same
  *   value (0), the one after the first step 1, and so on. So a controller that wakes on one

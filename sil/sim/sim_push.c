@@ -35,16 +35,18 @@ static int where_at(gait_t *g, double t0, double t, sim_push_where_t *w, uint32_
     return 0;
 }
 
-/* 1 when the pattern at t is push spec's phase, 0 when not, < 0 an error of the pattern. */
-static int in_phase(gait_t *g, double t0, double t, const sim_push_t *sp)
+/* 1 when the pattern at t is push spec's phase, 0 when not, < 0 an error of the pattern;
+ * *w (may be NULL) gets the phase there. */
+static int in_phase(gait_t *g, double t0, double t, const sim_push_t *sp, sim_push_where_t *w)
 {
-    sim_push_where_t w;
+    sim_push_where_t here;
     uint32_t step;
     double at;
-    int err = where_at(g, t0, t, &w, &step, &at);
+    int err = where_at(g, t0, t, &here, &step, &at);
     if (err) return err;
+    if (w) *w = here;
     sim_push_where_t want = sp->phase == SIM_PHASE_SS ? SIM_PUSH_IN_SS : SIM_PUSH_IN_DS;
-    return w == want && step == sp->step;
+    return here == want && step == sp->step;
 }
 
 /* The boundary between lo (in_phase == inside_lo) and hi (the other) to PUSH_BISECT_S. */
@@ -53,7 +55,7 @@ static int bisect(gait_t *g, double t0, const sim_push_t *sp, double lo, double 
 {
     while (hi - lo > PUSH_BISECT_S) {
         double mid = 0.5 * (lo + hi);
-        int in = in_phase(g, t0, mid, sp);
+        int in = in_phase(g, t0, mid, sp, NULL);
         if (in < 0) return in;
         if (in == inside_lo) lo = mid;
         else hi = mid;
@@ -71,12 +73,8 @@ static int resolve_phase(sim_pushes_t *ps, const gait_t *g, double t0, const sim
     int found = 0, in;
     for (uint32_t i = 0; i < PUSH_SCAN_MAX; ++i) {
         double t = t0 + (double)i * PUSH_SCAN_S;
-        sim_push_where_t w;
-        uint32_t step;
-        double at;
-        int err = where_at(sc, t0, t, &w, &step, &at);
-        if (err) return -ERANGE;
-        in = in_phase(sc, t0, t, sp);
+        sim_push_where_t w = SIM_PUSH_IN_STAND;
+        in = in_phase(sc, t0, t, sp, &w);
         if (in < 0) return -ERANGE;
         if (!found && in) {
             found = 1;
@@ -108,11 +106,17 @@ static int spec_ok(const sim_push_t *sp)
 int sim_pushes_init(sim_pushes_t *ps, const sim_worldfile_t *wf, const gait_t *g, int pattern_ok,
                     double t_walk_s, double substep_s)
 {
-    if (!ps || !g || !isfinite(substep_s) || !(substep_s > 0.0) || !isfinite(t_walk_s)) return -EINVAL;
+    if (!ps) return -EINVAL;
+    ps->bad = -1;
+    if (!g || !isfinite(substep_s) || !(substep_s > 0.0) || !isfinite(t_walk_s)) return -EINVAL;
     unsigned n = wf ? wf->n_push : 0u;
     if (n > SIM_WF_MAX_PUSHES) return -EINVAL;
-    for (unsigned i = 0; i < n; ++i)
-        if (!spec_ok(&wf->push[i])) return -EINVAL;
+    for (unsigned i = 0; i < n; ++i) {
+        if (!spec_ok(&wf->push[i])) {
+            ps->bad = (int)i;
+            return -EINVAL;
+        }
+    }
     sim_push_run_t run[SIM_WF_MAX_PUSHES];
     for (unsigned i = 0; i < n; ++i) {
         sim_push_run_t *p = &run[i];
@@ -121,9 +125,11 @@ int sim_pushes_init(sim_pushes_t *ps, const sim_worldfile_t *wf, const gait_t *g
         if (p->spec.when == SIM_PUSH_AT_TIME) {
             p->t_want_s = p->spec.t_s;
         } else {
-            if (!pattern_ok) return -ERANGE;
-            int err = resolve_phase(ps, g, t_walk_s, &p->spec, &p->t_want_s);
-            if (err) return err;
+            int err = pattern_ok ? resolve_phase(ps, g, t_walk_s, &p->spec, &p->t_want_s) : -ERANGE;
+            if (err) {
+                ps->bad = (int)i;
+                return err;
+            }
         }
         /* the first substep at or after the start (a rounding error below a grid instant is
          * that instant), for the whole number of substeps nearest the duration */

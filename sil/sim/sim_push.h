@@ -74,6 +74,7 @@ typedef struct {
     double acc_N[3], acc_imp_Ns;  /* this tick's so far */
     int acc_started;
     unsigned acc_n;
+    int bad;                  /* after sim_pushes_init's error: the push refused, else -1 */
     gait_t scratch;           /* the pattern copy the phases are resolved on */
 } sim_pushes_t;
 
@@ -81,7 +82,8 @@ typedef struct {
  * (planned from t_walk_s on, never sampled; pattern_ok 0: no pattern). substep_s > 0.
  * Returns 0; -EINVAL for a push outside sim_worldfile.h's contract (body, non-finite or
  * non-positive force or duration, at outside 0..1, step 0); -ERANGE for a phase the pattern does
- * not have (no pattern, or the step is not walked). */
+ * not have (no pattern, or the step is not walked). On an error ps->bad is the index of the
+ * push refused (-1 for a bad argument) and nothing else of *ps is to be used. */
 int sim_pushes_init(sim_pushes_t *ps, const sim_worldfile_t *wf, const gait_t *g, int pattern_ok,
                     double t_walk_s, double substep_s);
 

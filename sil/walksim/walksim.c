@@ -575,6 +575,12 @@ int main(int argc, char **argv)
     W.cfg.wf = W.o.world ? &W.wf : NULL;
     if (W.o.snap && snap_times(&W.cfg) != 0) return 2;
     int err = sim_init(&W.sim, &W.cfg, W.robot, &W.scn);
+    if (err == -ERANGE && W.cfg.wf && W.sim.push.bad >= 0) {
+        const sim_push_t *p = &W.wf.push[W.sim.push.bad];
+        fprintf(stderr, "walksim: %s: push %d (step %u %s) is not in scenario %s's pattern\n", W.o.world,
+                W.sim.push.bad + 1, p->step, p->phase == SIM_PHASE_SS ? "ss" : "ds", W.scn.name);
+        return 2;
+    }
     if (err) {
         fprintf(stderr, "walksim: cannot build the simulation: %s\n", strerror(-err));
         return 1;

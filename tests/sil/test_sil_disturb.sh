@@ -15,7 +15,9 @@
 #     usual grade: orientation 0.5 deg sd (0.0087 rad) per axis, rate noise 0.01 rad/s, rate
 #     bias 0.005 rad/s (0.3 deg/s) with a 0.0005 rad/s/sqrt(s) random walk, one tick of latency;
 #  5. the IMU's frame period: 25 ticks (the controller's imu_stale_ticks) still walks, 26 ticks
-#     latches imu-stale damping.
+#     latches imu-stale damping;
+#  6. a push at a step the scenario does not walk is refused (status 2, the push named, nothing
+#     run).
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 W=${BUILDDIR:-build}/walksim
@@ -113,4 +115,15 @@ if [ -z "$h" ] && grep -q 'fault none' "$dir/p25.err" && grep -q 'fault imu-stal
   pass "sil-disturb: IMU every 25 ticks walks ($(summary p25 | sed 's/ *min foot.*//')), every 26 latches imu-stale at $(val "$dir/p26.json" damping_t_s) s"
 else
   fail "sil-disturb: IMU period" "25: ${h:-survived}, $(grep -o 'fault [a-z-]*' "$dir/p25.err"); 26: $(grep -o 'fault [a-z-]*' "$dir/p26.err"), wanted none / imu-stale"
+fi
+
+# 6. a phase the pattern does not have
+printf 'push t=4 impulse=1\npush step=13 phase=ss impulse=1\n' >"$dir/bad.world"
+"$W" --inproc --scenario straight --world "$dir/bad.world" --results "$dir/bad.json" >"$dir/bad.out" 2>"$dir/bad.err"
+rc=$?
+if [ $rc -eq 2 ] && grep -q 'push 2 (step 13 ss) is not in scenario straight' "$dir/bad.err" && [ ! -e "$dir/bad.json" ] &&
+   [ ! -s "$dir/bad.out" ]; then
+  pass "sil-disturb: a push at step 13 of 11 refused ($(head -n 1 "$dir/bad.err"))"
+else
+  fail "sil-disturb: push at a step not walked" "exit $rc, '$(head -n 1 "$dir/bad.err")'"
 fi

@@ -8,6 +8,10 @@
 #define PUSH_SCAN_S 1e-3      /* the pattern is scanned at this step for a phase, then bisected */
 #define PUSH_BISECT_S 1e-10
 #define PUSH_SCAN_MAX 2000000u /* 2000 s of pattern at most */
+/* the world file's limits (sim_worldfile.h) */
+#define PUSH_FORCE_MAX_N 2000.0
+#define PUSH_DURATION_MAX_S 10.0
+#define PUSH_T_MAX_S 86400.0
 
 /* The pattern's phase at t (t0: the walk's start). gait_sample's error otherwise. */
 static int where_at(gait_t *g, double t0, double t, sim_push_where_t *w, uint32_t *step, double *at)
@@ -94,10 +98,11 @@ static int resolve_phase(sim_pushes_t *ps, const gait_t *g, double t0, const sim
 static int spec_ok(const sim_push_t *sp)
 {
     if (sp->body >= SIM_WF_NUM_LINKS) return 0;
-    if (!isfinite(sp->force_N) || !(sp->force_N > 0.0) || !isfinite(sp->duration_s) ||
-        !(sp->duration_s > 0.0) || !isfinite(sp->dir_rad) || !isfinite(sp->up_rad))
+    if (!isfinite(sp->force_N) || sp->force_N < 0.0 || sp->force_N > PUSH_FORCE_MAX_N ||
+        !isfinite(sp->duration_s) || !(sp->duration_s > 0.0) || sp->duration_s > PUSH_DURATION_MAX_S ||
+        !isfinite(sp->dir_rad) || !isfinite(sp->up_rad))
         return 0;
-    if (sp->when == SIM_PUSH_AT_TIME) return isfinite(sp->t_s) && sp->t_s >= 0.0;
+    if (sp->when == SIM_PUSH_AT_TIME) return isfinite(sp->t_s) && sp->t_s >= 0.0 && sp->t_s <= PUSH_T_MAX_S;
     if (sp->when != SIM_PUSH_AT_PHASE) return 0;
     return sp->step >= 1u && (sp->phase == SIM_PHASE_SS || sp->phase == SIM_PHASE_DS) &&
            isfinite(sp->at) && sp->at >= 0.0 && sp->at <= 1.0;
@@ -117,9 +122,10 @@ int sim_pushes_init(sim_pushes_t *ps, const sim_worldfile_t *wf, const gait_t *g
             return -EINVAL;
         }
     }
-    sim_push_run_t run[SIM_WF_MAX_PUSHES];
+    memset(ps->p, 0, sizeof ps->p);
+    ps->n = 0;
     for (unsigned i = 0; i < n; ++i) {
-        sim_push_run_t *p = &run[i];
+        sim_push_run_t *p = &ps->p[i];
         memset(p, 0, sizeof *p);
         p->spec = wf->push[i];
         if (p->spec.when == SIM_PUSH_AT_TIME) {
@@ -149,8 +155,6 @@ int sim_pushes_init(sim_pushes_t *ps, const sim_worldfile_t *wf, const gait_t *g
             p->where = SIM_PUSH_IN_REST;
         }
     }
-    memset(ps->p, 0, sizeof ps->p);
-    memcpy(ps->p, run, sizeof run[0] * n);
     ps->n = n;
     ps->substep_s = substep_s;
     memset(ps->tick_force_N, 0, sizeof ps->tick_force_N);

@@ -80,10 +80,11 @@ typedef struct {
 
 /* Take the pushes of wf (NULL: none) and resolve their start instants on a copy of gait g
  * (planned from t_walk_s on, never sampled; pattern_ok 0: no pattern). substep_s > 0.
- * Returns 0; -EINVAL for a push outside sim_worldfile.h's contract (body, non-finite or
- * non-positive force or duration, at outside 0..1, step 0); -ERANGE for a phase the pattern does
- * not have (no pattern, or the step is not walked). On an error ps->bad is the index of the
- * push refused (-1 for a bad argument) and nothing else of *ps is to be used. */
+ * Returns 0; -EINVAL for a push outside sim_worldfile.h's contract (body, a non-finite value,
+ * force outside 0..2000 N, duration outside (0, 10] s, t outside 0..86400 s, at outside 0..1,
+ * step 0); -ERANGE for a phase the pattern does not have (no pattern, or the step is not
+ * walked). On an error ps->bad is the index of the push refused (-1 for a bad argument) and
+ * nothing else of *ps is to be used. */
 int sim_pushes_init(sim_pushes_t *ps, const sim_worldfile_t *wf, const gait_t *g, int pattern_ok,
                     double t_walk_s, double substep_s);
 

@@ -188,11 +188,10 @@ double sim_time_s(const sim_t *s);
 void sim_summary(const sim_t *s, char *buf, size_t n);
 /* JSON results (stable keys); wall_s and ctrl (may be NULL) from the caller. Returns 0 or -EIO. */
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
-/* Trajectory CSV: header, then one row per call. */
+/* Trajectory CSV: header, then one row per call. The last four columns: the pushes' mean force
+ * over the tick (world frame, N) and the impulse (N s) of the push acting in it (0: none). */
 void sim_traj_header(FILE *f);
 void sim_traj_row(const sim_t *s, FILE *f);
-/*   (the CSV's last four columns: the pushes' mean force over the tick, world frame, N, and the
- *   impulse in N s of the push acting in it, 0 for none; sim_push.h) */
 /* Robot snapshots for gnuplot: one index per instant, each box as its 12 edges, one per line
  * "x y z dx dy dz" (splot ... index i using 1:2:3:4:5:6 with vectors nohead). */
 int sim_write_snapshots(const sim_t *s, FILE *f);

@@ -131,8 +131,8 @@ START_TEST(test_push_momentum)
         ck_assert_double_eq_tol(S.push.p[0].force_N[i] * S.push.p[0].duration_s, J[i], 1e-9);
         ck_assert_double_eq_tol(m.p1[i] - m.p0[i], J[i] + m.ext_Ns[i], 1e-6);
     }
-    /* the feet held: the ground took most of the horizontal push (so the check is not vacuous:
-     * the ground's share is not small against the tolerance) */
+    /* the feet held: the ground's friction took about a fifth of the horizontal push back in the
+     * same 0.1 s, so the balance checks the push and the contact together, not the push alone */
     ck_assert_double_gt(hypot(m.ext_Ns[0], m.ext_Ns[1]), 1.0);
     ck_assert_int_eq(S.push.p[0].state, SIM_PUSH_DONE);
     ck_assert_int_eq(S.push.p[0].where, SIM_PUSH_IN_STAND);

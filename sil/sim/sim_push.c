@@ -149,7 +149,9 @@ int sim_pushes_init(sim_pushes_t *ps, const sim_worldfile_t *wf, const gait_t *g
         p->where = SIM_PUSH_IN_STAND;
         if (pattern_ok) {
             ps->scratch = *g;
-            if (where_at(&ps->scratch, t_walk_s, p->start_t_s, &p->where, &p->step, &p->at) != 0)
+            /* the phase the force acts in: just after its first substep begins (a start on a
+             * phase boundary belongs to the phase it opens) */
+            if (where_at(&ps->scratch, t_walk_s, p->start_t_s + 1e-9, &p->where, &p->step, &p->at) != 0)
                 p->where = SIM_PUSH_IN_REST;
         } else if (p->start_t_s >= t_walk_s) {
             p->where = SIM_PUSH_IN_REST;

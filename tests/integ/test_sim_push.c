@@ -202,18 +202,19 @@ START_TEST(test_push_phase)
     ck_assert_double_eq_tol(S.push.p[0].t_want_s, td4 - 0.5 * Ts, 1e-8);
     ck_assert_double_eq_tol(S.push.p[1].t_want_s, td4 + 0.25 * Td, 1e-8);
     ck_assert_double_eq_tol(S.push.p[2].t_want_s, td1 + Td, 1e-8);
-    /* the applied start: the first 0.5 ms substep at or after it; the phase recorded there */
+    /* the applied start: the first substep at or after it; the phase recorded there */
+    double h = sc.period_s / (double)sc.substeps;
     for (unsigned i = 0; i < 3; ++i) {
         double st = S.push.p[i].start_t_s;
         ck_assert_double_ge(st, S.push.p[i].t_want_s - 1e-9);
-        ck_assert_double_lt(st, S.push.p[i].t_want_s + 0.0005);
+        ck_assert_double_lt(st, S.push.p[i].t_want_s + h);
     }
     ck_assert_int_eq(S.push.p[0].where, SIM_PUSH_IN_SS);
     ck_assert_uint_eq(S.push.p[0].step, 4u);
-    ck_assert_double_eq_tol(S.push.p[0].at, 0.5, 0.0005 / Ts);
+    ck_assert_double_eq_tol(S.push.p[0].at, 0.5, h / Ts);
     ck_assert_int_eq(S.push.p[1].where, SIM_PUSH_IN_DS);
     ck_assert_uint_eq(S.push.p[1].step, 4u);
-    ck_assert_double_eq_tol(S.push.p[1].at, 0.25, 0.0005 / Td + 1e-9);
+    ck_assert_double_eq_tol(S.push.p[1].at, 0.25, h / Td + 1e-9);
     ck_assert_int_eq(S.push.p[2].where, SIM_PUSH_IN_SS);
     ck_assert_uint_eq(S.push.p[2].step, 2u);
     /* walked: the force first acts in the tick of that substep */

@@ -7,9 +7,11 @@
  *   2. When sim_ready() (every drive has a frame for the tick) or the caller's timeout has
  *      expired, sim_step(): a drive without a frame keeps its last command (a lockstep miss is
  *      counted when any drive is missing), the physics advances one period in
- *      cfg.substeps substeps (drive PD at each), the measurements are taken, and the outgoing
- *      frames are produced in order: every drive's reply (drives that got a frame), the IMU
- *      frames when tick % imu.period_ticks == 0, then the SYNC (id 0x080, bus 0, counter).
+ *      cfg.substeps substeps (drive PD and the world file's pushes at each, sim_push.h), the
+ *      measurements are taken, and the outgoing frames are produced in order: every drive's
+ *      reply (drives that got a frame; the angle as the encoder reads it, sim_sensor.h), the
+ *      IMU frames when tick % imu.period_ticks == 0 (the world file's period and
+ *      imperfections: sim_sensor.h), then the SYNC (id 0x080, bus 0, counter).
  *   Before the controller's first frame the caller sends sim_sync_frame() every 20 ms and does
  *   not step. The SYNC counter counts ticks (mod 256): the start-up SYNCs all carry the same
  *   value (0), the one after the first step 1, and so on. So a controller that wakes on one
@@ -65,6 +67,8 @@
 #include "scenario.h"
 #include "sim_canfault.h"
 #include "sim_drive.h"
+#include "sim_push.h"
+#include "sim_sensor.h"
 #include "sim_world.h"
 #include "sim_worldfile.h"
 
@@ -75,12 +79,13 @@
 
 typedef struct {
     double period_s;          /* controller tick, > 0 (1 ms) */
-    unsigned substeps;        /* physics substeps per tick, >= 1 (2: 0.5 ms) */
+    unsigned substeps;        /* physics substeps per tick, >= 1 (1: 1 ms, sim_world.h) */
     uint32_t watchdog_ticks;  /* drive watchdog (50) */
     unsigned n_buses;         /* buses in use (4); drives on a bus >= n_buses cannot be reached */
     double snap_t_s[SIM_MAX_SNAPSHOTS]; /* instants for robot snapshots (controller time) */
     unsigned n_snap;
-    int footsep;              /* 1: foot clearance every tick (libccd) */
+    int footsep;              /* 1: foot clearance every tick (sim_footsep, closed form);
+                                 2: the same by sim_footsep_ccd (libccd bisection, slower) */
     const sim_worldfile_t *wf; /* imperfections, pushes, terrain (sim_worldfile.h); NULL: none.
                                   The caller keeps it alive for the run. */
 } sim_config_t;
@@ -142,18 +147,22 @@ typedef struct {
     uint8_t sync_counter;
     uint64_t tick;
     sim_metrics_t m;
+    sim_pushes_t push;                /* the world file's pushes (sim_push.h) */
+    sim_sensors_t sens;               /* encoder and IMU imperfections (sim_sensor.h) */
     sim_box_t snap[SIM_MAX_SNAPSHOTS][SIM_NUM_BODIES + STRIDE_NUM_LEGS];
     double snap_taken_t_s[SIM_MAX_SNAPSHOTS];
     unsigned n_snap_taken;
     sim_canfault_t canf;              /* the world file's CAN faults (sim_canfault.h) */
 } sim_t;
 
-/* Defaults: 1 ms, 2 substeps, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
+/* Defaults: 1 ms, 1 substep, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
  * world file (the perfect robot). */
 void sim_default_config(sim_config_t *c);
 
-/* Build the world at the scenario's start pose (harness on), the drives, the pattern.
- * -EINVAL bad configuration; the world's or the pattern's error otherwise. */
+/* Build the world at the scenario's start pose (harness on), the drives, the pattern, the
+ * pushes and sensors of cfg->wf. -EINVAL bad configuration (or world file values outside its
+ * contract); -ERANGE a push at a phase the pattern does not have; the world's error otherwise.
+ * Nothing is left allocated on an error. */
 int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario_t *scn);
 void sim_free(sim_t *s);
 
@@ -188,7 +197,8 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
 /* The same keys without the braces and without a newline after the last, for a caller that
  * adds keys of its own (sim_io.h). Returns 0 or -EIO. */
 int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wall_s);
-/* Trajectory CSV: header, then one row per call. */
+/* Trajectory CSV: header, then one row per call. The last four columns: the pushes' mean force
+ * over the tick (world frame, N) and the impulse (N s) of the push acting in it (0: none). */
 void sim_traj_header(FILE *f);
 void sim_traj_row(const sim_t *s, FILE *f);
 /* Robot snapshots for gnuplot: one index per instant, each box as its 12 edges, one per line

@@ -21,9 +21,10 @@
  * simulated time.
  *
  * Outputs: a one-line summary on stdout; --results FILE.json (sim.h lists the keys);
- * --traj FILE.csv every --traj-every ticks (default 10); --snap FILE robot snapshots for
- * gnuplot at --snap-times T1,T2,... (default: 8 instants over the walk); --lcm URL publishes
- * the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every --lcm-every ticks.
+ * --traj FILE.csv every --traj-every ticks (default 10) and at each push's first tick; --snap
+ * FILE robot snapshots for gnuplot at --snap-times T1,T2,... (default: 8 instants over the
+ * walk); --lcm URL publishes the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every
+ * --lcm-every ticks.
  * Exit status: 0 the run ended with every drive out of motor mode, 1 it did not (timeout,
  * error), 2 bad options.
  */
@@ -137,7 +138,7 @@ static void usage(FILE *f)
                "  --snap FILE     robot snapshots (gnuplot boxes) at the given controller times\n"
                "  --lcm URL       publish ground truth on STRIDE_SIM_TRUTH every N ticks (1)\n"
                "  --realtime      pace on CLOCK_MONOTONIC instead of lockstep\n"
-               "  --rate HZ       tick rate (1000); --substeps N physics steps per tick (2)\n"
+               "  --rate HZ       tick rate (1000); --substeps N physics steps per tick (1)\n"
                "  --timeout-ms    lockstep wait for a tick's frames (2000)\n"
                "  --idle-s S      end when nothing arrives for S s (10); --start-s S before the\n"
                "                  first frame (120); --max-s S simulated seconds at most (600)\n"
@@ -180,7 +181,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
     o->traj_every = 10;
     o->lcm_every = 1;
     o->rate_hz = 1000.0;
-    o->substeps = 2;
+    o->substeps = 1;
     o->timeout_ms = 2000;
     o->idle_s = 10.0;
     o->start_s = 120.0;
@@ -415,7 +416,8 @@ static void publish_truth(void)
 
 static void after_step(void)
 {
-    if (W.traj && W.sim.tick % W.o.traj_every == 0) sim_traj_row(&W.sim, W.traj);
+    /* a row every traj_every ticks, and one at each push's start (fig10.gp draws it there) */
+    if (W.traj && (W.sim.tick % W.o.traj_every == 0 || W.sim.push.tick_started)) sim_traj_row(&W.sim, W.traj);
     if (W.lcm && W.sim.tick % W.o.lcm_every == 0) publish_truth();
 }
 
@@ -600,6 +602,12 @@ int main(int argc, char **argv)
     W.cfg.wf = W.o.world ? &W.wf : NULL;
     if (W.o.snap && snap_times(&W.cfg) != 0) return 2;
     int err = sim_init(&W.sim, &W.cfg, W.robot, &W.scn);
+    if (err == -ERANGE && W.cfg.wf && W.sim.push.bad >= 0) {
+        const sim_push_t *p = &W.wf.push[W.sim.push.bad];
+        fprintf(stderr, "walksim: %s: push %d (step %u %s) is not in scenario %s's pattern\n", W.o.world,
+                W.sim.push.bad + 1, p->step, p->phase == SIM_PHASE_SS ? "ss" : "ds", W.scn.name);
+        return 2;
+    }
     if (err) {
         fprintf(stderr, "walksim: cannot build the simulation: %s\n", strerror(-err));
         return 1;

@@ -16,7 +16,7 @@ void sim_default_config(sim_config_t *c)
 {
     memset(c, 0, sizeof *c);
     c->period_s = 0.001;
-    c->substeps = 2;
+    c->substeps = 1;
     c->watchdog_ticks = 50;
     c->n_buses = STRIDE_MAX_BUSES;
     c->footsep = 1;
@@ -47,6 +47,7 @@ int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario
         cfg->n_buses < 1 || cfg->n_buses > STRIDE_MAX_BUSES || cfg->n_snap > SIM_MAX_SNAPSHOTS)
         return -EINVAL;
     memset(s, 0, sizeof *s);
+    s->push.bad = -1;
     s->r = r;
     s->cfg = *cfg;
     s->scn = *scn;
@@ -224,7 +225,9 @@ static void measure(sim_t *s)
         sim_box_t fb[STRIDE_NUM_LEGS];
         double sep;
         sim_world_foot_boxes(&s->world, fb);
-        if (sim_footsep(&fb[0], &fb[1], 1e-5, &sep) == 0) {
+        int err = s->cfg.footsep == 2 ? sim_footsep_ccd(&fb[0], &fb[1], 1e-5, &sep)
+                                      : sim_footsep(&fb[0], &fb[1], 1e-5, &sep);
+        if (err == 0) {
             s->foot_sep_m = sep;
             if (m->damping_t_s < 0.0) {
                 if (sep < m->foot_sep_min_m) m->foot_sep_min_m = sep;
@@ -246,14 +249,14 @@ static void measure(sim_t *s)
     while (s->n_snap_taken < s->cfg.n_snap && ts >= s->cfg.snap_t_s[s->n_snap_taken])
         take_snapshot(s, ts);
     /* a body other than the feet touching the ground (counted through damping: a fall) */
-    for (unsigned b = 0, hit = 0; b < SIM_NUM_BODIES && !hit; ++b) {
+    for (unsigned b = 0; b < SIM_NUM_BODIES; ++b) {
         if (t->link_contact[b] <= 0) continue;
-        hit = 1;
         m->body_touch_ticks++;
         if (m->first_touch_body < 0) {
             m->first_touch_body = (int)b;
             m->first_touch_t_s = ts;
         }
+        break;
     }
 
     double yaw = t->pelvis_yaw_rad;

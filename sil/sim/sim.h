@@ -7,9 +7,11 @@
  *   2. When sim_ready() (every drive has a frame for the tick) or the caller's timeout has
  *      expired, sim_step(): a drive without a frame keeps its last command (a lockstep miss is
  *      counted when any drive is missing), the physics advances one period in
- *      cfg.substeps substeps (drive PD at each), the measurements are taken, and the outgoing
- *      frames are produced in order: every drive's reply (drives that got a frame), the IMU
- *      frames when tick % imu.period_ticks == 0, then the SYNC (id 0x080, bus 0, counter).
+ *      cfg.substeps substeps (drive PD and the world file's pushes at each, sim_push.h), the
+ *      measurements are taken, and the outgoing frames are produced in order: every drive's
+ *      reply (drives that got a frame; the angle as the encoder reads it, sim_sensor.h), the
+ *      IMU frames when tick % imu.period_ticks == 0 (the world file's period and
+ *      imperfections: sim_sensor.h), then the SYNC (id 0x080, bus 0, counter).
  *   Before the controller's first frame the caller sends sim_sync_frame() every 20 ms and does
  *   not step. The SYNC counter counts ticks (mod 256): the start-up SYNCs all carry the same
  *   value (0), the one after the first step 1, and so on. So a controller that wakes on one
@@ -77,12 +79,13 @@
 
 typedef struct {
     double period_s;          /* controller tick, > 0 (1 ms) */
-    unsigned substeps;        /* physics substeps per tick, >= 1 (2: 0.5 ms) */
+    unsigned substeps;        /* physics substeps per tick, >= 1 (1: 1 ms, sim_world.h) */
     uint32_t watchdog_ticks;  /* drive watchdog (50) */
     unsigned n_buses;         /* buses in use (4); drives on a bus >= n_buses cannot be reached */
     double snap_t_s[SIM_MAX_SNAPSHOTS]; /* instants for robot snapshots (controller time) */
     unsigned n_snap;
-    int footsep;              /* 1: foot clearance every tick (libccd) */
+    int footsep;              /* 1: foot clearance every tick (sim_footsep, closed form);
+                                 2: the same by sim_footsep_ccd (libccd bisection, slower) */
     const sim_worldfile_t *wf; /* imperfections, pushes, terrain (sim_worldfile.h); NULL: none.
                                   The caller keeps it alive for the run. */
 } sim_config_t;
@@ -152,7 +155,7 @@ typedef struct {
     sim_canfault_t canf;              /* the world file's CAN faults (sim_canfault.h) */
 } sim_t;
 
-/* Defaults: 1 ms, 2 substeps, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
+/* Defaults: 1 ms, 1 substep, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
  * world file (the perfect robot). */
 void sim_default_config(sim_config_t *c);
 
@@ -173,7 +176,9 @@ int sim_ready(const sim_t *s);
 
 /* Step one tick (see above); out[0..*n) are the frames to send (the SYNC last, unless the next
  * tick's frames are all in already: then sim_ready() is true on return and the caller steps
- * again at once). Returns 0. */
+ * again at once). With CAN faults some may be error frames (HAL_CAN_FLAG_ERR, the
+ * HAL_CAN_ERR_* bits in the id) for the transport to write its own way (sim_io_send_err).
+ * Returns 0. */
 int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n);
 
 /* The SYNC to send now (bus 0), with the present tick counter (not incremented: start-up). */

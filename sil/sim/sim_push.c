@@ -8,6 +8,10 @@
 #define PUSH_SCAN_S 1e-3      /* the pattern is scanned at this step for a phase, then bisected */
 #define PUSH_BISECT_S 1e-10
 #define PUSH_SCAN_MAX 2000000u /* 2000 s of pattern at most */
+/* the world file's limits (sim_worldfile.h) */
+#define PUSH_FORCE_MAX_N 2000.0
+#define PUSH_DURATION_MAX_S 10.0
+#define PUSH_T_MAX_S 86400.0
 
 /* The pattern's phase at t (t0: the walk's start). gait_sample's error otherwise. */
 static int where_at(gait_t *g, double t0, double t, sim_push_where_t *w, uint32_t *step, double *at)
@@ -35,16 +39,18 @@ static int where_at(gait_t *g, double t0, double t, sim_push_where_t *w, uint32_
     return 0;
 }
 
-/* 1 when the pattern at t is push spec's phase, 0 when not, < 0 an error of the pattern. */
-static int in_phase(gait_t *g, double t0, double t, const sim_push_t *sp)
+/* 1 when the pattern at t is push spec's phase, 0 when not, < 0 an error of the pattern;
+ * *w (may be NULL) gets the phase there. */
+static int in_phase(gait_t *g, double t0, double t, const sim_push_t *sp, sim_push_where_t *w)
 {
-    sim_push_where_t w;
+    sim_push_where_t here;
     uint32_t step;
     double at;
-    int err = where_at(g, t0, t, &w, &step, &at);
+    int err = where_at(g, t0, t, &here, &step, &at);
     if (err) return err;
+    if (w) *w = here;
     sim_push_where_t want = sp->phase == SIM_PHASE_SS ? SIM_PUSH_IN_SS : SIM_PUSH_IN_DS;
-    return w == want && step == sp->step;
+    return here == want && step == sp->step;
 }
 
 /* The boundary between lo (in_phase == inside_lo) and hi (the other) to PUSH_BISECT_S. */
@@ -53,7 +59,7 @@ static int bisect(gait_t *g, double t0, const sim_push_t *sp, double lo, double 
 {
     while (hi - lo > PUSH_BISECT_S) {
         double mid = 0.5 * (lo + hi);
-        int in = in_phase(g, t0, mid, sp);
+        int in = in_phase(g, t0, mid, sp, NULL);
         if (in < 0) return in;
         if (in == inside_lo) lo = mid;
         else hi = mid;
@@ -71,12 +77,8 @@ static int resolve_phase(sim_pushes_t *ps, const gait_t *g, double t0, const sim
     int found = 0, in;
     for (uint32_t i = 0; i < PUSH_SCAN_MAX; ++i) {
         double t = t0 + (double)i * PUSH_SCAN_S;
-        sim_push_where_t w;
-        uint32_t step;
-        double at;
-        int err = where_at(sc, t0, t, &w, &step, &at);
-        if (err) return -ERANGE;
-        in = in_phase(sc, t0, t, sp);
+        sim_push_where_t w = SIM_PUSH_IN_STAND;
+        in = in_phase(sc, t0, t, sp, &w);
         if (in < 0) return -ERANGE;
         if (!found && in) {
             found = 1;
@@ -96,10 +98,11 @@ static int resolve_phase(sim_pushes_t *ps, const gait_t *g, double t0, const sim
 static int spec_ok(const sim_push_t *sp)
 {
     if (sp->body >= SIM_WF_NUM_LINKS) return 0;
-    if (!isfinite(sp->force_N) || !(sp->force_N > 0.0) || !isfinite(sp->duration_s) ||
-        !(sp->duration_s > 0.0) || !isfinite(sp->dir_rad) || !isfinite(sp->up_rad))
+    if (!isfinite(sp->force_N) || sp->force_N < 0.0 || sp->force_N > PUSH_FORCE_MAX_N ||
+        !isfinite(sp->duration_s) || !(sp->duration_s > 0.0) || sp->duration_s > PUSH_DURATION_MAX_S ||
+        !isfinite(sp->dir_rad) || !isfinite(sp->up_rad))
         return 0;
-    if (sp->when == SIM_PUSH_AT_TIME) return isfinite(sp->t_s) && sp->t_s >= 0.0;
+    if (sp->when == SIM_PUSH_AT_TIME) return isfinite(sp->t_s) && sp->t_s >= 0.0 && sp->t_s <= PUSH_T_MAX_S;
     if (sp->when != SIM_PUSH_AT_PHASE) return 0;
     return sp->step >= 1u && (sp->phase == SIM_PHASE_SS || sp->phase == SIM_PHASE_DS) &&
            isfinite(sp->at) && sp->at >= 0.0 && sp->at <= 1.0;
@@ -108,22 +111,31 @@ static int spec_ok(const sim_push_t *sp)
 int sim_pushes_init(sim_pushes_t *ps, const sim_worldfile_t *wf, const gait_t *g, int pattern_ok,
                     double t_walk_s, double substep_s)
 {
-    if (!ps || !g || !isfinite(substep_s) || !(substep_s > 0.0) || !isfinite(t_walk_s)) return -EINVAL;
+    if (!ps) return -EINVAL;
+    ps->bad = -1;
+    if (!g || !isfinite(substep_s) || !(substep_s > 0.0) || !isfinite(t_walk_s)) return -EINVAL;
     unsigned n = wf ? wf->n_push : 0u;
     if (n > SIM_WF_MAX_PUSHES) return -EINVAL;
-    for (unsigned i = 0; i < n; ++i)
-        if (!spec_ok(&wf->push[i])) return -EINVAL;
-    sim_push_run_t run[SIM_WF_MAX_PUSHES];
     for (unsigned i = 0; i < n; ++i) {
-        sim_push_run_t *p = &run[i];
+        if (!spec_ok(&wf->push[i])) {
+            ps->bad = (int)i;
+            return -EINVAL;
+        }
+    }
+    memset(ps->p, 0, sizeof ps->p);
+    ps->n = 0;
+    for (unsigned i = 0; i < n; ++i) {
+        sim_push_run_t *p = &ps->p[i];
         memset(p, 0, sizeof *p);
         p->spec = wf->push[i];
         if (p->spec.when == SIM_PUSH_AT_TIME) {
             p->t_want_s = p->spec.t_s;
         } else {
-            if (!pattern_ok) return -ERANGE;
-            int err = resolve_phase(ps, g, t_walk_s, &p->spec, &p->t_want_s);
-            if (err) return err;
+            int err = pattern_ok ? resolve_phase(ps, g, t_walk_s, &p->spec, &p->t_want_s) : -ERANGE;
+            if (err) {
+                ps->bad = (int)i;
+                return err;
+            }
         }
         /* the first substep at or after the start (a rounding error below a grid instant is
          * that instant), for the whole number of substeps nearest the duration */
@@ -137,14 +149,14 @@ int sim_pushes_init(sim_pushes_t *ps, const sim_worldfile_t *wf, const gait_t *g
         p->where = SIM_PUSH_IN_STAND;
         if (pattern_ok) {
             ps->scratch = *g;
-            if (where_at(&ps->scratch, t_walk_s, p->start_t_s, &p->where, &p->step, &p->at) != 0)
+            /* the phase the force acts in: just after its first substep begins (a start on a
+             * phase boundary belongs to the phase it opens) */
+            if (where_at(&ps->scratch, t_walk_s, p->start_t_s + 1e-9, &p->where, &p->step, &p->at) != 0)
                 p->where = SIM_PUSH_IN_REST;
         } else if (p->start_t_s >= t_walk_s) {
             p->where = SIM_PUSH_IN_REST;
         }
     }
-    memset(ps->p, 0, sizeof ps->p);
-    memcpy(ps->p, run, sizeof run[0] * n);
     ps->n = n;
     ps->substep_s = substep_s;
     memset(ps->tick_force_N, 0, sizeof ps->tick_force_N);

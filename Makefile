@@ -333,7 +333,8 @@ fresh-test:
 # pull in), installed with --no-install-recommends; each package's Recommends were read and the
 # ones needed are listed: libc6-dev-arm64-cross (of gcc-aarch64-linux-gnu: the cross C library),
 # xauth (of xvfb), libnewlib-arm-none-eabi (of gcc-arm-none-eabi); parallel (make robustness)
-# recommends nothing. `file` and python3 are used by the script tests. CI proves the list in a bare Debian 12 root (make fresh-test).
+# recommends nothing. `file` and python3 are used by the script tests. CI proves the list in a
+# bare Debian 12 root (make fresh-test).
 DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev liblcm-bin \
   liblcm-java libjchart2d-java openjdk-17-jdk-headless gnuplot-nox xvfb xauth imagemagick \
   can-utils iproute2 rt-tests valgrind file python3 qemu-system-x86 qemu-user busybox-static \

@@ -4,7 +4,8 @@
 #   compare.sh OLD.json NEW.json
 #
 # Reads the two runs' robustness.json (report.sh: one trial, push cell or level a line) and
-# prints: the survived counts, every trial whose outcome changed (old -> new), every direction
+# prints: the survived counts, every trial survived in one run and not in the other (old ->
+# new), then those not survived in either whose first reason changed, every direction
 # and phase whose largest impulse survived changed, and the trials survived in both whose COM
 # tracking RMS moved by more than 20% and 1 mm or whose closure moved by more than 1 cm.
 # Trials in one run only are listed as such. Exit status 0, or 2 for an unreadable file.
@@ -37,7 +38,9 @@ END {
     id = ids[i]
     if (!((1, id) in o)) { printf "  %-34s only in the new run: %s\n", id, o[2, id]; ch++; continue }
     if (!((2, id) in o)) { printf "  %-34s only in the old run: %s\n", id, o[1, id]; ch++; continue }
-    if (o[1, id] != o[2, id]) { printf "  %-34s %s -> %s\n", id, o[1, id], o[2, id]; ch++; continue }
+    if (o[1, id] != o[2, id] && (o[1, id] == "survived" || o[2, id] == "survived")) {
+      printf "  %-34s %s -> %s\n", id, o[1, id], o[2, id]; ch++; continue }
+    if (o[1, id] != o[2, id]) { other = other sprintf("\n    %-32s %s -> %s", id, o[1, id], o[2, id]); nother++; ch++; continue }
     if (o[1, id] == "survived" && rms[1, id] != "null" && rms[2, id] != "null") {
       d = rms[2, id] - rms[1, id]; a = d < 0 ? -d : d
       e = clo[2, id] - clo[1, id]; e = e < 0 ? -e : e
@@ -45,6 +48,7 @@ END {
         printf "  %-34s COM rms %.1f -> %.1f mm, closure %.3f -> %.3f m\n", id, 1000 * rms[1, id], 1000 * rms[2, id], clo[1, id], clo[2, id]; ch++ }
     }
   }
+  if (nother) printf "  not survived in either run, for another reason (%d):%s\n", nother, other
   for (k = 1; k <= nc; k++) {
     c = cells[k]
     if (((1, c) in pm) && ((2, c) in pm) && pm[1, c] != pm[2, c]) {

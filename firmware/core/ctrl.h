@@ -3,61 +3,35 @@
  * Pure: time and the frames received since the last tick come in, the frames to send go out
  * into a caller-owned array; all state is in the caller's ctrl_t. The same tick runs in walkctl
  * (SocketCAN, real time) and in walksim's in-process mode (in-memory bus). No I/O, no clock, no
- * allocation, no globals. RT-safe: ctrl_tick is O(joints + frames + STRIDE_MAX_STEPS).
+ * allocation, no globals. RT-safe: ctrl_tick is O(joints + frames + STRIDE_MAX_STEPS). The
+ * tick's data flow and each stage's cost: firmware/DESIGN.md section 5.
  *
- * Modes (the numbers are those of the telemetry's walk_state.ctrl_mode):
+ * Modes (ctrl_mode_t; the numbers are walk_state.ctrl_mode's; firmware/DESIGN.md section 6):
+ * DISABLED -> ENABLE (enter motor mode until every drive answered, within t_enable_s) -> STAND
+ * (ramp to the walking posture) -> WALK (from t_walk_s) -> STOP (at rest, t_rest_s) -> DAMPING
+ * (kp 0, the table's damping kd, t_damp_s) -> EXIT (exit motor mode until confirmed, within
+ * t_exit_s) -> DONE; DAMPING also on ctrl_request_stop() or a fault. From ENABLE to EXIT
+ * every tick writes exactly one frame per drive, in joint order (the lockstep simulator waits
+ * for all of them).
  *
- *   DISABLED  before the first tick.
- *   ENABLE    every tick, an "enter motor mode" frame to every drive, until every drive has
- *             answered with a reply; the scenario's t_enable_s is the budget (past it: fault).
- *   STAND     hold the posture measured when the last drive answered, then ramp (smoothstep)
- *             from it to the walking posture between t_enable_s and t_enable_s + t_stand_s.
- *   WALK      from t_walk_s: the pattern generator (gait.h) at controller time t -> pelvis and
- *             feet -> inverse kinematics per leg -> joint references -> PD.
- *   STOP      once the pattern has come to rest: hold its last posture for t_rest_s.
- *   DAMPING   every joint: kp = 0, kd = the robot table's damping kd, torque 0, for t_damp_s;
- *             entered after STOP, on ctrl_request_stop(), or latched by a fault.
- *   EXIT      every tick, an "exit motor mode" frame to every drive until every drive has
- *             answered it (or t_exit_s has passed: counted in exit_unconfirmed).
- *   DONE      nothing more is sent; the caller ends its loop.
+ * Safety (STAND, WALK, STOP; bus-off also in ENABLE): the first of these latches DAMPING as
+ * ctrl_t.fault, never cleared: a reply missing stale_ticks ticks in a row, bus-off, a joint past
+ * its limit by limit_margin_rad, with use_imu the torso tilt past the table's limit or no
+ * orientation frame for imu_stale_ticks, a pattern or kinematics error (or a non-finite value),
+ * ctrl_damp(), ENABLE not done by t_enable_s.
  *
- * In every mode from ENABLE to EXIT the tick writes exactly one frame per drive, in joint order
- * (the lockstep contract: the simulator waits for every drive's frame).
+ * Torques: by default the firmware's PD (pd.h) with kp = kd = 0 on the wire; drive_pd sends
+ * q_ref, qd_ref, kp, kd, tau_ff for the drive's PD. Feed-forward in WALK and STOP: dyn_ff
+ * (default) the reference motion's inverse dynamics (invdyn.h), else gravity_ff the gravity
+ * model, else none; torso_k adds the torso's roll and pitch feedback to the supporting hips.
+ * COM reference: with zmp_comp (default) the pattern's COM plus mbzmp.h's offset, blended in
+ * over the walk's first 0.3 s; its look-ahead delays pushed steps and stops by MBZMP_AHEAD_S.
+ * (firmware/DESIGN.md sections 8 and 9.) Every command is clamped to the drive's ranges before
+ * it is encoded (servo.h); clamps and saturations are counted.
  *
- * Safety (checked in STAND, WALK and STOP, bus-off in ENABLE too; the first one latches DAMPING
- * and is kept as the fault with the joint/bus and a value): a joint's reply missing stale_ticks
- * ticks in a row (default 3: the drive answers tick k's frame before tick k + 1, so damping
- * comes at most 3 ticks after the first missing reply), an error frame reporting bus-off
- * (HAL_CAN_ERR_BUSOFF) or ctrl_note_bus_off(), a
- * measured joint past its limit by more than limit_margin_rad, the torso tilt (from the IMU
- * orientation frame, when use_imu) past the robot table's tilt_limit_rad, the IMU silent (no
- * valid orientation frame for imu_stale_ticks, when use_imu: a robot told to use its IMU does
- * not walk blind), a pattern or kinematics error (non-finite or unreachable). A fault is never
- * cleared.
- *
- * PD: by default the firmware computes tau = kp (q_ref - q) + kd (qd_ref - qd) + tau_ff itself
- * (pd.h), saturated to the joint's torque limit, and sends it with kp = kd = 0 on the wire
- * (the drive's own loop only adds the torque). With drive_pd the drive runs the PD: the frame
- * carries q_ref, qd_ref, kp, kd and tau_ff. Every command is clamped to the drive's ranges
- * before it is encoded (servo.h), and clamps are counted.
- * Feed-forward (WALK and STOP; in STAND, when dyn_ff or gravity_ff, the walking posture's
- * gravity torques at rest, ramped in with the posture so that the walk starts on them): by
- * default (dyn_ff) the inverse
- * dynamics of the reference motion (invdyn.h: 13 point masses, ground force at the pattern's
- * ZMP, link accelerations from references CTRL_ID_STEP ticks apart); with dyn_ff = 0 and
- * gravity_ff, kin_gravity_torques() of the reference posture; with both 0, none. The torso
- * feedback (torso_k, needs the IMU) adds torso_k x the torso's roll and pitch to the supporting
- * hips' roll and pitch torques.
- * COM reference (zmp_comp, default on): the pattern's COM moved by mbzmp.h's compensation of
- * the legs' dynamics, blended in over the walk's first 0.3 s. The compensation samples the
- * same pattern MBZMP_AHEAD_S (0.8 s) ahead, so with it on, steps pushed while walking (and a
- * stop) take effect that much later than with it off: the pattern commits a step when its
- * furthest sample reaches the support before it (gait.h).
- *
- * Input frames: drive replies (servo.h decides what is one), the IMU orientation and rate frames
- * (imu.h), the SIL's SYNC (id 0x080, accepted and ignored: the caller counts it), error frames
- * (HAL_CAN_FLAG_ERR, bus-off and others counted per bus). Anything else is garbage: counted in
- * rx_garbage and otherwise ignored. Nothing from a frame can make a reference non-finite.
+ * Input frames: drive replies (servo.h decides what is one), IMU orientation and rate (imu.h),
+ * the SIL's SYNC (counted, otherwise ignored), error frames (counted per bus). Anything else is
+ * counted in rx_garbage. Nothing from a frame can make a reference non-finite.
  */
 #ifndef STRIDE_CTRL_H
 #define STRIDE_CTRL_H
@@ -78,7 +52,8 @@
 #define ESHUTDOWN 110
 #endif
 
-/* The SIL's tick signal (DESIGN.md): 1 data byte, a counter mod 256, on bus 0. */
+/* The SIL's tick signal (firmware/DESIGN.md section 4.4): 1 data byte, a counter mod 256,
+ * on bus 0. */
 #define CTRL_SYNC_ID 0x080u
 
 /* A frame together with the bus it came from or goes to. */
@@ -234,8 +209,10 @@ typedef struct {
     ctrl_counters_t cnt;
 } ctrl_t;
 
-/* Defaults: 1 kHz, gains x1, firmware PD, no feed-forward, IMU on, 3 stale ticks,
- * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget. Never fails. */
+/* Defaults: 1 kHz, gains x1, firmware PD, inverse-dynamics feed-forward (dyn_ff), the legs'
+ * compensation on (zmp_comp), torso_k 5000 Nm/rad, IMU on (25 ticks to stale), 3 stale ticks,
+ * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget, the scenario's steps only
+ * (keep_walking 0). Never fails. */
 void ctrl_default_config(ctrl_config_t *cfg);
 
 /* Set up a controller for one scenario: plans the whole walk (gait_init at the scenario's
@@ -260,9 +237,9 @@ int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl
  * gait's error (-EINVAL, -ERANGE, -ENOSPC, -EPIPE) for the first step it refused (the steps
  * before it stay queued; *n_queued, may be NULL, says how many). RT-safe.
  * When the steps are walked: the pattern commits a step one support before it is walked,
- * counted from its furthest sample, which with zmp_comp is MBZMP_AHEAD_S ahead of t (see the
- * COM reference above): from standing, or after the queue ran dry (stepping in place), the
- * first pushed step is walked MBZMP_AHEAD_S later than it would be with zmp_comp off. */
+ * counted from its furthest sample, which with zmp_comp is MBZMP_AHEAD_S ahead of t
+ * (firmware/DESIGN.md section 7.5): from standing, or after the queue ran dry (stepping in
+ * place), the first pushed step is walked MBZMP_AHEAD_S later than with zmp_comp off. */
 int ctrl_push_steps(ctrl_t *c, const gait_step_cmd_t *steps, uint32_t n, uint32_t *n_queued);
 
 /* Come to rest after the queued steps, then STOP -> DAMPING -> EXIT as at the end of a

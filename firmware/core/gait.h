@@ -1,44 +1,30 @@
 /* stride — the walking pattern generator (Kajita et al. 2002, sections 4 and 5).
  *
- * Steps come in as a fixed-capacity queue of step commands that may be appended to while
- * walking. Each support phase follows the 3D-LIPM about its foothold (lipm.h); footholds come
- * from the control law (42) with the double-support travel (43), in a reference frame rotated
- * step by step (section 4.3). The walk starts from standstill (both feet down, COM between them)
- * and stops at rest between the feet.
+ * A fixed-capacity queue of step commands (appendable while walking) becomes a 3D-LIPM pattern:
+ * footholds by the control law (42) with the double-support travel (43), in a frame rotated
+ * step by step; from standstill (both feet down) to rest between the feet. How it is planned:
+ * firmware/DESIGN.md section 7.
  *
- * Time is an input: gait_sample() answers for any t at or after the oldest piece of plan it
- * keeps (the current support and a few before it; at least the last GAIT_MAX_PHASES pieces),
- * and what it answers does not depend on how often or at which instants it is asked: planning
- * happens at step boundaries fixed by the step sequence, never at sample instants. The one
- * exception: steps pushed while the pattern stands at final rest start the walk at the latest
- * instant already answered (at the rest's start if none was), since the generator cannot know
- * when a push happened. Steps queued before the first sample start the walk at t0.
+ * What callers rely on:
+ *  - gait_sample() answers for any t at or after the oldest piece kept (at least the last
+ *    GAIT_MAX_PHASES), the same whatever instants it is asked at (firmware/DESIGN.md 7.5).
+ *    Steps queued before the first sample start the walk at t0; steps pushed while at final
+ *    rest restart it at the latest instant answered (at the rest's start if none was).
+ *  - A step is committed one support before it is walked, when the furthest sample reaches
+ *    that support; gait_queued() counts the steps not yet committed. An empty queue without
+ *    gait_stop() walks in place.
+ *  - gait_stop() (or a pause) ends with a closing step beside the leading foot and the COM at
+ *    rest midway between the feet; sample.walking is 1 from the start to that rest.
+ *  - Step commands: length_m along the frame after the step's turn, lateral_m sideways (the
+ *    feet come closer by it: limit (foot_sep - foot_width) / 2 by default), turn_rad turns the
+ *    frame. The first swing leg is the left for a step to the left or turning left.
+ *  - Yaws are continuous (a full circle ends at start yaw + 2 pi). Footholds begin with the two
+ *    standing feet (left, right) at t0. com_m[2] is z_c; the swing foot rises to lift_m.
+ *  - Within 1 ns of a lift-off or touchdown the sample is the double support's.
  *
- * Semantics the callers rely on:
- *  - A step is committed to the plan one support phase before it is walked (its foothold is
- *    chosen when the previous support starts, so the swing can be planned from lift-off):
- *    gait_queued() counts the steps not yet committed. To keep walking, keep at least one step
- *    queued beyond the one being walked; an empty queue without gait_stop() walks in place
- *    (zero-length steps) until steps come.
- *  - gait_stop() (or a pause) ends the walk after the queued steps with a closing step that
- *    sets the trailing foot beside the leading one, then brings the COM to rest exactly at the
- *    midpoint between the feet. sample.walking is 1 from the start of the walk until that rest
- *    (also through pauses), 0 before and after.
- *  - Step commands: length_m along the frame after the step's turn, lateral_m the sideways
- *    travel of the walking line (so the feet alternately come closer by lateral_m: the default
- *    limit is (foot_sep - foot_width) / 2), turn_rad rotates the frame. The first swing leg is
- *    the left for a first step to the left or turning left, else the right.
- *  - Yaws are continuous, not wrapped (a full circle ends at start yaw + 2 pi).
- *  - Footholds (gait_footholds) begin with the two standing feet (left, right) at t0.
- *  - com_m[2] is z_c (flat ground); the swing foot's z rises to lift_m at mid-swing.
- *  - Within 1 ns of a lift-off or a touchdown, the sample is the double support's (before
- *    lift-off, after touchdown): both feet down, so a grid instant that lands a rounding
- *    error inside a single support is never labelled single support across the ZMP's jump.
- *
- * All functions are RT-safe (O(1) or O(STRIDE_MAX_STEPS), no allocation, no I/O) unless noted.
- * gait_sample() plans at most 4 x STRIDE_MAX_STEPS support phases per call (-ERANGE beyond: a t
- * far past the plan; call again). Errors are negative errno values; on error nothing that was
- * planned changes. Numbers: double (the 1e-9 m foothold acceptance).
+ * RT-safe (O(1) or O(STRIDE_MAX_STEPS), no allocation, no I/O) unless noted; gait_sample()
+ * plans at most 4 x STRIDE_MAX_STEPS phases per call (-ERANGE beyond). Errors are negative
+ * errno values; on error nothing planned changes. Numbers: double (1e-9 m foothold acceptance).
  */
 #ifndef STRIDE_GAIT_H
 #define STRIDE_GAIT_H

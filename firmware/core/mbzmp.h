@@ -1,38 +1,14 @@
 /* stride — compensation of the legs' dynamics in the COM reference.
  *
- * The 3D-LIPM puts all 56 kg in one point. On the paper's robot the legs carry 36 kg, and a
- * swing leg that travels 0.4 m in T_s = 0.4 s moves the ZMP of the whole multibody by up to
- * +-17 cm in x (the foot is 21 cm long): the reference motion, tracked exactly, would tip the
- * robot over its toe and heel at every step. This module corrects the COM reference so that the
- * multibody ZMP returns to the pattern's LIPM ZMP.
- *
- * Method. Let Dp(t) = p_mb(t) - p_lipm(t): the ZMP of the reference motion of all 13 links
- * (point masses at their COMs, pelvis at constant height, from the pattern, COM tracking and
- * forward kinematics) minus the pattern's own ZMP c - c_dd / w_c^2, w_c^2 = g / z_c. Moving
- * the COM by Dc with the feet held moves the high links more than the low ones: the ZMP moves
- * by Dc - Dc_dd / w^2 with w^2 = g / z_eff, z_eff the mass-weighted height of that motion
- * (measured once from the table, about 0.7 m against z_c = 0.54 m), so the correction solves
- *     Dc - Dc_dd / w^2 = -Dp,
- * whose bounded solution is the two-sided exponential filter
- *     Dc(t) = -(w / 2) * integral exp(-w |t - tau|) Dp(tau) dtau.
- * It needs Dp up to MBZMP_AHEAD_S into the future: the module samples the controller's own
- * pattern generator that far ahead (the plan is deterministic and answers for any instant it
- * still keeps, see gait.h), every MBZMP_DT_S on a grid anchored at the walk's start, and keeps
- * Dp in a ring of the recent past and the near future. Rotational inertia of the links is left
- * out (the body's yaw/pitch rates are small; the legs' are inside their point-mass translation
- * to first order).
- *
- * One pattern, sampled at two instants. The controller walks the pattern at t while this
- * module has already asked it for t + MBZMP_AHEAD_S, so the pattern commits a step (chooses its
- * foothold, gait.h) when the look-ahead reaches the support before it: a step pushed while
- * walking is walked MBZMP_AHEAD_S later than without the compensation, and the correction
- * walked is always that of the steps walked. (A copy of the pattern run ahead would learn of a
- * pushed step after it had planned stepping in place, and the two would walk different steps.)
+ * The COM offset Dc(t) (world x, y, m) that brings the multibody ZMP of the reference motion
+ * (13 point masses) back onto the pattern's LIPM ZMP: the two-sided exponential filter of their
+ * difference Dp, sampled every MBZMP_DT_S from the controller's own pattern MBZMP_AHEAD_S ahead
+ * of t. Derivation, windows and the commitment rule that sharing the pattern implies:
+ * firmware/DESIGN.md sections 8 and 7.5.
  *
  * Cost: one look-ahead sample (pattern + COM tracking + 12-joint FK) every MBZMP_DT_S, at most
- * MBZMP_MAX_SAMPLES_PER_CALL per call, and a sum over the ring on every offset query. No heap,
- * no I/O. Double precision like the rest of the core.
- *
+ * MBZMP_MAX_SAMPLES_PER_CALL per call; a window sum when t enters a new grid cell. RT-safe: no
+ * heap, no I/O. Double precision like the rest of the core.
  */
 #ifndef STRIDE_MBZMP_H
 #define STRIDE_MBZMP_H

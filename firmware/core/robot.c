@@ -63,8 +63,9 @@
  * knee 0..2.2 (no hyperextension), ankle pitch -1.2..0.9, ankle roll +-0.5. The same numbers
  * for both legs (the roll ranges are symmetric, so mirroring changes nothing).
  *
- * Drives: motor ids 1..12 in joint order, buses as in DESIGN.md (left hip 0, left knee + ankle 1,
- * right hip 2, right knee + ankle 3), commands on id = motor id, replies on 0x100 + motor id.
+ * Drives: motor ids 1..12 in joint order, buses as in firmware/DESIGN.md section 4.1 (left hip
+ * 0, left knee + ankle 1, right hip 2, right knee + ankle 3), commands on id = motor id, replies
+ * on 0x100 + motor id.
  *
  * IMU: orientation (id 0x0A1) on bus 1, angular rate (id 0x0A2) on bus 3, every 4th tick.
  */

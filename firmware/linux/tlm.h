@@ -127,7 +127,7 @@ int tlm_config_rates(tlm_config_t *c, const char *spec);
 
 /* Connect to LCM and set everything up. Not RT-safe. -EINVAL bad config (rate not finite or
  * <= 0, bad command limits), -EIO lcm_create() failed (the URL or the network: LCM's udpm needs a
- * multicast route, see lcmtypes/README-lcm.md). */
+ * multicast route: README.md, "Multicast on a developer's machine"). */
 int tlm_open(tlm_t *t, const tlm_config_t *cfg);
 
 /* Start the publisher (and, with commands, the subscriber) thread. Not RT-safe. -EINVAL not

@@ -1,7 +1,7 @@
 /* stride simulator — the time master: world, drives, IMU, SYNC and the run's measurements,
  * independent of the transport (SocketCAN in walksim, direct frame arrays in --inproc).
  *
- * One tick (lockstep, DESIGN.md and the contracts):
+ * One tick (lockstep, firmware/DESIGN.md section 10.1):
  *   1. sim_rx() for every frame the controller sent (any bus): each drive takes the frames
  *      addressed to it on its own bus; anything else is counted and dropped.
  *   2. When sim_ready() (every drive has a frame for the tick) or the caller's timeout has

@@ -35,7 +35,8 @@
  * recomputed for whatever substep the world runs, so the ground is equally stiff at any h:
  * h = 1 ms (the simulator's default) ERP 1/3, CFM 3.3e-4 m/(N s); h = 0.5 ms ERP 0.2, CFM 4e-4.
  * Standing on 8 contact points (4 corners per foot) the 56 kg robot sinks m g / (8 k) = 0.07 mm
- * and the contact is over-damped per point, so it neither sinks visibly nor jitters
+ * and each point, carrying 7 kg, is a damped spring (damping ratio c / (2 sqrt(k m)) = 0.38,
+ * and the implicit step damps it further), so it neither sinks visibly nor jitters
  * (tests/integ/test_sim_contact.c).
  *
  * Physics: dWorldStep (the direct solver: exact for 13 bodies, deterministic) with a fixed

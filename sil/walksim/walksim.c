@@ -8,8 +8,8 @@
  *   walksim ... --world FILE                 a real robot's imperfections, pushes and terrain
  *                                            (sim_worldfile.h); a bad file: exit status 2
  *
- * Lockstep over CAN (the contracts): before the controller's first frame, a SYNC every 20 ms of
- * wall time and no physics. Then, per tick: wait until every drive has its frame (at most
+ * Lockstep over CAN (firmware/DESIGN.md section 10.1): before the controller's first frame, a
+ * SYNC every 20 ms of wall time and no physics. Then, per tick: wait until every drive has its frame (at most
  * --timeout-ms, default 2000: a lockstep miss, the drives keep their last command), step the
  * physics one period, send the replies and the IMU frames when due, then the next SYNC.
  * --realtime paces the ticks on CLOCK_MONOTONIC instead: whatever has arrived by the tick's
@@ -18,7 +18,7 @@
  * (default 10 s wall; before the first frame --start-s, default 120 s), or at --max-s of
  * simulated time.
  *
- * Outputs: a one-line summary on stdout; --results FILE.json (sim.h lists the keys);
+ * Outputs: a one-line summary on stdout; --results FILE.json (sim_write_results' stable keys);
  * --traj FILE.csv every --traj-every ticks (default 10); --snap FILE robot snapshots for
  * gnuplot at --snap-times T1,T2,... (default: 8 instants over the walk); --lcm URL publishes
  * the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every --lcm-every ticks.

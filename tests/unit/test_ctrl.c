@@ -1,6 +1,7 @@
 /* The controller tick (ctrl.h) in a loop over the in-memory bus (hal_membus.h) with scripted
  * stand-in drives written here, independently of the codec: replies are packed and commands
- * unpacked by hand from the MIT bit layout (DESIGN.md), never with servo.h.
+ * unpacked by hand from the MIT bit layout (firmware/DESIGN.md section 4.2), never with
+ * servo.h.
  *
  * What it proves: a full enable -> stand -> walk -> stop -> damping -> exit sequence gives the
  * expected frames (enter to every drive, commands with kp = kd = 0 and torques within the joint

@@ -142,7 +142,8 @@ START_TEST(test_joints_and_drives)
     const robot_t *rb = robot_table();
     /* axes: hip yaw z, hip roll x, hip pitch y, knee y, ankle pitch y, ankle roll x */
     const int axis_of[6] = { 2, 0, 1, 1, 1, 0 };
-    /* DESIGN.md: bus 0 left hip, 1 left knee + ankle, 2 right hip, 3 right knee + ankle */
+    /* firmware/DESIGN.md section 4.1: bus 0 left hip, 1 left knee + ankle, 2 right hip,
+     * 3 right knee + ankle */
     const unsigned bus_of[12] = { 0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3 };
     unsigned seen_ids = 0;
     for (unsigned j = 0; j < 12u; j++) {

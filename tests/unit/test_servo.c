@@ -2,7 +2,8 @@
  *
  * Golden frames are packed by hand below: each raw value is worked out from the linear map
  * raw = round((x - min) / (max - min) * (2^bits - 1)) for the numbers of the test profile, and
- * the bytes from the bit layout of DESIGN.md, independently of the code under test. */
+ * the bytes from the bit layout of firmware/DESIGN.md section 4.2, independently of the code
+ * under test. */
 #include <errno.h>
 #include <math.h>
 #include <string.h>

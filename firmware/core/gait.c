@@ -23,7 +23,7 @@
  * C = cosh(T_s / T_c), S = sinh(T_s / T_c): the motion that is symmetric in time about the
  * middle of single support and lands the next support after the double-support travel.
  *
- * Nominal step chain (section 4.3): step k rotates the frame by turn_k, moves its origin (on
+ * Nominal step chain (paper, section 4.3): step k rotates the frame by turn_k, moves its origin (on
  * the walking line, midway between the feet) by (length_k, lateral_k) in the rotated frame,
  * and the swing foot's nominal place is foot_sep / 2 to its side of the origin, yawed with
  * the frame. Only differences of nominal places enter the plan.

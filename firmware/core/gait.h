@@ -7,7 +7,8 @@
  *
  * What callers rely on:
  *  - gait_sample() answers for any t at or after the oldest piece kept (at least the last
- *    GAIT_MAX_PHASES), the same whatever instants it is asked at (firmware/DESIGN.md 7.5).
+ *    GAIT_MAX_PHASES), the same whatever instants it is asked at (firmware/DESIGN.md
+ *    section 7.5).
  *    Steps queued before the first sample start the walk at t0; steps pushed while at final
  *    rest restart it at the latest instant answered (at the rest's start if none was).
  *  - A step is committed one support before it is walked, when the furthest sample reaches

@@ -340,7 +340,7 @@ int main(int argc, char **argv)
             }
             if (r.s.support != GAIT_DOUBLE && (k == 0 || w[2].s.support != r.s.support)) {
                 /* a support begins: origin at its foot, axes of the frame its motion is aimed
-                 * in (section 4.2's local axes: the yaw of the step landing at its end, the
+                 * in (paper section 4.2's local axes: the yaw of the step landing at its end, the
                  * newest planned foothold) */
                 const gait_foot_t *f = &r.s.foot[r.s.support == GAIT_LEFT ? 0 : 1];
                 uint32_t nh = gait_footholds(&g, holds, STRIDE_MAX_FOOTHOLDS);

@@ -47,11 +47,19 @@ int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario
         cfg->n_buses < 1 || cfg->n_buses > STRIDE_MAX_BUSES || cfg->n_snap > SIM_MAX_SNAPSHOTS)
         return -EINVAL;
     memset(s, 0, sizeof *s);
+    s->push.bad = -1;
     s->r = r;
     s->cfg = *cfg;
     s->scn = *scn;
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
         int err = sim_drive_init(&s->drive[j], r, j, cfg->watchdog_ticks);
+        if (!err && cfg->wf)
+            err = sim_drive_set_err(&s->drive[j], &cfg->wf->drive[j], cfg->period_s / (double)cfg->substeps,
+                                    cfg->period_s);
+        if (err) return err;
+    }
+    {
+        int err = sim_canfault_init(&s->canf, cfg->wf, r, cfg->period_s);
         if (err) return err;
     }
     sim_world_params_t wp;
@@ -67,6 +75,12 @@ int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario
     s->m.pattern_ok = plan_pattern(s) == 0;
 
     sim_world_truth(&s->world, &s->truth);
+    err = sim_pushes_init(&s->push, cfg->wf, &s->gait, s->m.pattern_ok, scn->t_walk_s, wp.substep_s);
+    if (!err) err = sim_sensors_init(&s->sens, cfg->wf, r, cfg->period_s, &s->truth);
+    if (err) {
+        sim_world_destroy(&s->world);
+        return err;
+    }
     sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
     memcpy(s->m.start_pelvis_m, s->truth.pelvis_m, sizeof s->m.start_pelvis_m);
     memcpy(s->m.final_pelvis_m, s->truth.pelvis_m, sizeof s->m.final_pelvis_m);
@@ -121,7 +135,7 @@ static int deliver(sim_t *s, unsigned j, const hal_can_frame_t *f)
     s->got_mask |= 1u << j;
     if (d->motor_mode) s->entered[j] = 1;
     /* a damping command: kp 0 and kd > 0 (the controller's end of run, or a fault) */
-    if (d->last_kind == (int)SERVO_MSG_CMD && d->cmd.kp_Nm_per_rad < 1e-9 && d->cmd.kd_Nms_per_rad > 1e-9 &&
+    if (d->last_kind == (int)SERVO_MSG_CMD && d->rx_cmd.kp_Nm_per_rad < 1e-9 && d->rx_cmd.kd_Nms_per_rad > 1e-9 &&
         s->m.damping_t_s < 0.0)
         s->m.damping_t_s = sim_time_s(s);
     return 0;
@@ -162,7 +176,7 @@ int sim_ready(const sim_t *s)
 int sim_all_exited(const sim_t *s)
 {
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
-        if (!s->entered[j] || s->drive[j].motor_mode) return 0;
+        if (!s->entered[j] || (s->drive[j].motor_mode && !sim_drive_silent(&s->drive[j]))) return 0;
     return 1;
 }
 
@@ -297,12 +311,15 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
         }
     }
     double tau[STRIDE_NUM_JOINTS];
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) sim_drive_begin_tick(&s->drive[j]);
     for (unsigned k = 0; k < s->cfg.substeps; ++k) {
         sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
         for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
             tau[j] = sim_drive_torque(&s->drive[j], s->q_rad[j], s->qd_rad_s[j]);
+        sim_pushes_substep(&s->push, &s->world, s->tick * s->cfg.substeps + k);
         sim_world_step(&s->world, tau);
     }
+    sim_pushes_end_tick(&s->push);
     s->tick++;
     s->m.ticks = s->tick;
     sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
@@ -314,21 +331,18 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
         sim_frame_t *o = &out[*n];
         memset(o, 0, sizeof *o);
-        if (sim_drive_reply(&s->drive[j], s->q_rad[j], s->qd_rad_s[j], &o->f) == 1) {
+        double q_meas = sim_sensors_encoder(&s->sens, j, s->q_rad[j]);
+        if (sim_drive_reply(&s->drive[j], q_meas, s->qd_rad_s[j], &o->f) == 1) {
             o->bus = s->drive[j].prof->bus;
             (*n)++;
         }
     }
-    /* IMU, every period_ticks (counted from the controller's first tick) */
+    /* IMU, every period_ticks (counted from the controller's first tick; sim_sensor.h) */
     const robot_imu_t *imu = &s->r->imu;
-    uint32_t every = imu->period_ticks ? imu->period_ticks : 1u;
-    if ((s->tick - 1u) % every == 0u) {
-        const sim_truth_t *t = &s->truth;
-        imu_quat_t q = {t->pelvis_quat[0], t->pelvis_quat[1], t->pelvis_quat[2], t->pelvis_quat[3]};
-        double wb[3];
-        for (int i = 0; i < 3; ++i) /* body rate = R^T w_world */
-            wb[i] = t->pelvis_R[i] * t->pelvis_omega_rad_s[0] + t->pelvis_R[3 + i] * t->pelvis_omega_rad_s[1] +
-                    t->pelvis_R[6 + i] * t->pelvis_omega_rad_s[2];
+    sim_imu_sample_t is;
+    if (sim_sensors_imu(&s->sens, s->tick, &s->truth, &is)) {
+        imu_quat_t q = {is.quat[0], is.quat[1], is.quat[2], is.quat[3]};
+        const double *wb = is.rate_rad_s;
         memset(&out[*n], 0, sizeof out[0]);
         if (imu_encode_quat(imu->quat_id, &q, &out[*n].f) == 0) {
             out[*n].bus = imu->quat_bus;
@@ -356,6 +370,11 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
         s->sync_counter++; /* the counter counts ticks: one more per SYNC after a step */
         sim_sync_frame(s, &out[*n]);
         (*n)++;
+    }
+    if (s->canf.on) { /* the controller's lane of the CAN faults */
+        sim_frame_t made[SIM_MAX_OUT];
+        memcpy(made, out, sizeof made[0] * *n);
+        *n = sim_canfault_pass(&s->canf, SIM_CF_TO_CTRL, s->tick - 1u, made, *n, out, SIM_MAX_OUT);
     }
     s->m.watchdog_trips = s->m.tau_saturated = s->m.rx_off = 0;
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
@@ -414,14 +433,66 @@ static void json_str(FILE *f, const char *v)
     fputc('"', f);
 }
 
+/* "drive_faults" and "can_faults": what the world file's imperfections did, per joint / bus. */
+static void write_fault_counts(const sim_t *s, FILE *f)
+{
+    fprintf(f, "  \"drive_faults\": [");
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        const sim_drive_stats_t *st = &s->drive[j].st;
+        fprintf(f, "%s{\"joint\": %u, \"silent\": %d, \"rx_silent\": %llu, \"cmds_delayed\": %llu, "
+                "\"replies_late\": %llu, \"replies_lost\": %llu, \"gap_substeps\": %llu}",
+                j ? ", " : "", j, sim_drive_silent(&s->drive[j]), (unsigned long long)st->rx_silent,
+                (unsigned long long)st->cmds_delayed, (unsigned long long)st->replies_late,
+                (unsigned long long)st->replies_lost, (unsigned long long)st->gap_substeps);
+    }
+    fprintf(f, "],\n  \"can_faults\": [");
+    sim_cf_counts_t tot;
+    uint64_t tot_corrupted_to_ctrl = 0;
+    memset(&tot, 0, sizeof tot);
+    for (unsigned b = 0; b < STRIDE_MAX_BUSES; ++b) {
+        sim_cf_counts_t c;
+        sim_canfault_counts(&s->canf, b, &c);
+        const sim_cf_counts_t *tc = &s->canf.lane[SIM_CF_TO_CTRL][b].c;
+        fprintf(f, "%s{\"bus\": %u, \"dropped\": %llu, \"delayed\": %llu, \"reordered\": %llu, "
+                "\"corrupted\": %llu, \"corrupted_to_ctrl\": %llu, \"error_frames\": %llu, "
+                "\"busoff_ticks\": %llu, \"busoff_lost\": %llu, \"ring_full\": %llu}",
+                b ? ", " : "", b, (unsigned long long)c.dropped, (unsigned long long)c.delayed,
+                (unsigned long long)c.reordered, (unsigned long long)c.corrupted,
+                (unsigned long long)tc->corrupted, (unsigned long long)c.error_frames,
+                (unsigned long long)c.busoff_ticks, (unsigned long long)c.busoff_lost,
+                (unsigned long long)c.ring_full);
+        tot.dropped += c.dropped;
+        tot.delayed += c.delayed;
+        tot.reordered += c.reordered;
+        tot.corrupted += c.corrupted;
+        tot.error_frames += c.error_frames;
+        tot.busoff_ticks += c.busoff_ticks;
+        tot_corrupted_to_ctrl += tc->corrupted;
+    }
+    fprintf(f, "],\n");
+    fprintf(f, "  \"can_dropped\": %llu,\n  \"can_delayed\": %llu,\n  \"can_reordered\": %llu,\n"
+               "  \"can_corrupted\": %llu,\n  \"can_corrupted_to_ctrl\": %llu,\n  \"can_error_frames\": %llu,\n"
+               "  \"can_busoff_ticks\": %llu,\n",
+            (unsigned long long)tot.dropped, (unsigned long long)tot.delayed, (unsigned long long)tot.reordered,
+            (unsigned long long)tot.corrupted, (unsigned long long)tot_corrupted_to_ctrl,
+            (unsigned long long)tot.error_frames, (unsigned long long)tot.busoff_ticks);
+}
+
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
+{
+    fprintf(f, "{\n");
+    int err = sim_write_results_keys(s, f, mode, wall_s);
+    fprintf(f, "\n}\n");
+    return err || ferror(f) ? -EIO : 0;
+}
+
+int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wall_s)
 {
     const sim_metrics_t *m = &s->m;
     const robot_t *r = s->r;
     double simt = sim_time_s(s);
     double ode = s->world.ode_wall_s;
     int fell = m->pelvis_z_min_m < 0.8 * r->stand_pelvis_z_m || m->tilt_max_rad > 15.0 * SIM_PI / 180.0;
-    fprintf(f, "{\n");
     fprintf(f, "  \"scenario\": \"%s\",\n", s->scn.name);
     fprintf(f, "  \"mode\": \"%s\",\n", mode);
     fprintf(f, "  \"world\": ");
@@ -483,11 +554,12 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
     fprintf(f, "  \"t_walk_s\": %.6f,\n", s->scn.t_walk_s);
     fprintf(f, "  \"t_rest_s\": %.6f,\n", s->scn.t_rest_s);
     fprintf(f, "  \"mass_kg\": %.6f,\n", s->truth.mass_kg);
+    sim_pushes_write_json(&s->push, r, f);
     fprintf(f, "  \"wall_s\": %.6f,\n", wall_s);
     fprintf(f, "  \"realtime_factor\": %.3f,\n", wall_s > 0.0 ? simt / wall_s : -1.0);
     fprintf(f, "  \"ode_wall_s\": %.6f,\n", ode);
-    fprintf(f, "  \"ode_share\": %.4f\n", wall_s > 0.0 ? ode / wall_s : -1.0);
-    fprintf(f, "}\n");
+    write_fault_counts(s, f);
+    fprintf(f, "  \"ode_share\": %.4f", wall_s > 0.0 ? ode / wall_s : -1.0);
     return ferror(f) ? -EIO : 0;
 }
 
@@ -495,7 +567,8 @@ void sim_traj_header(FILE *f)
 {
     fprintf(f, "t_s,pelvis_x,pelvis_y,pelvis_z,pelvis_yaw,tilt,com_x,com_y,com_z,"
                "pat_com_x,pat_com_y,pat_com_z,lfoot_x,lfoot_y,lfoot_z,rfoot_x,rfoot_y,rfoot_z,"
-               "lcontact,rcontact,lfz_N,rfz_N,foot_sep_m,lfoot_yaw,rfoot_yaw\n");
+               "lcontact,rcontact,lfz_N,rfz_N,foot_sep_m,lfoot_yaw,rfoot_yaw,"
+               "push_fx_N,push_fy_N,push_fz_N,push_Ns\n");
 }
 
 void sim_traj_row(const sim_t *s, FILE *f)
@@ -508,11 +581,13 @@ void sim_traj_row(const sim_t *s, FILE *f)
             t->com_m[2]);
     if (hp) fprintf(f, "%.5f,%.5f,%.5f,", pc[0], pc[1], pc[2]);
     else fprintf(f, ",,,");
-    fprintf(f, "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,%.5f,%.5f,%.5f\n", t->sole_m[0][0],
+    fprintf(f, "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%.2f,%.2f,%.5f,%.5f,%.5f,", t->sole_m[0][0],
             t->sole_m[0][1], t->sole_m[0][2], t->sole_m[1][0], t->sole_m[1][1], t->sole_m[1][2],
             t->foot_contact[0] > 0, t->foot_contact[1] > 0, t->foot_force_N[0][2],
             t->foot_force_N[1][2], isfinite(s->foot_sep_m) ? s->foot_sep_m : -1.0,
             t->foot_yaw_rad[0], t->foot_yaw_rad[1]);
+    fprintf(f, "%.3f,%.3f,%.3f,%.3f\n", s->push.tick_force_N[0], s->push.tick_force_N[1],
+            s->push.tick_force_N[2], s->push.tick_impulse_Ns);
 }
 
 static void box_edges(FILE *f, const sim_box_t *b)

@@ -7,9 +7,11 @@
  *   2. When sim_ready() (every drive has a frame for the tick) or the caller's timeout has
  *      expired, sim_step(): a drive without a frame keeps its last command (a lockstep miss is
  *      counted when any drive is missing), the physics advances one period in
- *      cfg.substeps substeps (drive PD at each), the measurements are taken, and the outgoing
- *      frames are produced in order: every drive's reply (drives that got a frame), the IMU
- *      frames when tick % imu.period_ticks == 0, then the SYNC (id 0x080, bus 0, counter).
+ *      cfg.substeps substeps (drive PD and the world file's pushes at each, sim_push.h), the
+ *      measurements are taken, and the outgoing frames are produced in order: every drive's
+ *      reply (drives that got a frame; the angle as the encoder reads it, sim_sensor.h), the
+ *      IMU frames when tick % imu.period_ticks == 0 (the world file's period and
+ *      imperfections: sim_sensor.h), then the SYNC (id 0x080, bus 0, counter).
  *   Before the controller's first frame the caller sends sim_sync_frame() every 20 ms and does
  *   not step. The SYNC counter counts ticks (mod 256): the start-up SYNCs all carry the same
  *   value (0), the one after the first step 1, and so on. So a controller that wakes on one
@@ -45,6 +47,12 @@
  * on which a body other than the feet (the body block, any other link) touches the ground or
  * the terrain, and the first such body and instant.
  *
+ * Imperfections (cfg.wf): each drive gets its `drive` line (sim_drive.h: its torque pipeline,
+ * command delay, silence and late replies); the frames a step produces pass the controller's
+ * lane of the CAN faults (sim_canfault.h) before they are returned. A silent drive counts as
+ * out of motor mode for sim_all_exited (it has no power). The results carry "drive_faults"
+ * and "can_faults" (counts of what was injected) whether or not anything is on.
+ *
  * Not RT code (ODE allocates); no allocation of ours after sim_init.
  */
 #ifndef STRIDE_SIM_H
@@ -57,19 +65,17 @@
 #include "hal_can.h"
 #include "robot.h"
 #include "scenario.h"
+#include "sim_canfault.h"
 #include "sim_drive.h"
+#include "sim_push.h"
+#include "sim_sensor.h"
 #include "sim_world.h"
 #include "sim_worldfile.h"
 
 #define SIM_SYNC_ID 0x080u
-#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u)
+#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u + 2u * STRIDE_MAX_BUSES) /* + error frames */
 #define SIM_MAX_SNAPSHOTS 16u
 #define SIM_MAX_EARLY 4u /* frames a drive may hold for later ticks */
-
-typedef struct {
-    uint8_t bus;
-    hal_can_frame_t f;
-} sim_frame_t;
 
 typedef struct {
     double period_s;          /* controller tick, > 0 (1 ms) */
@@ -141,17 +147,22 @@ typedef struct {
     uint8_t sync_counter;
     uint64_t tick;
     sim_metrics_t m;
+    sim_pushes_t push;                /* the world file's pushes (sim_push.h) */
+    sim_sensors_t sens;               /* encoder and IMU imperfections (sim_sensor.h) */
     sim_box_t snap[SIM_MAX_SNAPSHOTS][SIM_NUM_BODIES + STRIDE_NUM_LEGS];
     double snap_taken_t_s[SIM_MAX_SNAPSHOTS];
     unsigned n_snap_taken;
+    sim_canfault_t canf;              /* the world file's CAN faults (sim_canfault.h) */
 } sim_t;
 
 /* Defaults: 1 ms, 1 substep, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
  * world file (the perfect robot). */
 void sim_default_config(sim_config_t *c);
 
-/* Build the world at the scenario's start pose (harness on), the drives, the pattern.
- * -EINVAL bad configuration; the world's or the pattern's error otherwise. */
+/* Build the world at the scenario's start pose (harness on), the drives, the pattern, the
+ * pushes and sensors of cfg->wf. -EINVAL bad configuration (or world file values outside its
+ * contract); -ERANGE a push at a phase the pattern does not have; the world's error otherwise.
+ * Nothing is left allocated on an error. */
 int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario_t *scn);
 void sim_free(sim_t *s);
 
@@ -165,7 +176,9 @@ int sim_ready(const sim_t *s);
 
 /* Step one tick (see above); out[0..*n) are the frames to send (the SYNC last, unless the next
  * tick's frames are all in already: then sim_ready() is true on return and the caller steps
- * again at once). Returns 0. */
+ * again at once). With CAN faults some may be error frames (HAL_CAN_FLAG_ERR, the
+ * HAL_CAN_ERR_* bits in the id) for the transport to write its own way (sim_io_send_err).
+ * Returns 0. */
 int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n);
 
 /* The SYNC to send now (bus 0), with the present tick counter (not incremented: start-up). */
@@ -179,9 +192,13 @@ double sim_time_s(const sim_t *s);
 
 /* Outputs. The summary is one line without a newline. */
 void sim_summary(const sim_t *s, char *buf, size_t n);
-/* JSON results (stable keys); wall_s and ctrl (may be NULL) from the caller. Returns 0 or -EIO. */
+/* JSON results (stable keys); wall_s from the caller. Returns 0 or -EIO. */
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
-/* Trajectory CSV: header, then one row per call. */
+/* The same keys without the braces and without a newline after the last, for a caller that
+ * adds keys of its own (sim_io.h). Returns 0 or -EIO. */
+int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wall_s);
+/* Trajectory CSV: header, then one row per call. The last four columns: the pushes' mean force
+ * over the tick (world frame, N) and the impulse (N s) of the push acting in it (0: none). */
 void sim_traj_header(FILE *f);
 void sim_traj_row(const sim_t *s, FILE *f);
 /* Robot snapshots for gnuplot: one index per instant, each box as its 12 edges, one per line

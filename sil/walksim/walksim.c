@@ -7,11 +7,14 @@
  *   walksim --inproc --steps FILE --push SCHEDULE   and operator commands at given instants
  *   walksim ... --world FILE                 a real robot's imperfections, pushes and terrain
  *                                            (sim_worldfile.h); a bad file: exit status 2
+ *                                            (its can lines' error frames go out over
+ *                                            SocketCAN as CAN_ERR_FLAG frames)
  *
  * Lockstep over CAN (firmware/DESIGN.md section 10.1): before the controller's first frame, a
- * SYNC every 20 ms of wall time and no physics. Then, per tick: wait until every drive has its frame (at most
- * --timeout-ms, default 2000: a lockstep miss, the drives keep their last command), step the
- * physics one period, send the replies and the IMU frames when due, then the next SYNC.
+ * SYNC every 20 ms of wall time and no physics. Then, per tick: wait until every drive has its
+ * frame (at most --timeout-ms, default 2000: a lockstep miss, the drives keep their last
+ * command), step the physics one period, send the replies and the IMU frames when due, then
+ * the next SYNC.
  * --realtime paces the ticks on CLOCK_MONOTONIC instead: whatever has arrived by the tick's
  * deadline is applied (a drive without a frame is a miss), SYNC is still sent.
  * The run ends when every drive has left motor mode, or when nothing arrives for --idle-s
@@ -19,9 +22,10 @@
  * simulated time.
  *
  * Outputs: a one-line summary on stdout; --results FILE.json (sim_write_results' stable keys);
- * --traj FILE.csv every --traj-every ticks (default 10); --snap FILE robot snapshots for
- * gnuplot at --snap-times T1,T2,... (default: 8 instants over the walk); --lcm URL publishes
- * the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every --lcm-every ticks.
+ * --traj FILE.csv every --traj-every ticks (default 10) and at each push's first tick; --snap
+ * FILE robot snapshots for gnuplot at --snap-times T1,T2,... (default: 8 instants over the
+ * walk); --lcm URL publishes the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every
+ * --lcm-every ticks.
  * Exit status: 0 the run ended with every drive out of motor mode, 1 it did not (timeout,
  * error), 2 bad options.
  */
@@ -34,6 +38,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
+
+#include <linux/can.h>
+#include <linux/can/error.h>
 
 #include "ctrl.h"
 #include "hal_socketcan.h"
@@ -409,7 +417,8 @@ static void publish_truth(void)
 
 static void after_step(void)
 {
-    if (W.traj && W.sim.tick % W.o.traj_every == 0) sim_traj_row(&W.sim, W.traj);
+    /* a row every traj_every ticks, and one at each push's start (fig10.gp draws it there) */
+    if (W.traj && (W.sim.tick % W.o.traj_every == 0 || W.sim.push.tick_started)) sim_traj_row(&W.sim, W.traj);
     if (W.lcm && W.sim.tick % W.o.lcm_every == 0) publish_truth();
 }
 
@@ -496,6 +505,27 @@ static void close_buses(void)
     W.n_bus = 0;
 }
 
+/* An error frame of the world file's CAN faults (sim_canfault.h), written on the bus as the
+ * CAN controller would report it (linux/can/error.h: CAN_ERR_FLAG, the class in the id;
+ * vcan passes such frames to every socket whose error mask admits the class). */
+static int write_err_frame(void *ctx, unsigned bus, uint32_t bits)
+{
+    (void)ctx;
+    if (bus >= W.n_bus) return -EINVAL;
+    struct can_frame cf;
+    memset(&cf, 0, sizeof cf);
+    cf.can_dlc = CAN_ERR_DLC;
+    if (bits & HAL_CAN_ERR_BUSOFF) cf.can_id |= CAN_ERR_BUSOFF;
+    if (bits & HAL_CAN_ERR_RESTARTED) cf.can_id |= CAN_ERR_RESTARTED;
+    if (bits & HAL_CAN_ERR_WARNING) {
+        cf.can_id |= CAN_ERR_CRTL;
+        cf.data[1] = CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING;
+    }
+    cf.can_id |= CAN_ERR_FLAG;
+    ssize_t n = write(hal_socketcan_fd(&W.sc[bus]), &cf, sizeof cf);
+    return n == (ssize_t)sizeof cf ? 0 : -EIO;
+}
+
 /* Wait up to wait_s for a frame on any bus; take every waiting frame. Returns frames taken. */
 static unsigned wait_frames(double wait_s)
 {
@@ -540,7 +570,7 @@ static int run_can(void)
         }
         unsigned n = 0;
         sim_step(&W.sim, out, &n);
-        sim_io_send(W.bus, W.n_bus, out, n, &W.io);
+        sim_io_send_err(W.bus, W.n_bus, out, n, &W.io, write_err_frame, NULL);
         after_step();
         if (now_s() - last_rx > W.o.idle_s) {
             fprintf(stderr, "walksim: nothing from the controller for %.1f s: ending\n", W.o.idle_s);
@@ -573,6 +603,12 @@ int main(int argc, char **argv)
     W.cfg.wf = W.o.world ? &W.wf : NULL;
     if (W.o.snap && snap_times(&W.cfg) != 0) return 2;
     int err = sim_init(&W.sim, &W.cfg, W.robot, &W.scn);
+    if (err == -ERANGE && W.cfg.wf && W.sim.push.bad >= 0) {
+        const sim_push_t *p = &W.wf.push[W.sim.push.bad];
+        fprintf(stderr, "walksim: %s: push %d (step %u %s) is not in scenario %s's pattern\n", W.o.world,
+                W.sim.push.bad + 1, p->step, p->phase == SIM_PHASE_SS ? "ss" : "ds", W.scn.name);
+        return 2;
+    }
     if (err) {
         fprintf(stderr, "walksim: cannot build the simulation: %s\n", strerror(-err));
         return 1;
@@ -618,9 +654,14 @@ int main(int argc, char **argv)
                 sim_time_s(&W.sim), wall, wall > 0 ? sim_time_s(&W.sim) / wall : 0.0,
                 wall > 0 ? 100.0 * W.sim.world.ode_wall_s / wall : 0.0, (unsigned long long)W.io.tx_failed,
                 (unsigned long long)W.io.rx_failed);
+    if (W.io.err_unsent)
+        fprintf(stderr, "walksim: %llu error frames could not be written\n", (unsigned long long)W.io.err_unsent);
     if (W.o.results) {
         FILE *f = fopen(W.o.results, "w");
-        if (!f || sim_write_results(&W.sim, f, W.o.inproc ? "inproc" : W.o.realtime ? "realtime" : "lockstep", wall) != 0) {
+        int werr = !f ? -EIO
+                   : W.o.inproc ? sim_inproc_write_results(&IP, &W.sim, &W.ctrl, f, wall)
+                                : sim_write_results(&W.sim, f, W.o.realtime ? "realtime" : "lockstep", wall);
+        if (werr != 0) {
             fprintf(stderr, "walksim: cannot write %s\n", W.o.results);
             rc = 1;
         }

@@ -7,15 +7,15 @@
  *
  * What callers rely on:
  *  - gait_sample() answers for any t at or after the oldest piece kept (at least the last
- *    GAIT_MAX_PHASES), the same whatever instants it is asked at (firmware/DESIGN.md
- *    section 7.5).
- *    Steps queued before the first sample start the walk at t0; steps pushed while at final
- *    rest restart it at the latest instant answered (at the rest's start if none was).
+ *    GAIT_MAX_PHASES), the same whatever instants it is asked at (firmware/DESIGN.md section
+ *    7.5). Steps queued before the first sample start the walk at t0; steps pushed while at
+ *    final rest restart it at the latest instant answered (at the rest's start if none was).
  *  - A step is committed one support before it is walked, when the furthest sample reaches
  *    that support; gait_queued() counts the steps not yet committed. An empty queue without
  *    gait_stop() walks in place.
  *  - gait_stop() (or a pause) ends with a closing step beside the leading foot and the COM at
- *    rest midway between the feet; sample.walking is 1 from the start to that rest.
+ *    rest midway between the feet; sample.walking is 1 from the start to that rest (also
+ *    through pauses), 0 before and after.
  *  - Step commands: length_m along the frame after the step's turn, lateral_m sideways (the
  *    feet come closer by it: limit (foot_sep - foot_width) / 2 by default), turn_rad turns the
  *    frame. The first swing leg is the left for a step to the left or turning left.

@@ -238,16 +238,25 @@ static void reach(double tc, double t1, double t2, double xi0, double zeta0, dou
     *p2 = (a11 * r2 - a21 * r1) / det;
 }
 
-static void propagate(const gait_t *g, const gait_phase_t *ph, double tau, double c[2],
-                      double v[2], double a[2])
+/* The COM of piece ph at tau after its start: c, v (and a, may be NULL). 0, or -EDOM when the
+ * piece's state is not finite (lipm_axis_zmp refused it, or it overflowed to a non-finite
+ * result): c, v, a are then NaN, so a plan built on them stays visibly broken. */
+static int propagate(const gait_t *g, const gait_phase_t *ph, double tau, double c[2],
+                     double v[2], double a[2])
 {
     unsigned k;
+    int bad = 0;
     for (k = 0; k < 2u; k++) {
         double r[3];
         double e0 = ph->c0_m[k] - ph->p0_m[k], ed0 = ph->v0_mps[k] - ph->pv_mps[k];
-        if (fabs(e0) > 0.0 || fabs(ed0) > 0.0) {
-            (void)lipm_axis_zmp(g->t_c_s, tau, ph->c0_m[k], ph->v0_mps[k], ph->p0_m[k],
-                                ph->pv_mps[k], r);
+        /* (a NaN offset takes this branch too, and is refused there) */
+        if (!(fabs(e0) <= 0.0 && fabs(ed0) <= 0.0)) {
+            if (lipm_axis_zmp(g->t_c_s, tau, ph->c0_m[k], ph->v0_mps[k], ph->p0_m[k],
+                              ph->pv_mps[k], r) != 0 ||
+                !fin(r[0]) || !fin(r[1]) || !fin(r[2])) {
+                r[0] = r[1] = r[2] = NAN;
+                bad = 1;
+            }
         } else { /* the COM rides on the ZMP: exact, and safe for an open-ended rest */
             r[0] = ph->p0_m[k] + ph->pv_mps[k] * tau;
             r[1] = ph->pv_mps[k];
@@ -257,6 +266,7 @@ static void propagate(const gait_t *g, const gait_phase_t *ph, double tau, doubl
         v[k] = r[1];
         if (a) a[k] = r[2];
     }
+    return bad ? -EDOM : 0;
 }
 
 static void phase_init(gait_t *g, gait_phase_t *ph, uint8_t kind, double t0, double t1)
@@ -316,7 +326,7 @@ static double two_pieces(gait_t *g, uint8_t kind, double t0, double span_extra, 
             ph.pv_mps[k] = 0.0;
         }
         ph_push(g, &ph);
-        propagate(g, &ph, best_t, c, v, 0);
+        (void)propagate(g, &ph, best_t, c, v, 0); /* a failure leaves NaN: refused when sampled */
         for (k = 0; k < 2u; k++) {
             g->h_c_m[k] = c[k];
             g->h_v_mps[k] = v[k];
@@ -428,7 +438,7 @@ static void plan_single(gait_t *g, double tj)
         ph.p0_m[0] = f.x_m + d[0];
         ph.p0_m[1] = f.y_m + d[1];
     }
-    propagate(g, &ph, g->p.t_single_s, cf, vf, 0);
+    (void)propagate(g, &ph, g->p.t_single_s, cf, vf, 0); /* NaN on failure, as above */
 
     memset(&land, 0, sizeof land);
     land.yaw_rad = g->nom_foot[sw].yaw_rad;
@@ -576,7 +586,7 @@ static void plan_start(gait_t *g, double ts)
         ph_push(g, &ph);
         {
             double cc[2], vv[2];
-            propagate(g, &ph, dur, cc, vv, 0);
+            (void)propagate(g, &ph, dur, cc, vv, 0); /* NaN on failure, as above */
             for (k = 0; k < 2u; k++) {
                 g->h_c_m[k] = cc[k];
                 g->h_v_mps[k] = vv[k];
@@ -596,7 +606,7 @@ static void plan_start(gait_t *g, double ts)
     ph_push(g, &ph);
     {
         double cc[2], vv[2];
-        propagate(g, &ph, t3, cc, vv, 0);
+        (void)propagate(g, &ph, t3, cc, vv, 0); /* NaN on failure, as above */
         for (k = 0; k < 2u; k++) {
             g->h_c_m[k] = cc[k];
             g->h_v_mps[k] = vv[k];
@@ -824,9 +834,10 @@ int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
              ph_at(g, i - 1u)->kind == GAIT_PH_REST && ph_at(g, i - 1u)->t0_s < ph->t0_s)
         ph = ph_at(g, i - 1u);
 
-    memset(out, 0, sizeof *out);
     tau = t_s - ph->t0_s;
-    propagate(g, ph, tau, c, v, a);
+    err = propagate(g, ph, tau, c, v, a);
+    if (err) return err; /* *out untouched, t_last_s too */
+    memset(out, 0, sizeof *out);
     out->t_s = t_s;
     out->com_m[0] = c[0];
     out->com_m[1] = c[1];

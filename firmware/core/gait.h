@@ -188,7 +188,9 @@ int gait_push(gait_t *g, const gait_step_cmd_t *cmd);
 int gait_stop(gait_t *g);
 
 /* The pattern at time t_s (>= t0). -EINVAL non-finite t or t before the oldest kept piece,
- * -ERANGE t too far past the plan for one call. Plans lazily, hence the non-const g. */
+ * -ERANGE t too far past the plan for one call, -EDOM when the plan's pendulum state at t is
+ * not finite (parameters whose exponential overflows within a support, e.g. a z_c of
+ * micrometres). On an error *out is untouched. Plans lazily, hence the non-const g. */
 int gait_sample(gait_t *g, double t_s, gait_sample_t *out);
 
 /* Steps queued and not yet begun. */

@@ -776,6 +776,48 @@ START_TEST(footholds_minimise_n)
 }
 END_TEST
 
+/* A pendulum whose exponential overflows within one support (z_c = 1 um: T_c = 0.32 ms, and
+ * cosh(T_s / T_c) is past DBL_MAX): the plan's state is no longer finite. gait_sample must say
+ * so (-EDOM, the sample untouched) rather than answer with a COM it could not compute. */
+START_TEST(overflowing_pendulum_refused)
+{
+    gait_params_t p;
+    gait_step_cmd_t st = {0.1, 0.0, 0.0};
+    unsigned i, n_ok = 0, n_edom = 0;
+    gait_default_params(&p);
+    p.z_c_m = 1e-6;
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 0.0), 0);
+    for (i = 0; i < 400u; i++) {
+        gait_sample_t s;
+        int err;
+        memset(&s, 0, sizeof s);
+        s.com_m[0] = 123.0;
+        if (i == 20u) { /* 0.2 s standing, then the walk */
+            unsigned k;
+            for (k = 0; k < 4u; k++) ck_assert_int_eq(gait_push(&g_a, &st), 0);
+            ck_assert_int_eq(gait_stop(&g_a), 0);
+        }
+        err = gait_sample(&g_a, 0.01 * i, &s);
+        if (err == 0) {
+            ck_assert_msg(isfinite(s.com_m[0]) && isfinite(s.com_m[1]) &&
+                              isfinite(s.com_vel_mps[0]) && isfinite(s.com_vel_mps[1]) &&
+                              isfinite(s.com_acc_mps2[0]) && isfinite(s.com_acc_mps2[1]),
+                          "t %.2f s: answered 0 with COM %g %g, vel %g %g, acc %g %g", 0.01 * i,
+                          s.com_m[0], s.com_m[1], s.com_vel_mps[0], s.com_vel_mps[1],
+                          s.com_acc_mps2[0], s.com_acc_mps2[1]);
+            n_ok++;
+        } else {
+            ck_assert_int_eq(err, -EDOM);
+            ck_assert_double_eq(s.com_m[0], 123.0); /* untouched */
+            n_edom++;
+        }
+    }
+    /* standing before the walk is exact (the COM on the ZMP); the walk itself is refused */
+    ck_assert_uint_ge(n_ok, 20u);
+    ck_assert_uint_gt(n_edom, 300u);
+}
+END_TEST
+
 static Suite *gait_suite(void)
 {
     Suite *s = suite_create("gait");
@@ -796,6 +838,7 @@ static Suite *gait_suite(void)
     tcase_add_test(tc, empty_queue_walks_in_place);
     tcase_add_test(tc, two_samplers_one_pattern);
     tcase_add_test(tc, stop_and_go_rests_in_the_pause);
+    tcase_add_test(tc, overflowing_pendulum_refused);
     suite_add_tcase(s, tc);
     return s;
 }

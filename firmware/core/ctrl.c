@@ -442,13 +442,12 @@ static int emit(ctrl_t *c, unsigned j, const servo_cmd_t *cmd, servo_msg_kind_t 
         err = servo_encode_cmd_checked(d, cmd, &out->f, &clamped); /* ctrl_init checked */
         if (clamped) c->cnt.tx_clamped++;
     }
-    if (err) return err;
-    c->cnt.tx_frames++;
-    return 0;
+    return err; /* counted in tx_frames by emit_all, once the whole tick's frames are made */
 }
 
-/* Command for joint j from the references (the PD in firmware or in the drive). */
-static void control_cmd(ctrl_t *c, unsigned j, servo_cmd_t *cmd)
+/* Command for joint j from the references (the PD in firmware or in the drive). 0, or the PD's
+ * error (a gain or a state it refuses: nothing is written). */
+static int control_cmd(ctrl_t *c, unsigned j, servo_cmd_t *cmd)
 {
     const robot_joint_t *rj = &c->robot->joint[j];
     const ctrl_joint_t *js = &c->joint[j];
@@ -466,18 +465,23 @@ static void control_cmd(ctrl_t *c, unsigned j, servo_cmd_t *cmd)
         cmd->kp_Nm_per_rad = g.kp_Nm_per_rad;
         cmd->kd_Nms_per_rad = g.kd_Nms_per_rad;
     } else {
-        int sat = 0;
-        tau = pd_torque(&g, c->q_ref_rad[j], c->qd_ref_rad_s[j], js->q_rad, js->qd_rad_s,
-                        c->tau_ff_Nm[j], &sat);
-        if (sat) c->cnt.tau_saturated++;
+        int sat = PD_OK;
+        int err = pd_torque(&g, c->q_ref_rad[j], c->qd_ref_rad_s[j], js->q_rad, js->qd_rad_s,
+                            c->tau_ff_Nm[j], &tau, &sat);
+        if (err) return err;
+        if (sat != PD_OK) c->cnt.tau_saturated++;
         cmd->kp_Nm_per_rad = 0.0;
         cmd->kd_Nms_per_rad = 0.0;
     }
     c->tau_cmd_Nm[j] = tau;
     cmd->t_Nm = tau;
+    return 0;
 }
 
-static int emit_all(ctrl_t *c, ctrl_frame_t *tx, uint32_t *n_tx)
+/* This tick's frame to every drive, in joint order, into tx. 0, or the error of the first joint
+ * whose command could not be computed or encoded: *bad_joint names it and *n_tx is left alone
+ * (the caller damps; frames already written to tx are overwritten then). */
+static int emit_all(ctrl_t *c, ctrl_frame_t *tx, uint32_t *n_tx, int *bad_joint)
 {
     unsigned j;
     uint32_t n = 0;
@@ -494,8 +498,8 @@ static int emit_all(ctrl_t *c, ctrl_frame_t *tx, uint32_t *n_tx)
         case CTRL_MODE_STAND:
         case CTRL_MODE_WALK:
         case CTRL_MODE_STOP:
-            control_cmd(c, j, &cmd);
-            err = emit(c, j, &cmd, SERVO_MSG_CMD, &tx[n]);
+            err = control_cmd(c, j, &cmd);
+            if (!err) err = emit(c, j, &cmd, SERVO_MSG_CMD, &tx[n]);
             break;
         case CTRL_MODE_DAMPING:
             cmd.p_rad = c->joint[j].q_rad;
@@ -511,10 +515,14 @@ static int emit_all(ctrl_t *c, ctrl_frame_t *tx, uint32_t *n_tx)
             *n_tx = 0;
             return 0;
         }
-        if (err) return err;
+        if (err) {
+            *bad_joint = (int)j;
+            return err;
+        }
         n++;
     }
     *n_tx = n;
+    c->cnt.tx_frames += n;
     return 0;
 }
 
@@ -530,6 +538,7 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
     if (!config_ok(cfg) || !scenario_ok(scn)) return -EINVAL;
     for (j = 0; j < STRIDE_NUM_JOINTS; j++)
         if (servo_profile_check(&robot->joint[j].drive) != 0) return -EINVAL;
+    if (!fin(robot->damping_kd_Nms_per_rad) || robot->damping_kd_Nms_per_rad < 0.0) return -EINVAL;
 
     memset(c, 0, sizeof *c);
     c->cfg = *cfg;
@@ -615,7 +624,21 @@ int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl
             enter_mode(c, CTRL_MODE_STOP);
         }
     }
-    return emit_all(c, tx, n_tx);
+    {
+        int bad_joint = -1;
+        err = emit_all(c, tx, n_tx, &bad_joint);
+        if (err) {
+            /* A joint's command could not be computed or encoded (a gain of the robot table the
+             * PD or the codec refuses). The tick has already advanced, so it is not an error
+             * of ctrl_tick's: the fault latches and every drive gets its damping frame now.
+             * Damping frames always encode (ctrl_init checked the profiles and the damping
+             * gain; the measured positions are finite), so the second pass cannot fail. */
+            latch(c, CTRL_FAULT_PATTERN, bad_joint, (int)c->robot->joint[bad_joint].drive.bus,
+                  (double)err);
+            err = emit_all(c, tx, n_tx, &bad_joint);
+        }
+        return err;
+    }
 }
 
 int ctrl_push_steps(ctrl_t *c, const gait_step_cmd_t *steps, uint32_t n, uint32_t *n_queued)

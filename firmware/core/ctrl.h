@@ -32,8 +32,9 @@
  * measured joint past its limit by more than limit_margin_rad, the torso tilt (from the IMU
  * orientation frame, when use_imu) past the robot table's tilt_limit_rad, the IMU silent (no
  * valid orientation frame for imu_stale_ticks, when use_imu: a robot told to use its IMU does
- * not walk blind), a pattern or kinematics error (non-finite or unreachable). A fault is never
- * cleared.
+ * not walk blind), a pattern or kinematics error (non-finite or unreachable), a joint command
+ * that cannot be made (the PD or the drive codec refuses a gain of the robot table: that tick
+ * already sends the damping frames). A fault is never cleared.
  *
  * PD: by default the firmware computes tau = kp (q_ref - q) + kd (qd_ref - qd) + tau_ff itself
  * (pd.h), saturated to the joint's torque limit, and sends it with kp = kd = 0 on the wire
@@ -105,7 +106,9 @@ typedef enum {
     CTRL_FAULT_JOINT_LIMIT = 3,    /* joint: measured position past its limit (value: q_rad) */
     CTRL_FAULT_TILT = 4,           /* value: the torso tilt in rad */
     CTRL_FAULT_ENABLE_TIMEOUT = 5, /* joint: the first drive that had not answered by t_enable_s */
-    CTRL_FAULT_PATTERN = 6,        /* the pattern generator or the kinematics failed (value: err) */
+    CTRL_FAULT_PATTERN = 6,        /* the pattern generator or the kinematics failed, or a
+                                      joint's command could not be made (joint: that joint;
+                                      value: err) */
     CTRL_FAULT_REQUESTED = 7,      /* damping asked for from outside (ctrl_damp(): an operator) */
     CTRL_FAULT_IMU_STALE = 8       /* bus: the IMU's; value: ticks without an orientation frame */
 } ctrl_fault_t;
@@ -242,15 +245,18 @@ void ctrl_default_config(ctrl_config_t *cfg);
  * t_walk_s and start pose, every step pushed, then gait_stop) and the walking posture. The
  * controller starts in DISABLED; the first ctrl_tick enters ENABLE.
  * Returns 0, -EINVAL for a bad configuration or scenario (non-finite, period <= 0, negative
- * scales, t_walk_s < t_enable_s + t_stand_s, a bad drive profile), or the gait's / kinematics'
- * error for a walk it cannot plan. Not meant for the loop (it plans), but RT-safe. */
+ * scales, t_walk_s < t_enable_s + t_stand_s, a bad drive profile, a damping gain not finite or
+ * negative), or the gait's / kinematics' error for a walk it cannot plan. Not meant for the
+ * loop (it plans), but RT-safe. The robot table must not change while the controller runs. */
 int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const scenario_t *scn);
 
 /* One tick at controller time t_s (ticks x period; must not go backwards): consume the n_rx
  * frames received since the last tick, advance the mode machine, write the frames to send into
  * tx[0..*n_tx) (one per drive, joint order; none in DISABLED-before-start and DONE).
  * Returns 0; -EINVAL for a non-finite or decreasing t_s or a NULL array with a count; -ENOSPC
- * when max_tx < STRIDE_NUM_JOINTS. On an error nothing changes and *n_tx is 0. */
+ * when max_tx < STRIDE_NUM_JOINTS. These are all its errors, checked before anything moves: on
+ * an error nothing changes and *n_tx is 0. What goes wrong inside a tick (a pattern, kinematics
+ * or command failure) is a fault, not an error: the tick returns 0 with the damping frames. */
 int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl_frame_t *tx,
               uint32_t max_tx, uint32_t *n_tx);
 

@@ -5,24 +5,25 @@
 #include <math.h>
 #include <stddef.h>
 
-double pd_torque(const pd_gains_t *g, double q_ref_rad, double qd_ref_rad_s, double q_rad,
-                 double qd_rad_s, double tau_ff_Nm, int *status)
+int pd_torque(const pd_gains_t *g, double q_ref_rad, double qd_ref_rad_s, double q_rad,
+              double qd_rad_s, double tau_ff_Nm, double *tau_Nm, int *sat)
 {
-    int st = PD_OK;
+    int st = PD_OK, err = 0;
     double tau = 0.0;
 
-    if (g == NULL || !isfinite(g->kp_Nm_per_rad) || !isfinite(g->kd_Nms_per_rad) ||
-        !isfinite(g->tau_max_Nm) || g->kp_Nm_per_rad < 0.0 || g->kd_Nms_per_rad < 0.0 ||
-        !(g->tau_max_Nm > 0.0) || !isfinite(q_ref_rad) || !isfinite(qd_ref_rad_s) ||
-        !isfinite(q_rad) || !isfinite(qd_rad_s) || !isfinite(tau_ff_Nm)) {
-        st = -EINVAL;
+    if (g == NULL || tau_Nm == NULL || !isfinite(g->kp_Nm_per_rad) ||
+        !isfinite(g->kd_Nms_per_rad) || !isfinite(g->tau_max_Nm) || g->kp_Nm_per_rad < 0.0 ||
+        g->kd_Nms_per_rad < 0.0 || !(g->tau_max_Nm > 0.0) || !isfinite(q_ref_rad) ||
+        !isfinite(qd_ref_rad_s) || !isfinite(q_rad) || !isfinite(qd_rad_s) ||
+        !isfinite(tau_ff_Nm)) {
+        err = -EINVAL;
     } else {
         tau = g->kp_Nm_per_rad * (q_ref_rad - q_rad) + g->kd_Nms_per_rad * (qd_ref_rad_s - qd_rad_s) +
               tau_ff_Nm;
         /* finite inputs can still overflow: +-inf saturates below, inf - inf is refused */
         if (isnan(tau)) {
             tau = 0.0;
-            st = -EINVAL;
+            err = -EINVAL;
         } else if (tau > g->tau_max_Nm) {
             tau = g->tau_max_Nm;
             st = PD_SAT_HIGH;
@@ -31,8 +32,11 @@ double pd_torque(const pd_gains_t *g, double q_ref_rad, double qd_ref_rad_s, dou
             st = PD_SAT_LOW;
         }
     }
-    if (status != NULL) {
-        *status = st;
+    if (tau_Nm != NULL) {
+        *tau_Nm = tau;
     }
-    return tau;
+    if (sat != NULL) {
+        *sat = st;
+    }
+    return err;
 }

@@ -555,7 +555,11 @@ static void damping_reason(char *buf, size_t cap)
                      jn ? jn : "?", c->fault_bus);
             break;
         case CTRL_FAULT_PATTERN:
-            snprintf(buf, cap, "pattern or kinematics failed (%s)", strerror((int)-c->fault_value));
+            if (jn)
+                snprintf(buf, cap, "joint %s: its command could not be made (%s)", jn,
+                         strerror((int)-c->fault_value));
+            else
+                snprintf(buf, cap, "pattern or kinematics failed (%s)", strerror((int)-c->fault_value));
             break;
         case CTRL_FAULT_REQUESTED:
             snprintf(buf, cap, "damping requested by an operator command");

@@ -185,7 +185,9 @@ static void part_pd12(uint64_t i)
     double acc = 0.0;
     for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
         pd_gains_t g = { rb->joint[j].kp_Nm_per_rad, rb->joint[j].kd_Nms_per_rad, rb->joint[j].tau_max_Nm };
-        acc += pd_torque(&g, REC_S[i % NREC].q_rad[j], 0.1, REC_S[(i + 1u) % NREC].q_rad[j], 0.0, 0.0, NULL);
+        double tau = 0.0;
+        (void)pd_torque(&g, REC_S[i % NREC].q_rad[j], 0.1, REC_S[(i + 1u) % NREC].q_rad[j], 0.0, 0.0, &tau, NULL);
+        acc += tau;
     }
     sink = acc;
 }

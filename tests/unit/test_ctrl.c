@@ -863,6 +863,80 @@ START_TEST(bad_arguments_change_nothing)
 }
 END_TEST
 
+/* A robot table whose knee kp is NaN (joint 3): the drive-PD command for that joint cannot be
+ * encoded. ctrl_tick's contract: on an error nothing changes. What the tick must do instead of
+ * failing half-way: latch damping (fault "pattern", the joint named) and send every drive its
+ * damping frame in that same tick, then go on to exit as after any fault. */
+static robot_t nan_kp_robot;
+
+static void rig_nan_kp(int drive_pd)
+{
+    rig_setup(4, drive_pd);
+    nan_kp_robot = *robot_table();
+    nan_kp_robot.joint[3].kp_Nm_per_rad = NAN;
+    R.rb = &nan_kp_robot;
+    ck_assert_int_eq(ctrl_init(&R.c, &R.cfg, R.rb, &R.scn), 0);
+}
+
+/* Tick until a fault latches (at most max ticks). A tick that fails must change nothing. */
+static void run_until_fault(uint64_t max)
+{
+    uint64_t n;
+    for (n = 0; n < max && R.c.fault == CTRL_FAULT_NONE; n++) {
+        uint64_t tick0 = R.c.tick, sat0 = R.c.cnt.tau_saturated;
+        ctrl_mode_t m0 = R.c.mode;
+        int err = rig_tick();
+        if (err) {
+            ck_assert_msg(R.c.tick == tick0 && R.c.mode == m0 && R.c.cnt.tau_saturated == sat0,
+                          "ctrl_tick returned %d but changed the controller: tick %llu -> %llu, "
+                          "mode %s -> %s", err, (unsigned long long)tick0,
+                          (unsigned long long)R.c.tick, ctrl_mode_name(m0), ctrl_mode_name(R.c.mode));
+            ck_abort_msg("ctrl_tick returned %d in %s", err, ctrl_mode_name(R.c.mode));
+        }
+    }
+}
+
+static void check_damped_by_joint_3(void)
+{
+    unsigned j;
+    ck_assert_int_eq(R.c.fault, CTRL_FAULT_PATTERN);
+    ck_assert_int_eq(R.c.fault_joint, 3);
+    ck_assert_int_eq(R.c.mode, CTRL_MODE_DAMPING);
+    ck_assert_uint_eq(R.n_tx, N_J); /* the lockstep holds in the fault's own tick */
+    for (j = 0; j < N_J; j++) {
+        const robot_drive_t *d = &R.rb->joint[j].drive; /* frames go out in joint order */
+        raw_cmd_t c;
+        unpack_cmd(&R.tx[j].f, &c);
+        ck_assert_int_eq(frame_kind(&R.tx[j].f), 0);
+        ck_assert_uint_eq(c.kp, 0u);
+        ck_assert_uint_eq(c.kd, to_raw(R.rb->damping_kd_Nms_per_rad, d->kd_min, d->kd_max, 12));
+    }
+    /* and the orderly end follows */
+    run_until(CTRL_MODE_DONE, 1000);
+    ck_assert(ctrl_done(&R.c));
+    for (j = 0; j < N_J; j++) ck_assert_uint_gt(R.exit_seen[j], 0u);
+}
+
+START_TEST(unencodable_command_damps_in_the_same_tick)
+{
+    rig_nan_kp(1);
+    run_until_fault(1000);
+    check_damped_by_joint_3();
+}
+END_TEST
+
+/* The same table with the firmware PD: pd_torque refuses the NaN gain. That is an error, not a
+ * saturation: counted nowhere as one, and the joint is not left limp (tau 0) while the others
+ * stand; the controller damps as above. */
+START_TEST(pd_error_is_not_a_saturation)
+{
+    rig_nan_kp(0);
+    run_until_fault(1000);
+    ck_assert_uint_eq(R.c.cnt.tau_saturated, 0u);
+    check_damped_by_joint_3();
+}
+END_TEST
+
 START_TEST(bad_config_is_refused)
 {
     ctrl_t c;
@@ -884,6 +958,15 @@ START_TEST(bad_config_is_refused)
     ctrl_default_config(&cfg);
     s.t_walk_s = 0.1; /* before the end of the stand ramp */
     ck_assert_int_eq(ctrl_init(&c, &cfg, robot_table(), &s), -EINVAL);
+    /* a damping gain that could not go on the wire (every fault ends in damping frames) */
+    test_scenario(&s, 4);
+    nan_kp_robot = *robot_table();
+    nan_kp_robot.damping_kd_Nms_per_rad = NAN;
+    ck_assert_int_eq(ctrl_init(&c, &cfg, &nan_kp_robot, &s), -EINVAL);
+    nan_kp_robot.damping_kd_Nms_per_rad = -1.0;
+    ck_assert_int_eq(ctrl_init(&c, &cfg, &nan_kp_robot, &s), -EINVAL);
+    nan_kp_robot.damping_kd_Nms_per_rad = robot_table()->damping_kd_Nms_per_rad;
+    ck_assert_int_eq(ctrl_init(&c, &cfg, &nan_kp_robot, &s), 0);
 }
 END_TEST
 
@@ -908,6 +991,8 @@ static Suite *ctrl_suite(void)
     tcase_add_test(tc, stop_before_start_sends_nothing);
     tcase_add_test(tc, drive_pd_puts_the_gains_on_the_wire);
     tcase_add_test(tc, firmware_pd_torque_matches_hand_pd);
+    tcase_add_test(tc, unencodable_command_damps_in_the_same_tick);
+    tcase_add_test(tc, pd_error_is_not_a_saturation);
     tcase_add_test(tc, gravity_feed_forward_goes_on_the_wire);
     tcase_add_test(tc, feed_forward_continuous_into_the_walk);
     tcase_add_test(tc, bad_arguments_change_nothing);

@@ -11,10 +11,16 @@
 #ifndef STRIDE_HAL_CAN_H
 #define STRIDE_HAL_CAN_H
 
+#include <errno.h>
 #include <stddef.h>
 #include <stdint.h>
 
 #define HAL_CAN_MAX_DLEN 8u
+
+/* What send and recv return on a bus that is not open (never opened, or closed), on every
+ * backend and before any check of the frame: a caller tells "not open" from a bad frame
+ * (-EINVAL) and from a failing bus (-EIO). A NULL context is a programmer error: -EINVAL. */
+#define HAL_CAN_ENOTOPEN (-EBADF)
 
 /* hal_can_frame_t.flags */
 #define HAL_CAN_FLAG_EXT 0x01u /* 29-bit identifier */
@@ -69,10 +75,12 @@ typedef struct hal_can_ops {
     /* Open the bus. Not RT-safe. -EINVAL bad config, -ENODEV no such interface, other -errno. */
     int (*open)(void *ctx, const hal_can_config_t *cfg);
     /* Queue one frame without blocking. -EAGAIN when the queue is full (counted as tx_busy),
-     * -EINVAL for a bad frame (len > 8, id out of range), -EIO other failure. */
+     * -EINVAL for a bad frame (len > 8, id out of range), HAL_CAN_ENOTOPEN on a bus that is
+     * not open, -EIO other failure. */
     int (*send)(void *ctx, const hal_can_frame_t *f);
     /* Receive one frame, waiting at most timeout_ns (0 polls, < 0 waits for ever).
-     * Returns 1 with *f filled, 0 on timeout, or -errno. Error frames come back with
+     * Returns 1 with *f filled, 0 on timeout, HAL_CAN_ENOTOPEN on a bus that is not open, or
+     * another -errno (-EINVAL for a NULL frame). Error frames come back with
      * HAL_CAN_FLAG_ERR set and are also counted in the stats. */
     int (*recv)(void *ctx, hal_can_frame_t *f, int64_t timeout_ns);
     /* Copy the counters. RT-safe. */

@@ -89,8 +89,11 @@ static int membus_open(void *ctx, const hal_can_config_t *cfg)
 static int membus_send(void *ctx, const hal_can_frame_t *f)
 {
     hal_membus_ep_t *ep = ctx;
-    if (ep == NULL || !ep->is_open) {
+    if (ep == NULL) {
         return -EINVAL;
+    }
+    if (!ep->is_open) {
+        return HAL_CAN_ENOTOPEN;
     }
     if (hal_can_frame_check(f) != 0) {
         ep->stats.tx_errors++;
@@ -123,8 +126,11 @@ static int membus_send(void *ctx, const hal_can_frame_t *f)
 static int membus_recv(void *ctx, hal_can_frame_t *f, int64_t timeout_ns)
 {
     hal_membus_ep_t *ep = ctx;
-    if (ep == NULL || f == NULL || !ep->is_open) {
+    if (ep == NULL || f == NULL) {
         return -EINVAL;
+    }
+    if (!ep->is_open) {
+        return HAL_CAN_ENOTOPEN;
     }
     int64_t deadline = 0;
     if (timeout_ns > 0) {

@@ -134,8 +134,11 @@ fail:
 static int socketcan_send(void *vctx, const hal_can_frame_t *f)
 {
     hal_socketcan_t *ctx = vctx;
-    if (ctx == NULL || !ctx->is_open) {
-        return -EIO;
+    if (ctx == NULL) {
+        return -EINVAL;
+    }
+    if (!ctx->is_open) {
+        return HAL_CAN_ENOTOPEN;
     }
     if (hal_can_frame_check(f) != 0) {
         ctx->stats.tx_errors++;
@@ -191,8 +194,11 @@ static int wait_fds(struct pollfd *pfd, nfds_t n, int64_t deadline_ns)
 static int socketcan_recv(void *vctx, hal_can_frame_t *f, int64_t timeout_ns)
 {
     hal_socketcan_t *ctx = vctx;
-    if (ctx == NULL || f == NULL || !ctx->is_open) {
+    if (ctx == NULL || f == NULL) {
         return -EINVAL;
+    }
+    if (!ctx->is_open) {
+        return HAL_CAN_ENOTOPEN;
     }
     const int64_t deadline = timeout_ns > 0 ? hal_time_posix_now_ns() + timeout_ns : -1;
     for (;;) {

@@ -45,8 +45,9 @@ typedef struct {
 /* The ops; ctx is a hal_socketcan_t *. open: -EINVAL bad config (ifname NULL, empty or too
  * long, see also hal_can_config_check), -EBUSY already open, -EAFNOSUPPORT no CAN in the
  * kernel, -ENODEV no such interface (or not a CAN interface), other -errno from the socket
- * calls. send: -EAGAIN queue full (tx_busy), -EINVAL bad frame, -EIO any other failure
- * (tx_errors; also a closed bus). */
+ * calls. send: -EAGAIN queue full (tx_busy), -EINVAL bad frame, HAL_CAN_ENOTOPEN (-EBADF)
+ * on a bus that is not open (as recv, and as the in-memory bus), -EIO any other failure
+ * (tx_errors). */
 extern const hal_can_ops_t hal_socketcan_ops;
 
 /* The bus's socket, for a caller that polls itself; -1 when closed. */

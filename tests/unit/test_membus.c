@@ -7,6 +7,7 @@
 #include "can_test_frames.h"
 #include "check_main.h"
 #include "hal_membus.h"
+#include "hal_socketcan.h"
 #include "hal_time.h"
 
 static void open_ep(hal_membus_ep_t *ep, hal_membus_t *m, const uint32_t *ids, size_t n)
@@ -277,7 +278,7 @@ START_TEST(test_bad_frames_and_config)
     hal_membus_ops.close(&orphan);
     f = test_data_frame(0x1, 1, 0);
     ck_assert_int_eq(hal_membus_ops.send(&a, &f), 0);
-    ck_assert_int_eq(hal_membus_ops.recv(&b, &g, 0), -EINVAL);
+    ck_assert_int_eq(hal_membus_ops.recv(&b, &g, 0), -EBADF);
     ck_assert_int_eq(hal_membus_ops.recv(&c, &g, 0), 1);
     ck_assert_uint_eq(m.n_ep, HAL_MEMBUS_MAX_ENDPOINTS - 1u);
 }
@@ -298,6 +299,42 @@ START_TEST(test_recv_timeout)
 }
 END_TEST
 
+/* A bus that is not open (never opened, or closed), in-memory or SocketCAN, answers send and recv with the one code
+ * every backend gives for it, -EBADF (hal_can.h), whatever the frame: not -EINVAL (a bad frame
+ * or config) nor -EIO (a bus failure). tests/vcan checks an opened-then-closed SocketCAN bus
+ * against the same value. */
+START_TEST(test_closed_bus_code)
+{
+    hal_membus_t m;
+    hal_membus_init(&m);
+    hal_membus_ep_t never, was;
+    hal_membus_ep_init(&never, &m);
+    open_ep(&was, &m, NULL, 0);
+    hal_membus_ops.close(&was);
+    hal_can_frame_t f = test_data_frame(0x10, 2, 0), g;
+    hal_can_frame_t bad = f;
+    bad.len = 9;
+    ck_assert_int_eq(HAL_CAN_ENOTOPEN, -EBADF);
+    ck_assert_int_eq(hal_membus_ops.send(&never, &f), -EBADF);
+    ck_assert_int_eq(hal_membus_ops.send(&was, &f), -EBADF);
+    ck_assert_int_eq(hal_membus_ops.send(&was, &bad), -EBADF);
+    ck_assert_int_eq(hal_membus_ops.recv(&never, &g, 0), -EBADF);
+    ck_assert_int_eq(hal_membus_ops.recv(&was, &g, 0), -EBADF);
+    /* programmer errors stay -EINVAL */
+    ck_assert_int_eq(hal_membus_ops.send(NULL, &f), -EINVAL);
+    ck_assert_int_eq(hal_membus_ops.recv(NULL, &g, 0), -EINVAL);
+    /* SocketCAN's closed bus needs no socket to check (a zeroed context is a closed bus):
+     * the same codes */
+    hal_socketcan_t sc;
+    memset(&sc, 0, sizeof sc);
+    ck_assert_int_eq(hal_socketcan_ops.send(&sc, &f), -EBADF);
+    ck_assert_int_eq(hal_socketcan_ops.send(&sc, &bad), -EBADF);
+    ck_assert_int_eq(hal_socketcan_ops.recv(&sc, &g, 0), -EBADF);
+    ck_assert_int_eq(hal_socketcan_ops.send(NULL, &f), -EINVAL);
+    ck_assert_int_eq(hal_socketcan_ops.recv(NULL, &g, 0), -EINVAL);
+}
+END_TEST
+
 static Suite *membus_suite(void)
 {
     Suite *s = suite_create("membus");
@@ -310,6 +347,7 @@ static Suite *membus_suite(void)
     tcase_add_test(tc, test_tx_busy);
     tcase_add_test(tc, test_bad_frames_and_config);
     tcase_add_test(tc, test_recv_timeout);
+    tcase_add_test(tc, test_closed_bus_code);
     suite_add_tcase(s, tc);
     return s;
 }

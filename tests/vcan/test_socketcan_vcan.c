@@ -162,9 +162,14 @@ START_TEST(test_vcan_wrong_interface)
     cfg.n_rx_ids = 1;
     ck_assert_int_eq(hal_socketcan_ops.open(&b, &cfg), -EINVAL);
     ck_assert_int_eq(b.is_open, 0);
-    /* A bus that never opened: send fails, close is harmless, fd is -1. */
-    hal_can_frame_t f = test_data_frame(1, 1, 0);
-    ck_assert_int_eq(hal_socketcan_ops.send(&b, &f), -EIO);
+    /* A bus that never opened: send and recv give the in-memory bus's code for it
+     * (HAL_CAN_ENOTOPEN, -EBADF: test_membus checks the same value), close is harmless, fd
+     * is -1. */
+    hal_can_frame_t f = test_data_frame(1, 1, 0), g;
+    ck_assert_int_eq(HAL_CAN_ENOTOPEN, -EBADF);
+    ck_assert_int_eq(hal_socketcan_ops.send(&b, &f), -EBADF);
+    ck_assert_int_eq(hal_socketcan_ops.recv(&b, &g, 0), -EBADF);
+    ck_assert_int_eq(hal_socketcan_ops.send(NULL, &f), -EINVAL);
     ck_assert_int_eq(hal_socketcan_fd(&b), -1);
     hal_socketcan_ops.close(&b);
     /* Open twice. */
@@ -175,6 +180,9 @@ START_TEST(test_vcan_wrong_interface)
     hal_socketcan_ops.close(&b);
     hal_socketcan_ops.close(&b);
     ck_assert_int_eq(hal_socketcan_fd(&b), -1);
+    /* closed after use: the same code */
+    ck_assert_int_eq(hal_socketcan_ops.send(&b, &f), -EBADF);
+    ck_assert_int_eq(hal_socketcan_ops.recv(&b, &g, 0), -EBADF);
 }
 END_TEST
 

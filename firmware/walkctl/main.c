@@ -3,6 +3,8 @@
  * Start-up (may allocate, print, block): options, scenario, bus load check, buses, telemetry,
  * then rt_setup (mlockall, stack prefault, affinity, SCHED_FIFO). The loop (no malloc, no
  * printf, no blocking call but the tick wait): drain replies, ctrl_tick, send, measure.
+ * A tick the controller refuses is counted and sends nothing; refusals that persist end the loop
+ * after the drives got their damping frames (tickguard.h).
  * After the loop: histograms, counters, results file.
  *
  * Clocks: --clock monotonic paces each tick with clock_nanosleep(TIMER_ABSTIME) (the robot);
@@ -28,6 +30,7 @@
 #include "robot.h"
 #include "rt.h"
 #include "scenario.h"
+#include "tickguard.h"
 #include "tlm_walkctl.h"
 #include "walkctl.h"
 
@@ -54,6 +57,7 @@ static struct {
     scenario_t scn;
     ctrl_config_t cfg;
     ctrl_t ctrl;
+    tickguard_t guard;       /* ctrl_tick's refusals (tickguard.h) */
     unsigned n_bus;
     hal_can_bus_t bus[STRIDE_MAX_BUSES];
     busload_result_t load;   /* the layout's worst-case load at start-up */
@@ -363,7 +367,9 @@ static void tick(uint64_t k)
     if (W.opt.duration_s > 0.0 && t_s >= W.opt.duration_s) ctrl_request_stop(&W.ctrl);
     poll_bus_state();
     if (tlm_on && W.opt.commands) (void)tlm_walkctl_commands(&TLM, &TLMW, &W.ctrl, k, t_s);
-    (void)ctrl_tick(&W.ctrl, t_s, W.rx, W.n_rx, W.tx, STRIDE_MAX_TX_PER_TICK, &n_tx);
+    /* a refused tick sends nothing (n_tx 0), the latching one the damping frames */
+    (void)tickguard_tick(&W.guard, W.cfg.stale_ticks, &W.ctrl, t_s, W.rx, W.n_rx, W.tx,
+                         STRIDE_MAX_TX_PER_TICK, &n_tx);
     W.n_rx = 0;
     send_frames(n_tx);
     if (W.opt.loopback) serve_fake_drives(k);
@@ -411,7 +417,7 @@ static void loop_monotonic(void)
     const int64_t period_ns = (int64_t)llround(1e9 / W.opt.rate_hz);
     int64_t t_next = rt_now_ns() + period_ns;
     uint64_t k = 0;
-    while (!ctrl_done(&W.ctrl)) {
+    while (!ctrl_done(&W.ctrl) && !W.guard.latched) {
         int64_t wake, end;
         while (rt_sleep_until_ns(t_next) == -EINTR) {
         }
@@ -444,7 +450,7 @@ static void loop_sync(void)
     uint64_t k = 0;
     int have_counter = 0;
     uint8_t last_counter = 0;
-    while (!ctrl_done(&W.ctrl)) {
+    while (!ctrl_done(&W.ctrl) && !W.guard.latched) {
         int64_t t_wait = rt_now_ns(), t_start;
         int got_sync = 0;
         while (!got_sync) {
@@ -530,6 +536,11 @@ static void loop_sync(void)
 static void damping_reason(char *buf, size_t cap)
 {
     const ctrl_t *c = &W.ctrl;
+    if (W.guard.latched) {
+        snprintf(buf, cap, "the controller refused %u ticks in a row (%s): every drive was sent its "
+                 "damping frame and the loop ended", (unsigned)W.guard.run, strerror(-W.guard.last_err));
+        return;
+    }
     if (c->fault != CTRL_FAULT_NONE) {
         const char *jn = (c->fault_joint >= 0 && c->fault_joint < (int)STRIDE_NUM_JOINTS)
                              ? W.robot->joint[c->fault_joint].name : NULL;
@@ -609,6 +620,9 @@ static void print_summary(FILE *out)
     fprintf(out, "walkctl: overruns %llu, skipped ticks %llu, missed SYNC %llu, rx overflow %llu",
             (unsigned long long)W.overruns, (unsigned long long)W.skipped_ticks,
             (unsigned long long)W.missed_sync, (unsigned long long)W.rx_overflow);
+    if (W.guard.failed)
+        fprintf(out, ", ticks refused by the controller %llu (last: %s)",
+                (unsigned long long)W.guard.failed, strerror(-W.guard.last_err));
     for (b = 0; b < W.n_bus; b++)
         if (W.tx_failed[b] || W.rx_failed[b])
             fprintf(out, ", bus %u tx failed %llu rx failed %llu", b, (unsigned long long)W.tx_failed[b],
@@ -665,6 +679,8 @@ static int write_results(const char *path)
     fprintf(f, "  \"damping_reason\": ");
     json_str(f, why);
     fprintf(f, ",\n  \"stop_signal\": %d,\n  \"sync_lost\": %s,\n", W.stop_signal, W.sync_lost ? "true" : "false");
+    fprintf(f, "  \"ticks_refused\": %llu,\n  \"tick_guard_latched\": %s,\n",
+            (unsigned long long)W.guard.failed, W.guard.latched ? "true" : "false");
     if (W.opt.loopback)
         fprintf(f, "  \"loopback_drives_in_motor_mode\": %u,\n", fakedrv_in_motor_mode(&W.drv));
     fprintf(f, "  \"modes\": [");
@@ -815,6 +831,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "walkctl: cannot install signal handlers: %s\n", strerror(errno));
         return 1;
     }
+    tickguard_init(&W.guard);
     rt_hist_init(&W.lat);
     rt_hist_init(&W.compute);
     rt_hist_init(&W.sync_wait);
@@ -846,7 +863,7 @@ int main(int argc, char **argv)
     print_summary(stdout);
     if (W.opt.results && write_results(W.opt.results) != 0) rc_exit = 1;
     close_buses();
-    if (W.ctrl.fault != CTRL_FAULT_NONE || W.sync_lost) rc_exit = 3;
+    if (W.ctrl.fault != CTRL_FAULT_NONE || W.sync_lost || W.guard.latched) rc_exit = 3;
     else if (!ctrl_done(&W.ctrl)) rc_exit = 1;
     return rc_exit;
 }

@@ -126,13 +126,14 @@ START_TEST(test_socketcan_bad_config_before_socket)
     ck_assert_int_eq(hal_socketcan_ops.open(&b, &cfg), -EINVAL);
     ck_assert_int_eq(hal_socketcan_ops.open(NULL, &cfg), -EINVAL);
     ck_assert_int_eq(b.is_open, 0);
-    /* A closed context: no fd, sends refused, close harmless, stats readable. */
+    /* A closed context: no fd, send and recv refused with the closed-bus code of every backend
+     * (HAL_CAN_ENOTOPEN), close harmless, stats readable. */
     ck_assert_int_eq(hal_socketcan_fd(&b), -1);
     hal_can_frame_t f;
     memset(&f, 0, sizeof f);
-    ck_assert_int_eq(hal_socketcan_ops.send(&b, &f), -EIO);
+    ck_assert_int_eq(hal_socketcan_ops.send(&b, &f), -EBADF);
     hal_can_frame_t g;
-    ck_assert_int_eq(hal_socketcan_ops.recv(&b, &g, 0), -EINVAL);
+    ck_assert_int_eq(hal_socketcan_ops.recv(&b, &g, 0), -EBADF);
     hal_socketcan_ops.close(&b);
     hal_can_stats_t st;
     ck_assert_int_eq(hal_socketcan_ops.stats(&b, &st), 0);

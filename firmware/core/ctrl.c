@@ -44,6 +44,7 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->t_damp_s = 0.5;
     cfg->t_exit_s = 0.2;
     cfg->keep_walking = 0;
+    cfg->use_est = 1;
 }
 
 static int fin(double x)
@@ -427,6 +428,23 @@ static void advance_mode(ctrl_t *c)
     }
 }
 
+/* The state estimate from this tick's measurements (STAND, WALK, STOP): a missing reply holds
+ * it (est.h), the IMU's orientation when it is used and has spoken. */
+static void estimate(ctrl_t *c)
+{
+    double q[STRIDE_NUM_JOINTS], tau[STRIDE_NUM_JOINTS];
+    int fresh = 1;
+    unsigned j;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        q[j] = c->joint[j].q_rad;
+        tau[j] = c->joint[j].tau_Nm;
+        if (c->joint[j].age_ticks > 0u) fresh = 0;
+    }
+    (void)est_update(&c->est, c->robot, fresh ? q : NULL, tau,
+                     c->cfg.use_imu && c->imu_seen ? c->imu_quat : NULL,
+                     c->mode == CTRL_MODE_STAND ? &c->pattern_start : &c->pattern);
+}
+
 /* ---- frames out ------------------------------------------------------------------------------ */
 
 static int emit(ctrl_t *c, unsigned j, const servo_cmd_t *cmd, servo_msg_kind_t special,
@@ -559,6 +577,13 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
     if (err) return err;
     err = gait_sample(&c->gait, scn->t_walk_s, &p);
     if (err) return err;
+    c->pattern_start = p;
+    if (cfg->use_est) {
+        est_config_t ec;
+        err = est_default_config(&ec, robot, cfg->period_s, scn->gait.z_c_m);
+        if (!err) err = est_init(&c->est, &ec);
+        if (err) return err;
+    }
     err = posture_from_pattern(c, &p, c->q_walk_rad, &c->pelvis_ref);
     if (err) return err;
     {
@@ -615,6 +640,7 @@ int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl
             enter_mode(c, CTRL_MODE_STOP);
         }
     }
+    if (c->cfg.use_est && active_mode(c->mode)) estimate(c);
     return emit_all(c, tx, n_tx);
 }
 

@@ -54,6 +54,11 @@
  * stop) take effect that much later than with it off: the pattern commits a step when its
  * furthest sample reaches the support before it (gait.h).
  *
+ * State estimate (use_est, default on; est.h): every tick in STAND, WALK and STOP, after the
+ * references, from the replies and the IMU frame of this tick and the pattern's sample, into
+ * ctrl_t.est (pelvis pose, COM position and velocity, contact, in the pattern's world frame).
+ * Nothing reads it back yet: the walk is the same with it on or off.
+ *
  * Input frames: drive replies (servo.h decides what is one), the IMU orientation and rate frames
  * (imu.h), the SIL's SYNC (id 0x080, accepted and ignored: the caller counts it), error frames
  * (HAL_CAN_FLAG_ERR, bus-off and others counted per bus). Anything else is garbage: counted in
@@ -64,6 +69,7 @@
 
 #include <errno.h>
 #include <stdint.h>
+#include "est.h"
 #include "gait.h"
 #include "hal_can.h"
 #include "invdyn.h"
@@ -148,6 +154,10 @@ typedef struct {
     double t_exit_s;           /* budget for every drive to confirm exit, > 0 */
     int keep_walking;          /* 0: the scenario's steps are the whole walk (gait_stop at init);
                                   1: steps keep coming (ctrl_push_steps) until ctrl_walk_stop() */
+    int use_est;               /* 1 (default): the state estimate (est.h) every tick in STAND,
+                                  WALK and STOP from the measured joints, the IMU (with use_imu)
+                                  and the pattern (in STAND: the pattern's start); it is only
+                                  measured and published, nothing acts on it yet */
 } ctrl_config_t;
 
 /* One joint as the controller sees it. */
@@ -226,6 +236,8 @@ typedef struct {
     uint32_t imu_age_ticks;    /* ticks since the last valid orientation frame (see
                                   imu_stale_ticks) */
 
+    est_t est;                 /* the state estimate (cfg.use_est) */
+    gait_sample_t pattern_start; /* the pattern at t_walk_s (the estimate's input in STAND) */
     gait_sample_t pattern;     /* the pattern at the last tick in WALK / STOP */
     uint8_t pattern_valid;
     uint8_t walk_moved;        /* the pattern has reported walking = 1 at least once */
@@ -235,7 +247,7 @@ typedef struct {
 } ctrl_t;
 
 /* Defaults: 1 kHz, gains x1, firmware PD, no feed-forward, IMU on, 3 stale ticks,
- * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget. Never fails. */
+ * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget, the state estimate on. Never fails. */
 void ctrl_default_config(ctrl_config_t *cfg);
 
 /* Set up a controller for one scenario: plans the whole walk (gait_init at the scenario's

@@ -538,6 +538,16 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
     return 0;
 }
 
+int kin_body_com_frames(const robot_t *rb, const kin_pose_t *pelvis,
+                        const kin_leg_frames_t fr[STRIDE_NUM_LEGS], double com_m[3])
+{
+    if (rb == NULL || pelvis == NULL || fr == NULL || com_m == NULL || !pose_valid(pelvis)) {
+        return -EINVAL;
+    }
+    body_com_core(rb, pelvis, fr, com_m);
+    return 0;
+}
+
 /* ---- COM tracking ---------------------------------------------------------------------------- */
 
 /* The table's part of COM tracking (kin.h's kin_track_model_t). */

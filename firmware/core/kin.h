@@ -96,6 +96,13 @@ int kin_leg_ik(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
 int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
                  const double q_rad[STRIDE_NUM_JOINTS], double com_m[3]);
 
+/* Whole-body centre of mass (world) from both legs' frames already built for `pelvis` (by
+ * kin_legs_fk or kin_tracker_fk with the same pelvis): kin_body_com without its FK. The frames
+ * are trusted (they come from this module). Returns 0, or -EINVAL for NULL or a non-finite
+ * pelvis (com untouched). RT-safe, fixed cost. */
+int kin_body_com_frames(const robot_t *rb, const kin_pose_t *pelvis,
+                        const kin_leg_frames_t fr[STRIDE_NUM_LEGS], double com_m[3]);
+
 /* ---- COM tracking ------------------------------------------------------------------------
  * The pattern gives the COM (x, y), the feet and the body yaw; the pelvis height is constant on
  * flat ground (the paper's simulation kept it so). kin_track_com finds the pelvis (x, y) whose

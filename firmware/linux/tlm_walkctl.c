@@ -197,7 +197,8 @@ static void fill_walk(tlm_walkctl_t *w, stride_walk_state *m, const ctrl_t *c, u
         }
         kin_pose_t pelvis;
         double com[3];
-        if (pelvis_from_support(c, support_leg(p->support), &pelvis) == 0) {
+        /* with the controller's estimate, that is filled below (from STAND on) */
+        if (!c->cfg.use_est && pelvis_from_support(c, support_leg(p->support), &pelvis) == 0) {
             double q[STRIDE_NUM_JOINTS];
             for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++)
                 q[j] = c->joint[j].q_rad;
@@ -211,6 +212,12 @@ static void fill_walk(tlm_walkctl_t *w, stride_walk_state *m, const ctrl_t *c, u
                 w->t_prev_s = t_s;
                 w->have_prev = 1;
             }
+        }
+    }
+    if (c->cfg.use_est && c->est.valid) {
+        for (int i = 0; i < 3; i++) {
+            m->com_est_m[i] = fin(c->est.com_m[i]);
+            m->com_vel_est_mps[i] = fin(c->est.com_vel_mps[i]);
         }
     }
     uint32_t n = gait_footholds(&c->gait, w->holds, STRIDE_MAX_FOOTHOLDS);

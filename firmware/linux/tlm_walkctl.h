@@ -13,13 +13,16 @@
  *  - walk_state: the pattern (COM, velocity, ZMP, feet, support, phase, step index), the
  *    controller's compensation of the legs' dynamics in its COM reference (com_offset_m =
  *    ctrl_t.mb_off_m: the commanded COM is the pattern's plus this), the COM estimated from the
- *    measured joints, the last 16 planned footholds and the last 16 placed ones. Estimated COM: the support foot (the pattern's; the left one in double support) is
- *    taken to be flat where the pattern put it; the pelvis pose follows from the forward
- *    kinematics of that leg with the measured angles, the COM from kin_body_com() with all
- *    measured angles. Its velocity is the difference over the walk-state interval. A placed
+ *    measured joints, the last 16 planned footholds and the last 16 placed ones. Estimated COM:
+ *    with the controller's state estimate on (use_est, the default) its COM and velocity
+ *    (ctrl_t.est, est.h: leg odometry and the IMU through a LIPM Kalman filter), from the first
+ *    tick of STAND on. Without it: the support foot (the pattern's; the left one in double
+ *    support) is taken to be flat where the pattern put it; the pelvis pose follows from the
+ *    forward kinematics of that leg with the measured angles, the COM from kin_body_com() with
+ *    all measured angles, its velocity the difference over the walk-state interval. A placed
  *    foothold is the swing foot's sole centre from the same kinematics at the tick the pattern
- *    goes from single to double support (touchdown). Only while the pattern runs (WALK, STOP);
- *    zero before.
+ *    goes from single to double support (touchdown). The rest only while the pattern runs
+ *    (WALK, STOP); zero before.
  *  - loop_timing: last and worst wake-up latency and compute time, overruns, missed SYNCs, and
  *    both histograms folded into 32 bins of 10 us (the last bin holds the rest).
  *  - can_stats: the HAL's counters per bus, the layout's worst-case load, and the load of the

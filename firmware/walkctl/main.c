@@ -800,6 +800,7 @@ int main(int argc, char **argv)
     W.cfg.zmp_comp = !W.opt.no_zmp_comp;
     if (W.opt.torso_k_set) W.cfg.torso_k = W.opt.torso_k;
     W.cfg.use_imu = !W.opt.no_imu;
+    W.cfg.use_est = !W.opt.no_est;
     W.cfg.keep_walking = W.opt.commands;
     err = ctrl_init(&W.ctrl, &W.cfg, W.robot, &W.scn);
     if (err) {

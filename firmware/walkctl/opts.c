@@ -35,6 +35,8 @@ void walkctl_usage(FILE *out)
 "  --no-zmp-comp       leave the legs' dynamics out of the COM reference (plain 3D-LIPM COM)\n"
 "  --torso-k X         torso attitude feedback gain, 0 = off (default: the controller's)\n"
 "  --no-imu            ignore the IMU frames (no tilt check)\n"
+"  --no-est            no state estimate (walk_state's estimated COM from the pattern's support\n"
+"                      foot and the measured angles instead, as without the estimator)\n"
 "  --duration S        ask for the orderly stop after S seconds of controller time\n"
 "  --sync-timeout MS   sync clock: give up after MS without a SYNC (default 5000)\n"
 "  --lcm URL           LCM telemetry URL\n"
@@ -100,7 +102,7 @@ static int parse_can_list(const char *s, walkctl_opts_t *o)
 int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
 {
     enum { O_CAN = 256, O_LOOPBACK, O_CLOCK, O_SCENARIO, O_STEPS, O_RESULTS, O_RATE, O_BITRATE,
-           O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_FF, O_NO_ZMP_COMP, O_TORSO_K, O_NO_IMU, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
+           O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_FF, O_NO_ZMP_COMP, O_TORSO_K, O_NO_IMU, O_NO_EST, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
            O_COMMANDS, O_QUIET, O_HELP };
     static const struct option longopts[] = {
         { "can", required_argument, NULL, O_CAN },
@@ -120,6 +122,7 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
         { "no-zmp-comp", no_argument, NULL, O_NO_ZMP_COMP },
         { "torso-k", required_argument, NULL, O_TORSO_K },
         { "no-imu", no_argument, NULL, O_NO_IMU },
+        { "no-est", no_argument, NULL, O_NO_EST },
         { "duration", required_argument, NULL, O_DURATION },
         { "sync-timeout", required_argument, NULL, O_SYNC_TIMEOUT },
         { "lcm", required_argument, NULL, O_LCM },
@@ -191,6 +194,7 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
             o->torso_k_set = 1;
             break;
         case O_NO_IMU: o->no_imu = 1; break;
+        case O_NO_EST: o->no_est = 1; break;
         case O_DURATION:
             if (parse_double(optarg, 0.0, 86400.0, &o->duration_s) || !(o->duration_s > 0.0))
                 return bad_option("--duration must be > 0 s", optarg);

@@ -31,6 +31,7 @@ typedef struct {
     double torso_k;          /* with torso_k_set */
     int torso_k_set;
     int no_imu;
+    int no_est;              /* ctrl_config_t.use_est = 0 */
     double duration_s;       /* 0: run the scenario to its end */
     int sync_timeout_ms;
     const char *lcm_url;     /* NULL: no telemetry */

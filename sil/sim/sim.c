@@ -252,6 +252,7 @@ static void measure(sim_t *s)
         m->fz_n++;
     }
     int track_window = have_pattern && (m->walk_end_t_s < 0.0 || ts <= m->walk_end_t_s + s->scn.t_rest_s);
+    s->track_now = track_window;
     if (track_window) {
         double d[3];
         for (int i = 0; i < 3; ++i) d[i] = t->com_m[i] - s->pattern.com_m[i];
@@ -290,6 +291,9 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
     }
     s->tick++;
     s->m.ticks = s->tick;
+    s->truth_prev = s->truth;
+    s->track_prev = s->track_now;
+    s->track_now = 0;
     sim_world_joints(&s->world, s->q_rad, s->qd_rad_s);
     sim_world_truth(&s->world, &s->truth);
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) sim_drive_end_tick(&s->drive[j]);
@@ -351,6 +355,35 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
     return 0;
 }
 
+int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double vel_mps[3])
+{
+    const double P = s->cfg.period_s, now = sim_time_s(s);
+    const sim_truth_t *t;
+    sim_metrics_t *m = &s->m;
+    for (int i = 0; i < 3; ++i)
+        if (!isfinite(com_m[i]) || !isfinite(vel_mps[i])) {
+            m->nan_ticks++;
+            return -EINVAL;
+        }
+    if (fabs(t_s - now) < 0.5 * P) {
+        if (!s->track_now) return -ERANGE;
+        t = &s->truth;
+    } else if (s->tick > 0u && fabs(t_s - (now - P)) < 0.5 * P) {
+        if (!s->track_prev) return -ERANGE;
+        t = &s->truth_prev;
+    } else {
+        return -ERANGE;
+    }
+    double e = hypot(com_m[0] - t->com_m[0], com_m[1] - t->com_m[1]);
+    double ev = hypot(vel_mps[0] - t->com_vel_mps[0], vel_mps[1] - t->com_vel_mps[1]);
+    m->est_sq_sum += e * e;
+    m->est_vel_sq_sum += ev * ev;
+    if (e > m->est_max_m) m->est_max_m = e;
+    if (ev > m->est_vel_max_mps) m->est_vel_max_mps = ev;
+    m->est_n++;
+    return 0;
+}
+
 /* ---- outputs ------------------------------------------------------------------------------ */
 static double closure_m(const sim_metrics_t *m)
 {
@@ -370,15 +403,20 @@ static double num(double v)
 void sim_summary(const sim_t *s, char *buf, size_t n)
 {
     const sim_metrics_t *m = &s->m;
+    char est[128] = "";
+    if (m->est_n)
+        snprintf(est, sizeof est, "est COM rms %.4f max %.4f m vel rms %.3f max %.3f m/s  ",
+                 sqrt(m->est_sq_sum / (double)m->est_n), m->est_max_m,
+                 sqrt(m->est_vel_sq_sum / (double)m->est_n), m->est_vel_max_mps);
     snprintf(buf, n,
              "walksim: scenario %s  %.3f s  pelvis %+.3f %+.3f m yaw %+.1f deg (vs start)  "
              "closure %.3f m %.1f deg  COM rms %.4f m  min foot sep %.4f m  min pelvis z %.3f m  "
-             "max tilt %.1f deg  lockstep misses %llu  NaN %llu",
+             "max tilt %.1f deg  %slockstep misses %llu  NaN %llu",
              s->scn.name, sim_time_s(s), m->final_pelvis_m[0] - m->start_pelvis_m[0],
              m->final_pelvis_m[1] - m->start_pelvis_m[1],
              wrap_pi(m->final_yaw_rad - m->start_yaw_rad) * 180.0 / SIM_PI, closure_m(m),
              fabs(wrap_pi(m->final_yaw_rad - m->start_yaw_rad)) * 180.0 / SIM_PI, num(com_rms(m)),
-             num(m->foot_sep_min_m), m->pelvis_z_min_m, m->tilt_max_rad * 180.0 / SIM_PI,
+             num(m->foot_sep_min_m), m->pelvis_z_min_m, m->tilt_max_rad * 180.0 / SIM_PI, est,
              (unsigned long long)m->lockstep_misses, (unsigned long long)m->nan_ticks);
 }
 
@@ -411,6 +449,11 @@ int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s)
     fprintf(f, "  \"com_err_max_m\": %.6f,\n", m->com_err_max_m);
     fprintf(f, "  \"com_samples\": %llu,\n", (unsigned long long)m->com_n);
     fprintf(f, "  \"pattern_ok\": %d,\n", m->pattern_ok);
+    fprintf(f, "  \"est_samples\": %llu,\n", (unsigned long long)m->est_n);
+    fprintf(f, "  \"est_com_rms_m\": %.6f,\n", m->est_n ? sqrt(m->est_sq_sum / (double)m->est_n) : -1.0);
+    fprintf(f, "  \"est_com_max_m\": %.6f,\n", m->est_n ? m->est_max_m : -1.0);
+    fprintf(f, "  \"est_vel_rms_mps\": %.6f,\n", m->est_n ? sqrt(m->est_vel_sq_sum / (double)m->est_n) : -1.0);
+    fprintf(f, "  \"est_vel_max_mps\": %.6f,\n", m->est_n ? m->est_vel_max_mps : -1.0);
     fprintf(f, "  \"stand_err_max_m\": %.6f,\n", m->stand_n ? m->stand_err_max_m : -1.0);
     fprintf(f, "  \"stand_samples\": %llu,\n", (unsigned long long)m->stand_n);
     fprintf(f, "  \"stand_target_x_m\": %.6f,\n  \"stand_target_y_m\": %.6f,\n  \"stand_target_z_m\": %.6f,\n",

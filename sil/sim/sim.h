@@ -105,6 +105,10 @@ typedef struct {
     int stand_target_ok;
     double foot_sep_min_m;
     uint64_t foot_collisions;
+    /* the controller's state estimate against the truth (sim_note_estimate), horizontal, over
+     * the COM RMS window */
+    double est_sq_sum, est_max_m, est_vel_sq_sum, est_vel_max_mps;
+    uint64_t est_n;
     double fz_sum_N;
     uint64_t fz_n;
     /* timeline */
@@ -125,6 +129,8 @@ typedef struct {
     gait_t gait;
     gait_sample_t pattern;            /* at the last step's instant */
     sim_truth_t truth;                /* after the last step */
+    sim_truth_t truth_prev;           /* before it (the state the controller's tick saw) */
+    int track_now, track_prev;        /* that state is inside the COM RMS window */
     double q_rad[STRIDE_NUM_JOINTS], qd_rad_s[STRIDE_NUM_JOINTS];
     double foot_sep_m;                /* this tick */
     uint32_t got_mask;                /* drives with a frame for this tick */
@@ -169,6 +175,14 @@ int sim_all_exited(const sim_t *s);
 
 /* Controller time of the state after the last step. */
 double sim_time_s(const sim_t *s);
+
+/* The controller's estimate (est.h) of the state at controller time t_s: COM and its velocity,
+ * world frame. Compared, horizontally, with the ground truth of the same instant (the state
+ * after the last step or the one before it: what a tick at t_s measured) inside the COM RMS
+ * window; the summary and the results then carry the RMS and max errors. Returns 0, -ERANGE
+ * when t_s is neither instant or outside the window (nothing counted), -EINVAL for a
+ * non-finite value (counted as a NaN tick). */
+int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double vel_mps[3]);
 
 /* Outputs. The summary is one line without a newline. */
 void sim_summary(const sim_t *s, char *buf, size_t n);

@@ -64,6 +64,7 @@ typedef struct {
     int no_footsep;
     int drive_pd;
     int gravity_ff;
+    int no_est;
     double kp_scale, kd_scale;
     const char *push_file;
     int quiet;
@@ -115,7 +116,7 @@ static void usage(FILE *f)
             "               [--snap FILE] [--snap-times T1,T2,...] [--lcm URL] [--lcm-every N]\n"
             "               [--realtime] [--rate HZ] [--substeps N] [--timeout-ms MS]\n"
             "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
-            "               [--no-footsep] [--drive-pd] [--push FILE] [--quiet] [--help]\n"
+            "               [--no-footsep] [--drive-pd] [--no-est] [--push FILE] [--quiet] [--help]\n"
             "  --can LIST      the buses, bus 0 first (SocketCAN; vcan in SIL)\n"
             "  --inproc        run the controller tick in this process (no sockets)\n"
             "  --scenario NAME a built-in scenario:");
@@ -134,6 +135,9 @@ static void usage(FILE *f)
                "  --drive-pd, --gravity-ff, --kp-scale X, --kd-scale X   (--inproc) the\n"
                "                  controller's PD on the drives, gravity feed-forward (instead of\n"
                "                  the reference motion's inverse dynamics), gain scales\n"
+               "  --no-est        (--inproc) no state estimate in the controller; with it (the\n"
+               "                  default) the summary and results carry its error against the\n"
+               "                  ground truth (est COM rms/max, vel rms/max, horizontal)\n"
                "  --push FILE     (--inproc) operator commands at controller times, one per line:\n"
                "                  'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop' (T ascending,\n"
                "                  '#' comments); the controller keeps walking until the stop\n");
@@ -184,6 +188,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
         else if (!strcmp(a, "--no-footsep")) { o->no_footsep = 1; takes = 0; }
         else if (!strcmp(a, "--drive-pd")) { o->drive_pd = 1; takes = 0; }
         else if (!strcmp(a, "--gravity-ff")) { o->gravity_ff = 1; takes = 0; }
+        else if (!strcmp(a, "--no-est")) { o->no_est = 1; takes = 0; }
         else if (!strcmp(a, "--quiet")) { o->quiet = 1; takes = 0; }
         else if (!v) err = -EINVAL;
         else if (!strcmp(a, "--can")) o->can_list = v;
@@ -410,6 +415,9 @@ static void on_step(void *user, const sim_t *s)
 {
     (void)user;
     after_step();
+    /* the estimate of the tick just run: of the state before this step */
+    if (W.ctrl.cfg.use_est && W.ctrl.est.valid && !(W.ctrl.est.flags & EST_FLAGS_HELD))
+        (void)sim_note_estimate(&W.sim, W.ctrl.t_s, W.ctrl.est.com_m, W.ctrl.est.com_vel_mps);
     if (W.n_push) apply_push(sim_time_s(s)); /* the controller's next tick is at this instant */
 }
 
@@ -423,6 +431,7 @@ static int run_inproc(void)
     W.ccfg.kp_scale = W.o.kp_scale;
     W.ccfg.kd_scale = W.o.kd_scale;
     W.ccfg.keep_walking = W.o.push_file != NULL;
+    W.ccfg.use_est = !W.o.no_est;
     int err = ctrl_init(&W.ctrl, &W.ccfg, W.robot, &W.scn);
     if (err) {
         fprintf(stderr, "walksim: the controller cannot plan %s: %s\n", W.scn.name, strerror(-err));

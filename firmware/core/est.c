@@ -1,0 +1,387 @@
+/* stride — state estimation (contract in est.h).
+ *
+ * Choices made here:
+ *  - One FK of both legs per tick, in the pelvis frame (pelvis at the origin, unrotated): the
+ *    soles, the pitch axes for the loads and the body COM all come from it; the pelvis
+ *    orientation then turns the few vectors that need to be in the world (a sole, the COM
+ *    offset), which is cheaper than an FK per leg in the world.
+ *  - Default noise levels (est_default_config), chosen on the SIL walks (walksim --inproc,
+ *    circle and straight, against the simulator's ground truth): sigma_pos_m 0.5 mm (the
+ *    odometry COM's tick-to-tick wander: the sole rolls a little, the IMU frame ages over its
+ *    4-tick period), sigma_zmp_m 0.5 m over a second (the legs' ZMP offset moves by centimetres
+ *    within a step), sigma_acc_mps2 0.05 m/s^2 per tick (it hardly matters: the offset's wander
+ *    already stands for the model's acceleration error, omega^2 b). Gains at 1 kHz, z_c 0.542 m:
+ *    c 0.153, cdot 12.98 /s, b -29.1 /s (vertical: 0.0140, 0.0993 /s). A step in velocity is
+ *    followed to 2% in 0.1 s and 0.1% in 0.15 s (23% overshoot at 50 ms: the offset state
+ *    settles with it). On the walks: COM velocity error 7 mm/s RMS (straight) and 10 mm/s
+ *    (circle), against 139 and 212 mm/s for the raw odometry differentiated tick by tick;
+ *    sigma_zmp_m 0.1 or 2, sigma_pos_m 1 or 3 mm were worse on both.
+ *  - Stance hand-over in double support at 25% of the weight (load_hyst_N): the load reading
+ *    jumps at touchdown, and 10% let the anchor hop back and forth onto a foot still settling
+ *    (circle COM error 3.0 mm RMS against 1.4 mm); never handing over in double support (only
+ *    at the single support's start) gave 2.0 mm.
+ *  - The load reading neglects the leg's own links: on the walks a stance leg reads about 100 N
+ *    under the simulator's contact force and a swing leg -40 to -170 N; load_min_N (15% of the
+ *    weight, 82 N) lies between the two.
+ */
+#include "est.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#define EST_PI 3.14159265358979323846
+#define EST_DET_MIN_M2 2e-3 /* |thigh x shank| sin(knee) below this: the load is not readable */
+
+static int fin(double x)
+{
+    return isfinite(x) ? 1 : 0;
+}
+
+int est_default_config(est_config_t *cfg, const robot_t *rb, double period_s, double z_c_m)
+{
+    if (cfg == NULL || rb == NULL || !fin(period_s) || !(period_s > 0.0) || !fin(z_c_m) ||
+        !(z_c_m > 0.0))
+        return -EINVAL;
+    cfg->period_s = period_s;
+    cfg->omega2_per_s2 = STRIDE_GRAVITY_MPS2 / z_c_m;
+    cfg->sigma_acc_mps2 = 0.05;
+    cfg->sigma_zmp_m = 0.5;
+    cfg->sigma_pos_m = 5e-4;
+    cfg->load_min_N = 0.15 * rb->total_mass_kg * STRIDE_GRAVITY_MPS2;
+    cfg->load_hyst_N = 0.25 * rb->total_mass_kg * STRIDE_GRAVITY_MPS2;
+    return 0;
+}
+
+static int config_ok(const est_config_t *c)
+{
+    return fin(c->period_s) && c->period_s > 0.0 && fin(c->omega2_per_s2) && c->omega2_per_s2 > 0.0 &&
+           fin(c->sigma_acc_mps2) && c->sigma_acc_mps2 > 0.0 && fin(c->sigma_zmp_m) &&
+           c->sigma_zmp_m >= 0.0 && fin(c->sigma_pos_m) && c->sigma_pos_m > 0.0 &&
+           fin(c->load_min_N) && c->load_min_N > 0.0 && fin(c->load_hyst_N) && c->load_hyst_N >= 0.0;
+}
+
+/* Steady-state Kalman gain of [c, cdot, b] with cddot = w2 (c - p - b), measured c. Returns 0,
+ * or -EINVAL when the gains have not settled to 1e-12 over the last 100 steps. */
+static int riccati_gain(double w2, double dt, double s_acc, double s_b, double s_pos, double k[3])
+{
+    double P[3][3] = {{s_pos * s_pos, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 0.0025}};
+    const double F[3][3] = {{1.0, dt, 0.0}, {w2 * dt, 1.0, -w2 * dt}, {0.0, 0.0, 1.0}};
+    const double q_v = (s_acc * dt) * (s_acc * dt), q_b = s_b * s_b * dt, r = s_pos * s_pos;
+    double k_old[3] = {0.0, 0.0, 0.0};
+    unsigned n, i, j, m;
+    if (!(s_b > 0.0)) P[2][2] = 0.0; /* no offset state: it stays 0 with a zero gain */
+    for (n = 0; n < EST_RICCATI_ITERS; n++) {
+        double FP[3][3], Pp[3][3], s;
+        for (i = 0; i < 3u; i++)
+            for (j = 0; j < 3u; j++) {
+                FP[i][j] = 0.0;
+                for (m = 0; m < 3u; m++) FP[i][j] += F[i][m] * P[m][j];
+            }
+        for (i = 0; i < 3u; i++)
+            for (j = 0; j < 3u; j++) {
+                Pp[i][j] = 0.0;
+                for (m = 0; m < 3u; m++) Pp[i][j] += FP[i][m] * F[j][m];
+            }
+        Pp[1][1] += q_v;
+        Pp[2][2] += q_b;
+        s = Pp[0][0] + r;
+        for (i = 0; i < 3u; i++) k[i] = Pp[i][0] / s;
+        for (i = 0; i < 3u; i++)
+            for (j = 0; j < 3u; j++) P[i][j] = Pp[i][j] - k[i] * Pp[0][j];
+        if (n == EST_RICCATI_ITERS - 101u) memcpy(k_old, k, sizeof k_old);
+    }
+    for (i = 0; i < 3u; i++)
+        if (!fin(k[i]) || fabs(k[i] - k_old[i]) > 1e-12 * (1.0 + fabs(k[i]))) return -EINVAL;
+    return 0;
+}
+
+int est_init(est_t *e, const est_config_t *cfg)
+{
+    double kxy[3], kz[3];
+    if (e == NULL || cfg == NULL || !config_ok(cfg)) return -EINVAL;
+    if (riccati_gain(cfg->omega2_per_s2, cfg->period_s, cfg->sigma_acc_mps2, cfg->sigma_zmp_m,
+                     cfg->sigma_pos_m, kxy) != 0)
+        return -EINVAL;
+    if (riccati_gain(0.0, cfg->period_s, cfg->sigma_acc_mps2, 0.0, cfg->sigma_pos_m, kz) != 0)
+        return -EINVAL;
+    memset(e, 0, sizeof *e);
+    e->cfg = *cfg;
+    memcpy(e->k_xy, kxy, sizeof e->k_xy);
+    e->k_z[0] = kz[0];
+    e->k_z[1] = kz[1];
+    e->pelvis.R.m[0][0] = e->pelvis.R.m[1][1] = e->pelvis.R.m[2][2] = 1.0;
+    return 0;
+}
+
+/* ---- small linear algebra ------------------------------------------------------------------ */
+
+static void mat_vec(const kin_rot_t *R, const double v[3], double out[3])
+{
+    unsigned i;
+    for (i = 0; i < 3u; i++) out[i] = R->m[i][0] * v[0] + R->m[i][1] * v[1] + R->m[i][2] * v[2];
+}
+
+static void cross(const double a[3], const double b[3], double out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static double dot(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static double wrap_pi(double a)
+{
+    if (a > EST_PI) a -= 2.0 * EST_PI;
+    if (a < -EST_PI) a += 2.0 * EST_PI;
+    return a;
+}
+
+/* Rotation of a unit quaternion (w, x, y, z), normalised here; 0, or -EINVAL when not finite
+ * or off unit norm by more than 0.01. */
+static int quat_rot(const double q[4], kin_rot_t *R)
+{
+    double n, w, x, y, z;
+    if (!fin(q[0]) || !fin(q[1]) || !fin(q[2]) || !fin(q[3])) return -EINVAL;
+    n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!(fabs(n - 1.0) <= 0.01)) return -EINVAL;
+    w = q[0] / n;
+    x = q[1] / n;
+    y = q[2] / n;
+    z = q[3] / n;
+    R->m[0][0] = 1.0 - 2.0 * (y * y + z * z);
+    R->m[0][1] = 2.0 * (x * y - w * z);
+    R->m[0][2] = 2.0 * (x * z + w * y);
+    R->m[1][0] = 2.0 * (x * y + w * z);
+    R->m[1][1] = 1.0 - 2.0 * (x * x + z * z);
+    R->m[1][2] = 2.0 * (y * z - w * x);
+    R->m[2][0] = 2.0 * (x * z - w * y);
+    R->m[2][1] = 2.0 * (y * z + w * x);
+    R->m[2][2] = 1.0 - 2.0 * (x * x + y * y);
+    return 0;
+}
+
+/* D = Rz(yaw) S */
+static void turn_z(double yaw, const kin_rot_t *S, kin_rot_t *D)
+{
+    double c = cos(yaw), s = sin(yaw);
+    unsigned j;
+    for (j = 0; j < 3u; j++) {
+        double a = S->m[0][j], b = S->m[1][j];
+        D->m[0][j] = c * a - s * b;
+        D->m[1][j] = s * a + c * b;
+        D->m[2][j] = S->m[2][j];
+    }
+}
+
+/* ---- pieces of the tick -------------------------------------------------------------------- */
+
+static int pattern_ok(const gait_sample_t *p)
+{
+    unsigned l;
+    if (!fin(p->zmp_m[0]) || !fin(p->zmp_m[1])) return 0;
+    if (p->support != GAIT_DOUBLE && p->support != GAIT_LEFT && p->support != GAIT_RIGHT) return 0;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++)
+        if (!fin(p->foot[l].x_m) || !fin(p->foot[l].y_m) || !fin(p->foot[l].z_m) ||
+            !fin(p->foot[l].yaw_rad))
+            return 0;
+    return 1;
+}
+
+/* Vertical load (N) on leg l from its pitch torques, frames in the pelvis frame, ez_b the world's
+ * up in the pelvis frame. 0, or -ERANGE when the knee is too straight to tell. */
+static int leg_load(const kin_leg_frames_t *fr, const double *tau3, const double ez_b[3],
+                    double *fz)
+{
+    const double a[3] = {fr->link[2].R.m[0][1], fr->link[2].R.m[1][1], fr->link[2].R.m[2][1]};
+    double d1[3], d2[3], u1[3], u2[3], hb[3], det;
+    unsigned i;
+    /* tau3: hip pitch, knee, ankle pitch */
+    const double dl1 = tau3[1] - tau3[2], dl2 = tau3[0] - tau3[1];
+    for (i = 0; i < 3u; i++) {
+        d1[i] = fr->link[4].p_m[i] - fr->link[3].p_m[i]; /* knee -> ankle */
+        d2[i] = fr->link[3].p_m[i] - fr->link[2].p_m[i]; /* hip -> knee */
+    }
+    cross(a, d1, u1);
+    cross(a, d2, u2);
+    cross(a, ez_b, hb);
+    det = dot(hb, u1) * dot(ez_b, u2) - dot(hb, u2) * dot(ez_b, u1);
+    if (!(fabs(det) >= EST_DET_MIN_M2)) return -ERANGE;
+    /* the joints hold the ground force F: tau_knee - tau_ankle = -F . u1,
+     * tau_hip - tau_knee = -F . u2, F = fh hb + fz ez_b */
+    *fz = (dot(hb, u1) * (-dl2) - dot(hb, u2) * (-dl1)) / det;
+    return 0;
+}
+
+/* One axis of the LIPM filter: predict with the ZMP p (w2 = 0: constant velocity), update with
+ * the measured position z. x = [c, cdot, b]. */
+static void filter_axis(double w2, double dt, const double *k, unsigned n, double p, double z,
+                        double x[3])
+{
+    double c = x[0] + dt * x[1];
+    double v = x[1] + dt * w2 * (x[0] - p - x[2]);
+    double y = z - c;
+    x[0] = c + k[0] * y;
+    x[1] = v + k[1] * y;
+    if (n > 2u) x[2] += k[2] * y;
+}
+
+int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *tau_Nm,
+               const double *imu_quat, const gait_sample_t *p)
+{
+    kin_pose_t p0;
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
+    kin_rot_t R, Ri;
+    double ez_b[3], sole_w[3], com_b[3], com_w[3], load[STRIDE_NUM_LEGS];
+    unsigned flags = 0u, l, i, stance, cand, pat;
+    int have_load = 0, have_imu = imu_quat != NULL;
+    if (e == NULL || rb == NULL || p == NULL) return -EINVAL;
+
+    /* inputs */
+    if (q_rad == NULL) {
+        e->flags = EST_FLAG_NO_INPUT;
+        e->cnt.held++;
+        return -ENODATA;
+    }
+    for (i = 0; i < STRIDE_NUM_JOINTS; i++)
+        if (!fin(q_rad[i])) flags |= EST_FLAG_NO_INPUT;
+    if (have_imu && quat_rot(imu_quat, &Ri) != 0) flags |= EST_FLAG_BAD_IMU;
+    if (!pattern_ok(p)) flags |= EST_FLAG_BAD_PATTERN;
+    if (flags & EST_FLAGS_HELD) {
+        e->flags = flags;
+        e->cnt.held++;
+        return -EINVAL;
+    }
+
+    memset(&p0, 0, sizeof p0);
+    p0.R.m[0][0] = p0.R.m[1][1] = p0.R.m[2][2] = 1.0;
+    if (kin_legs_fk(rb, &p0, q_rad, fr) != 0) { /* cannot happen: the inputs are checked */
+        e->flags = EST_FLAG_NO_INPUT;
+        e->cnt.held++;
+        return -EINVAL;
+    }
+
+    pat = p->support == GAIT_RIGHT ? 1u : 0u;
+    stance = e->valid ? e->stance : pat;
+    if (!have_imu) flags |= EST_FLAG_NO_IMU;
+
+    /* pelvis orientation */
+    if (have_imu) {
+        if (!e->valid || !e->yaw_set) {
+            /* the stance sole's yaw is the pattern's */
+            kin_rot_t Rs;
+            unsigned r, c2, m;
+            for (r = 0; r < 3u; r++)
+                for (c2 = 0; c2 < 3u; c2++) {
+                    Rs.m[r][c2] = 0.0;
+                    for (m = 0; m < 3u; m++) Rs.m[r][c2] += Ri.m[r][m] * fr[stance].sole.R.m[m][c2];
+                }
+            e->yaw_off_rad = wrap_pi(p->foot[stance].yaw_rad - atan2(Rs.m[1][0], Rs.m[0][0]));
+            e->yaw_set = 1u;
+        }
+        turn_z(e->yaw_off_rad, &Ri, &R);
+    } else {
+        /* the stance sole flat at the pattern's yaw: R = Rz(yaw) Rs^T */
+        kin_rot_t St;
+        unsigned r, c2;
+        for (r = 0; r < 3u; r++)
+            for (c2 = 0; c2 < 3u; c2++) St.m[r][c2] = fr[stance].sole.R.m[c2][r];
+        turn_z(p->foot[stance].yaw_rad, &St, &R);
+    }
+    ez_b[0] = R.m[2][0];
+    ez_b[1] = R.m[2][1];
+    ez_b[2] = R.m[2][2];
+
+    /* loads and contact */
+    load[0] = load[1] = 0.0;
+    if (tau_Nm != NULL) {
+        have_load = 1;
+        for (i = 0; i < STRIDE_NUM_JOINTS; i++)
+            if (!fin(tau_Nm[i])) have_load = 0;
+        for (l = 0; have_load && l < STRIDE_NUM_LEGS; l++) {
+            const double t3[3] = {tau_Nm[l * STRIDE_JOINTS_PER_LEG + ROBOT_HIP_PITCH],
+                                  tau_Nm[l * STRIDE_JOINTS_PER_LEG + ROBOT_KNEE],
+                                  tau_Nm[l * STRIDE_JOINTS_PER_LEG + ROBOT_ANKLE_PITCH]};
+            if (leg_load(&fr[l], t3, ez_b, &load[l]) != 0 || !fin(load[l])) have_load = 0;
+        }
+    }
+    if (!have_load) {
+        flags |= EST_FLAG_NO_LOAD;
+        load[0] = load[1] = 0.0;
+        e->cnt.no_load++;
+    }
+
+    /* the stance foot */
+    cand = stance;
+    if (!e->valid) {
+        cand = pat;
+    } else if (p->support != GAIT_DOUBLE) {
+        cand = pat;
+        if (have_load && load[pat] < e->cfg.load_min_N && load[1u - pat] >= e->cfg.load_min_N) {
+            cand = 1u - pat;
+            flags |= EST_FLAG_CONTACT_DISAGREE;
+            e->cnt.disagree++;
+        }
+    } else if (have_load && load[1u - stance] > load[stance] + e->cfg.load_hyst_N) {
+        cand = 1u - stance;
+    }
+
+    /* leg odometry */
+    if (!e->valid) {
+        e->anchor_m[0] = p->foot[stance].x_m;
+        e->anchor_m[1] = p->foot[stance].y_m;
+        e->anchor_m[2] = p->foot[stance].z_m;
+    }
+    mat_vec(&R, fr[stance].sole.p_m, sole_w);
+    for (i = 0; i < 3u; i++) e->pelvis.p_m[i] = e->anchor_m[i] - sole_w[i];
+    e->pelvis.R = R;
+    if (cand != stance) {
+        mat_vec(&R, fr[cand].sole.p_m, sole_w);
+        for (i = 0; i < 3u; i++) e->anchor_m[i] = e->pelvis.p_m[i] + sole_w[i];
+        stance = cand;
+        flags |= EST_FLAG_SWITCH;
+        e->cnt.switches++;
+    }
+    e->stance = stance;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        e->load_N[l] = load[l];
+        e->contact[l] = have_load ? (uint8_t)(load[l] > e->cfg.load_min_N)
+                                  : (uint8_t)(p->support == GAIT_DOUBLE || pat == l);
+    }
+
+    /* COM by odometry, then the filter */
+    (void)kin_body_com_frames(rb, &p0, fr, com_b); /* p0 is valid */
+    mat_vec(&R, com_b, com_w);
+    for (i = 0; i < 3u; i++) e->com_odo_m[i] = e->pelvis.p_m[i] + com_w[i];
+    if (!e->valid) {
+        for (i = 0; i < 3u; i++) {
+            e->com_m[i] = e->com_odo_m[i];
+            e->com_vel_mps[i] = 0.0;
+        }
+        e->zmp_off_m[0] = e->zmp_off_m[1] = 0.0;
+    } else {
+        const double dt = e->cfg.period_s, w2 = e->cfg.omega2_per_s2;
+        for (i = 0; i < 2u; i++) {
+            double x[3] = {e->com_m[i], e->com_vel_mps[i], e->zmp_off_m[i]};
+            filter_axis(w2, dt, e->k_xy, 3u, p->zmp_m[i], e->com_odo_m[i], x);
+            e->com_m[i] = x[0];
+            e->com_vel_mps[i] = x[1];
+            e->zmp_off_m[i] = x[2];
+        }
+        {
+            double x[3] = {e->com_m[2], e->com_vel_mps[2], 0.0};
+            filter_axis(0.0, dt, e->k_z, 2u, 0.0, e->com_odo_m[2], x);
+            e->com_m[2] = x[0];
+            e->com_vel_mps[2] = x[1];
+        }
+    }
+    e->valid = 1u;
+    e->flags = flags;
+    e->cnt.updates++;
+    return 0;
+}

@@ -16,13 +16,17 @@
  *    settles with it). On the walks: COM velocity error 7 mm/s RMS (straight) and 10 mm/s
  *    (circle), against 139 and 212 mm/s for the raw odometry differentiated tick by tick;
  *    sigma_zmp_m 0.1 or 2, sigma_pos_m 1 or 3 mm were worse on both.
- *  - Stance hand-over in double support at 25% of the weight (load_hyst_N): the load reading
- *    jumps at touchdown, and 10% let the anchor hop back and forth onto a foot still settling
- *    (circle COM error 3.0 mm RMS against 1.4 mm); never handing over in double support (only
- *    at the single support's start) gave 2.0 mm.
- *  - The load reading neglects the leg's own links: on the walks a stance leg reads about 100 N
- *    under the simulator's contact force and a swing leg -40 to -170 N; load_min_N (15% of the
- *    weight, 82 N) lies between the two.
+ *  - Stance hand-over in double support: once per double-support phase, when the other foot
+ *    carries 10% of the weight more (load_hyst_N). Handing over at every crossing let the anchor
+ *    hop dozens of times per phase onto feet that rock a little on the ground, each hop a
+ *    fraction of a millimetre (circle: 6 mm RMS with no hysteresis); once per phase the walks
+ *    give 0.2 to 0.5 mm RMS (straight) and 0.5 to 1.7 mm (circle) for hysteresis from 0 to 25%
+ *    of the weight; never handing over in double support (only at the single support's start,
+ *    from the pattern) 2.0 mm on the circle.
+ *  - The load reading counts the leg's own links (their weight's moment about each pitch joint,
+ *    from the same FK); statically it is exact (tests/unit/test_est.c against
+ *    kin_gravity_torques). Walking, a swing leg reads within about +-100 N of zero (its
+ *    accelerations) and a stance leg within about 100 N of the simulator's contact force.
  */
 #include "est.h"
 
@@ -50,7 +54,7 @@ int est_default_config(est_config_t *cfg, const robot_t *rb, double period_s, do
     cfg->sigma_zmp_m = 0.5;
     cfg->sigma_pos_m = 5e-4;
     cfg->load_min_N = 0.15 * rb->total_mass_kg * STRIDE_GRAVITY_MPS2;
-    cfg->load_hyst_N = 0.25 * rb->total_mass_kg * STRIDE_GRAVITY_MPS2;
+    cfg->load_hyst_N = 0.10 * rb->total_mass_kg * STRIDE_GRAVITY_MPS2;
     return 0;
 }
 
@@ -193,16 +197,39 @@ static int pattern_ok(const gait_sample_t *p)
     return 1;
 }
 
-/* Vertical load (N) on leg l from its pitch torques, frames in the pelvis frame, ez_b the world's
- * up in the pelvis frame. 0, or -ERANGE when the knee is too straight to tell. */
-static int leg_load(const kin_leg_frames_t *fr, const double *tau3, const double ez_b[3],
-                    double *fz)
+/* Vertical load (N) on leg `leg` from its pitch torques (tau3: hip pitch, knee, ankle pitch),
+ * frames in the pelvis frame, ez_b the world's up in the pelvis frame. The joints hold the
+ * ground force F and the weight of the links below them: tau_j + G_j = -((r - p_j) x F + M) . a,
+ * G_j the moment of those links' weight about joint j's axis a; the difference between two
+ * joints leaves M out. 0, or -ERANGE when the knee is too straight to tell. */
+static int leg_load(const robot_t *rb, unsigned leg, const kin_leg_frames_t *fr,
+                    const double *tau3, const double ez_b[3], double *fz)
 {
     const double a[3] = {fr->link[2].R.m[0][1], fr->link[2].R.m[1][1], fr->link[2].R.m[2][1]};
-    double d1[3], d2[3], u1[3], u2[3], hb[3], det;
-    unsigned i;
-    /* tau3: hip pitch, knee, ankle pitch */
-    const double dl1 = tau3[1] - tau3[2], dl2 = tau3[0] - tau3[1];
+    const double side = leg == (unsigned)ROBOT_RIGHT ? -1.0 : 1.0;
+    double d1[3], d2[3], u1[3], u2[3], hb[3], g_b[3], mc[3] = {0.0, 0.0, 0.0}, m = 0.0, G[3];
+    double det, dl1, dl2;
+    unsigned i, k, j;
+    static const unsigned joint_link[3] = {2u, 3u, 4u}; /* hip pitch, knee, ankle pitch */
+    for (i = 0; i < 3u; i++) g_b[i] = -STRIDE_GRAVITY_MPS2 * ez_b[i];
+    /* from the foot up: the mass moment of the links below each joint */
+    for (j = 3u; j-- > 0u;) {
+        const unsigned k0 = joint_link[j], k1 = j == 2u ? STRIDE_JOINTS_PER_LEG : joint_link[j + 1u];
+        double r[3], t[3];
+        for (k = k0; k < k1; k++) {
+            const robot_link_t *ln = &rb->leg[k];
+            const double c[3] = {ln->com_m[0], side * ln->com_m[1], ln->com_m[2]};
+            double w[3];
+            mat_vec(&fr->link[k].R, c, w);
+            for (i = 0; i < 3u; i++) mc[i] += ln->mass_kg * (fr->link[k].p_m[i] + w[i]);
+            m += ln->mass_kg;
+        }
+        for (i = 0; i < 3u; i++) r[i] = mc[i] - m * fr->link[k0].p_m[i];
+        cross(r, g_b, t);
+        G[j] = dot(t, a);
+    }
+    dl1 = (tau3[1] + G[1]) - (tau3[2] + G[2]);
+    dl2 = (tau3[0] + G[0]) - (tau3[1] + G[1]);
     for (i = 0; i < 3u; i++) {
         d1[i] = fr->link[4].p_m[i] - fr->link[3].p_m[i]; /* knee -> ankle */
         d2[i] = fr->link[3].p_m[i] - fr->link[2].p_m[i]; /* hip -> knee */
@@ -212,8 +239,7 @@ static int leg_load(const kin_leg_frames_t *fr, const double *tau3, const double
     cross(a, ez_b, hb);
     det = dot(hb, u1) * dot(ez_b, u2) - dot(hb, u2) * dot(ez_b, u1);
     if (!(fabs(det) >= EST_DET_MIN_M2)) return -ERANGE;
-    /* the joints hold the ground force F: tau_knee - tau_ankle = -F . u1,
-     * tau_hip - tau_knee = -F . u2, F = fh hb + fz ez_b */
+    /* dl1 = -F . u1, dl2 = -F . u2, F = fh hb + fz ez_b */
     *fz = (dot(hb, u1) * (-dl2) - dot(hb, u2) * (-dl1)) / det;
     return 0;
 }
@@ -307,7 +333,7 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
             const double t3[3] = {tau_Nm[l * STRIDE_JOINTS_PER_LEG + ROBOT_HIP_PITCH],
                                   tau_Nm[l * STRIDE_JOINTS_PER_LEG + ROBOT_KNEE],
                                   tau_Nm[l * STRIDE_JOINTS_PER_LEG + ROBOT_ANKLE_PITCH]};
-            if (leg_load(&fr[l], t3, ez_b, &load[l]) != 0 || !fin(load[l])) have_load = 0;
+            if (leg_load(rb, l, &fr[l], t3, ez_b, &load[l]) != 0 || !fin(load[l])) have_load = 0;
         }
     }
     if (!have_load) {
@@ -327,9 +353,10 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
             flags |= EST_FLAG_CONTACT_DISAGREE;
             e->cnt.disagree++;
         }
-    } else if (have_load && load[1u - stance] > load[stance] + e->cfg.load_hyst_N) {
-        cand = 1u - stance;
+    } else if (have_load && !e->ds_handed && load[1u - stance] > load[stance] + e->cfg.load_hyst_N) {
+        cand = 1u - stance; /* once per double support: the weight goes over once */
     }
+    e->ds_handed = (uint8_t)(p->support == GAIT_DOUBLE && (e->ds_handed || cand != stance));
 
     /* leg odometry */
     if (!e->valid) {

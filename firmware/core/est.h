@@ -13,14 +13,16 @@
  *  - Contact: each leg's vertical load from its measured pitch torques (hip pitch, knee, ankle
  *    pitch share one axis; the differences tau_hip - tau_knee and tau_knee - tau_ankle are the
  *    moments of the ground force about that axis through the thigh and the shank, whatever the
- *    ground moment, so two equations give the force's vertical and horizontal parts in the leg's
- *    pitch plane; the links' own weight is neglected: a few percent of the robot's). A leg
- *    carrying more than load_min_N is in contact (contact[]).
+ *    ground moment, once the moments of the leg's own links' weight are added back; two
+ *    equations give the force's vertical and horizontal parts in the leg's pitch plane; exact at
+ *    rest, the links' accelerations neglected). A leg carrying more than load_min_N is in
+ *    contact (contact[]).
  *  - Stance foot (the odometry's anchor): in single support the pattern's support leg, unless
  *    the measurement says the other leg carries the robot (that leg above load_min_N, the
  *    pattern's below it: EST_FLAG_CONTACT_DISAGREE, the measured one is taken); in double
  *    support it passes to the other foot once that foot carries load_hyst_N more than the
- *    stance one (the weight transfer, both feet down). Without valid torques: the pattern's.
+ *    stance one (the weight transfer, both feet down), at most once per double-support phase.
+ *    Without valid torques: the pattern's.
  *  - Leg odometry: the stance sole stays where it was when it became the stance foot; the pelvis
  *    is that point minus the stance leg's sole in the pelvis (FK with the measured angles,
  *    turned by the pelvis orientation). At a support change the new stance sole's position is
@@ -102,6 +104,7 @@ typedef struct {
                                has the IMU) */
     uint8_t yaw_set;        /* yaw_off_rad has been taken */
     unsigned stance;        /* the odometry's anchor leg: 0 left, 1 right */
+    uint8_t ds_handed;      /* the stance was handed over in this double support */
     double anchor_m[3];     /* the stance sole centre in the world */
     double load_N[STRIDE_NUM_LEGS];   /* measured vertical load per leg (0 when unknown) */
     uint8_t contact[STRIDE_NUM_LEGS]; /* load above load_min_N (or the pattern's, without load) */
@@ -115,7 +118,7 @@ typedef struct {
 } est_t;
 
 /* Defaults for a tick of period_s and a LIPM height z_c_m: the noise levels the SIL walks were
- * tuned on (est.c says why), load_min_N 15% of the table's weight, load_hyst_N 25%. Writes
+ * tuned on (est.c says why), load_min_N 15% of the table's weight, load_hyst_N 10%. Writes
  * nothing and returns -EINVAL for NULL, a non-finite or non-positive period or height. */
 int est_default_config(est_config_t *cfg, const robot_t *rb, double period_s, double z_c_m);
 

@@ -294,7 +294,7 @@ START_TEST(test_double_support_hands_over_on_load)
     gait_sample_t p;
     est_t e;
     double tl[STRIDE_NUM_JOINTS], tr[STRIDE_NUM_JOINTS], com0[3];
-    unsigned i;
+    unsigned i, k;
     make_posture(&STAND, &ps);
     loaded_torques(&ps, 0u, tl);
     loaded_torques(&ps, 1u, tr);
@@ -306,7 +306,13 @@ START_TEST(test_double_support_hands_over_on_load)
     ck_assert_int_eq(est_update(&e, R_, ps.q, tr, ps.quat, &p), 0);
     ck_assert_uint_eq(e.stance, 1u);
     ck_assert_uint_ne(e.flags & EST_FLAG_SWITCH, 0u);
-    for (i = 0; i < 3u; i++) ck_assert_double_eq_tol(e.com_m[i], com0[i], 1e-12);
+    /* the weight back on the left within the same double support: no second hand-over */
+    for (k = 0; k < 10u; k++) {
+        ck_assert_int_eq(est_update(&e, R_, ps.q, k < 5u ? tr : tl, ps.quat, &p), 0);
+        ck_assert_uint_eq(e.stance, 1u);
+        for (i = 0; i < 3u; i++) ck_assert_double_eq_tol(e.com_m[i], com0[i], 1e-12);
+    }
+    ck_assert_uint_eq(e.cnt.switches, 1u);
 }
 END_TEST
 

@@ -170,10 +170,9 @@ static int quat_rot(const double q[4], kin_rot_t *R)
     return 0;
 }
 
-/* D = Rz(yaw) S */
-static void turn_z(double yaw, const kin_rot_t *S, kin_rot_t *D)
+/* D = Rz(yaw) S, c = cos(yaw), s = sin(yaw) */
+static void turn_z(double c, double s, const kin_rot_t *S, kin_rot_t *D)
 {
-    double c = cos(yaw), s = sin(yaw);
     unsigned j;
     for (j = 0; j < 3u; j++) {
         double a = S->m[0][j], b = S->m[1][j];
@@ -308,16 +307,18 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
                     for (m = 0; m < 3u; m++) Rs.m[r][c2] += Ri.m[r][m] * fr[stance].sole.R.m[m][c2];
                 }
             e->yaw_off_rad = wrap_pi(p->foot[stance].yaw_rad - atan2(Rs.m[1][0], Rs.m[0][0]));
+            e->yaw_off_cs[0] = cos(e->yaw_off_rad);
+            e->yaw_off_cs[1] = sin(e->yaw_off_rad);
             e->yaw_set = 1u;
         }
-        turn_z(e->yaw_off_rad, &Ri, &R);
+        turn_z(e->yaw_off_cs[0], e->yaw_off_cs[1], &Ri, &R);
     } else {
         /* the stance sole flat at the pattern's yaw: R = Rz(yaw) Rs^T */
         kin_rot_t St;
         unsigned r, c2;
         for (r = 0; r < 3u; r++)
             for (c2 = 0; c2 < 3u; c2++) St.m[r][c2] = fr[stance].sole.R.m[c2][r];
-        turn_z(p->foot[stance].yaw_rad, &St, &R);
+        turn_z(cos(p->foot[stance].yaw_rad), sin(p->foot[stance].yaw_rad), &St, &R);
     }
     ez_b[0] = R.m[2][0];
     ez_b[1] = R.m[2][1];

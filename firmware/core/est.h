@@ -102,6 +102,7 @@ typedef struct {
     unsigned flags;         /* EST_FLAG_* of the last call */
     double yaw_off_rad;     /* IMU heading -> pattern world (taken at the first update that
                                has the IMU) */
+    double yaw_off_cs[2];   /* its cosine and sine */
     uint8_t yaw_set;        /* yaw_off_rad has been taken */
     unsigned stance;        /* the odometry's anchor leg: 0 left, 1 right */
     uint8_t ds_handed;      /* the stance was handed over in this double support */

@@ -59,6 +59,9 @@ printf '  %-44s %8s\n' "joint rates (kin_rates_fd)" "$(per_tick kin_rates_fd)"
 printf '  %-44s %8s\n' "PD, 12 joints (pd_torque)" "$(per_tick pd_torque)"
 printf '  %-44s %8s\n' "encode, 12 commands (servo_encode_cmd_checked)" "$(per_tick servo_encode_cmd_checked)"
 printf '  %-44s %8s\n' "decode, 12 replies (servo_decode_reply_checked)" "$(per_tick servo_decode_reply_checked)"
+printf '  %-44s %8s\n' "state estimate (est_update)" "$(per_tick est_update)"
+printf '  %-44s %8s\n' "  its FK of the measured angles (kin_legs_fk)" "$(per_tick kin_legs_fk)"
+printf '  %-44s %8s\n' "  its whole-body COM (kin_body_com_frames)" "$(per_tick kin_body_com_frames)"
 valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
   "$bench" --callgrind "$CG_TICKS" --plain >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
 callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null

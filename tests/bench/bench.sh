@@ -6,7 +6,8 @@
 #  2. The same walking ticks under valgrind --tool=callgrind, collecting only inside
 #     bench_walk_ticks(): instructions per tick, inclusive, per part (the look-ahead's COM
 #     tracking, inside mbzmp_update, is counted in the tracking lines too); then the plain tick
-#     (3D-LIPM COM and PD only: no legs' compensation, feed-forward or torso feedback).
+#     (3D-LIPM COM and PD only: no legs' compensation, feed-forward, torso feedback or state
+#     estimate).
 #  3. walkctl --loopback --clock monotonic (the in-memory bus with in-process stand-in drives:
 #     no CAN needed) for BENCH_SECONDS (default 10) beside cyclictest (rt-tests) with the same
 #     period and SCHED_FIFO priority, both at once; their wake-up latency distributions (p50,

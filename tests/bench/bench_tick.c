@@ -4,8 +4,9 @@
  *
  *   bench_tick [--ticks N] [--scenario NAME]      time every part (clock_gettime, median of 5)
  *   ... --plain                                   the 3D-LIPM COM with PD only: no legs'
- *                                                 dynamics compensation, feed-forward or torso
- *                                                 feedback (what the tick costs without them)
+ *                                                 dynamics compensation, feed-forward, torso
+ *                                                 feedback or state estimate (what the tick
+ *                                                 costs without them)
  *   bench_tick --callgrind N                      run N walking ticks inside bench_walk_ticks()
  *                                                 only (for valgrind --tool=callgrind
  *                                                 --toggle-collect=bench_walk_ticks)
@@ -66,7 +67,8 @@ __attribute__((noinline)) void bench_walk_ticks(uint64_t n)
     for (i = 0; i < n; i++) one_tick();
 }
 
-static int PLAIN; /* --plain: the 3D-LIPM COM with PD only (no legs' compensation, no feed-forward) */
+static int PLAIN; /* --plain: the 3D-LIPM COM with PD only (no legs' compensation, feed-forward,
+                     torso feedback or estimate) */
 
 static void setup(const char *scenario)
 {
@@ -82,6 +84,7 @@ static void setup(const char *scenario)
         cfg.dyn_ff = 0;
         cfg.gravity_ff = 0;
         cfg.torso_k = 0.0;
+        cfg.use_est = 0;
     }
     if (ctrl_init(&C, &cfg, robot_table(), &s) != 0) {
         fprintf(stderr, "bench_tick: ctrl_init failed\n");

@@ -440,6 +440,7 @@ static void estimate(ctrl_t *c)
         tau[j] = c->joint[j].tau_Nm;
         if (c->joint[j].age_ticks > 0u) fresh = 0;
     }
+    if (c->mode == CTRL_MODE_STAND) est_pin(&c->est); /* the feet where the pattern starts */
     (void)est_update(&c->est, c->robot, fresh ? q : NULL, tau,
                      c->cfg.use_imu && c->imu_seen ? c->imu_quat : NULL,
                      c->mode == CTRL_MODE_STAND ? &c->pattern_start : &c->pattern);

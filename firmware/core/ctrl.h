@@ -57,6 +57,8 @@
  * State estimate (use_est, default on; est.h): every tick in STAND, WALK and STOP, after the
  * references, from the replies and the IMU frame of this tick and the pattern's sample, into
  * ctrl_t.est (pelvis pose, COM position and velocity, contact, in the pattern's world frame).
+ * In STAND its odometry is anchored at the pattern's start feet every tick (est_pin: the robot
+ * is put down where its walk begins); from WALK on the feet stay where they land.
  * Nothing reads it back yet: the walk is the same with it on or off.
  *
  * Input frames: drive replies (servo.h decides what is one), the IMU orientation and rate frames

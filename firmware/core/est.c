@@ -119,6 +119,11 @@ int est_init(est_t *e, const est_config_t *cfg)
     return 0;
 }
 
+void est_pin(est_t *e)
+{
+    if (e != NULL) e->pin = 1u;
+}
+
 /* ---- small linear algebra ------------------------------------------------------------------ */
 
 static void mat_vec(const kin_rot_t *R, const double v[3], double out[3])
@@ -360,7 +365,7 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
     e->ds_handed = (uint8_t)(p->support == GAIT_DOUBLE && (e->ds_handed || cand != stance));
 
     /* leg odometry */
-    if (!e->valid) {
+    if (!e->valid || e->pin) {
         e->anchor_m[0] = p->foot[stance].x_m;
         e->anchor_m[1] = p->foot[stance].y_m;
         e->anchor_m[2] = p->foot[stance].z_m;
@@ -409,6 +414,7 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
         }
     }
     e->valid = 1u;
+    e->pin = 0u;
     e->flags = flags;
     e->cnt.updates++;
     return 0;

@@ -27,7 +27,8 @@
  *    is that point minus the stance leg's sole in the pelvis (FK with the measured angles,
  *    turned by the pelvis orientation). At a support change the new stance sole's position is
  *    taken from this tick's estimate, so the odometry does not jump. The first update anchors
- *    the stance sole at the pattern's foot (the robot starts where its pattern does).
+ *    the stance sole at the pattern's foot (the robot starts where its pattern does), and so
+ *    does the update after est_pin().
  *  - COM (odometry): the pelvis plus the whole-body COM of the measured posture (kin_legs_fk
  *    once for both legs, kin_body_com_frames: the table's link masses).
  *  - COM filter, per horizontal axis a steady-state Kalman filter with the LIPM as the process
@@ -106,6 +107,7 @@ typedef struct {
     uint8_t yaw_set;        /* yaw_off_rad has been taken */
     unsigned stance;        /* the odometry's anchor leg: 0 left, 1 right */
     uint8_t ds_handed;      /* the stance was handed over in this double support */
+    uint8_t pin;            /* est_pin: the next update anchors at the pattern's foot */
     double anchor_m[3];     /* the stance sole centre in the world */
     double load_N[STRIDE_NUM_LEGS];   /* measured vertical load per leg (0 when unknown) */
     uint8_t contact[STRIDE_NUM_LEGS]; /* load above load_min_N (or the pattern's, without load) */
@@ -127,6 +129,13 @@ int est_default_config(est_config_t *cfg, const robot_t *rb, double period_s, do
  * Not for the loop (EST_RICCATI_ITERS steps), fixed cost. Returns 0, or -EINVAL for NULL or a
  * configuration out of the ranges above (e untouched). */
 int est_init(est_t *e, const est_config_t *cfg);
+
+/* The next est_update anchors the stance sole at the pattern's foot, as the first one does
+ * (the filter keeps its state): for a robot known to stand where its pattern puts its feet,
+ * e.g. while it stands up before the walk (ctrl.h calls it every STAND tick: a robot lowered
+ * from its gantry, its legs ramping to the walking posture, has its feet put down there).
+ * RT-safe. NULL is ignored. */
+void est_pin(est_t *e);
 
 /* One tick. q_rad: the twelve measured angles (global joint order), NULL when a reply is
  * missing; tau_Nm: the twelve measured torques, NULL for none; imu_quat: w, x, y, z (pelvis ->

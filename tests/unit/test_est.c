@@ -258,6 +258,30 @@ START_TEST(test_support_change_does_not_jump)
 }
 END_TEST
 
+START_TEST(test_pin_anchors_at_the_pattern)
+{
+    /* the pattern's feet 1 cm further forward: ignored while walking (the feet stay where they
+     * are), taken after est_pin */
+    posture_t ps;
+    gait_sample_t p;
+    est_t e;
+    make_posture(&STAND, &ps);
+    pattern_of(&ps, GAIT_DOUBLE, 0.0, &p);
+    init_est(&e);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+    p.foot[0].x_m += 0.01;
+    p.foot[1].x_m += 0.01;
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+    ck_assert_double_eq_tol(e.com_odo_m[0], ps.com[0], 1e-12);
+    est_pin(&e);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+    ck_assert_double_eq_tol(e.com_odo_m[0], ps.com[0] + 0.01, 1e-12);
+    ck_assert_double_eq_tol(e.pelvis.p_m[0], ps.pelvis.p_m[0] + 0.01, 1e-12);
+    ck_assert_uint_eq(e.pin, 0u);
+    ck_assert_double_eq_tol(e.anchor_m[0], ps.sole[0].p_m[0] + 0.01, 1e-12);
+}
+END_TEST
+
 /* the torques of posture ps holding the whole weight on leg `leg`, the ground force at its sole */
 static void loaded_torques(const posture_t *ps, unsigned leg, double tau[STRIDE_NUM_JOINTS])
 {
@@ -445,6 +469,7 @@ static Suite *est_suite(void)
     tcase_add_test(tc, test_no_imu_orientation_from_the_stance_sole);
     tcase_add_test(tc, test_translation_velocity_settles);
     tcase_add_test(tc, test_support_change_does_not_jump);
+    tcase_add_test(tc, test_pin_anchors_at_the_pattern);
     tcase_add_test(tc, test_load_from_torques);
     tcase_add_test(tc, test_double_support_hands_over_on_load);
     tcase_add_test(tc, test_single_support_measured_disagrees);

@@ -373,9 +373,23 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
     mat_vec(&R, fr[stance].sole.p_m, sole_w);
     for (i = 0; i < 3u; i++) e->pelvis.p_m[i] = e->anchor_m[i] - sole_w[i];
     e->pelvis.R = R;
+    /* the other sole's position while it is down in double support, averaged: what the next
+     * anchor starts from (one tick's reading carries the sensors' noise into every step after) */
+    mat_vec(&R, fr[1u - stance].sole.p_m, sole_w);
+    if (e->valid && !e->pin && p->support == GAIT_DOUBLE &&
+        (!have_load || load[1u - stance] > e->cfg.load_min_N)) {
+        for (i = 0; i < 3u; i++) e->next_sum_m[i] += e->pelvis.p_m[i] + sole_w[i];
+        e->next_n++;
+    } else {
+        e->next_sum_m[0] = e->next_sum_m[1] = e->next_sum_m[2] = 0.0;
+        e->next_n = 0u;
+    }
     if (cand != stance) {
-        mat_vec(&R, fr[cand].sole.p_m, sole_w);
-        for (i = 0; i < 3u; i++) e->anchor_m[i] = e->pelvis.p_m[i] + sole_w[i];
+        for (i = 0; i < 3u; i++)
+            e->anchor_m[i] = e->next_n > 0u ? e->next_sum_m[i] / (double)e->next_n
+                                            : e->pelvis.p_m[i] + sole_w[i];
+        e->next_sum_m[0] = e->next_sum_m[1] = e->next_sum_m[2] = 0.0;
+        e->next_n = 0u;
         stance = cand;
         flags |= EST_FLAG_SWITCH;
         e->cnt.switches++;

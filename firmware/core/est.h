@@ -26,7 +26,10 @@
  *  - Leg odometry: the stance sole stays where it was when it became the stance foot; the pelvis
  *    is that point minus the stance leg's sole in the pelvis (FK with the measured angles,
  *    turned by the pelvis orientation). At a support change the new stance sole's position is
- *    taken from this tick's estimate, so the odometry does not jump. The first update anchors
+ *    taken from the estimate: the mean of that sole's position over the double support's ticks
+ *    in which it carried load_min_N (or all of them without a load reading), or this tick's
+ *    when there were none, so the odometry does not jump and one tick's sensor noise is not
+ *    carried into every step after. The first update anchors
  *    the stance sole at the pattern's foot (the robot starts where its pattern does), and so
  *    does the update after est_pin().
  *  - COM (odometry): the pelvis plus the whole-body COM of the measured posture (kin_legs_fk
@@ -108,6 +111,8 @@ typedef struct {
     unsigned stance;        /* the odometry's anchor leg: 0 left, 1 right */
     uint8_t ds_handed;      /* the stance was handed over in this double support */
     uint8_t pin;            /* est_pin: the next update anchors at the pattern's foot */
+    double next_sum_m[3];   /* the other sole's position summed over this double support */
+    uint32_t next_n;        /* ticks in it */
     double anchor_m[3];     /* the stance sole centre in the world */
     double load_N[STRIDE_NUM_LEGS];   /* measured vertical load per leg (0 when unknown) */
     uint8_t contact[STRIDE_NUM_LEGS]; /* load above load_min_N (or the pattern's, without load) */

@@ -443,6 +443,7 @@ static void estimate(ctrl_t *c)
     if (c->mode == CTRL_MODE_STAND) est_pin(&c->est); /* the feet where the pattern starts */
     (void)est_update(&c->est, c->robot, fresh ? q : NULL, tau,
                      c->cfg.use_imu && c->imu_seen ? c->imu_quat : NULL,
+                     c->cfg.use_imu && c->imu_seen ? c->imu_rate_rad_s : NULL,
                      c->mode == CTRL_MODE_STAND ? &c->pattern_start : &c->pattern);
 }
 

@@ -55,6 +55,7 @@ int est_default_config(est_config_t *cfg, const robot_t *rb, double period_s, do
     cfg->sigma_pos_m = 5e-4;
     cfg->load_min_N = 0.15 * rb->total_mass_kg * STRIDE_GRAVITY_MPS2;
     cfg->load_hyst_N = 0.10 * rb->total_mass_kg * STRIDE_GRAVITY_MPS2;
+    cfg->orient_tau_s = 0.2;
     return 0;
 }
 
@@ -63,7 +64,9 @@ static int config_ok(const est_config_t *c)
     return fin(c->period_s) && c->period_s > 0.0 && fin(c->omega2_per_s2) && c->omega2_per_s2 > 0.0 &&
            fin(c->sigma_acc_mps2) && c->sigma_acc_mps2 > 0.0 && fin(c->sigma_zmp_m) &&
            c->sigma_zmp_m >= 0.0 && fin(c->sigma_pos_m) && c->sigma_pos_m > 0.0 &&
-           fin(c->load_min_N) && c->load_min_N > 0.0 && fin(c->load_hyst_N) && c->load_hyst_N >= 0.0;
+           fin(c->load_min_N) && c->load_min_N > 0.0 && fin(c->load_hyst_N) && c->load_hyst_N >= 0.0 &&
+           fin(c->orient_tau_s) && c->orient_tau_s >= 0.0 &&
+           (c->orient_tau_s <= 0.0 || c->orient_tau_s >= c->period_s);
 }
 
 /* Steady-state Kalman gain of [c, cdot, b] with cddot = w2 (c - p - b), measured c. Returns 0,
@@ -151,18 +154,40 @@ static double wrap_pi(double a)
     return a;
 }
 
-/* Rotation of a unit quaternion (w, x, y, z), normalised here; 0, or -EINVAL when not finite
- * or off unit norm by more than 0.01. */
-static int quat_rot(const double q[4], kin_rot_t *R)
+/* The unit quaternion q (w, x, y, z) normalised into out; 0, or -EINVAL when not finite or off
+ * unit norm by more than 0.01 (out untouched). */
+static int quat_unit(const double q[4], double out[4])
 {
-    double n, w, x, y, z;
+    double n;
+    unsigned i;
     if (!fin(q[0]) || !fin(q[1]) || !fin(q[2]) || !fin(q[3])) return -EINVAL;
     n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     if (!(fabs(n - 1.0) <= 0.01)) return -EINVAL;
-    w = q[0] / n;
-    x = q[1] / n;
-    y = q[2] / n;
-    z = q[3] / n;
+    for (i = 0; i < 4u; i++) out[i] = q[i] / n;
+    return 0;
+}
+
+/* The complementary filter's step: qf turned by the body rate w over dt, then moved a of the
+ * way to the measured qm (both unit), renormalised. */
+static void quat_blend(double qf[4], const double w[3], double dt, const double qm[4], double a)
+{
+    const double h = 0.5 * dt, bx = h * w[0], by = h * w[1], bz = h * w[2];
+    double q[4], s, n;
+    unsigned i;
+    q[0] = qf[0] - qf[1] * bx - qf[2] * by - qf[3] * bz;
+    q[1] = qf[1] + qf[0] * bx + qf[2] * bz - qf[3] * by;
+    q[2] = qf[2] + qf[0] * by - qf[1] * bz + qf[3] * bx;
+    q[3] = qf[3] + qf[0] * bz + qf[1] * by - qf[2] * bx;
+    s = q[0] * qm[0] + q[1] * qm[1] + q[2] * qm[2] + q[3] * qm[3] < 0.0 ? -1.0 : 1.0;
+    for (i = 0; i < 4u; i++) q[i] += a * (s * qm[i] - q[i]);
+    n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (i = 0; i < 4u; i++) qf[i] = q[i] / n;
+}
+
+/* Rotation of a unit quaternion (w, x, y, z). */
+static void quat_rot(const double q[4], kin_rot_t *R)
+{
+    const double w = q[0], x = q[1], y = q[2], z = q[3];
     R->m[0][0] = 1.0 - 2.0 * (y * y + z * z);
     R->m[0][1] = 2.0 * (x * y - w * z);
     R->m[0][2] = 2.0 * (x * z + w * y);
@@ -172,7 +197,6 @@ static int quat_rot(const double q[4], kin_rot_t *R)
     R->m[2][0] = 2.0 * (x * z - w * y);
     R->m[2][1] = 2.0 * (y * z + w * x);
     R->m[2][2] = 1.0 - 2.0 * (x * x + y * y);
-    return 0;
 }
 
 /* D = Rz(yaw) S, c = cos(yaw), s = sin(yaw) */
@@ -262,12 +286,12 @@ static void filter_axis(double w2, double dt, const double *k, unsigned n, doubl
 }
 
 int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *tau_Nm,
-               const double *imu_quat, const gait_sample_t *p)
+               const double *imu_quat, const double *imu_rate_rad_s, const gait_sample_t *p)
 {
     kin_pose_t p0;
     kin_leg_frames_t fr[STRIDE_NUM_LEGS];
     kin_rot_t R, Ri;
-    double ez_b[3], sole_w[3], com_b[3], com_w[3], load[STRIDE_NUM_LEGS];
+    double ez_b[3], sole_w[3], com_b[3], com_w[3], load[STRIDE_NUM_LEGS], qm[4], qf[4];
     unsigned flags = 0u, l, i, stance, cand, pat;
     int have_load = 0, have_imu = imu_quat != NULL;
     if (e == NULL || rb == NULL || p == NULL) return -EINVAL;
@@ -280,7 +304,10 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
     }
     for (i = 0; i < STRIDE_NUM_JOINTS; i++)
         if (!fin(q_rad[i])) flags |= EST_FLAG_NO_INPUT;
-    if (have_imu && quat_rot(imu_quat, &Ri) != 0) flags |= EST_FLAG_BAD_IMU;
+    if (have_imu && quat_unit(imu_quat, qm) != 0) flags |= EST_FLAG_BAD_IMU;
+    if (have_imu && imu_rate_rad_s != NULL &&
+        (!fin(imu_rate_rad_s[0]) || !fin(imu_rate_rad_s[1]) || !fin(imu_rate_rad_s[2])))
+        flags |= EST_FLAG_BAD_IMU;
     if (!pattern_ok(p)) flags |= EST_FLAG_BAD_PATTERN;
     if (flags & EST_FLAGS_HELD) {
         e->flags = flags;
@@ -300,8 +327,15 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
     stance = e->valid ? e->stance : pat;
     if (!have_imu) flags |= EST_FLAG_NO_IMU;
 
-    /* pelvis orientation */
+    /* pelvis orientation: the IMU's, through the complementary filter when it has the rate */
     if (have_imu) {
+        if (imu_rate_rad_s != NULL && e->cfg.orient_tau_s > 0.0 && e->q_ok) {
+            memcpy(qf, e->q_f, sizeof qf);
+            quat_blend(qf, imu_rate_rad_s, e->cfg.period_s, qm, e->cfg.period_s / e->cfg.orient_tau_s);
+        } else {
+            memcpy(qf, qm, sizeof qf);
+        }
+        quat_rot(qf, &Ri);
         if (!e->valid || !e->yaw_set) {
             /* the stance sole's yaw is the pattern's */
             kin_rot_t Rs;
@@ -426,6 +460,10 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
             e->com_m[2] = x[0];
             e->com_vel_mps[2] = x[1];
         }
+    }
+    if (have_imu) {
+        memcpy(e->q_f, qf, sizeof e->q_f);
+        e->q_ok = 1u;
     }
     e->valid = 1u;
     e->pin = 0u;

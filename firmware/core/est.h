@@ -5,7 +5,11 @@
  * IMU's orientation quaternion (or none), and the pattern's sample at the same instant (its
  * support phase, feet and ZMP).
  *
- *  - Pelvis orientation: the IMU's (v_world = R v_pelvis), turned about z by a yaw offset taken
+ *  - Pelvis orientation: the IMU's (v_world = R v_pelvis) through a complementary filter: each
+ *    tick the filter's quaternion turns by the gyro's body rate and moves period_s /
+ *    orient_tau_s of the way to the IMU's latest orientation (its noise averaged over about
+ *    orient_tau_s, the gyro's bias turning it by bias x orient_tau_s at most; between the IMU's
+ *    frames, every 4 ticks, the gyro carries it), turned about z by a yaw offset taken
  *    once, at the first update, so that the stance sole's yaw is the pattern's (an IMU's heading
  *    has its own zero; in the SIL it is the world's and the offset is ~0). Without an IMU the
  *    stance sole is taken to be flat at the pattern's yaw and the pelvis orientation follows
@@ -87,6 +91,8 @@ typedef struct {
     double sigma_pos_m;     /* std of the odometry COM (the measurement), > 0 */
     double load_min_N;      /* a leg carrying more is in contact, > 0 */
     double load_hyst_N;     /* double support: the other foot takes over above stance + this */
+    double orient_tau_s;    /* the orientation filter's time constant, 0 (the IMU's orientation
+                               as it comes) or >= period_s */
 } est_config_t;
 
 typedef struct {
@@ -107,6 +113,8 @@ typedef struct {
     double yaw_off_rad;     /* IMU heading -> pattern world (taken at the first update that
                                has the IMU) */
     double yaw_off_cs[2];   /* its cosine and sine */
+    double q_f[4];          /* the orientation filter's quaternion (IMU frame); valid if q_ok */
+    uint8_t q_ok;
     uint8_t yaw_set;        /* yaw_off_rad has been taken */
     unsigned stance;        /* the odometry's anchor leg: 0 left, 1 right */
     uint8_t ds_handed;      /* the stance was handed over in this double support */
@@ -144,12 +152,13 @@ void est_pin(est_t *e);
 
 /* One tick. q_rad: the twelve measured angles (global joint order), NULL when a reply is
  * missing; tau_Nm: the twelve measured torques, NULL for none; imu_quat: w, x, y, z (pelvis ->
- * world), NULL for no IMU; p: the pattern at this tick (support, feet, ZMP).
+ * world), NULL for no IMU; imu_rate_rad_s: the gyro's body rate, NULL for none (then the
+ * IMU's orientation is taken as it comes); p: the pattern at this tick (support, feet, ZMP).
  * Returns 0 with the estimate advanced (flags in e->flags), or, with the estimate unchanged and
  * the reason in e->flags and e->cnt.held: -ENODATA for q_rad NULL, -EINVAL for a non-finite
- * angle, quaternion or pattern value or a quaternion off unit norm; -EINVAL for NULL e, rb or
+ * angle, quaternion, rate or pattern value or a quaternion off unit norm; -EINVAL for NULL e, rb or
  * p (nothing written). RT-safe, fixed cost. */
 int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *tau_Nm,
-               const double *imu_quat, const gait_sample_t *p);
+               const double *imu_quat, const double *imu_rate_rad_s, const gait_sample_t *p);
 
 #endif /* STRIDE_EST_H */

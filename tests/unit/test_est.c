@@ -122,7 +122,7 @@ START_TEST(test_still_com_where_fk_puts_it)
         make_posture(&ins[n], &ps);
         pattern_of(&ps, GAIT_DOUBLE, ins[n].foot_yaw, &p);
         init_est(&e);
-        for (k = 0; k < 500u; k++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+        for (k = 0; k < 500u; k++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
         ck_assert_uint_eq(e.valid, 1u);
         for (i = 0; i < 3u; i++) {
             ck_assert_double_eq_tol(e.com_m[i], ps.com[i], 1e-9);
@@ -152,7 +152,7 @@ START_TEST(test_imu_heading_offset_taken_out)
     pattern_of(&ps, GAIT_DOUBLE, in.foot_yaw, &p);
     quat_rpy(in.rpy[0], in.rpy[1], in.rpy[2] - 0.5, q);
     init_est(&e);
-    for (i = 0; i < 50u; i++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, q, &p), 0);
+    for (i = 0; i < 50u; i++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, q, NULL, &p), 0);
     ck_assert_double_eq_tol(e.yaw_off_rad, 0.5, 1e-9);
     for (i = 0; i < 3u; i++) ck_assert_double_eq_tol(e.com_m[i], ps.com[i], 1e-9);
 }
@@ -170,7 +170,7 @@ START_TEST(test_no_imu_orientation_from_the_stance_sole)
     make_posture(&in, &ps);
     pattern_of(&ps, GAIT_LEFT, in.foot_yaw, &p);
     init_est(&e);
-    for (i = 0; i < 20u; i++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, NULL, &p), 0);
+    for (i = 0; i < 20u; i++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, NULL, NULL, &p), 0);
     ck_assert_uint_ne(e.flags & EST_FLAG_NO_IMU, 0u);
     for (i = 0; i < 3u; i++) ck_assert_double_eq_tol(e.com_m[i], ps.com[i], 1e-9);
     ck_assert_double_eq_tol(e.pelvis.R.m[1][0], sin(0.4), 1e-9);
@@ -199,7 +199,7 @@ START_TEST(test_translation_velocity_settles)
         in.p[1] = STAND.p[1] + 0.01 + v[1] * t;
         make_posture(&in, &ps);
         pattern_of(&ps, GAIT_LEFT, 0.0, &p);
-        ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+        ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
         vt[0] = (ps.com[0] - prev[0]) / DT;
         vt[1] = (ps.com[1] - prev[1]) / DT;
         memcpy(prev, ps.com, sizeof prev);
@@ -234,21 +234,21 @@ START_TEST(test_support_change_does_not_jump)
     make_posture(&STAND, &ps);
     init_est(&e);
     pattern_of(&ps, GAIT_LEFT, 0.0, &p);
-    for (k = 0; k < 100u; k++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+    for (k = 0; k < 100u; k++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
     ck_assert_uint_eq(e.stance, 0u);
     memcpy(com0, e.com_m, sizeof com0);
     memcpy(pel0, e.pelvis.p_m, sizeof pel0);
     pattern_of(&ps, GAIT_DOUBLE, 0.0, &p);
-    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
     ck_assert_uint_eq(e.stance, 0u); /* no load reading: double support keeps the stance */
     pattern_of(&ps, GAIT_RIGHT, 0.0, &p);
-    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
     ck_assert_uint_eq(e.stance, 1u);
     ck_assert_uint_ne(e.flags & EST_FLAG_SWITCH, 0u);
     ck_assert_uint_ne(e.flags & EST_FLAG_NO_LOAD, 0u);
     for (i = 0; i < 3u; i++) ck_assert_double_eq_tol(e.anchor_m[i], ps.sole[1].p_m[i], 1e-9);
     for (k = 0; k < 100u; k++) {
-        ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+        ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
         for (i = 0; i < 3u; i++) {
             ck_assert_double_eq_tol(e.com_m[i], com0[i], 1e-12);
             ck_assert_double_eq_tol(e.pelvis.p_m[i], pel0[i], 1e-12);
@@ -268,13 +268,13 @@ START_TEST(test_pin_anchors_at_the_pattern)
     make_posture(&STAND, &ps);
     pattern_of(&ps, GAIT_DOUBLE, 0.0, &p);
     init_est(&e);
-    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
     p.foot[0].x_m += 0.01;
     p.foot[1].x_m += 0.01;
-    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
     ck_assert_double_eq_tol(e.com_odo_m[0], ps.com[0], 1e-12);
     est_pin(&e);
-    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
     ck_assert_double_eq_tol(e.com_odo_m[0], ps.com[0] + 0.01, 1e-12);
     ck_assert_double_eq_tol(e.pelvis.p_m[0], ps.pelvis.p_m[0] + 0.01, 1e-12);
     ck_assert_uint_eq(e.pin, 0u);
@@ -302,7 +302,7 @@ START_TEST(test_load_from_torques)
     loaded_torques(&ps, 0u, tau);
     pattern_of(&ps, GAIT_DOUBLE, 0.0, &p);
     init_est(&e);
-    ck_assert_int_eq(est_update(&e, R_, ps.q, tau, ps.quat, &p), 0);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, tau, ps.quat, NULL, &p), 0);
     ck_assert_uint_eq(e.flags & EST_FLAG_NO_LOAD, 0u);
     ck_assert_double_eq_tol(e.load_N[0], W, 1e-6 * W);
     ck_assert_double_eq_tol(e.load_N[1], 0.0, 1e-6 * W);
@@ -324,15 +324,15 @@ START_TEST(test_double_support_hands_over_on_load)
     loaded_torques(&ps, 1u, tr);
     pattern_of(&ps, GAIT_DOUBLE, 0.0, &p);
     init_est(&e);
-    for (i = 0; i < 10u; i++) ck_assert_int_eq(est_update(&e, R_, ps.q, tl, ps.quat, &p), 0);
+    for (i = 0; i < 10u; i++) ck_assert_int_eq(est_update(&e, R_, ps.q, tl, ps.quat, NULL, &p), 0);
     ck_assert_uint_eq(e.stance, 0u);
     memcpy(com0, e.com_m, sizeof com0);
-    ck_assert_int_eq(est_update(&e, R_, ps.q, tr, ps.quat, &p), 0);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, tr, ps.quat, NULL, &p), 0);
     ck_assert_uint_eq(e.stance, 1u);
     ck_assert_uint_ne(e.flags & EST_FLAG_SWITCH, 0u);
     /* the weight back on the left within the same double support: no second hand-over */
     for (k = 0; k < 10u; k++) {
-        ck_assert_int_eq(est_update(&e, R_, ps.q, k < 5u ? tr : tl, ps.quat, &p), 0);
+        ck_assert_int_eq(est_update(&e, R_, ps.q, k < 5u ? tr : tl, ps.quat, NULL, &p), 0);
         ck_assert_uint_eq(e.stance, 1u);
         for (i = 0; i < 3u; i++) ck_assert_double_eq_tol(e.com_m[i], com0[i], 1e-12);
     }
@@ -351,9 +351,9 @@ START_TEST(test_single_support_measured_disagrees)
     loaded_torques(&ps, 1u, tr);
     pattern_of(&ps, GAIT_LEFT, 0.0, &p);
     init_est(&e);
-    ck_assert_int_eq(est_update(&e, R_, ps.q, tr, ps.quat, &p), 0); /* first: the pattern's */
+    ck_assert_int_eq(est_update(&e, R_, ps.q, tr, ps.quat, NULL, &p), 0); /* first: the pattern's */
     ck_assert_uint_eq(e.stance, 0u);
-    ck_assert_int_eq(est_update(&e, R_, ps.q, tr, ps.quat, &p), 0);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, tr, ps.quat, NULL, &p), 0);
     ck_assert_uint_eq(e.stance, 1u);
     ck_assert_uint_ne(e.flags & EST_FLAG_CONTACT_DISAGREE, 0u);
     ck_assert_uint_eq(e.cnt.disagree, 1u);
@@ -385,48 +385,48 @@ START_TEST(test_bad_input_holds_and_flags)
     pattern_of(&ps, GAIT_LEFT, 0.0, &p);
     init_est(&e);
     /* nothing yet: absent input leaves it invalid */
-    ck_assert_int_eq(est_update(&e, R_, NULL, NULL, ps.quat, &p), -ENODATA);
+    ck_assert_int_eq(est_update(&e, R_, NULL, NULL, ps.quat, NULL, &p), -ENODATA);
     ck_assert_uint_eq(e.valid, 0u);
-    for (i = 0; i < 30u; i++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &p), 0);
+    for (i = 0; i < 30u; i++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
     before = e;
 
-    ck_assert_int_eq(est_update(&e, R_, NULL, NULL, ps.quat, &p), -ENODATA);
+    ck_assert_int_eq(est_update(&e, R_, NULL, NULL, ps.quat, NULL, &p), -ENODATA);
     ck_assert_uint_eq(e.flags, EST_FLAG_NO_INPUT);
     same_estimate(&e, &before);
 
     memcpy(q, ps.q, sizeof q);
     q[7] = NAN;
-    ck_assert_int_eq(est_update(&e, R_, q, NULL, ps.quat, &p), -EINVAL);
+    ck_assert_int_eq(est_update(&e, R_, q, NULL, ps.quat, NULL, &p), -EINVAL);
     ck_assert_uint_ne(e.flags & EST_FLAG_NO_INPUT, 0u);
     same_estimate(&e, &before);
 
     memcpy(quat, ps.quat, sizeof quat);
     quat[2] = INFINITY;
-    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, quat, &p), -EINVAL);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, quat, NULL, &p), -EINVAL);
     ck_assert_uint_ne(e.flags & EST_FLAG_BAD_IMU, 0u);
     same_estimate(&e, &before);
     for (i = 0; i < 4u; i++) quat[i] = 2.0 * ps.quat[i]; /* not a unit quaternion */
-    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, quat, &p), -EINVAL);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, quat, NULL, &p), -EINVAL);
     ck_assert_uint_ne(e.flags & EST_FLAG_BAD_IMU, 0u);
     same_estimate(&e, &before);
 
     bad_p = p;
     bad_p.zmp_m[1] = NAN;
-    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &bad_p), -EINVAL);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &bad_p), -EINVAL);
     ck_assert_uint_ne(e.flags & EST_FLAG_BAD_PATTERN, 0u);
     same_estimate(&e, &before);
     bad_p = p;
     bad_p.support = (gait_support_t)7;
-    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, &bad_p), -EINVAL);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &bad_p), -EINVAL);
     same_estimate(&e, &before);
     ck_assert_uint_eq(e.cnt.held, 7u); /* the first refusal, before any estimate, counts too */
-    ck_assert_int_eq(est_update(NULL, R_, ps.q, NULL, ps.quat, &p), -EINVAL);
-    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL), -EINVAL);
+    ck_assert_int_eq(est_update(NULL, R_, ps.q, NULL, ps.quat, NULL, &p), -EINVAL);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, NULL), -EINVAL);
 
     /* a non-finite torque: the estimate goes on from the pattern's support, flagged */
     memset(tau, 0, sizeof tau);
     tau[3] = NAN;
-    ck_assert_int_eq(est_update(&e, R_, ps.q, tau, ps.quat, &p), 0);
+    ck_assert_int_eq(est_update(&e, R_, ps.q, tau, ps.quat, NULL, &p), 0);
     ck_assert_uint_ne(e.flags & EST_FLAG_NO_LOAD, 0u);
     ck_assert_uint_eq(e.stance, 0u);
     for (i = 0; i < 3u; i++) ck_assert_double_eq_tol(e.com_m[i], ps.com[i], 1e-9);

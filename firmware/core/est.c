@@ -168,7 +168,7 @@ static int quat_unit(const double q[4], double out[4])
 }
 
 /* The complementary filter's step: qf turned by the body rate w over dt, then moved a of the
- * way to the measured qm (both unit), renormalised. */
+ * way to the measured qm (both unit; a = 0: no measurement), renormalised. */
 static void quat_blend(double qf[4], const double w[3], double dt, const double qm[4], double a)
 {
     const double h = 0.5 * dt, bx = h * w[0], by = h * w[1], bz = h * w[2];
@@ -293,7 +293,7 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
     kin_rot_t R, Ri;
     double ez_b[3], sole_w[3], com_b[3], com_w[3], load[STRIDE_NUM_LEGS], qm[4], qf[4];
     unsigned flags = 0u, l, i, stance, cand, pat;
-    int have_load = 0, have_imu = imu_quat != NULL;
+    int have_load = 0, have_imu = imu_quat != NULL, fresh = 0;
     if (e == NULL || rb == NULL || p == NULL) return -EINVAL;
 
     /* inputs */
@@ -329,14 +329,18 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
 
     /* pelvis orientation: the IMU's, through the complementary filter when it has the rate */
     if (have_imu) {
+        /* a new frame pulls by the time since the last one over tau (one that repeats the last
+         * exactly is the same frame, up to EST_IMU_SAME_TICKS ticks) */
+        fresh = memcmp(qm, e->q_meas, sizeof qm) != 0 || e->q_age + 1u >= EST_IMU_SAME_TICKS;
         if (imu_rate_rad_s != NULL && e->cfg.orient_tau_s > 0.0 && e->q_ok) {
+            double a = fresh ? (double)(e->q_age + 1u) * e->cfg.period_s / e->cfg.orient_tau_s : 0.0;
             memcpy(qf, e->q_f, sizeof qf);
-            quat_blend(qf, imu_rate_rad_s, e->cfg.period_s, qm, e->cfg.period_s / e->cfg.orient_tau_s);
+            quat_blend(qf, imu_rate_rad_s, e->cfg.period_s, qm, a > 1.0 ? 1.0 : a);
         } else {
             memcpy(qf, qm, sizeof qf);
         }
         quat_rot(qf, &Ri);
-        if (!e->valid || !e->yaw_set) {
+        if (!e->valid || !e->yaw_set || e->pin) {
             /* the stance sole's yaw is the pattern's */
             kin_rot_t Rs;
             unsigned r, c2, m;
@@ -463,6 +467,8 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
     }
     if (have_imu) {
         memcpy(e->q_f, qf, sizeof e->q_f);
+        memcpy(e->q_meas, qm, sizeof e->q_meas);
+        e->q_age = fresh ? 0u : e->q_age + 1u;
         e->q_ok = 1u;
     }
     e->valid = 1u;

@@ -6,10 +6,12 @@
  * support phase, feet and ZMP).
  *
  *  - Pelvis orientation: the IMU's (v_world = R v_pelvis) through a complementary filter: each
- *    tick the filter's quaternion turns by the gyro's body rate and moves period_s /
- *    orient_tau_s of the way to the IMU's latest orientation (its noise averaged over about
- *    orient_tau_s, the gyro's bias turning it by bias x orient_tau_s at most; between the IMU's
- *    frames, every 4 ticks, the gyro carries it), turned about z by a yaw offset taken
+ *    tick the filter's quaternion turns by the gyro's body rate, and at each new IMU frame it
+ *    moves (time since the last frame) / orient_tau_s of the way to the frame's orientation
+ *    (its noise averaged over about orient_tau_s, the gyro's bias turning it by bias x
+ *    orient_tau_s at most; between the frames, every 4 ticks, the gyro carries it; pulling
+ *    every tick towards the held frame lagged a turning pelvis by 1.3 mrad), turned about z by
+ *    a yaw offset taken
  *    once, at the first update, so that the stance sole's yaw is the pattern's (an IMU's heading
  *    has its own zero; in the SIL it is the world's and the offset is ~0). Without an IMU the
  *    stance sole is taken to be flat at the pattern's yaw and the pelvis orientation follows
@@ -35,7 +37,7 @@
  *    when there were none, so the odometry does not jump and one tick's sensor noise is not
  *    carried into every step after. The first update anchors
  *    the stance sole at the pattern's foot (the robot starts where its pattern does), and so
- *    does the update after est_pin().
+ *    does the update after est_pin(), which also takes the IMU's heading offset afresh.
  *  - COM (odometry): the pelvis plus the whole-body COM of the measured posture (kin_legs_fk
  *    once for both legs, kin_body_com_frames: the table's link masses).
  *  - COM filter, per horizontal axis a steady-state Kalman filter with the LIPM as the process
@@ -70,6 +72,7 @@
 #endif
 
 #define EST_RICCATI_ITERS 20000u /* Riccati steps at est_init (20 s of ticks at 1 kHz) */
+#define EST_IMU_SAME_TICKS 16u   /* an IMU quaternion repeated this long counts as a new frame */
 
 /* Flags of the last est_update (bit set = happened). */
 #define EST_FLAG_NO_INPUT 0x01u   /* joint angles absent or not finite: estimate held */
@@ -114,6 +117,8 @@ typedef struct {
                                has the IMU) */
     double yaw_off_cs[2];   /* its cosine and sine */
     double q_f[4];          /* the orientation filter's quaternion (IMU frame); valid if q_ok */
+    double q_meas[4];       /* the last IMU quaternion seen */
+    uint32_t q_age;         /* ticks since it changed */
     uint8_t q_ok;
     uint8_t yaw_set;        /* yaw_off_rad has been taken */
     unsigned stance;        /* the odometry's anchor leg: 0 left, 1 right */

@@ -17,6 +17,7 @@
 #define ZC 0.542
 
 static const robot_t *R_;
+static const double ZERO3[3] = {0.0, 0.0, 0.0};
 
 /* A posture: the pelvis at (x, y, z) with roll, pitch, yaw; both soles flat on the floor at
  * (x_l, y_l) and (x_r, y_r), yawed foot_yaw. */
@@ -122,7 +123,7 @@ START_TEST(test_still_com_where_fk_puts_it)
         make_posture(&ins[n], &ps);
         pattern_of(&ps, GAIT_DOUBLE, ins[n].foot_yaw, &p);
         init_est(&e);
-        for (k = 0; k < 500u; k++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, NULL, &p), 0);
+        for (k = 0; k < 500u; k++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, ZERO3, &p), 0);
         ck_assert_uint_eq(e.valid, 1u);
         for (i = 0; i < 3u; i++) {
             ck_assert_double_eq_tol(e.com_m[i], ps.com[i], 1e-9);
@@ -174,6 +175,48 @@ START_TEST(test_no_imu_orientation_from_the_stance_sole)
     ck_assert_uint_ne(e.flags & EST_FLAG_NO_IMU, 0u);
     for (i = 0; i < 3u; i++) ck_assert_double_eq_tol(e.com_m[i], ps.com[i], 1e-9);
     ck_assert_double_eq_tol(e.pelvis.R.m[1][0], sin(0.4), 1e-9);
+}
+END_TEST
+
+START_TEST(test_orientation_noise_averaged)
+{
+    /* a still robot whose IMU frames (every 4 ticks) read its roll 10 mrad off, alternately to
+     * either side: taken as they come (orient_tau_s 0) the COM swings by about 10 mrad x its
+     * 0.54 m height; through the orientation filter (0.2 s) by under a tenth of that */
+    posture_t ps;
+    gait_sample_t p;
+    est_config_t c;
+    double qa[4], qb[4], swing[2] = {0.0, 0.0};
+    unsigned n, k;
+    make_posture(&STAND, &ps);
+    pattern_of(&ps, GAIT_DOUBLE, 0.0, &p);
+    quat_rpy(0.01, 0.0, 0.0, qa);
+    quat_rpy(-0.01, 0.0, 0.0, qb);
+    for (n = 0; n < 2u; n++) {
+        est_t e;
+        ck_assert_int_eq(est_default_config(&c, R_, DT, ZC), 0);
+        if (n == 0u) c.orient_tau_s = 0.0;
+        ck_assert_int_eq(est_init(&e, &c), 0);
+        ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, ZERO3, &p), 0);
+        for (k = 1; k < 2000u; k++) {
+            ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, (k / 4u) % 2u ? qa : qb, ZERO3, &p), 0);
+            if (k >= 1000u) swing[n] = fmax(swing[n], fabs(e.com_odo_m[1] - ps.com[1]));
+        }
+        /* and it follows a steady reading: 1 s (5 time constants) of roll 10 mrad */
+        for (k = 0; k < 1000u; k++) ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, qa, ZERO3, &p), 0);
+        ck_assert_double_eq_tol(e.pelvis.R.m[2][1], sin(0.01), 1e-4);
+    }
+    ck_assert_double_gt(swing[0], 0.8 * 0.01 * 0.54);
+    ck_assert_double_lt(swing[1], 0.1 * swing[0]);
+    /* a non-finite rate is refused like a bad quaternion */
+    {
+        est_t e;
+        const double bad[3] = {0.0, NAN, 0.0};
+        ck_assert_int_eq(est_init(&e, &c), 0);
+        ck_assert_int_eq(est_update(&e, R_, ps.q, NULL, ps.quat, bad, &p), -EINVAL);
+        ck_assert_uint_ne(e.flags & EST_FLAG_BAD_IMU, 0u);
+        ck_assert_uint_eq(e.valid, 0u);
+    }
 }
 END_TEST
 
@@ -454,6 +497,9 @@ START_TEST(test_config_checked)
     c = good;
     c.load_min_N = -1.0;
     ck_assert_int_eq(est_init(&e, &c), -EINVAL);
+    c = good;
+    c.orient_tau_s = 0.5 * DT; /* shorter than a tick */
+    ck_assert_int_eq(est_init(&e, &c), -EINVAL);
     ck_assert_int_eq(est_init(&e, &good), 0);
     ck_assert_uint_eq(e.valid, 0u);
 }
@@ -467,6 +513,7 @@ static Suite *est_suite(void)
     tcase_add_test(tc, test_still_com_where_fk_puts_it);
     tcase_add_test(tc, test_imu_heading_offset_taken_out);
     tcase_add_test(tc, test_no_imu_orientation_from_the_stance_sole);
+    tcase_add_test(tc, test_orientation_noise_averaged);
     tcase_add_test(tc, test_translation_velocity_settles);
     tcase_add_test(tc, test_support_change_does_not_jump);
     tcase_add_test(tc, test_pin_anchors_at_the_pattern);

@@ -7,26 +7,34 @@
  *    offset), which is cheaper than an FK per leg in the world.
  *  - Default noise levels (est_default_config), chosen on the SIL walks (walksim --inproc,
  *    circle and straight, against the simulator's ground truth): sigma_pos_m 0.5 mm (the
- *    odometry COM's tick-to-tick wander: the sole rolls a little, the IMU frame ages over its
- *    4-tick period), sigma_zmp_m 0.5 m over a second (the legs' ZMP offset moves by centimetres
- *    within a step), sigma_acc_mps2 0.05 m/s^2 per tick (it hardly matters: the offset's wander
- *    already stands for the model's acceleration error, omega^2 b). Gains at 1 kHz, z_c 0.542 m:
- *    c 0.153, cdot 12.98 /s, b -29.1 /s (vertical: 0.0140, 0.0993 /s). A step in velocity is
- *    followed to 2% in 0.1 s and 0.1% in 0.15 s (23% overshoot at 50 ms: the offset state
- *    settles with it). On the walks: COM velocity error 7 mm/s RMS (straight) and 10 mm/s
- *    (circle), against 139 and 212 mm/s for the raw odometry differentiated tick by tick;
- *    sigma_zmp_m 0.1 or 2, sigma_pos_m 1 or 3 mm were worse on both.
+ *    odometry COM's tick-to-tick wander: the soles rock a little), sigma_zmp_m 0.5 m over a
+ *    second (the legs' ZMP offset moves by centimetres within a step), sigma_acc_mps2 0.05 m/s^2
+ *    per tick (it hardly matters: the offset's wander already stands for the model's
+ *    acceleration error, omega^2 b). Gains at 1 kHz, z_c 0.542 m: c 0.153, cdot 12.98 /s,
+ *    b -29.1 /s (vertical: 0.0140, 0.0993 /s). A step in velocity is followed to 2% in 0.1 s
+ *    and 0.1% in 0.15 s (23% overshoot at 50 ms: the offset state settles with it). The raw
+ *    odometry differentiated tick by tick is off by 139 mm/s RMS (straight) and 212 mm/s
+ *    (circle); sigma_zmp_m 0.1 or 2, sigma_pos_m 1 or 3 mm were worse on both walks.
+ *  - Orientation filter, orient_tau_s 0.2 s: with the perfect IMU any time constant gives the
+ *    same; with 0.5 deg of orientation noise per frame (sim_worldfile.h's `imu noise=0.0087`)
+ *    the velocity error falls from 0.39 m/s RMS taken as it comes to 0.05 m/s at 0.2 s and
+ *    0.03 m/s at 1 s; longer ones leave more of the gyro's bias in (0.005 rad/s x tau).
  *  - Stance hand-over in double support: once per double-support phase, when the other foot
  *    carries 10% of the weight more (load_hyst_N). Handing over at every crossing let the anchor
  *    hop dozens of times per phase onto feet that rock a little on the ground, each hop a
  *    fraction of a millimetre (circle: 6 mm RMS with no hysteresis); once per phase the walks
  *    give 0.2 to 0.5 mm RMS (straight) and 0.5 to 1.7 mm (circle) for hysteresis from 0 to 25%
  *    of the weight; never handing over in double support (only at the single support's start,
- *    from the pattern) 2.0 mm on the circle.
+ *    from the pattern) 2.0 mm on the circle. The new anchor is the other sole's mean over the
+ *    double support: with 1 mrad of encoder noise (`encoder joint=all noise=0.001`) one tick's
+ *    reading gave 5.7 mm RMS on the straight walk, the mean 2.8 mm.
  *  - The load reading counts the leg's own links (their weight's moment about each pitch joint,
  *    from the same FK); statically it is exact (tests/unit/test_est.c against
- *    kin_gravity_torques). Walking, a swing leg reads within about +-100 N of zero (its
- *    accelerations) and a stance leg within about 100 N of the simulator's contact force.
+ *    kin_gravity_torques). Walking, a swing leg reads within about +-170 N of zero (its
+ *    accelerations), a loaded stance leg 20 to 35 N RMS off the simulator's contact force (its
+ *    impacts apart); contact[] (load_min_N 15% of the weight) agrees with the simulator's foot
+ *    contact on 98% (straight) and 96% (circle) of the leg-ticks, the rest at touchdown and
+ *    lift-off.
  */
 #include "est.h"
 

@@ -51,8 +51,8 @@
  * milliradians while the legs swing 0.4 m in 0.4 s. Measured in the simulator (walksim
  * --inproc, scaled from a first set of half these values): at half the gains the stride comes
  * out 7-12% short, at 1.5 x these it comes out long; these walk the straight and circle
- * scenarios within 2 cm. kp: hip pitch and knee 2000, hip roll 1600, ankle pitch 1600, ankle
- * roll 1200 Nm/rad; kd 40, 30, 20, 16 Nm s/rad (kd dt / I stays below one for every link the
+ * scenarios with the COM within 2 cm RMS of the pattern. kp: hip pitch and knee 2000, hip
+ * roll 1600, ankle pitch 1600, ankle roll 1200 Nm/rad; kd 40, 30, 20, 16 Nm s/rad (kd dt / I stays below one for every link the
  * joint moves but the foot about the yaw axis, which the support foot's friction holds). Hip yaw
  * 3000 Nm/rad, kd 40, limit 150 Nm: the heavy swing leg's forward swing pushes the body round
  * the support leg's yaw axis, and a softer yaw let the walk drift by up to 25 deg over 10
@@ -63,8 +63,9 @@
  * knee 0..2.2 (no hyperextension), ankle pitch -1.2..0.9, ankle roll +-0.5. The same numbers
  * for both legs (the roll ranges are symmetric, so mirroring changes nothing).
  *
- * Drives: motor ids 1..12 in joint order, buses as in DESIGN.md (left hip 0, left knee + ankle 1,
- * right hip 2, right knee + ankle 3), commands on id = motor id, replies on 0x100 + motor id.
+ * Drives: motor ids 1..12 in joint order, buses as in firmware/DESIGN.md section 4.1 (left hip
+ * 0, left knee + ankle 1, right hip 2, right knee + ankle 3), commands on id = motor id, replies
+ * on 0x100 + motor id.
  *
  * IMU: orientation (id 0x0A1) on bus 1, angular rate (id 0x0A2) on bus 3, every 4th tick.
  */

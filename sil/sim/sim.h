@@ -1,15 +1,17 @@
 /* stride simulator — the time master: world, drives, IMU, SYNC and the run's measurements,
  * independent of the transport (SocketCAN in walksim, direct frame arrays in --inproc).
  *
- * One tick (lockstep, DESIGN.md and the contracts):
+ * One tick (lockstep, firmware/DESIGN.md section 10.1):
  *   1. sim_rx() for every frame the controller sent (any bus): each drive takes the frames
  *      addressed to it on its own bus; anything else is counted and dropped.
  *   2. When sim_ready() (every drive has a frame for the tick) or the caller's timeout has
  *      expired, sim_step(): a drive without a frame keeps its last command (a lockstep miss is
  *      counted when any drive is missing), the physics advances one period in
- *      cfg.substeps substeps (drive PD at each), the measurements are taken, and the outgoing
- *      frames are produced in order: every drive's reply (drives that got a frame), the IMU
- *      frames when tick % imu.period_ticks == 0, then the SYNC (id 0x080, bus 0, counter).
+ *      cfg.substeps substeps (drive PD and the world file's pushes at each, sim_push.h), the
+ *      measurements are taken, and the outgoing frames are produced in order: every drive's
+ *      reply (drives that got a frame; the angle as the encoder reads it, sim_sensor.h), the
+ *      IMU frames when tick % imu.period_ticks == 0 (the world file's period and
+ *      imperfections: sim_sensor.h), then the SYNC (id 0x080, bus 0, counter).
  *   Before the controller's first frame the caller sends sim_sync_frame() every 20 ms and does
  *   not step. The SYNC counter counts ticks (mod 256): the start-up SYNCs all carry the same
  *   value (0), the one after the first step 1, and so on. So a controller that wakes on one
@@ -41,6 +43,15 @@
  *   where they stand (sim_world_stand_target: the simulator's own kinematics).
  *   min pelvis height, max tilt, min foot separation, foot collisions (separation <= 0),
  *   NaN ticks (any non-finite state), contact force mean in double support at rest.
+ * Body touches are counted over the whole run, damping or not (a fall ends in damping): ticks
+ * on which a body other than the feet (the body block, any other link) touches the ground or
+ * the terrain, and the first such body and instant.
+ *
+ * Imperfections (cfg.wf): each drive gets its `drive` line (sim_drive.h: its torque pipeline,
+ * command delay, silence and late replies); the frames a step produces pass the controller's
+ * lane of the CAN faults (sim_canfault.h) before they are returned. A silent drive counts as
+ * out of motor mode for sim_all_exited (it has no power). The results carry "drive_faults"
+ * and "can_faults" (counts of what was injected) whether or not anything is on.
  *
  * Not RT code (ODE allocates); no allocation of ours after sim_init.
  */
@@ -54,28 +65,27 @@
 #include "hal_can.h"
 #include "robot.h"
 #include "scenario.h"
+#include "sim_canfault.h"
 #include "sim_drive.h"
+#include "sim_push.h"
+#include "sim_sensor.h"
 #include "sim_world.h"
 #include "sim_worldfile.h"
 
 #define SIM_SYNC_ID 0x080u
-#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u)
+#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u + 2u * STRIDE_MAX_BUSES) /* + error frames */
 #define SIM_MAX_SNAPSHOTS 16u
 #define SIM_MAX_EARLY 4u /* frames a drive may hold for later ticks */
 
 typedef struct {
-    uint8_t bus;
-    hal_can_frame_t f;
-} sim_frame_t;
-
-typedef struct {
     double period_s;          /* controller tick, > 0 (1 ms) */
-    unsigned substeps;        /* physics substeps per tick, >= 1 (2: 0.5 ms) */
+    unsigned substeps;        /* physics substeps per tick, >= 1 (1: 1 ms, sim_world.h) */
     uint32_t watchdog_ticks;  /* drive watchdog (50) */
     unsigned n_buses;         /* buses in use (4); drives on a bus >= n_buses cannot be reached */
     double snap_t_s[SIM_MAX_SNAPSHOTS]; /* instants for robot snapshots (controller time) */
     unsigned n_snap;
-    int footsep;              /* 1: foot clearance every tick (libccd) */
+    int footsep;              /* 1: foot clearance every tick (sim_footsep, closed form);
+                                 2: the same by sim_footsep_ccd (libccd bisection, slower) */
     const sim_worldfile_t *wf; /* imperfections, pushes, terrain (sim_worldfile.h); NULL: none.
                                   The caller keeps it alive for the run. */
 } sim_config_t;
@@ -111,6 +121,9 @@ typedef struct {
     uint64_t est_n;
     double fz_sum_N;
     uint64_t fz_n;
+    uint64_t body_touch_ticks;    /* ticks with a body other than the feet on the ground */
+    int first_touch_body;         /* its body index (sim_world_body_name), -1 none */
+    double first_touch_t_s;       /* < 0 none */
     /* timeline */
     double damping_t_s;           /* first damping command, < 0 none */
     double walk_end_t_s;          /* pattern came to rest, < 0 not yet */
@@ -140,17 +153,22 @@ typedef struct {
     uint8_t sync_counter;
     uint64_t tick;
     sim_metrics_t m;
+    sim_pushes_t push;                /* the world file's pushes (sim_push.h) */
+    sim_sensors_t sens;               /* encoder and IMU imperfections (sim_sensor.h) */
     sim_box_t snap[SIM_MAX_SNAPSHOTS][SIM_NUM_BODIES + STRIDE_NUM_LEGS];
     double snap_taken_t_s[SIM_MAX_SNAPSHOTS];
     unsigned n_snap_taken;
+    sim_canfault_t canf;              /* the world file's CAN faults (sim_canfault.h) */
 } sim_t;
 
-/* Defaults: 1 ms, 2 substeps, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
+/* Defaults: 1 ms, 1 substep, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
  * world file (the perfect robot). */
 void sim_default_config(sim_config_t *c);
 
-/* Build the world at the scenario's start pose (harness on), the drives, the pattern.
- * -EINVAL bad configuration; the world's or the pattern's error otherwise. */
+/* Build the world at the scenario's start pose (harness on), the drives, the pattern, the
+ * pushes and sensors of cfg->wf. -EINVAL bad configuration (or world file values outside its
+ * contract); -ERANGE a push at a phase the pattern does not have; the world's error otherwise.
+ * Nothing is left allocated on an error. */
 int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario_t *scn);
 void sim_free(sim_t *s);
 
@@ -164,7 +182,9 @@ int sim_ready(const sim_t *s);
 
 /* Step one tick (see above); out[0..*n) are the frames to send (the SYNC last, unless the next
  * tick's frames are all in already: then sim_ready() is true on return and the caller steps
- * again at once). Returns 0. */
+ * again at once). With CAN faults some may be error frames (HAL_CAN_FLAG_ERR, the
+ * HAL_CAN_ERR_* bits in the id) for the transport to write its own way (sim_io_send_err).
+ * Returns 0. */
 int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n);
 
 /* The SYNC to send now (bus 0), with the present tick counter (not incremented: start-up). */
@@ -186,9 +206,13 @@ int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double 
 
 /* Outputs. The summary is one line without a newline. */
 void sim_summary(const sim_t *s, char *buf, size_t n);
-/* JSON results (stable keys); wall_s and ctrl (may be NULL) from the caller. Returns 0 or -EIO. */
+/* JSON results (stable keys); wall_s from the caller. Returns 0 or -EIO. */
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
-/* Trajectory CSV: header, then one row per call. */
+/* The same keys without the braces and without a newline after the last, for a caller that
+ * adds keys of its own (sim_io.h). Returns 0 or -EIO. */
+int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wall_s);
+/* Trajectory CSV: header, then one row per call. The last four columns: the pushes' mean force
+ * over the tick (world frame, N) and the impulse (N s) of the push acting in it (0: none). */
 void sim_traj_header(FILE *f);
 void sim_traj_row(const sim_t *s, FILE *f);
 /* Robot snapshots for gnuplot: one index per instant, each box as its 12 edges, one per line

@@ -5,21 +5,27 @@
  *   walksim --inproc --scenario NAME ...     the controller tick (ctrl.h) in this process, the
  *                                            same frames handed over in memory, no sockets
  *   walksim --inproc --steps FILE --push SCHEDULE   and operator commands at given instants
+ *   walksim ... --world FILE                 a real robot's imperfections, pushes and terrain
+ *                                            (sim_worldfile.h); a bad file: exit status 2
+ *                                            (its can lines' error frames go out over
+ *                                            SocketCAN as CAN_ERR_FLAG frames)
  *
- * Lockstep over CAN (the contracts): before the controller's first frame, a SYNC every 20 ms of
- * wall time and no physics. Then, per tick: wait until every drive has its frame (at most
- * --timeout-ms, default 2000: a lockstep miss, the drives keep their last command), step the
- * physics one period, send the replies and the IMU frames when due, then the next SYNC.
+ * Lockstep over CAN (firmware/DESIGN.md section 10.1): before the controller's first frame, a
+ * SYNC every 20 ms of wall time and no physics. Then, per tick: wait until every drive has its
+ * frame (at most --timeout-ms, default 2000: a lockstep miss, the drives keep their last
+ * command), step the physics one period, send the replies and the IMU frames when due, then
+ * the next SYNC.
  * --realtime paces the ticks on CLOCK_MONOTONIC instead: whatever has arrived by the tick's
  * deadline is applied (a drive without a frame is a miss), SYNC is still sent.
  * The run ends when every drive has left motor mode, or when nothing arrives for --idle-s
  * (default 10 s wall; before the first frame --start-s, default 120 s), or at --max-s of
  * simulated time.
  *
- * Outputs: a one-line summary on stdout; --results FILE.json (sim.h lists the keys);
- * --traj FILE.csv every --traj-every ticks (default 10); --snap FILE robot snapshots for
- * gnuplot at --snap-times T1,T2,... (default: 8 instants over the walk); --lcm URL publishes
- * the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every --lcm-every ticks.
+ * Outputs: a one-line summary on stdout; --results FILE.json (sim_write_results' stable keys);
+ * --traj FILE.csv every --traj-every ticks (default 10) and at each push's first tick; --snap
+ * FILE robot snapshots for gnuplot at --snap-times T1,T2,... (default: 8 instants over the
+ * walk); --lcm URL publishes the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every
+ * --lcm-every ticks.
  * Exit status: 0 the run ended with every drive out of motor mode, 1 it did not (timeout,
  * error), 2 bad options.
  */
@@ -32,6 +38,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
+
+#include <linux/can.h>
+#include <linux/can/error.h>
 
 #include "ctrl.h"
 #include "hal_socketcan.h"
@@ -67,6 +77,7 @@ typedef struct {
     int no_est;
     double kp_scale, kd_scale;
     const char *push_file;
+    const char *world;
     int quiet;
 } opts_t;
 
@@ -83,6 +94,7 @@ static struct {
     const robot_t *robot;
     scenario_t scn;
     sim_config_t cfg;
+    sim_worldfile_t wf;       /* --world, alive for the run */
     sim_t sim;
     /* in-process controller */
     ctrl_config_t ccfg;
@@ -116,7 +128,8 @@ static void usage(FILE *f)
             "               [--snap FILE] [--snap-times T1,T2,...] [--lcm URL] [--lcm-every N]\n"
             "               [--realtime] [--rate HZ] [--substeps N] [--timeout-ms MS]\n"
             "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
-            "               [--no-footsep] [--drive-pd] [--no-est] [--push FILE] [--quiet] [--help]\n"
+            "               [--no-footsep] [--drive-pd] [--no-est] [--push FILE] [--world FILE]\n"
+            "               [--quiet] [--help]\n"
             "  --can LIST      the buses, bus 0 first (SocketCAN; vcan in SIL)\n"
             "  --inproc        run the controller tick in this process (no sockets)\n"
             "  --scenario NAME a built-in scenario:");
@@ -127,7 +140,7 @@ static void usage(FILE *f)
                "  --snap FILE     robot snapshots (gnuplot boxes) at the given controller times\n"
                "  --lcm URL       publish ground truth on STRIDE_SIM_TRUTH every N ticks (1)\n"
                "  --realtime      pace on CLOCK_MONOTONIC instead of lockstep\n"
-               "  --rate HZ       tick rate (1000); --substeps N physics steps per tick (2)\n"
+               "  --rate HZ       tick rate (1000); --substeps N physics steps per tick (1)\n"
                "  --timeout-ms    lockstep wait for a tick's frames (2000)\n"
                "  --idle-s S      end when nothing arrives for S s (10); --start-s S before the\n"
                "                  first frame (120); --max-s S simulated seconds at most (600)\n"
@@ -140,7 +153,11 @@ static void usage(FILE *f)
                "                  ground truth (est COM rms/max, vel rms/max, horizontal)\n"
                "  --push FILE     (--inproc) operator commands at controller times, one per line:\n"
                "                  'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop' (T ascending,\n"
-               "                  '#' comments); the controller keeps walking until the stop\n");
+               "                  '#' comments); the controller keeps walking until the stop\n"
+               "  --world FILE    the simulated robot's imperfections, pushes and terrain, one\n"
+               "                  directive a line: seed, push, link, ground, encoder, imu, drive,\n"
+               "                  can, slope, box (sim/sim_worldfile.h); the results JSON names\n"
+               "                  the file and its seed; a bad file is an error (status 2)\n");
 }
 
 static int parse_uint(const char *s, unsigned lo, unsigned hi, unsigned *out)
@@ -169,7 +186,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
     o->traj_every = 10;
     o->lcm_every = 1;
     o->rate_hz = 1000.0;
-    o->substeps = 2;
+    o->substeps = 1;
     o->timeout_ms = 2000;
     o->idle_s = 10.0;
     o->start_s = 120.0;
@@ -211,6 +228,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
         else if (!strcmp(a, "--kd-scale")) err = parse_double(v, 0.0, 10.0, &o->kd_scale);
         else if (!strcmp(a, "--watchdog-ms")) err = parse_uint(v, 1, 60000, &o->watchdog_ms);
         else if (!strcmp(a, "--push")) o->push_file = v;
+        else if (!strcmp(a, "--world")) o->world = v;
         else {
             fprintf(stderr, "walksim: unknown option %s (see --help)\n", a);
             return -EINVAL;
@@ -404,7 +422,8 @@ static void publish_truth(void)
 
 static void after_step(void)
 {
-    if (W.traj && W.sim.tick % W.o.traj_every == 0) sim_traj_row(&W.sim, W.traj);
+    /* a row every traj_every ticks, and one at each push's start (fig10.gp draws it there) */
+    if (W.traj && (W.sim.tick % W.o.traj_every == 0 || W.sim.push.tick_started)) sim_traj_row(&W.sim, W.traj);
     if (W.lcm && W.sim.tick % W.o.lcm_every == 0) publish_truth();
 }
 
@@ -495,6 +514,27 @@ static void close_buses(void)
     W.n_bus = 0;
 }
 
+/* An error frame of the world file's CAN faults (sim_canfault.h), written on the bus as the
+ * CAN controller would report it (linux/can/error.h: CAN_ERR_FLAG, the class in the id;
+ * vcan passes such frames to every socket whose error mask admits the class). */
+static int write_err_frame(void *ctx, unsigned bus, uint32_t bits)
+{
+    (void)ctx;
+    if (bus >= W.n_bus) return -EINVAL;
+    struct can_frame cf;
+    memset(&cf, 0, sizeof cf);
+    cf.can_dlc = CAN_ERR_DLC;
+    if (bits & HAL_CAN_ERR_BUSOFF) cf.can_id |= CAN_ERR_BUSOFF;
+    if (bits & HAL_CAN_ERR_RESTARTED) cf.can_id |= CAN_ERR_RESTARTED;
+    if (bits & HAL_CAN_ERR_WARNING) {
+        cf.can_id |= CAN_ERR_CRTL;
+        cf.data[1] = CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING;
+    }
+    cf.can_id |= CAN_ERR_FLAG;
+    ssize_t n = write(hal_socketcan_fd(&W.sc[bus]), &cf, sizeof cf);
+    return n == (ssize_t)sizeof cf ? 0 : -EIO;
+}
+
 /* Wait up to wait_s for a frame on any bus; take every waiting frame. Returns frames taken. */
 static unsigned wait_frames(double wait_s)
 {
@@ -539,7 +579,7 @@ static int run_can(void)
         }
         unsigned n = 0;
         sim_step(&W.sim, out, &n);
-        sim_io_send(W.bus, W.n_bus, out, n, &W.io);
+        sim_io_send_err(W.bus, W.n_bus, out, n, &W.io, write_err_frame, NULL);
         after_step();
         if (now_s() - last_rx > W.o.idle_s) {
             fprintf(stderr, "walksim: nothing from the controller for %.1f s: ending\n", W.o.idle_s);
@@ -557,13 +597,27 @@ int main(int argc, char **argv)
     W.robot = robot_table();
     if (load_scenario() != 0) return 2;
     if (W.o.push_file && load_push() != 0) return 2;
+    if (W.o.world) {
+        char msg[512];
+        if (sim_worldfile_load(&W.wf, W.robot, W.o.world, msg, sizeof msg) != 0) {
+            fprintf(stderr, "walksim: %s\n", msg);
+            return 2;
+        }
+    }
     sim_default_config(&W.cfg);
     W.cfg.period_s = 1.0 / W.o.rate_hz;
     W.cfg.substeps = W.o.substeps;
     W.cfg.watchdog_ticks = (uint32_t)ceil(W.o.watchdog_ms * 1e-3 / W.cfg.period_s);
     W.cfg.footsep = !W.o.no_footsep;
+    W.cfg.wf = W.o.world ? &W.wf : NULL;
     if (W.o.snap && snap_times(&W.cfg) != 0) return 2;
     int err = sim_init(&W.sim, &W.cfg, W.robot, &W.scn);
+    if (err == -ERANGE && W.cfg.wf && W.sim.push.bad >= 0) {
+        const sim_push_t *p = &W.wf.push[W.sim.push.bad];
+        fprintf(stderr, "walksim: %s: push %d (step %u %s) is not in scenario %s's pattern\n", W.o.world,
+                W.sim.push.bad + 1, p->step, p->phase == SIM_PHASE_SS ? "ss" : "ds", W.scn.name);
+        return 2;
+    }
     if (err) {
         fprintf(stderr, "walksim: cannot build the simulation: %s\n", strerror(-err));
         return 1;
@@ -609,9 +663,14 @@ int main(int argc, char **argv)
                 sim_time_s(&W.sim), wall, wall > 0 ? sim_time_s(&W.sim) / wall : 0.0,
                 wall > 0 ? 100.0 * W.sim.world.ode_wall_s / wall : 0.0, (unsigned long long)W.io.tx_failed,
                 (unsigned long long)W.io.rx_failed);
+    if (W.io.err_unsent)
+        fprintf(stderr, "walksim: %llu error frames could not be written\n", (unsigned long long)W.io.err_unsent);
     if (W.o.results) {
         FILE *f = fopen(W.o.results, "w");
-        if (!f || sim_write_results(&W.sim, f, W.o.inproc ? "inproc" : W.o.realtime ? "realtime" : "lockstep", wall) != 0) {
+        int werr = !f ? -EIO
+                   : W.o.inproc ? sim_inproc_write_results(&IP, &W.sim, &W.ctrl, f, wall)
+                                : sim_write_results(&W.sim, f, W.o.realtime ? "realtime" : "lockstep", wall);
+        if (werr != 0) {
             fprintf(stderr, "walksim: cannot write %s\n", W.o.results);
             rc = 1;
         }

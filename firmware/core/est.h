@@ -51,10 +51,11 @@
  *    The measured joint rates are not used: the 1 kHz angles are differentiated by the filter.
  *
  * Measured (walksim --inproc, the perfect simulated robot, horizontal, over the walk): COM
- * 0.16 mm RMS (0.33 mm worst) straight, 0.7 mm (1.4 mm) on the paper's circle, COM velocity
- * 6.5 mm/s RMS (32 mm/s worst, at the touchdowns) and 9 mm/s (34 mm/s); with 1 mrad of encoder
- * noise about 3 mm and 30 mm/s; with 0.5 deg of IMU orientation noise about 9 mm and 50 mm/s
- * (the walk itself is rougher then: the torso feedback acts on the same noise).
+ * 0.19 mm RMS (0.45 mm worst) straight, 0.8 mm (1.5 mm) on the paper's circle, COM velocity
+ * 6.7 mm/s RMS (27 mm/s worst, at the touchdowns) and 8.9 mm/s (34 mm/s); with 1 mrad of
+ * encoder noise (sim_worldfile.h) about 3 mm and 30 mm/s; with that and the IMU's usual noise
+ * (0.5 deg orientation, bias, drift, a tick's latency) 10 to 12 mm and 60 to 65 mm/s, the walk
+ * itself rougher then (the torso feedback acts on the same noise).
  * tests/sil/test_sil_est.sh holds the perfect robot's numbers to bounds.
  *
  * Frames: the pattern's world frame (x forward, y left, z up, floor z = 0). Units SI.

@@ -3,12 +3,12 @@
 # ground truth, in process (walksim --inproc: the same controller tick and ODE robot in one
 # process, seconds per walk), on the straight walk and the paper's circle:
 #  1. the estimated COM's horizontal RMS error over the walk below 3 mm, its worst below 6 mm
-#     (measured: 0.16 / 0.33 mm straight, 0.7 / 1.4 mm circle; the leg odometry drifts a
+#     (measured: 0.19 / 0.45 mm straight, 0.8 / 1.5 mm circle; the leg odometry drifts a
 #     fraction of a millimetre per step as the feet rock on the ground, and choices of the
 #     hand-over moment gave up to 1.7 mm RMS on the circle; 3 mm is a fifth of the controller's
 #     own COM tracking error and 1/70 of the foot's length);
 #  2. the estimated COM velocity's RMS error below 25 mm/s, its worst below 0.15 m/s (measured:
-#     6.5 and 32 mm/s straight, 9 and 34 mm/s circle, at the touchdowns' impacts; the raw
+#     6.7 and 27 mm/s straight, 9 and 34 mm/s circle, at the touchdowns' impacts; the raw
 #     odometry differentiated tick by tick is off by 140 and 210 mm/s RMS; 25 mm/s moves the
 #     capture point by 6 mm);
 #  3. the estimate does not act on the walk: with --no-est every walk number is the same

@@ -27,7 +27,7 @@
  *    of the weight; never handing over in double support (only at the single support's start,
  *    from the pattern) 2.0 mm on the circle. The new anchor is the other sole's mean over the
  *    double support: with 1 mrad of encoder noise (`encoder joint=all noise=0.001`) one tick's
- *    reading gave 5.7 mm RMS on the straight walk, the mean 2.8 mm.
+ *    reading gave 5.2 mm RMS on the straight walk (seed 1), the mean 2.8 mm.
  *  - The load reading counts the leg's own links (their weight's moment about each pitch joint,
  *    from the same FK); statically it is exact (tests/unit/test_est.c against
  *    kin_gravity_torques). Walking, a swing leg reads within about +-170 N of zero (its

@@ -11,7 +11,12 @@
 #     6.7 and 27 mm/s straight, 9 and 34 mm/s circle, at the touchdowns' impacts; the raw
 #     odometry differentiated tick by tick is off by 140 and 210 mm/s RMS; 25 mm/s moves the
 #     capture point by 6 mm);
-#  3. the estimate does not act on the walk: with --no-est every walk number is the same
+#  3. straight with encoder noise of the usual grade (world file `encoder joint=all
+#     noise=0.001`, seed 1): COM RMS error below 4.5 mm and velocity RMS error below 60 mm/s
+#     (measured 2.8 mm and 28 mm/s, seeds 1..4 2.0 to 4.1 mm: each hand-over carries the mean of
+#     the next sole's noisy readings over a double support, the filter smooths the rest; taking
+#     one tick's reading instead gave 5.2 mm);
+#  4. the estimate does not act on the walk: with --no-est every walk number is the same
 #     (the summary without its estimate part and every result but the estimate's and the wall
 #     clock's, byte for byte) and no estimate error is reported.
 set -u
@@ -63,3 +68,11 @@ for s in straight circle; do
     fail "sil-est: $s: with and without the estimate:" "exit $rc; with: '$a'; without: '$b'"
   fi
 done
+
+printf 'seed 1\nencoder joint=all noise=0.001\n' >"$dir/enc.world"
+"$W" --inproc --scenario straight --world "$dir/enc.world" --results "$dir/enc.json" --quiet \
+  >"$dir/enc.out" 2>"$dir/enc.err"
+rc=$?
+[ $rc -eq 0 ] || fail "sil-est: straight with encoder noise:" "exit $rc; $(tail -n 2 "$dir/enc.err" | tr '\n' ' ')"
+within "$dir/enc.json" est_com_rms_m 0.0045 "straight, encoder noise 1 mrad: COM RMS error"
+within "$dir/enc.json" est_vel_rms_mps 0.06 "straight, encoder noise 1 mrad: COM velocity RMS error"

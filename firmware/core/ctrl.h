@@ -30,6 +30,13 @@
  * (firmware/DESIGN.md sections 8 and 9.) Every command is clamped to the drive's ranges before
  * it is encoded (servo.h); clamps and saturations are counted.
  *
+ * State estimate (use_est, default on; est.h): every tick in STAND, WALK and STOP, after the
+ * references, from this tick's replies and IMU frames and the pattern's sample, into ctrl_t.est
+ * (pelvis pose, COM position and velocity, contact, in the pattern's world frame). In STAND its
+ * odometry is anchored at the pattern's start feet every tick (est_pin: the robot is put down
+ * where its walk begins); from WALK on the feet stay where they land. Nothing reads it back
+ * yet: the walk is the same with it on or off.
+ *
  * Input frames: drive replies (servo.h decides what is one), IMU orientation and rate (imu.h),
  * the SIL's SYNC (counted, otherwise ignored), error frames (counted per bus). Anything else is
  * counted in rx_garbage. Nothing from a frame can make a reference non-finite.
@@ -39,6 +46,7 @@
 
 #include <errno.h>
 #include <stdint.h>
+#include "est.h"
 #include "gait.h"
 #include "hal_can.h"
 #include "invdyn.h"
@@ -126,6 +134,10 @@ typedef struct {
     double t_exit_s;           /* budget for every drive to confirm exit, > 0 */
     int keep_walking;          /* 0: the scenario's steps are the whole walk (gait_stop at init);
                                   1: steps keep coming (ctrl_push_steps) until ctrl_walk_stop() */
+    int use_est;               /* 1 (default): the state estimate (est.h) every tick in STAND,
+                                  WALK and STOP from the measured joints, the IMU (with use_imu)
+                                  and the pattern (in STAND: the pattern's start); it is only
+                                  measured and published, nothing acts on it yet */
 } ctrl_config_t;
 
 /* One joint as the controller sees it. */
@@ -204,6 +216,8 @@ typedef struct {
     uint32_t imu_age_ticks;    /* ticks since the last valid orientation frame (see
                                   imu_stale_ticks) */
 
+    est_t est;                 /* the state estimate (cfg.use_est) */
+    gait_sample_t pattern_start; /* the pattern at t_walk_s (the estimate's input in STAND) */
     gait_sample_t pattern;     /* the pattern at the last tick in WALK / STOP */
     uint8_t pattern_valid;
     uint8_t walk_moved;        /* the pattern has reported walking = 1 at least once */
@@ -215,7 +229,7 @@ typedef struct {
 /* Defaults: 1 kHz, gains x1, firmware PD, inverse-dynamics feed-forward (dyn_ff), the legs'
  * compensation on (zmp_comp), torso_k 5000 Nm/rad, IMU on (25 ticks to stale), 3 stale ticks,
  * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget, the scenario's steps only
- * (keep_walking 0). Never fails. */
+ * (keep_walking 0), the state estimate on (use_est). Never fails. */
 void ctrl_default_config(ctrl_config_t *cfg);
 
 /* Set up a controller for one scenario: plans the whole walk (gait_init at the scenario's

@@ -6,7 +6,8 @@
 #  2. The same walking ticks under valgrind --tool=callgrind, collecting only inside
 #     bench_walk_ticks(): instructions per tick, inclusive, per part (the look-ahead's COM
 #     tracking, inside mbzmp_update, is counted in the tracking lines too); then the plain tick
-#     (3D-LIPM COM and PD only: no legs' compensation, feed-forward or torso feedback).
+#     (3D-LIPM COM and PD only: no legs' compensation, feed-forward, torso feedback or state
+#     estimate).
 #  3. walkctl --loopback --clock monotonic (the in-memory bus with in-process stand-in drives:
 #     no CAN needed) for BENCH_SECONDS (default 10) beside cyclictest (rt-tests) with the same
 #     period and SCHED_FIFO priority, both at once; their wake-up latency distributions (p50,
@@ -59,6 +60,9 @@ printf '  %-44s %8s\n' "joint rates (kin_rates_fd)" "$(per_tick kin_rates_fd)"
 printf '  %-44s %8s\n' "PD, 12 joints (pd_torque)" "$(per_tick pd_torque)"
 printf '  %-44s %8s\n' "encode, 12 commands (servo_encode_cmd_checked)" "$(per_tick servo_encode_cmd_checked)"
 printf '  %-44s %8s\n' "decode, 12 replies (servo_decode_reply_checked)" "$(per_tick servo_decode_reply_checked)"
+printf '  %-44s %8s\n' "state estimate (est_update)" "$(per_tick est_update)"
+printf '  %-44s %8s\n' "  its FK of the measured angles (kin_legs_fk)" "$(per_tick kin_legs_fk)"
+printf '  %-44s %8s\n' "  its whole-body COM (kin_body_com_frames)" "$(per_tick kin_body_com_frames)"
 valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
   "$bench" --callgrind "$CG_TICKS" --plain >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
 callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null

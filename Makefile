@@ -103,7 +103,7 @@ else
 PROGRAMS += $(B)/walkctl
 endif
 
-.PHONY: all test fresh-test demo deps plots bench robustness cross-mcu cross-aarch64 sanitize analyze clean check-core-heap spy unit unit-build
+.PHONY: all test fresh-test demo deps deps-check plots bench robustness cross-mcu cross-aarch64 sanitize analyze clean check-core-heap spy unit unit-build
 all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(VCAN_TESTS) $(BENCHES))
 
 # ---- compile -------------------------------------------------------------------------------
@@ -346,11 +346,41 @@ deps:
 	@missing=""; for p in $(DEB_PKGS) $(DEB_PKGS_ARM64); do \
 	  dpkg-query -W -f='$${db:Status-Status}\n' "$$p" 2>/dev/null | grep -qx installed || missing="$$missing $$p"; \
 	done; \
-	if [ -z "$$missing" ]; then echo "deps: all Debian packages present"; exit 0; fi; \
+	if [ -z "$$missing" ]; then echo "deps: all Debian packages present"; $(MAKE) --no-print-directory deps-check; exit $$?; fi; \
 	echo "deps: installing$$missing"; \
 	case "$$missing" in *:arm64*) dpkg --print-foreign-architectures | grep -qx arm64 || $(SUDO) dpkg --add-architecture arm64;; esac; \
 	$(SUDO) apt-get update -q && \
 	DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing
+	@$(MAKE) --no-print-directory deps-check
+
+# What the build and the tests use, each with the package that brings it (command, pkg-config
+# module or file). Checked after every install, so a package missing from DEB_PKGS is named at
+# once rather than found by a failing compile or test. (lcm is checked by its header: its .pc
+# wants glib's, which liblcm-dev does not bring; the link falls back to -llcm.)
+DEPS_USED := cmd:gcc:build-essential cmd:pkg-config:pkg-config pc:check:check pc:ode:libode-dev \
+  pc:ccd:libccd-dev file:/usr/include/lcm/lcm.h:liblcm-dev cmd:lcm-gen:liblcm-bin cmd:lcm-logger:liblcm-bin \
+  file:/usr/share/java/lcm.jar:liblcm-java file:/usr/share/java/jchart2d.jar:libjchart2d-java \
+  cmd:javac:openjdk-17-jdk-headless cmd:gnuplot:gnuplot-nox cmd:Xvfb:xvfb cmd:xauth:xauth \
+  cmd:import:imagemagick cmd:candump:can-utils cmd:ip:iproute2 cmd:cyclictest:rt-tests \
+  cmd:valgrind:valgrind cmd:file:file cmd:python3:python3 cmd:parallel:parallel \
+  cmd:qemu-system-x86_64:qemu-system-x86 cmd:qemu-aarch64:qemu-user file:/bin/busybox:busybox-static \
+  cmd:cpio:cpio cmd:modinfo:kmod glob:/boot/vmlinuz-*-amd64:linux-image-amd64 \
+  cmd:arm-none-eabi-gcc:gcc-arm-none-eabi file:/usr/lib/arm-none-eabi/include/stdint.h:libnewlib-arm-none-eabi \
+  cmd:aarch64-linux-gnu-gcc:gcc-aarch64-linux-gnu \
+  file:/usr/aarch64-linux-gnu/include/stdio.h:libc6-dev-arm64-cross \
+  file:/usr/lib/aarch64-linux-gnu/pkgconfig/check.pc:check:arm64
+.PHONY: deps-check
+deps-check:
+	@bad=""; for u in $(DEPS_USED); do \
+	  kind=$${u%%:*}; rest=$${u#*:}; what=$${rest%%:*}; pkg=$${rest#*:}; \
+	  case $$kind in \
+	    cmd) command -v "$$what" >/dev/null ;; \
+	    pc) $(PKG_CONFIG) --exists "$$what" ;; \
+	    file) [ -e "$$what" ] ;; \
+	    glob) ls $$what >/dev/null 2>&1 ;; \
+	  esac || bad="$$bad\n  $$what (Debian package $$pkg)"; \
+	done; \
+	if [ -n "$$bad" ]; then printf "deps: missing after the install:$$bad\nadd the package to DEB_PKGS in the Makefile\n" >&2; exit 1; fi
 
 # ---- Cortex-M4F build of the core ----------------------------------------------------------
 MCU_CC := arm-none-eabi-gcc

@@ -380,7 +380,8 @@ deps-check:
 	    glob) ls $$what >/dev/null 2>&1 ;; \
 	  esac || bad="$$bad\n  $$what (Debian package $$pkg)"; \
 	done; \
-	if [ -n "$$bad" ]; then printf "deps: missing after the install:$$bad\nadd the package to DEB_PKGS in the Makefile\n" >&2; exit 1; fi
+	if [ -n "$$bad" ]; then printf "deps: missing after the install:$$bad\nadd the package to DEB_PKGS in the Makefile\n" >&2; exit 1; fi; \
+	echo "deps: the $(words $(DEPS_USED)) commands, libraries and files the build and tests use are there"
 
 # ---- Cortex-M4F build of the core ----------------------------------------------------------
 MCU_CC := arm-none-eabi-gcc

@@ -346,7 +346,7 @@ deps:
 	@missing=""; for p in $(DEB_PKGS) $(DEB_PKGS_ARM64); do \
 	  dpkg-query -W -f='$${db:Status-Status}\n' "$$p" 2>/dev/null | grep -qx installed || missing="$$missing $$p"; \
 	done; \
-	if [ -z "$$missing" ]; then echo "deps: all Debian packages present"; $(MAKE) --no-print-directory deps-check; exit $$?; fi; \
+	if [ -z "$$missing" ]; then echo "deps: all Debian packages present"; exit 0; fi; \
 	echo "deps: installing$$missing"; \
 	case "$$missing" in *:arm64*) dpkg --print-foreign-architectures | grep -qx arm64 || $(SUDO) dpkg --add-architecture arm64;; esac; \
 	$(SUDO) apt-get update -q && \

@@ -45,6 +45,9 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->t_exit_s = 0.2;
     cfg->keep_walking = 0;
     cfg->use_est = 1;
+    cfg->use_stab = 1;
+    cfg->stab_t_conv_s = 0.15;
+    cfg->stab_hip_max_Nm = 0.0;
 }
 
 static int fin(double x)
@@ -59,7 +62,8 @@ static int config_ok(const ctrl_config_t *cfg)
            cfg->stale_ticks >= 1u && cfg->imu_stale_ticks >= 1u && fin(cfg->limit_margin_rad) &&
            cfg->limit_margin_rad >= 0.0 &&
            fin(cfg->t_damp_s) && cfg->t_damp_s >= 0.0 && fin(cfg->t_exit_s) && cfg->t_exit_s > 0.0 &&
-           fin(cfg->torso_k) && cfg->torso_k >= 0.0;
+           fin(cfg->torso_k) && cfg->torso_k >= 0.0 && fin(cfg->stab_t_conv_s) &&
+           cfg->stab_t_conv_s > 0.0 && fin(cfg->stab_hip_max_Nm) && cfg->stab_hip_max_Nm >= 0.0;
 }
 
 static int scenario_ok(const scenario_t *s)
@@ -284,7 +288,8 @@ static void torso_roll_pitch(const ctrl_t *c, double *roll, double *pitch)
  * the reference motion, link accelerations from the reference link COMs CTRL_ID_STEP ticks
  * apart (zero until there are enough of them). 0 or a negative errno. */
 static int dynamics_ff(ctrl_t *c, const kin_pose_t *pelvis, const double q[STRIDE_NUM_JOINTS],
-                       const gait_sample_t *p, double tau[STRIDE_NUM_JOINTS])
+                       const gait_sample_t *p, const double zmp[2],
+                       double tau[STRIDE_NUM_JOINTS])
 {
     invdyn_posture_t ps; /* one set of leg frames serves the link COMs and the joint frames */
     invdyn_links_t acc;
@@ -306,17 +311,59 @@ static int dynamics_ff(ctrl_t *c, const kin_pose_t *pelvis, const double q[STRID
     }
     c->id_pos[c->id_n % CTRL_ID_HIST] = ps.com_m;
     c->id_n++;
-    return invdyn_torques_posture(c->robot, &ps, &acc, (unsigned)p->support, p->zmp_m, tau);
+    return invdyn_torques_posture(c->robot, &ps, &acc, (unsigned)p->support, zmp, tau);
+}
+
+/* The stabiliser's ZMP for the pattern p (the previous tick's estimate against the COM
+ * reference, stab.h) into zmp; zmp untouched and the output cleared when it cannot act. */
+static void stabilise(ctrl_t *c, const gait_sample_t *p, double zmp[2])
+{
+    double c_ref[2], v_ref[2];
+    unsigned a;
+    if (!c->cfg.use_stab || !c->cfg.use_est || !c->est.valid) {
+        memset(&c->stab_out, 0, sizeof c->stab_out);
+        return;
+    }
+    for (a = 0; a < 2u; a++) {
+        c_ref[a] = p->com_m[a] + c->mb_off_m[a];
+        v_ref[a] = p->com_vel_mps[a] + (c->mb_off_m[a] - c->mb_off_prev_m[a]) / c->cfg.period_s;
+    }
+    if (stab_update(&c->stab, c->est.com_m, c->est.com_vel_mps, c_ref, v_ref, p, &c->stab_out))
+        return; /* a non-finite estimate: the pattern's ZMP (the output says so) */
+    zmp[0] = c->stab_out.zmp_m[0];
+    zmp[1] = c->stab_out.zmp_m[1];
+}
+
+/* The stabiliser's hip strategy: the torso's wanted rate of angular momentum (world x, y) from
+ * the supporting hips (shared), turned into the body's heading; a hip's torque turns the torso
+ * the other way (the torso feedback's sign). */
+static void stab_hips(ctrl_t *c, const gait_sample_t *p)
+{
+    const double cs = cos(p->body_yaw_rad), sn = sin(p->body_yaw_rad);
+    const double lx = cs * c->stab_out.ldot_Nm[0] + sn * c->stab_out.ldot_Nm[1];
+    const double ly = -sn * c->stab_out.ldot_Nm[0] + cs * c->stab_out.ldot_Nm[1];
+    const double share = p->support == GAIT_DOUBLE ? 0.5 : 1.0;
+    unsigned l;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        int swing = (p->support == GAIT_LEFT && l == (unsigned)ROBOT_RIGHT) ||
+                    (p->support == GAIT_RIGHT && l == (unsigned)ROBOT_LEFT);
+        if (swing) continue;
+        c->tau_ff_Nm[robot_joint_index((robot_leg_t)l, ROBOT_HIP_ROLL)] -= share * lx;
+        c->tau_ff_Nm[robot_joint_index((robot_leg_t)l, ROBOT_HIP_PITCH)] -= share * ly;
+    }
 }
 
 static int walk_refs(ctrl_t *c)
 {
+    double zmp[2];
     gait_sample_t p;
     double q[STRIDE_NUM_JOINTS];
     kin_pose_t pelvis;
     unsigned j;
     int err = gait_sample(&c->gait, c->t_s, &p);
     if (err) return err;
+    c->mb_off_prev_m[0] = c->mb_off_m[0];
+    c->mb_off_prev_m[1] = c->mb_off_m[1];
     if (c->cfg.zmp_comp) {
         /* blend the compensation in over the first 0.3 s of the walk: the stand ramp ends on
          * the uncompensated posture */
@@ -327,6 +374,9 @@ static int walk_refs(ctrl_t *c)
         c->mb_off_m[0] = u * off[0];
         c->mb_off_m[1] = u * off[1];
     }
+    zmp[0] = p.zmp_m[0];
+    zmp[1] = p.zmp_m[1];
+    stabilise(c, &p, zmp);
     err = posture_from_pattern(c, &p, q, &pelvis);
     if (err) return err;
     for (j = 0; j < STRIDE_NUM_JOINTS; j++)
@@ -345,9 +395,9 @@ static int walk_refs(ctrl_t *c)
     if (c->cfg.dyn_ff || c->cfg.gravity_ff) {
         double g[STRIDE_NUM_JOINTS];
         if (c->cfg.dyn_ff)
-            err = dynamics_ff(c, &pelvis, q, &p, g);
+            err = dynamics_ff(c, &pelvis, q, &p, zmp, g);
         else
-            err = kin_gravity_torques(c->robot, &pelvis, q, (unsigned)p.support, p.zmp_m,
+            err = kin_gravity_torques(c->robot, &pelvis, q, (unsigned)p.support, zmp,
                                       p.com_acc_mps2, g);
         if (err) return err;
         for (j = 0; j < STRIDE_NUM_JOINTS; j++)
@@ -368,6 +418,7 @@ static int walk_refs(ctrl_t *c)
             c->tau_ff_Nm[robot_joint_index((robot_leg_t)l, ROBOT_HIP_PITCH)] += c->cfg.torso_k * pitch;
         }
     }
+    if (c->stab_out.flags & STAB_FLAG_HIP) stab_hips(c, &p);
     memcpy(c->q_ref_rad, q, sizeof q);
     c->pelvis_ref = pelvis;
     c->have_ref = 1u;
@@ -582,6 +633,15 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
         est_config_t ec;
         err = est_default_config(&ec, robot, cfg->period_s, scn->gait.z_c_m);
         if (!err) err = est_init(&c->est, &ec);
+        if (err) return err;
+    }
+    {
+        stab_config_t sc;
+        err = stab_default_config(&sc, &scn->gait, robot->total_mass_kg);
+        if (err) return err;
+        sc.t_conv_s = cfg->stab_t_conv_s;
+        sc.hip_max_Nm = cfg->stab_hip_max_Nm;
+        err = stab_init(&c->stab, &sc);
         if (err) return err;
     }
     err = posture_from_pattern(c, &p, c->q_walk_rad, &c->pelvis_ref);

@@ -57,7 +57,13 @@
  * State estimate (use_est, default on; est.h): every tick in STAND, WALK and STOP, after the
  * references, from the replies and the IMU frame of this tick and the pattern's sample, into
  * ctrl_t.est (pelvis pose, COM position and velocity, contact, in the pattern's world frame).
- * Nothing reads it back yet: the walk is the same with it on or off.
+ * Stabiliser (use_stab, default on, needs use_est; stab.h): in WALK and STOP, from the previous
+ * tick's estimate (one tick old), the DCM c + cdot / omega against the COM reference's (the
+ * pattern's COM with the compensation above, and their rates); the ZMP it asks for, inside the
+ * support polygon, is the ground point of the inverse-dynamics feed-forward (the stance ankles'
+ * torques change by m g dp, the rest of the legs with them); with stab_hip_max_Nm the part that
+ * does not fit goes to the supporting hips' roll and pitch torques (the torso). Without dyn_ff
+ * it has nothing to act through and stays idle (its output zero).
  *
  * Input frames: drive replies (servo.h decides what is one), the IMU orientation and rate frames
  * (imu.h), the SIL's SYNC (id 0x080, accepted and ignored: the caller counts it), error frames
@@ -77,6 +83,7 @@
 #include "mbzmp.h"
 #include "robot.h"
 #include "scenario.h"
+#include "stab.h"
 #include "stride_config.h"
 
 /* Newlib (the Cortex-M build) keeps ESHUTDOWN behind its Linux extensions; same value. */
@@ -156,8 +163,13 @@ typedef struct {
                                   1: steps keep coming (ctrl_push_steps) until ctrl_walk_stop() */
     int use_est;               /* 1 (default): the state estimate (est.h) every tick in STAND,
                                   WALK and STOP from the measured joints, the IMU (with use_imu)
-                                  and the pattern (in STAND: the pattern's start); it is only
-                                  measured and published, nothing acts on it yet */
+                                  and the pattern (in STAND: the pattern's start); the
+                                  stabiliser (use_stab) acts on it */
+    int use_stab;              /* 1 (default): the stabiliser (stab.h) in WALK / STOP, needs
+                                  use_est: the DCM of the estimate against the COM reference's
+                                  moves the feed-forward's ZMP (the stance ankles' torques) */
+    double stab_t_conv_s;      /* the stabiliser's DCM time constant, > 0 (default 0.15 s) */
+    double stab_hip_max_Nm;    /* its hip strategy's torso torque cap, >= 0 (default 0: off) */
 } ctrl_config_t;
 
 /* One joint as the controller sees it. */
@@ -237,6 +249,9 @@ typedef struct {
                                   imu_stale_ticks) */
 
     est_t est;                 /* the state estimate (cfg.use_est) */
+    stab_t stab;               /* the stabiliser (cfg.use_stab) */
+    stab_out_t stab_out;       /* its last output (zero while it is not acting) */
+    double mb_off_prev_m[2];   /* the previous tick's compensation (its rate for the DCM) */
     gait_sample_t pattern_start; /* the pattern at t_walk_s (the estimate's input in STAND) */
     gait_sample_t pattern;     /* the pattern at the last tick in WALK / STOP */
     uint8_t pattern_valid;

@@ -45,7 +45,7 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->t_exit_s = 0.2;
     cfg->keep_walking = 0;
     cfg->use_est = 1;
-    cfg->use_stab = 1;
+    cfg->use_stab = 0;
     cfg->stab_t_conv_s = 0.15;
     cfg->stab_hip_max_Nm = 0.0;
 }

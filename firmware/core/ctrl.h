@@ -57,7 +57,9 @@
  * State estimate (use_est, default on; est.h): every tick in STAND, WALK and STOP, after the
  * references, from the replies and the IMU frame of this tick and the pattern's sample, into
  * ctrl_t.est (pelvis pose, COM position and velocity, contact, in the pattern's world frame).
- * Stabiliser (use_stab, default on, needs use_est; stab.h): in WALK and STOP, from the previous
+ * Stabiliser (use_stab, default off: the default walks' COM error to the pattern grows a few
+ * millimetres with it, while it doubles the pushes survived in single support; needs use_est;
+ * stab.h): in WALK and STOP, from the previous
  * tick's estimate (one tick old), the DCM c + cdot / omega against the COM reference's (the
  * pattern's COM with the compensation above, and their rates); the ZMP it asks for, inside the
  * support polygon, is the ground point of the inverse-dynamics feed-forward (the stance ankles'
@@ -165,7 +167,7 @@ typedef struct {
                                   WALK and STOP from the measured joints, the IMU (with use_imu)
                                   and the pattern (in STAND: the pattern's start); the
                                   stabiliser (use_stab) acts on it */
-    int use_stab;              /* 1 (default): the stabiliser (stab.h) in WALK / STOP, needs
+    int use_stab;              /* 1: the stabiliser (stab.h) in WALK / STOP (default 0), needs
                                   use_est: the DCM of the estimate against the COM reference's
                                   moves the feed-forward's ZMP (the stance ankles' torques) */
     double stab_t_conv_s;      /* the stabiliser's DCM time constant, > 0 (default 0.15 s) */
@@ -262,7 +264,8 @@ typedef struct {
 } ctrl_t;
 
 /* Defaults: 1 kHz, gains x1, firmware PD, no feed-forward, IMU on, 3 stale ticks,
- * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget, the state estimate on. Never fails. */
+ * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget, the state estimate on, the
+ * stabiliser off. Never fails. */
 void ctrl_default_config(ctrl_config_t *cfg);
 
 /* Set up a controller for one scenario: plans the whole walk (gait_init at the scenario's

@@ -801,6 +801,7 @@ int main(int argc, char **argv)
     if (W.opt.torso_k_set) W.cfg.torso_k = W.opt.torso_k;
     W.cfg.use_imu = !W.opt.no_imu;
     W.cfg.use_est = !W.opt.no_est;
+    if (W.opt.stab >= 0) W.cfg.use_stab = W.opt.stab;
     W.cfg.keep_walking = W.opt.commands;
     err = ctrl_init(&W.ctrl, &W.cfg, W.robot, &W.scn);
     if (err) {

@@ -68,7 +68,7 @@ typedef struct {
     int drive_pd;
     int gravity_ff;
     int no_est;
-    int no_stab;
+    int no_stab, stab;
     double stab_tc_s, stab_hip_Nm;
     double kp_scale, kd_scale;
     const char *push_file;
@@ -123,7 +123,7 @@ static void usage(FILE *f)
             "               [--snap FILE] [--snap-times T1,T2,...] [--lcm URL] [--lcm-every N]\n"
             "               [--realtime] [--rate HZ] [--substeps N] [--timeout-ms MS]\n"
             "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
-            "               [--no-footsep] [--drive-pd] [--no-est] [--no-stab]\n"
+            "               [--no-footsep] [--drive-pd] [--no-est] [--stab] [--no-stab]\n"
             "               [--stab-tc S] [--stab-hip NM] [--push FILE] [--world FILE]\n"
             "               [--quiet] [--help]\n"
             "  --can LIST      the buses, bus 0 first (SocketCAN; vcan in SIL)\n"
@@ -147,9 +147,10 @@ static void usage(FILE *f)
                "  --no-est        (--inproc) no state estimate in the controller; with it (the\n"
                "                  default) the summary and results carry its error against the\n"
                "                  ground truth (est COM rms/max, vel rms/max, horizontal)\n"
-               "  --no-stab       (--inproc) no stabiliser (stab.h: the DCM feedback on the\n"
-               "                  ZMP); --stab-tc S its DCM time constant (0.15), --stab-hip NM\n"
-               "                  its hip strategy's torque cap (0: off)\n"
+               "  --stab, --no-stab  (--inproc) the stabiliser (stab.h: the DCM feedback on\n"
+               "                  the ZMP) on / off (default: the controller's, off); --stab-tc S\n"
+               "                  its DCM time constant (0.15), --stab-hip NM its hip strategy's\n"
+               "                  torque cap (0: off)\n"
                "  --push FILE     (--inproc) operator commands at controller times, one per line:\n"
                "                  'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop' (T ascending,\n"
                "                  '#' comments); the controller keeps walking until the stop\n"
@@ -206,6 +207,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
         else if (!strcmp(a, "--gravity-ff")) { o->gravity_ff = 1; takes = 0; }
         else if (!strcmp(a, "--no-est")) { o->no_est = 1; takes = 0; }
         else if (!strcmp(a, "--no-stab")) { o->no_stab = 1; takes = 0; }
+        else if (!strcmp(a, "--stab")) { o->stab = 1; takes = 0; }
         else if (!strcmp(a, "--quiet")) { o->quiet = 1; takes = 0; }
         else if (!v) err = -EINVAL;
         else if (!strcmp(a, "--can")) o->can_list = v;
@@ -453,7 +455,8 @@ static int run_inproc(void)
     W.ccfg.kd_scale = W.o.kd_scale;
     W.ccfg.keep_walking = W.o.push_file != NULL;
     W.ccfg.use_est = !W.o.no_est;
-    W.ccfg.use_stab = !W.o.no_stab;
+    if (W.o.stab) W.ccfg.use_stab = 1;
+    if (W.o.no_stab) W.ccfg.use_stab = 0;
     if (W.o.stab_tc_s > 0.0) W.ccfg.stab_t_conv_s = W.o.stab_tc_s;
     W.ccfg.stab_hip_max_Nm = W.o.stab_hip_Nm;
     int err = ctrl_init(&W.ctrl, &W.ccfg, W.robot, &W.scn);

@@ -64,6 +64,11 @@ printf '  %-44s %8s\n' "state estimate (est_update)" "$(per_tick est_update)"
 printf '  %-44s %8s\n' "  its FK of the measured angles (kin_legs_fk)" "$(per_tick kin_legs_fk)"
 printf '  %-44s %8s\n' "  its whole-body COM (kin_body_com_frames)" "$(per_tick kin_body_com_frames)"
 valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
+  "$bench" --callgrind "$CG_TICKS" --stab >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
+callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null
+printf '  %-44s %8s\n' "ctrl_tick with the stabiliser (--stab)" "$(per_tick ctrl_tick)"
+printf '  %-44s %8s\n' "  the stabiliser (stab_update)" "$(per_tick stab_update)"
+valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
   "$bench" --callgrind "$CG_TICKS" --plain >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
 callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null
 printf '  %-44s %8s\n' "plain ctrl_tick (3D-LIPM COM, PD only)" "$(per_tick ctrl_tick)"

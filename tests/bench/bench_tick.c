@@ -69,6 +69,7 @@ __attribute__((noinline)) void bench_walk_ticks(uint64_t n)
 
 static int PLAIN; /* --plain: the 3D-LIPM COM with PD only (no legs' compensation, feed-forward,
                      torso feedback or estimate) */
+static int STAB;  /* --stab: the stabiliser on (ctrl_config_t.use_stab) */
 
 static void setup(const char *scenario)
 {
@@ -79,6 +80,7 @@ static void setup(const char *scenario)
         exit(1);
     }
     ctrl_default_config(&cfg);
+    if (STAB) cfg.use_stab = 1;
     if (PLAIN) {
         cfg.zmp_comp = 0;
         cfg.dyn_ff = 0;
@@ -218,8 +220,9 @@ int main(int argc, char **argv)
         else if (strcmp(argv[a], "--scenario") == 0 && a + 1 < argc) scenario = argv[++a];
         else if (strcmp(argv[a], "--callgrind") == 0 && a + 1 < argc) cg = strtoull(argv[++a], NULL, 10);
         else if (strcmp(argv[a], "--plain") == 0) PLAIN = 1;
+        else if (strcmp(argv[a], "--stab") == 0) STAB = 1;
         else {
-            fprintf(stderr, "usage: bench_tick [--ticks N] [--scenario NAME] [--callgrind N] [--plain]\n");
+            fprintf(stderr, "usage: bench_tick [--ticks N] [--scenario NAME] [--callgrind N] [--plain] [--stab]\n");
             return 2;
         }
     }

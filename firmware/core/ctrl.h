@@ -64,8 +64,9 @@
  * pattern's COM with the compensation above, and their rates); the ZMP it asks for, inside the
  * support polygon, is the ground point of the inverse-dynamics feed-forward (the stance ankles'
  * torques change by m g dp, the rest of the legs with them); with stab_hip_max_Nm the part that
- * does not fit goes to the supporting hips' roll and pitch torques (the torso). Without dyn_ff
- * it has nothing to act through and stays idle (its output zero).
+ * does not fit goes to the supporting hips' roll and pitch torques (the torso). With
+ * gravity_ff instead of dyn_ff the gravity model's ground point is moved the same way; with
+ * neither feed-forward its output is computed but nothing acts on it.
  *
  * Input frames: drive replies (servo.h decides what is one), the IMU orientation and rate frames
  * (imu.h), the SIL's SYNC (id 0x080, accepted and ignored: the caller counts it), error frames

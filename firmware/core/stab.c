@@ -2,13 +2,15 @@
  *
  * Choices made here:
  *  - t_conv_s 0.15 s: k = 1 + 1 / (omega 0.15) = 2.9 for the paper's z_c 0.8 m (omega 3.5 /s).
- *    The DCM error then decays three times faster than the pendulum diverges (1 / omega =
- *    0.29 s) and still well below the 0.1 s of a push, while the ZMP the joints realise (the
- *    PD's stiffness through the feed-forward) follows within a few ticks.
+ *    The DCM error then decays twice as fast as the pendulum diverges (1 / omega = 0.29 s),
+ *    slow enough for the ZMP the joints realise (the PD's stiffness through the feed-forward)
+ *    to follow. In the SIL, pushes at mid single support survived less with 0.08 s (the ZMP
+ *    saturates at the sole's edge at once and the correction chatters) and with 0.3 s.
  *  - margin_m 0.01 m: the ZMP kept a centimetre inside the sole's edge, where the foot is still
  *    flat on the ground with the contact's compliance.
  *  - hip_max_Nm 0 by default: the torso torque fights the torso feedback that keeps the torso
- *    upright (ctrl.h's torso_k) and was not measured to help (ctrl.c's walks with it on and off).
+ *    upright (ctrl.h's torso_k); in the SIL a cap of 50 or 150 N m made no push survivable
+ *    that was not survived without it.
  *  - The polygon: corners of the shrunk rectangles, their convex hull by Andrew's monotone chain
  *    (at most eight points, insertion sort); a point outside goes to the nearest point of the
  *    hull's edges.

@@ -5,7 +5,13 @@
  * IMU's orientation quaternion (or none), and the pattern's sample at the same instant (its
  * support phase, feet and ZMP).
  *
- *  - Pelvis orientation: the IMU's (v_world = R v_pelvis), turned about z by a yaw offset taken
+ *  - Pelvis orientation: the IMU's (v_world = R v_pelvis) through a complementary filter: each
+ *    tick the filter's quaternion turns by the gyro's body rate, and at each new IMU frame it
+ *    moves (time since the last frame) / orient_tau_s of the way to the frame's orientation
+ *    (its noise averaged over about orient_tau_s, the gyro's bias turning it by bias x
+ *    orient_tau_s at most; between the frames, every 4 ticks, the gyro carries it; pulling
+ *    every tick towards the held frame lagged a turning pelvis by 1.3 mrad), turned about z by
+ *    a yaw offset taken
  *    once, at the first update, so that the stance sole's yaw is the pattern's (an IMU's heading
  *    has its own zero; in the SIL it is the world's and the offset is ~0). Without an IMU the
  *    stance sole is taken to be flat at the pattern's yaw and the pelvis orientation follows
@@ -26,8 +32,12 @@
  *  - Leg odometry: the stance sole stays where it was when it became the stance foot; the pelvis
  *    is that point minus the stance leg's sole in the pelvis (FK with the measured angles,
  *    turned by the pelvis orientation). At a support change the new stance sole's position is
- *    taken from this tick's estimate, so the odometry does not jump. The first update anchors
- *    the stance sole at the pattern's foot (the robot starts where its pattern does).
+ *    taken from the estimate: the mean of that sole's position over the double support's ticks
+ *    in which it carried load_min_N (or all of them without a load reading), or this tick's
+ *    when there were none, so the odometry does not jump and one tick's sensor noise is not
+ *    carried into every step after. The first update anchors
+ *    the stance sole at the pattern's foot (the robot starts where its pattern does), and so
+ *    does the update after est_pin(), which also takes the IMU's heading offset afresh.
  *  - COM (odometry): the pelvis plus the whole-body COM of the measured posture (kin_legs_fk
  *    once for both legs, kin_body_com_frames: the table's link masses).
  *  - COM filter, per horizontal axis a steady-state Kalman filter with the LIPM as the process
@@ -62,6 +72,7 @@
 #endif
 
 #define EST_RICCATI_ITERS 20000u /* Riccati steps at est_init (20 s of ticks at 1 kHz) */
+#define EST_IMU_SAME_TICKS 16u   /* an IMU quaternion repeated this long counts as a new frame */
 
 /* Flags of the last est_update (bit set = happened). */
 #define EST_FLAG_NO_INPUT 0x01u   /* joint angles absent or not finite: estimate held */
@@ -83,6 +94,8 @@ typedef struct {
     double sigma_pos_m;     /* std of the odometry COM (the measurement), > 0 */
     double load_min_N;      /* a leg carrying more is in contact, > 0 */
     double load_hyst_N;     /* double support: the other foot takes over above stance + this */
+    double orient_tau_s;    /* the orientation filter's time constant, 0 (the IMU's orientation
+                               as it comes) or >= period_s */
 } est_config_t;
 
 typedef struct {
@@ -103,9 +116,16 @@ typedef struct {
     double yaw_off_rad;     /* IMU heading -> pattern world (taken at the first update that
                                has the IMU) */
     double yaw_off_cs[2];   /* its cosine and sine */
+    double q_f[4];          /* the orientation filter's quaternion (IMU frame); valid if q_ok */
+    double q_meas[4];       /* the last IMU quaternion seen */
+    uint32_t q_age;         /* ticks since it changed */
+    uint8_t q_ok;
     uint8_t yaw_set;        /* yaw_off_rad has been taken */
     unsigned stance;        /* the odometry's anchor leg: 0 left, 1 right */
     uint8_t ds_handed;      /* the stance was handed over in this double support */
+    uint8_t pin;            /* est_pin: the next update anchors at the pattern's foot */
+    double next_sum_m[3];   /* the other sole's position summed over this double support */
+    uint32_t next_n;        /* ticks in it */
     double anchor_m[3];     /* the stance sole centre in the world */
     double load_N[STRIDE_NUM_LEGS];   /* measured vertical load per leg (0 when unknown) */
     uint8_t contact[STRIDE_NUM_LEGS]; /* load above load_min_N (or the pattern's, without load) */
@@ -128,14 +148,22 @@ int est_default_config(est_config_t *cfg, const robot_t *rb, double period_s, do
  * configuration out of the ranges above (e untouched). */
 int est_init(est_t *e, const est_config_t *cfg);
 
+/* The next est_update anchors the stance sole at the pattern's foot, as the first one does
+ * (the filter keeps its state): for a robot known to stand where its pattern puts its feet,
+ * e.g. while it stands up before the walk (ctrl.h calls it every STAND tick: a robot lowered
+ * from its gantry, its legs ramping to the walking posture, has its feet put down there).
+ * RT-safe. NULL is ignored. */
+void est_pin(est_t *e);
+
 /* One tick. q_rad: the twelve measured angles (global joint order), NULL when a reply is
  * missing; tau_Nm: the twelve measured torques, NULL for none; imu_quat: w, x, y, z (pelvis ->
- * world), NULL for no IMU; p: the pattern at this tick (support, feet, ZMP).
+ * world), NULL for no IMU; imu_rate_rad_s: the gyro's body rate, NULL for none (then the
+ * IMU's orientation is taken as it comes); p: the pattern at this tick (support, feet, ZMP).
  * Returns 0 with the estimate advanced (flags in e->flags), or, with the estimate unchanged and
  * the reason in e->flags and e->cnt.held: -ENODATA for q_rad NULL, -EINVAL for a non-finite
- * angle, quaternion or pattern value or a quaternion off unit norm; -EINVAL for NULL e, rb or
+ * angle, quaternion, rate or pattern value or a quaternion off unit norm; -EINVAL for NULL e, rb or
  * p (nothing written). RT-safe, fixed cost. */
 int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *tau_Nm,
-               const double *imu_quat, const gait_sample_t *p);
+               const double *imu_quat, const double *imu_rate_rad_s, const gait_sample_t *p);
 
 #endif /* STRIDE_EST_H */

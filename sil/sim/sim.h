@@ -1,7 +1,7 @@
 /* stride simulator — the time master: world, drives, IMU, SYNC and the run's measurements,
  * independent of the transport (SocketCAN in walksim, direct frame arrays in --inproc).
  *
- * One tick (lockstep, DESIGN.md and the contracts):
+ * One tick (lockstep, firmware/DESIGN.md section 10.1):
  *   1. sim_rx() for every frame the controller sent (any bus): each drive takes the frames
  *      addressed to it on its own bus; anything else is counted and dropped.
  *   2. When sim_ready() (every drive has a frame for the tick) or the caller's timeout has
@@ -47,6 +47,12 @@
  * on which a body other than the feet (the body block, any other link) touches the ground or
  * the terrain, and the first such body and instant.
  *
+ * Imperfections (cfg.wf): each drive gets its `drive` line (sim_drive.h: its torque pipeline,
+ * command delay, silence and late replies); the frames a step produces pass the controller's
+ * lane of the CAN faults (sim_canfault.h) before they are returned. A silent drive counts as
+ * out of motor mode for sim_all_exited (it has no power). The results carry "drive_faults"
+ * and "can_faults" (counts of what was injected) whether or not anything is on.
+ *
  * Not RT code (ODE allocates); no allocation of ours after sim_init.
  */
 #ifndef STRIDE_SIM_H
@@ -59,6 +65,7 @@
 #include "hal_can.h"
 #include "robot.h"
 #include "scenario.h"
+#include "sim_canfault.h"
 #include "sim_drive.h"
 #include "sim_push.h"
 #include "sim_sensor.h"
@@ -66,14 +73,9 @@
 #include "sim_worldfile.h"
 
 #define SIM_SYNC_ID 0x080u
-#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u)
+#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u + 2u * STRIDE_MAX_BUSES) /* + error frames */
 #define SIM_MAX_SNAPSHOTS 16u
 #define SIM_MAX_EARLY 4u /* frames a drive may hold for later ticks */
-
-typedef struct {
-    uint8_t bus;
-    hal_can_frame_t f;
-} sim_frame_t;
 
 typedef struct {
     double period_s;          /* controller tick, > 0 (1 ms) */
@@ -156,6 +158,7 @@ typedef struct {
     sim_box_t snap[SIM_MAX_SNAPSHOTS][SIM_NUM_BODIES + STRIDE_NUM_LEGS];
     double snap_taken_t_s[SIM_MAX_SNAPSHOTS];
     unsigned n_snap_taken;
+    sim_canfault_t canf;              /* the world file's CAN faults (sim_canfault.h) */
 } sim_t;
 
 /* Defaults: 1 ms, 1 substep, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
@@ -179,7 +182,9 @@ int sim_ready(const sim_t *s);
 
 /* Step one tick (see above); out[0..*n) are the frames to send (the SYNC last, unless the next
  * tick's frames are all in already: then sim_ready() is true on return and the caller steps
- * again at once). Returns 0. */
+ * again at once). With CAN faults some may be error frames (HAL_CAN_FLAG_ERR, the
+ * HAL_CAN_ERR_* bits in the id) for the transport to write its own way (sim_io_send_err).
+ * Returns 0. */
 int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n);
 
 /* The SYNC to send now (bus 0), with the present tick counter (not incremented: start-up). */
@@ -201,8 +206,11 @@ int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double 
 
 /* Outputs. The summary is one line without a newline. */
 void sim_summary(const sim_t *s, char *buf, size_t n);
-/* JSON results (stable keys); wall_s and ctrl (may be NULL) from the caller. Returns 0 or -EIO. */
+/* JSON results (stable keys); wall_s from the caller. Returns 0 or -EIO. */
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);
+/* The same keys without the braces and without a newline after the last, for a caller that
+ * adds keys of its own (sim_io.h). Returns 0 or -EIO. */
+int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wall_s);
 /* Trajectory CSV: header, then one row per call. The last four columns: the pushes' mean force
  * over the tick (world frame, N) and the impulse (N s) of the push acting in it (0: none). */
 void sim_traj_header(FILE *f);

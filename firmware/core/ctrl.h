@@ -34,10 +34,10 @@
  * ctrl_t.est (pelvis pose, COM position and velocity, contact, in the pattern's world frame).
  * In STAND its odometry is anchored at the pattern's start feet every tick (est_pin: the robot
  * is put down where its walk begins); from WALK on the feet stay where they land.
- * Stabiliser (use_stab, default off: the default walks' COM error to the pattern grows a few
- * millimetres with it, while it doubles the pushes survived in single support; needs use_est;
- * stab.h): in WALK and STOP, from the previous
- * tick's estimate (one tick old), the DCM c + cdot / omega against the COM reference's (the
+ * Stabiliser (use_stab, default off: the default walks' COM error to the pattern grows up to
+ * 2 mm with it, while it doubles the forward and backward pushes survived in single support;
+ * needs use_est; stab.h): in WALK and STOP, from the previous tick's estimate (one tick old),
+ * the DCM c + cdot / omega against the COM reference's (the
  * pattern's COM with the compensation above, and their rates); the ZMP it asks for, inside the
  * support polygon, is the ground point of the inverse-dynamics feed-forward (the stance ankles'
  * torques change by m g dp, the rest of the legs with them); with stab_hip_max_Nm the part that

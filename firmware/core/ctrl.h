@@ -31,11 +31,20 @@
  * it is encoded (servo.h); clamps and saturations are counted.
  *
  * State estimate (use_est, default on; est.h): every tick in STAND, WALK and STOP, after the
- * references, from this tick's replies and IMU frames and the pattern's sample, into ctrl_t.est
- * (pelvis pose, COM position and velocity, contact, in the pattern's world frame). In STAND its
- * odometry is anchored at the pattern's start feet every tick (est_pin: the robot is put down
- * where its walk begins); from WALK on the feet stay where they land. Nothing reads it back
- * yet: the walk is the same with it on or off.
+ * references, from the replies and the IMU frame of this tick and the pattern's sample, into
+ * ctrl_t.est (pelvis pose, COM position and velocity, contact, in the pattern's world frame).
+ * In STAND its odometry is anchored at the pattern's start feet every tick (est_pin: the robot
+ * is put down where its walk begins); from WALK on the feet stay where they land.
+ * Stabiliser (use_stab, default off: the default walks' COM error to the pattern grows up to
+ * 2 mm with it, while it doubles the forward and backward pushes survived in single support;
+ * needs use_est; stab.h): in WALK and STOP, from the previous tick's estimate (one tick old),
+ * the DCM c + cdot / omega against the COM reference's (the
+ * pattern's COM with the compensation above, and their rates); the ZMP it asks for, inside the
+ * support polygon, is the ground point of the inverse-dynamics feed-forward (the stance ankles'
+ * torques change by m g dp, the rest of the legs with them); with stab_hip_max_Nm the part that
+ * does not fit goes to the supporting hips' roll and pitch torques (the torso). With
+ * gravity_ff instead of dyn_ff the gravity model's ground point is moved the same way; with
+ * neither feed-forward its output is computed but nothing acts on it.
  *
  * Input frames: drive replies (servo.h decides what is one), IMU orientation and rate (imu.h),
  * the SIL's SYNC (counted, otherwise ignored), error frames (counted per bus). Anything else is
@@ -54,6 +63,7 @@
 #include "mbzmp.h"
 #include "robot.h"
 #include "scenario.h"
+#include "stab.h"
 #include "stride_config.h"
 
 /* Newlib (the Cortex-M build) keeps ESHUTDOWN behind its Linux extensions; same value. */
@@ -136,8 +146,13 @@ typedef struct {
                                   1: steps keep coming (ctrl_push_steps) until ctrl_walk_stop() */
     int use_est;               /* 1 (default): the state estimate (est.h) every tick in STAND,
                                   WALK and STOP from the measured joints, the IMU (with use_imu)
-                                  and the pattern (in STAND: the pattern's start); it is only
-                                  measured and published, nothing acts on it yet */
+                                  and the pattern (in STAND: the pattern's start); the
+                                  stabiliser (use_stab) acts on it */
+    int use_stab;              /* 1: the stabiliser (stab.h) in WALK / STOP (default 0), needs
+                                  use_est: the DCM of the estimate against the COM reference's
+                                  moves the feed-forward's ZMP (the stance ankles' torques) */
+    double stab_t_conv_s;      /* the stabiliser's DCM time constant, > 0 (default 0.15 s) */
+    double stab_hip_max_Nm;    /* its hip strategy's torso torque cap, >= 0 (default 0: off) */
 } ctrl_config_t;
 
 /* One joint as the controller sees it. */
@@ -217,6 +232,9 @@ typedef struct {
                                   imu_stale_ticks) */
 
     est_t est;                 /* the state estimate (cfg.use_est) */
+    stab_t stab;               /* the stabiliser (cfg.use_stab) */
+    stab_out_t stab_out;       /* its last output (zero while it is not acting) */
+    double mb_off_prev_m[2];   /* the previous tick's compensation (its rate for the DCM) */
     gait_sample_t pattern_start; /* the pattern at t_walk_s (the estimate's input in STAND) */
     gait_sample_t pattern;     /* the pattern at the last tick in WALK / STOP */
     uint8_t pattern_valid;
@@ -229,7 +247,7 @@ typedef struct {
 /* Defaults: 1 kHz, gains x1, firmware PD, inverse-dynamics feed-forward (dyn_ff), the legs'
  * compensation on (zmp_comp), torso_k 5000 Nm/rad, IMU on (25 ticks to stale), 3 stale ticks,
  * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget, the scenario's steps only
- * (keep_walking 0), the state estimate on (use_est). Never fails. */
+ * (keep_walking 0), the state estimate on, the stabiliser off. Never fails. */
 void ctrl_default_config(ctrl_config_t *cfg);
 
 /* Set up a controller for one scenario: plans the whole walk (gait_init at the scenario's

@@ -135,25 +135,7 @@ void est_pin(est_t *e)
     if (e != NULL) e->pin = 1u;
 }
 
-/* ---- small linear algebra ------------------------------------------------------------------ */
-
-static void mat_vec(const kin_rot_t *R, const double v[3], double out[3])
-{
-    unsigned i;
-    for (i = 0; i < 3u; i++) out[i] = R->m[i][0] * v[0] + R->m[i][1] * v[1] + R->m[i][2] * v[2];
-}
-
-static void cross(const double a[3], const double b[3], double out[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static double dot(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+/* ---- angles -------------------------------------------------------------------------------- */
 
 static double wrap_pi(double a)
 {
@@ -256,13 +238,13 @@ static int leg_load(const robot_t *rb, unsigned leg, const kin_leg_frames_t *fr,
             const robot_link_t *ln = &rb->leg[k];
             const double c[3] = {ln->com_m[0], side * ln->com_m[1], ln->com_m[2]};
             double w[3];
-            mat_vec(&fr->link[k].R, c, w);
+            kin_rot_apply(&fr->link[k].R, c, w);
             for (i = 0; i < 3u; i++) mc[i] += ln->mass_kg * (fr->link[k].p_m[i] + w[i]);
             m += ln->mass_kg;
         }
         for (i = 0; i < 3u; i++) r[i] = mc[i] - m * fr->link[k0].p_m[i];
-        cross(r, g_b, t);
-        G[j] = dot(t, a);
+        kin_cross(r, g_b, t);
+        G[j] = kin_dot(t, a);
     }
     dl1 = (tau3[1] + G[1]) - (tau3[2] + G[2]);
     dl2 = (tau3[0] + G[0]) - (tau3[1] + G[1]);
@@ -270,13 +252,13 @@ static int leg_load(const robot_t *rb, unsigned leg, const kin_leg_frames_t *fr,
         d1[i] = fr->link[4].p_m[i] - fr->link[3].p_m[i]; /* knee -> ankle */
         d2[i] = fr->link[3].p_m[i] - fr->link[2].p_m[i]; /* hip -> knee */
     }
-    cross(a, d1, u1);
-    cross(a, d2, u2);
-    cross(a, ez_b, hb);
-    det = dot(hb, u1) * dot(ez_b, u2) - dot(hb, u2) * dot(ez_b, u1);
+    kin_cross(a, d1, u1);
+    kin_cross(a, d2, u2);
+    kin_cross(a, ez_b, hb);
+    det = kin_dot(hb, u1) * kin_dot(ez_b, u2) - kin_dot(hb, u2) * kin_dot(ez_b, u1);
     if (!(fabs(det) >= EST_DET_MIN_M2)) return -ERANGE;
     /* dl1 = -F . u1, dl2 = -F . u2, F = fh hb + fz ez_b */
-    *fz = (dot(hb, u1) * (-dl2) - dot(hb, u2) * (-dl1)) / det;
+    *fz = (kin_dot(hb, u1) * (-dl2) - kin_dot(hb, u2) * (-dl1)) / det;
     return 0;
 }
 
@@ -416,12 +398,12 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
         e->anchor_m[1] = p->foot[stance].y_m;
         e->anchor_m[2] = p->foot[stance].z_m;
     }
-    mat_vec(&R, fr[stance].sole.p_m, sole_w);
+    kin_rot_apply(&R, fr[stance].sole.p_m, sole_w);
     for (i = 0; i < 3u; i++) e->pelvis.p_m[i] = e->anchor_m[i] - sole_w[i];
     e->pelvis.R = R;
     /* the other sole's position while it is down in double support, averaged: what the next
      * anchor starts from (one tick's reading carries the sensors' noise into every step after) */
-    mat_vec(&R, fr[1u - stance].sole.p_m, sole_w);
+    kin_rot_apply(&R, fr[1u - stance].sole.p_m, sole_w);
     if (e->valid && !e->pin && p->support == GAIT_DOUBLE &&
         (!have_load || load[1u - stance] > e->cfg.load_min_N)) {
         for (i = 0; i < 3u; i++) e->next_sum_m[i] += e->pelvis.p_m[i] + sole_w[i];
@@ -449,7 +431,7 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
 
     /* COM by odometry, then the filter */
     (void)kin_body_com_frames(rb, &p0, fr, com_b); /* p0 is valid */
-    mat_vec(&R, com_b, com_w);
+    kin_rot_apply(&R, com_b, com_w);
     for (i = 0; i < 3u; i++) e->com_odo_m[i] = e->pelvis.p_m[i] + com_w[i];
     if (!e->valid) {
         for (i = 0; i < 3u; i++) {

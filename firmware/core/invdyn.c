@@ -22,19 +22,6 @@ static int posture_ok(const kin_pose_t *pelvis, const double q[STRIDE_NUM_JOINTS
     return 1;
 }
 
-static void rot_apply(const kin_rot_t *R, const double v[3], double out[3])
-{
-    unsigned i;
-    for (i = 0; i < 3u; i++) out[i] = R->m[i][0] * v[0] + R->m[i][1] * v[1] + R->m[i][2] * v[2];
-}
-
-static void cross(const double a[3], const double b[3], double out[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 /* A leg link's COM offset in its own frame (the right leg mirrors the table in y). */
 static void link_offset(const robot_t *rb, unsigned leg, unsigned k, double c[3])
 {
@@ -49,7 +36,7 @@ static void coms_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
 {
     unsigned l, k, i;
     double w[3];
-    rot_apply(&pelvis->R, rb->body.com_m, w);
+    kin_rot_apply(&pelvis->R, rb->body.com_m, w);
     for (i = 0; i < 3u; i++) pos_m->v[0][i] = pelvis->p_m[i] + w[i];
     for (k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
         /* off its joint or not, the same in both legs (the mirror keeps zeros) */
@@ -60,7 +47,7 @@ static void coms_from_frames(const robot_t *rb, const kin_pose_t *pelvis,
             if (off) {
                 double c[3];
                 link_offset(rb, l, k, c);
-                rot_apply(&fr[l].link[k].R, c, w);
+                kin_rot_apply(&fr[l].link[k].R, c, w);
                 for (i = 0; i < 3u; i++) o[i] = fr[l].link[k].p_m[i] + w[i];
             } else {
                 for (i = 0; i < 3u; i++) o[i] = fr[l].link[k].p_m[i]; /* COM on the joint */
@@ -225,7 +212,7 @@ int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
     for (l = 0; l < STRIDE_NUM_LEGS; l++) {
         double mom[3], fsum[3], fl[3];
         for (i = 0; i < 3u; i++) fl[i] = share[l] * f_tot[i];
-        cross(point[l], fl, mom);
+        kin_cross(point[l], fl, mom);
         for (i = 0; i < 3u; i++) {
             mom[i] = -mom[i];
             fsum[i] = -fl[i];
@@ -234,13 +221,13 @@ int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
             unsigned li = 1u + STRIDE_JOINTS_PER_LEG * l + k, j = STRIDE_JOINTS_PER_LEG * l + k;
             const double *o = fr[l].link[k].p_m;
             double pxf[3], oxf[3], axis[3];
-            cross(pos->v[li], force[li], pxf);
+            kin_cross(pos->v[li], force[li], pxf);
             for (i = 0; i < 3u; i++) {
                 mom[i] += pxf[i];
                 fsum[i] += force[li][i];
             }
-            cross(o, fsum, oxf);
-            rot_apply(&fr[l].link[k].R, rb->joint[j].axis, axis);
+            kin_cross(o, fsum, oxf);
+            kin_rot_apply(&fr[l].link[k].R, rb->joint[j].axis, axis);
             tau[j] = axis[0] * (mom[0] - oxf[0]) + axis[1] * (mom[1] - oxf[1]) +
                      axis[2] * (mom[2] - oxf[2]);
             sum += tau[j];

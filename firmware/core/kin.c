@@ -60,14 +60,6 @@ static void rot_mul_y(const kin_rot_t *S, double c, double s, kin_rot_t *D)
     }
 }
 
-/* out = R v */
-static void mat_vec(const kin_rot_t *R, const double v[3], double out[3])
-{
-    for (unsigned i = 0; i < 3u; i++) {
-        out[i] = R->m[i][0] * v[0] + R->m[i][1] * v[1] + R->m[i][2] * v[2];
-    }
-}
-
 /* out = R^T v */
 static void mat_t_vec(const kin_rot_t *R, const double v[3], double out[3])
 {
@@ -154,7 +146,7 @@ static void leg_fk_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelv
     const double *off = rb->hip_offset_m[leg];
     double off_v[3] = { off[0], off[1], off[2] };
 
-    mat_vec(&pelvis->R, off_v, d);
+    kin_rot_apply(&pelvis->R, off_v, d);
     for (unsigned i = 0; i < 3u; i++) {
         hip[i] = pelvis->p_m[i] + d[i];
     }
@@ -187,7 +179,7 @@ static void leg_fk_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelv
     out->sole.R = *R;
 
     double so[3] = { rb->sole_offset_m[0], side_y(leg, rb->sole_offset_m[1]), -rb->ankle_to_sole_m };
-    mat_vec(R, so, d);
+    kin_rot_apply(R, so, d);
     for (unsigned i = 0; i < 3u; i++) {
         out->link[4].p_m[i] = ankle[i];
         out->link[5].p_m[i] = ankle[i];
@@ -285,8 +277,8 @@ static void leg_goal(const robot_t *rb, robot_leg_t leg, const kin_rot_t *Rp,
     double so[3] = { rb->sole_offset_m[0], side_y(leg, rb->sole_offset_m[1]), -rb->ankle_to_sole_m };
     g->Rp = Rp;
     g->Rf = &sole->R;
-    mat_vec(Rp, off_v, g->hip_off);
-    mat_vec(&sole->R, so, d);
+    kin_rot_apply(Rp, off_v, g->hip_off);
+    kin_rot_apply(&sole->R, so, d);
     for (unsigned i = 0; i < 3u; i++) {
         g->ankle[i] = sole->p_m[i] - d[i];
     }
@@ -436,7 +428,7 @@ static void leg_sole(const robot_t *rb, robot_leg_t leg, kin_leg_frames_t *fr)
     double so[3] = { rb->sole_offset_m[0], side_y(leg, rb->sole_offset_m[1]), -rb->ankle_to_sole_m };
     double d[3];
     fr->sole.R = fr->link[5].R;
-    mat_vec(&fr->link[5].R, so, d);
+    kin_rot_apply(&fr->link[5].R, so, d);
     for (unsigned i = 0; i < 3u; i++) {
         fr->sole.p_m[i] = fr->link[5].p_m[i] + d[i];
     }
@@ -495,7 +487,7 @@ static double leg_com_acc(const robot_t *rb, robot_leg_t leg, const kin_leg_fram
         const robot_link_t *ln = &rb->leg[k];
         double c[3] = { ln->com_m[0], side_y(leg, ln->com_m[1]), ln->com_m[2] };
         double w[3];
-        mat_vec(&fr->link[k].R, c, w);
+        kin_rot_apply(&fr->link[k].R, c, w);
         for (unsigned i = 0; i < 3u; i++) {
             acc[i] += ln->mass_kg * (fr->link[k].p_m[i] + w[i]);
         }
@@ -508,7 +500,7 @@ static void body_com_core(const robot_t *rb, const kin_pose_t *pelvis,
                           const kin_leg_frames_t fr[STRIDE_NUM_LEGS], double com[3])
 {
     double acc[3], w[3];
-    mat_vec(&pelvis->R, rb->body.com_m, w);
+    kin_rot_apply(&pelvis->R, rb->body.com_m, w);
     for (unsigned i = 0; i < 3u; i++) {
         acc[i] = rb->body.mass_kg * (pelvis->p_m[i] + w[i]);
     }
@@ -605,7 +597,7 @@ typedef struct {
 static void track_call(const robot_t *rb, const kin_track_model_t *md, const kin_rot_t *Rp,
                        const kin_pose_t sole[STRIDE_NUM_LEGS], track_call_t *tc)
 {
-    mat_vec(Rp, rb->body.com_m, tc->body_w);
+    kin_rot_apply(Rp, rb->body.com_m, tc->body_w);
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
         leg_goal(rb, (robot_leg_t)l, Rp, &sole[l], md->c_min_m[l], md->c_max_m[l], &tc->leg[l]);
     }
@@ -625,7 +617,7 @@ static void leg_com_tc(const track_call_t *tc, unsigned l, const kin_rot_t *Rp,
         unsigned k = tc->md->off[n];
         double w[3];
         int fk = tc->md->frame[l][k];
-        mat_vec(fk < 0 ? Rp : &fr->link[fk].R, tc->md->mc[l][k], w);
+        kin_rot_apply(fk < 0 ? Rp : &fr->link[fk].R, tc->md->mc[l][k], w);
         for (unsigned i = 0; i < 3u; i++) {
             acc[i] += w[i];
         }
@@ -827,7 +819,7 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
         off_start[i] = warm && tr->have_prev ? 2.0 * tr->offset_m[i] - tr->offset_prev_m[i]
                                              : tr->offset_m[i];
     }
-    mat_vec(&pelvis.R, off_start, off_w);
+    kin_rot_apply(&pelvis.R, off_start, off_w);
     pelvis.p_m[0] = tgt->com_m[0] - off_w[0];
     pelvis.p_m[1] = tgt->com_m[1] - off_w[1];
     pelvis.p_m[2] = tgt->pelvis_z_m;
@@ -971,14 +963,6 @@ int kin_rates_fd(const robot_t *rb, const double q_prev_rad[STRIDE_NUM_JOINTS],
 
 /* ---- gravity model ----------------------------------------------------------------------------- */
 
-/* out = a x b */
-static void cross3(const double a[3], const double b[3], double out[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 int kin_gravity_torques(const robot_t *rb, const kin_pose_t *pelvis,
                         const double q_rad[STRIDE_NUM_JOINTS], unsigned support,
                         const double zmp_m[2], const double com_acc_mps2[3],
@@ -1046,7 +1030,7 @@ int kin_gravity_torques(const robot_t *rb, const kin_pose_t *pelvis,
             const robot_link_t *ln = &rb->leg[kk];
             double c[3] = { ln->com_m[0], side_y((robot_leg_t)l, ln->com_m[1]), ln->com_m[2] };
             double w[3];
-            mat_vec(&f->link[kk].R, c, w);
+            kin_rot_apply(&f->link[kk].R, c, w);
             for (unsigned i = 0; i < 3u; i++) {
                 mc[i] += ln->mass_kg * (f->link[kk].p_m[i] + w[i]);
             }
@@ -1059,9 +1043,9 @@ int kin_gravity_torques(const robot_t *rb, const kin_pose_t *pelvis,
                 r_w[i] = mc[i] - m * o[i];
                 r_f[i] = point[l][i] - o[i];
             }
-            cross3(r_w, gv, mw);
-            cross3(r_f, fl, mf);
-            mat_vec(&f->link[kk].R, rb->joint[robot_joint_index((robot_leg_t)l, (robot_joint_kind_t)kk)].axis,
+            kin_cross(r_w, gv, mw);
+            kin_cross(r_f, fl, mf);
+            kin_rot_apply(&f->link[kk].R, rb->joint[robot_joint_index((robot_leg_t)l, (robot_joint_kind_t)kk)].axis,
                     axis);
             tau[l * STRIDE_JOINTS_PER_LEG + kk] =
                 -(axis[0] * (mw[0] + mf[0]) + axis[1] * (mw[1] + mf[1]) + axis[2] * (mw[2] + mf[2]));

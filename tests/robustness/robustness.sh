@@ -3,11 +3,14 @@
 # walks (walksim --inproc) with pushes, model error, imperfect sensors, drives and CAN, and the
 # gait across its envelope, side by side on the machine's cores, then the report.
 #
-#   robustness.sh [--smoke] [--walksim PATH] [--out DIR] [--jobs N] [--sshlogin LIST]
-#                 [--only REGEX] [--seeds N] [--impulses "J1 J2 ..."] [--compare OLD.json]
+#   robustness.sh [--smoke] [--walksim PATH] [--args "WALKSIM OPTIONS"] [--out DIR] [--jobs N]
+#                 [--sshlogin LIST] [--only REGEX] [--seeds N] [--impulses "J1 J2 ..."]
+#                 [--compare OLD.json]
 #
 #   --smoke         a handful of trials (gen_trials.sh --smoke), for make test
 #   --walksim PATH  the simulator (default build/walksim)
+#   --args OPTS     more walksim options for every trial, to compare controller modes, e.g.
+#                   "--stab" or "--no-est" (ROBUST_WALKSIM_ARGS for run_trial.sh)
 #   --out DIR       where everything goes (default build/robustness): trials.tsv (one line per
 #                   trial), results.tsv (one line per outcome), trials/ID.json (each walk's
 #                   results), and report.sh's robustness.json, PNGs and plot data
@@ -32,6 +35,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --smoke) smoke=--smoke ;;
     --walksim) walksim=${2:?}; shift ;;
+    --args) export ROBUST_WALKSIM_ARGS=${2?}; shift ;;
     --out) out=${2:?}; shift ;;
     --jobs) jobs=${2:?}; shift ;;
     --sshlogin) sshlogin=${2:?}; shift ;;
@@ -39,7 +43,7 @@ while [ $# -gt 0 ]; do
     --seeds) gen+=(--seeds "${2:?}"); shift ;;
     --impulses) gen+=(--impulses "${2:?}"); shift ;;
     --compare) compare=${2:?}; shift ;;
-    -h|--help) sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "robustness: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
   shift
@@ -62,11 +66,11 @@ n=$(wc -l <"$out/trials.tsv")
 where="$jobs at once on $(uname -n)"
 par=(--will-cite --jobs "$jobs" --halt never)
 if [ -n "$sshlogin" ]; then
-  par=(--will-cite --sshlogin "$sshlogin" --workdir "$PWD" --halt never)
+  par=(--will-cite --sshlogin "$sshlogin" --workdir "$PWD" --halt never --env ROBUST_WALKSIM_ARGS)
   [ "$jobs" != "$(nproc)" ] && par+=(--jobs "$jobs")
   where="over --sshlogin $sshlogin"
 fi
-echo "robustness: $n trials, $where (walksim --inproc; $out)"
+echo "robustness: $n trials, $where (walksim --inproc ${ROBUST_WALKSIM_ARGS:-}; $out)"
 t0=$(date +%s)
 parallel "${par[@]}" "$PWD/$here/run_trial.sh" "$walksim" "$([ -n "$sshlogin" ] && echo - || echo "$out/trials")" {} \
   :::: "$out/trials.tsv" >"$out/results.tsv"
@@ -77,7 +81,7 @@ if [ "$prc" -ne 0 ] || [ "$got" -ne "$n" ]; then
   echo "robustness: $got of $n trials reported (parallel exit $prc)" >&2
   exit 1
 fi
-label="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet HEAD -- 2>/dev/null || echo +changes) $(date -u +%Y-%m-%dT%H:%MZ)"
+label="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet HEAD -- 2>/dev/null || echo +changes)${ROBUST_WALKSIM_ARGS:+ walksim $ROBUST_WALKSIM_ARGS} $(date -u +%Y-%m-%dT%H:%MZ)"
 "$here/report.sh" "$out/results.tsv" "$out" "$label" || exit 1
 echo "robustness: $n trials in $((t1 - t0)) s wall ($where)"
 if [ -n "$compare" ]; then

@@ -4,6 +4,7 @@
 #   run_trial.sh WALKSIM KEEPDIR LINE
 #
 # LINE is one line of gen_trials.sh (id, group, world, scenario, seed, params; tab-separated).
+# ROBUST_WALKSIM_ARGS (may be unset): more walksim options for the trial, split at spaces.
 # The trial runs in process (walksim --inproc, at most 60 simulated and 300 wall seconds) in a
 # directory of its own; its results JSON is kept as KEEPDIR/ID.json (KEEPDIR '-': not kept).
 # Prints one tab-separated line:
@@ -33,6 +34,8 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/stride-robust.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 
 args=(--inproc --quiet --max-s 60 --results "$tmp/r.json")
+read -r -a extra <<<"${ROBUST_WALKSIM_ARGS:-}"
+args+=(${extra[@]+"${extra[@]}"})
 if [ "$world" != - ]; then
   { echo "seed $seed"; tr ';' '\n' <<<"$world"; } >"$tmp/world.txt"
   args+=(--world "$tmp/world.txt")

@@ -12,6 +12,8 @@
 #   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board
 #   make sanitize   unit tests under ASan + UBSan
 #   make analyze    cppcheck over the code we own
+#   make compile_commands.json   every compile command, for editors and clang tools (clangd)
+#   make clean      remove $(BUILDDIR) (only it: build/ stays when BUILDDIR points elsewhere)
 #
 # Sources are found by folder: firmware/core (the portable core), hal (CAN and time backends),
 # firmware/linux (walkctl's Linux parts), sil/sim (the simulator), one folder per program.
@@ -31,6 +33,7 @@ BUILDDIR ?= build/$(patsubst %-,%,$(CROSS_COMPILE))
 PKG_CONFIG ?= $(CROSS_COMPILE)pkg-config
 endif
 B := $(BUILDDIR)
+comma := ,
 
 CFLAGS ?= -O2 -g
 WARN := -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Wsign-conversion \
@@ -107,21 +110,27 @@ endif
 all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(VCAN_TESTS) $(BENCHES))
 
 # ---- compile -------------------------------------------------------------------------------
+# The flags of each compile rule, also written into compile_commands.json (cc_flags: a source's).
+CC_FLAGS = $(INC) $(WARN) $(CFLAGS) $(DEPFLAGS)
+CC_FLAGS_SIL = $(INC) $(ODE_CFLAGS) $(WARN) $(CFLAGS) $(DEPFLAGS)
+CC_FLAGS_GEN = -I$(B)/lcmgen/c $(WARN_GEN) $(CFLAGS)
+cc_flags = $(if $(filter $(B)/lcmgen/%,$(1)),$(CC_FLAGS_GEN),$(if $(filter sil/%,$(1)),$(CC_FLAGS_SIL),$(CC_FLAGS)))
+
 $(B)/obj/firmware/core/%.o: firmware/core/%.c
 	@mkdir -p $(@D)
-	$(CC) $(INC) $(WARN) $(CFLAGS) $(DEPFLAGS) -c $< -o $@
+	$(CC) $(CC_FLAGS) -c $< -o $@
 
 $(B)/obj/sil/%.o: sil/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(INC) $(ODE_CFLAGS) $(WARN) $(CFLAGS) $(DEPFLAGS) -c $< -o $@
+	$(CC) $(CC_FLAGS_SIL) -c $< -o $@
 
 $(B)/obj/%.o: %.c $(if $(LCM_DEFS),$(LCM_STAMP))
 	@mkdir -p $(@D)
-	$(CC) $(INC) $(WARN) $(CFLAGS) $(DEPFLAGS) -c $< -o $@
+	$(CC) $(CC_FLAGS) -c $< -o $@
 
 $(B)/obj/lcmgen/%.o: $(B)/lcmgen/c/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
-	$(CC) -I$(B)/lcmgen/c $(WARN_GEN) $(CFLAGS) -c $< -o $@
+	$(CC) $(CC_FLAGS_GEN) -c $< -o $@
 
 $(CORE_LIB): $(call obj,$(CORE_SRC))
 $(HAL_LIB): $(call obj,$(HAL_SRC))
@@ -157,21 +166,31 @@ $(LCM_JAR): $(LCM_DEFS)
 	jar cf $@ -C $(B)/lcmgen/java/classes .
 
 # ---- programs ------------------------------------------------------------------------------
+# $(call link,SYSTEM_LIBS): link the target from its objects and our libraries ($^, in the order
+# listed) with the system libraries after them. Every program, test and benchmark links with it.
+define link
+@mkdir -p $(@D)
+$(CC) $(CFLAGS) -o $@ $^ $(1)
+endef
+# What links the simulator (walksim, tests/integ, tests/bench): our libraries, then the system's.
+SIM_LINK_LIBS := $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
+SIM_SYS_LIBS = $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
+
 $(B)/walkplan: $(call obj,$(wildcard firmware/walkplan/*.c)) $(CORE_LIB)
-	$(CC) $(CFLAGS) -o $@ $^ -lm
+	$(call link,-lm)
 
 $(B)/walkctl: $(call obj,$(wildcard firmware/walkctl/*.c)) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
-	$(CC) $(CFLAGS) -o $@ $^ $(LCM_LIBS) -lpthread -lm
+	$(call link,$(LCM_LIBS) -lpthread -lm)
 
-$(B)/walksim: $(call obj,$(wildcard sil/walksim/*.c)) $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
-	$(CC) $(CFLAGS) -o $@ $^ $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
+$(B)/walksim: $(call obj,$(wildcard sil/walksim/*.c)) $(SIM_LINK_LIBS)
+	$(call link,$(SIM_SYS_LIBS))
 
 $(B)/log2csv: $(call obj,$(wildcard sil/log2csv/*.c)) $(LCM_LIB)
-	$(CC) $(CFLAGS) -o $@ $^ $(LCM_LIBS) -lm
+	$(call link,$(LCM_LIBS) -lm)
 
 # lcmpub: every stride LCM type with known values (lcm-spy and log2csv tests).
 $(B)/lcmpub: $(call obj,$(wildcard sil/lcmpub/*.c)) $(LCM_LIB)
-	$(CC) $(CFLAGS) -o $@ $^ $(LCM_LIBS) -lm
+	$(call link,$(LCM_LIBS) -lm)
 
 # ---- LCM tools -----------------------------------------------------------------------------
 #   make spy [LCM_URL=udpm://...]   lcm-spy with our types (Debian's /usr/bin/lcm-spy fails on Java 17)
@@ -257,21 +276,19 @@ robustness: deps
 # ---- tests ---------------------------------------------------------------------------------
 # tests/unit: core + hal only (also built and run for aarch64 under qemu).
 # tests/integ: may use everything (simulator, LCM, ODE).
-$(B)/tests/test_%: $(B)/obj/tests/unit/test_%.o $(CORE_LIB) $(HAL_LIB)
-	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) -o $@ $^ $(CHECK_LIBS) -lm
+# Static pattern rules (not implicit ones), so the objects are real targets that make keeps: an
+# implicit chain would delete them as intermediates and the next make would compile them again.
+$(UNIT_TESTS): $(B)/tests/%: $(B)/obj/tests/unit/%.o $(CORE_LIB) $(HAL_LIB)
+	$(call link,$(CHECK_LIBS) -lm)
 
-$(INTEG_TESTS): $(B)/tests/%: $(B)/obj/tests/integ/%.o $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
-	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) -o $@ $^ $(CHECK_LIBS) $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
+$(INTEG_TESTS): $(B)/tests/%: $(B)/obj/tests/integ/%.o $(SIM_LINK_LIBS)
+	$(call link,$(CHECK_LIBS) $(SIM_SYS_LIBS))
 
 $(VCAN_TESTS): $(B)/tests/vcan/%: $(B)/obj/tests/vcan/%.o $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB)
-	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) -o $@ $^ $(CHECK_LIBS) -lpthread -lm
+	$(call link,$(CHECK_LIBS) -lpthread -lm)
 
-$(B)/bench/bench_%: $(B)/obj/tests/bench/bench_%.o $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
-	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) -o $@ $^ $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
+$(BENCHES): $(B)/bench/%: $(B)/obj/tests/bench/%.o $(SIM_LINK_LIBS)
+	$(call link,$(SIM_SYS_LIBS))
 
 # ---- the SIL VM: Debian's kernel + a busybox initramfs with vcan and 9p (sil/run boots it when
 # the host kernel has no CAN). VM_KERNEL: the newest installed Debian kernel; its modules must be
@@ -398,7 +415,26 @@ cross-mcu:
 	  echo "cross-mcu: the core references a heap function" >&2; exit 1; fi
 	arm-none-eabi-size -t $(B)/mcu/*.o
 
+# compile_commands.json (repository root, where clangd and clang-tidy look): one entry per C file
+# we compile, with the exact command of its rule above; rewritten on every call (it is cheap).
+CDB_SRC := $(CORE_SRC) $(HAL_SRC) $(LINUX_SRC) $(SIM_SRC) \
+  $(wildcard $(addsuffix /*.c,firmware/walkplan firmware/walkctl sil/walksim sil/log2csv sil/lcmpub)) \
+  $(wildcard tests/unit/test_*.c tests/integ/test_*.c tests/vcan/test_*.c tests/bench/bench_*.c)
+json_str = "$(subst ",\",$(subst \,\\,$(1)))"
+cdb_obj = $(if $(filter $(B)/lcmgen/%,$(1)),$(patsubst $(B)/lcmgen/c/%.c,$(B)/obj/lcmgen/%.o,$(1)),$(call obj,$(1)))
+cdb_entry = {"directory": $(call json_str,$(CURDIR)), "file": $(call json_str,$(1)), "output": $(call json_str,$(call cdb_obj,$(1))), "command": $(call json_str,$(CC) $(call cc_flags,$(1)) -c $(1) -o $(call cdb_obj,$(1)))}
+.PHONY: compile_commands.json
+compile_commands.json: $(LCM_STAMP)
+	$(file >$@,[)
+	$(foreach f,$(CDB_SRC) $(LCM_GEN_C),$(file >>$@,$(call cdb_entry,$(f))$(if $(filter $(lastword $(CDB_SRC) $(LCM_GEN_C)),$(f)),,$(comma))))
+	$(file >>$@,])
+	@echo "compile_commands.json: $(words $(CDB_SRC) $(LCM_GEN_C)) compile commands (build dir $(B))"
+
+# make clean removes $(B) and nothing else: with BUILDDIR elsewhere, build/ is left as it is (and
+# with CROSS_COMPILE set, only build/<triplet>). It refuses a BUILDDIR that holds the sources.
 clean:
-	rm -rf build
+	@case "$(abspath $(CURDIR))/" in "$(abspath $(B))"/*) \
+	  echo "clean: BUILDDIR=$(B) contains the sources; not removed" >&2; exit 1;; esac
+	rm -rf $(B)
 
 -include $(shell find $(B)/obj -name '*.d' 2>/dev/null)

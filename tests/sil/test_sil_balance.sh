@@ -17,7 +17,8 @@ fail() { echo "FAIL: $*"; }
 [ -x "$W" ] || { fail "sil-balance: $W is not built"; exit 0; }
 dir=$(mktemp -d /tmp/stride-sil-balance.XXXXXX)
 trap 'rm -rf "$dir"' EXIT
-val() { sed -nE "s/^  \"$2\": \"?([^\",]*)\"?,?$/\1/p" "$1" 2>/dev/null | head -n 1; }
+. tests/sil/json_get.sh
+val() { json_get "$1" "$2"; }
 
 # run NAME WORLDLINE ARGS...: the straight walk with one push; prints "fell tilt_deg"
 run() {

@@ -26,7 +26,8 @@ fail() { echo "FAIL: $*"; }
 [ -x "$W" ] || { fail "sil-disturb: $W is not built"; exit 0; }
 dir=$(mktemp -d /tmp/stride-sil-disturb.XXXXXX)
 trap 'rm -rf "$dir"' EXIT
-val() { sed -nE "s/^  \"$2\": \"?([^\",]*)\"?,?$/\1/p" "$1" 2>/dev/null | head -n 1; }
+. tests/sil/json_get.sh
+val() { json_get "$1" "$2"; }
 # survived RESULTS.json: prints nothing and exits 0, or prints what is wrong
 survived() {
   awk -v f="$(val "$1" fell)" -v n="$(val "$1" nan_count)" -v c="$(val "$1" foot_collisions)" \

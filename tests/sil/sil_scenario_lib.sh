@@ -8,8 +8,9 @@
 pass() { echo "PASS: $*"; }
 fail() { echo "FAIL: $*"; }
 
-# The value of a top-level key of sim.json (numbers and strings, one per line).
-simval() { sed -nE "s/^  \"$1\": \"?([^\",]*)\"?,?$/\1/p" "$dir/sim.json" 2>/dev/null | head -n 1; }
+# The value of a top-level key of sim.json, as the file writes it (tests/sil/json_get.sh).
+. tests/sil/json_get.sh
+simval() { json_get "$dir/sim.json" "$1"; }
 
 # check NAME EXPR-ON-v: awk decides (v is the value of key NAME), e.g. check closure_m 'v < 0.05'
 check() {
@@ -90,7 +91,7 @@ sil_same_as_inproc() {
   fi
   for k in ticks final_x_m final_y_m final_z_m final_yaw_rad com_rms_m foot_sep_min_m; do
     a=$(simval "$k")
-    b=$(sed -nE "s/^  \"$k\": \"?([^\",]*)\"?,?$/\1/p" "$dir/inproc.json" | head -n 1)
+    b=$(json_get "$dir/inproc.json" "$k")
     [ -n "$a" ] && [ "$a" = "$b" ] || { ok=0; echo "  $k: vcan $a, inproc $b"; }
   done
   [ $ok = 1 ] && pass "$scen: over vcan and in process ($where) the run is the same, tick for tick" \

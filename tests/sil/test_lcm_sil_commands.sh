@@ -46,7 +46,8 @@ else
 fi
 [ -s "$out/sim.json" ] || { fail "results" "no sim.json: nothing more to check"; exit 1; }
 
-simval() { sed -nE "s/^  \"$1\": \"?([^\",]*)\"?,?$/\1/p" "$out/sim.json" | head -n 1; }
+. tests/sil/json_get.sh
+simval() { json_get "$out/sim.json" "$1"; }
 # the pelvis at simulated time T (the trajectory row at or just before T): "x y yaw"
 at() { awk -F, -v t="$1" 'NR > 1 && NF == 29 && $1 <= t + 1e-9 { r = $2 " " $3 " " $5 } END { print r }' "$out/traj.csv"; }
 t_fwd=$(awk '$1 == "forward" { print $3 }' "$out/times.txt")
@@ -133,7 +134,7 @@ fi
 echo "# no steps of its own: the walk is the commands'" >"$out/ref-none.txt"
 "$B/walksim" --inproc --steps "$out/ref-none.txt" --push "$out/ref-push.txt" --results "$out/ref.json" --quiet \
   >/dev/null 2>"$out/ref.err"
-refv() { sed -nE "s/^  \"$1\": \"?([^\",]*)\"?,?$/\1/p" "$out/ref.json" 2>/dev/null | head -n 1; }
+refv() { json_get "$out/ref.json" "$1"; }
 pose=$(awk -v x="$(simval final_x_m)" -v y="$(simval final_y_m)" -v x0="$(simval start_x_m)" -v y0="$(simval start_y_m)" \
   -v w="$(simval yaw_turned_rad)" -v rx="$(refv final_x_m)" -v ry="$(refv final_y_m)" -v rx0="$(refv start_x_m)" \
   -v ry0="$(refv start_y_m)" -v rw="$(refv yaw_turned_rad)" 'BEGIN { if (rx == "") exit 1

@@ -27,7 +27,8 @@ fail() { echo "FAIL: $*"; }
 [ -x "$W" ] || { fail "sil-est: $W is not built"; exit 0; }
 dir=$(mktemp -d /tmp/stride-sil-est.XXXXXX)
 trap 'rm -rf "$dir"' EXIT
-val() { sed -nE "s/^  \"$2\": \"?([^\",]*)\"?,?$/\1/p" "$1" 2>/dev/null | head -n 1; }
+. tests/sil/json_get.sh
+val() { json_get "$1" "$2"; }
 # within FILE KEY BOUND WHAT: the value of KEY is >= 0 and below BOUND
 within() {
   local v

@@ -30,7 +30,8 @@ fail() { echo "FAIL: $*"; }
 [ -x "$W" ] || { fail "sil-faults: $W is not built"; exit 0; }
 dir=$(mktemp -d /tmp/stride-sil-faults.XXXXXX)
 trap 'rm -rf "$dir"' EXIT
-val() { sed -nE "s/^  \"$2\": \"?([^\",]*)\"?,?$/\1/p" "$1" 2>/dev/null | head -n 1; }
+. tests/sil/json_get.sh
+val() { json_get "$1" "$2"; }
 # run NAME SCENARIO WORLD-TEXT: walksim into $dir/NAME.{json,out,err}; returns walksim's status
 run() {
   printf '%b' "$3" >"$dir/$1.wf"

@@ -20,7 +20,8 @@ fail() { echo "FAIL: $*"; }
 dir=$(mktemp -d /tmp/stride-sil-push.XXXXXX)
 trap 'rm -rf "$dir"' EXIT
 echo "# no steps of its own: the walk is the commands'" >"$dir/none.txt"
-val() { sed -nE "s/^  \"$2\": \"?([^\",]*)\"?,?$/\1/p" "$1" 2>/dev/null | head -n 1; }
+. tests/sil/json_get.sh
+val() { json_get "$1" "$2"; }
 # healthy RESULTS.json: prints nothing and exits 0, or prints what is wrong
 healthy() {
   awk -v f="$(val "$1" fell)" -v n="$(val "$1" nan_count)" -v t="$(val "$1" tilt_max_rad)" \

@@ -4,6 +4,7 @@
 # the SIL tests read, the trajectory CSV and the snapshot file.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
+. tests/sil/json_get.sh
 W=${BUILDDIR:-build}/walksim
 pass() { echo "PASS: $*"; }
 fail() { echo "FAIL: $*"; }
@@ -52,7 +53,7 @@ done
                   || fail "walksim-cli: results keys missing:$missing"
 grep -q '"mass_kg": 56.000000' "$dir/r.json" && pass "walksim-cli: the simulated robot weighs 56 kg" \
   || fail "walksim-cli: mass: $(grep mass_kg "$dir/r.json")"
-rows=$(($(wc -l < "$dir/t.csv") - 1)); ticks=$(sed -nE 's/^  "ticks": ([0-9]+),$/\1/p' "$dir/r.json")
+rows=$(($(wc -l < "$dir/t.csv") - 1)); ticks=$(json_get "$dir/r.json" ticks)
 [ -n "$ticks" ] && [ "$rows" -eq $((ticks / 50)) ] && head -n 1 "$dir/t.csv" | grep -q '^t_s,pelvis_x' \
   && pass "walksim-cli: trajectory CSV: header and one row per 50 ticks ($rows rows, $ticks ticks)" \
   || fail "walksim-cli: trajectory CSV has $rows rows for $ticks ticks"

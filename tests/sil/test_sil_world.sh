@@ -21,7 +21,8 @@ fail() { echo "FAIL: $*"; }
 [ -x "$W" ] || { fail "sil-world: $W is not built"; exit 0; }
 dir=$(mktemp -d /tmp/stride-sil-world.XXXXXX)
 trap 'rm -rf "$dir"' EXIT
-val() { sed -nE "s/^  \"$2\": \"?([^\",]*)\"?,?$/\1/p" "$1" 2>/dev/null | head -n 1; }
+. tests/sil/json_get.sh
+val() { json_get "$1" "$2"; }
 run() { # NAME [walksim args...]: summary in NAME.out, results NAME.json, trajectory NAME.csv
   local n=$1; shift
   "$W" --inproc --scenario straight --quiet --results "$dir/$n.json" --traj "$dir/$n.csv" --traj-every 100 \

@@ -12,6 +12,7 @@
 #   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board
 #   make sanitize   unit tests under ASan + UBSan
 #   make analyze    cppcheck over the code we own
+#   make fuzz       every fuzz target under libFuzzer, 10 million runs each (tests/fuzz/README.md)
 #
 # Sources are found by folder: firmware/core (the portable core), hal (CAN and time backends),
 # firmware/linux (walkctl's Linux parts), sil/sim (the simulator), one folder per program.
@@ -173,6 +174,47 @@ $(B)/log2csv: $(call obj,$(wildcard sil/log2csv/*.c)) $(LCM_LIB)
 $(B)/lcmpub: $(call obj,$(wildcard sil/lcmpub/*.c)) $(LCM_LIB)
 	$(CC) $(CFLAGS) -o $@ $^ $(LCM_LIBS) -lm
 
+# ---- fuzzing -------------------------------------------------------------------------------
+#   make fuzz [FUZZ_RUNS=N] [FUZZ_TIME=S]   every tests/fuzz/fuzz_NAME.c under libFuzzer
+# The targets and what they check: tests/fuzz/README.md. Built with clang (libFuzzer, ASan, UBSan)
+# into $(B)/fuzz/ with their own objects, so the gcc build is untouched. Each run starts from the
+# seeds in tests/fuzz/corpus/NAME and grows $(B)/fuzz/corpus/NAME; a finding is written to
+# $(B)/fuzz/crash-NAME-* and stops the run. tests/sil/test_fuzz.sh runs each briefly in make test.
+FUZZ_CC := clang
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=undefined
+FUZZ_FLAGS := -std=c99 -g -O1 -Wall -Wextra -Werror -Wconversion -Wsign-conversion $(FUZZ_SAN)
+FUZZ_RUNS ?= 10000000
+FUZZ_TIME ?= 0
+FUZZ_NAMES := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
+FUZZ_BINS := $(addprefix $(B)/fuzz/fuzz_,$(FUZZ_NAMES))
+# What the targets take from outside the core: the world-file parser, the LCM command type.
+FUZZ_LIB_SRC := $(CORE_SRC) sil/sim/sim_worldfile.c
+FUZZ_LIB_OBJ := $(patsubst %.c,$(B)/fuzz/obj/%.o,$(FUZZ_LIB_SRC)) $(B)/fuzz/obj/lcmgen/stride_command.o
+$(B)/fuzz/obj/%.o: %.c
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(INC) $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+$(B)/fuzz/obj/lcmgen/%.o: $(B)/lcmgen/c/%.c $(LCM_STAMP)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) -I$(B)/lcmgen/c -std=c99 -w -g -O1 $(FUZZ_SAN) -fsanitize=fuzzer-no-link -c $< -o $@
+$(B)/fuzz/obj/tests/fuzz/%.o: tests/fuzz/%.c $(LCM_STAMP)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(INC) -Itests/fuzz $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+$(B)/fuzz/libfuzzed.a: $(FUZZ_LIB_OBJ)
+	rm -f $@ && $(AR) rcs $@ $^
+$(B)/fuzz/fuzz_%: $(B)/fuzz/obj/tests/fuzz/fuzz_%.o $(B)/fuzz/libfuzzed.a
+	$(FUZZ_CC) $(FUZZ_SAN) -fsanitize=fuzzer -o $@ $^ $(LCM_LIBS) -lm
+.PRECIOUS: $(B)/fuzz/obj/tests/fuzz/%.o
+.PHONY: fuzz fuzz-build
+fuzz-build: $(FUZZ_BINS)
+fuzz: fuzz-build
+	@for n in $(FUZZ_NAMES); do \
+	  mkdir -p $(B)/fuzz/corpus/$$n; \
+	  echo "fuzz $$n: $(FUZZ_RUNS) runs$(if $(filter-out 0,$(FUZZ_TIME)), or $(FUZZ_TIME) s)"; \
+	  $(B)/fuzz/fuzz_$$n -runs=$(FUZZ_RUNS) -max_total_time=$(FUZZ_TIME) -print_final_stats=1 \
+	    -artifact_prefix=$(B)/fuzz/crash-$$n- $(B)/fuzz/corpus/$$n tests/fuzz/corpus/$$n || exit 1; \
+	done
+-include $(patsubst %.o,%.d,$(FUZZ_LIB_OBJ) $(patsubst tests/fuzz/%.c,$(B)/fuzz/obj/tests/fuzz/%.o,$(wildcard tests/fuzz/fuzz_*.c)))
+
 # ---- LCM tools -----------------------------------------------------------------------------
 #   make spy [LCM_URL=udpm://...]   lcm-spy with our types (Debian's /usr/bin/lcm-spy fails on Java 17)
 #   make plots-log LOG=run.lcmlog   pictures from a SIL log into $(B)/plots-log/
@@ -333,13 +375,15 @@ fresh-test:
 # pull in), installed with --no-install-recommends; each package's Recommends were read and the
 # ones needed are listed: libc6-dev-arm64-cross (of gcc-aarch64-linux-gnu: the cross C library),
 # xauth (of xvfb), libnewlib-arm-none-eabi (of gcc-arm-none-eabi); parallel (make robustness)
-# recommends nothing. `file` and python3 are used by the script tests. CI proves the list in a
-# bare Debian 12 root (make fresh-test).
+# recommends nothing; clang (its clang-14 recommends llvm-14-dev and python3: neither needed)
+# and libclang-rt-14-dev (libFuzzer and the sanitizer runtimes; recommends nothing) build
+# make fuzz. `file` and python3 are used by the script tests. CI proves the list in a bare
+# Debian 12 root (make fresh-test).
 DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev liblcm-bin \
   liblcm-java libjchart2d-java openjdk-17-jdk-headless gnuplot-nox xvfb xauth imagemagick \
   can-utils iproute2 rt-tests valgrind file python3 qemu-system-x86 qemu-user busybox-static \
   cpio kmod linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu \
-  libc6-dev-arm64-cross parallel
+  libc6-dev-arm64-cross parallel clang libclang-rt-14-dev
 DEB_PKGS_ARM64 := check:arm64 libsubunit-dev:arm64
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 deps:
@@ -368,7 +412,8 @@ DEPS_USED := cmd:gcc:build-essential cmd:pkg-config:pkg-config pc:check:check pc
   cmd:arm-none-eabi-gcc:gcc-arm-none-eabi file:/usr/lib/arm-none-eabi/include/stdint.h:libnewlib-arm-none-eabi \
   cmd:aarch64-linux-gnu-gcc:gcc-aarch64-linux-gnu \
   file:/usr/aarch64-linux-gnu/include/stdio.h:libc6-dev-arm64-cross \
-  file:/usr/lib/aarch64-linux-gnu/pkgconfig/check.pc:check:arm64
+  file:/usr/lib/aarch64-linux-gnu/pkgconfig/check.pc:check:arm64 cmd:clang:clang \
+  glob:/usr/lib/llvm-14/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a:libclang-rt-14-dev
 .PHONY: deps-check
 deps-check:
 	@bad=""; for u in $(DEPS_USED); do \

@@ -190,7 +190,12 @@ static int parse_line(const char *p, const char *end, scenario_t *s)
     if (fabs(v[0]) > s->gait.max_length_m || fabs(v[1]) > s->gait.max_lateral_m ||
         fabs(v[2]) > s->gait.max_turn_rad)
         return -ERANGE;
-    if (s->n_steps >= STRIDE_MAX_STEPS) return -ENOSPC;
+    /* The generator's queue holds the steps and the pauses between them (scenario_queue). */
+    uint32_t queued = s->n_steps;
+    for (uint32_t i = 0; i < s->n_steps; i++) {
+        if (s->pause_after_s[i] > 0.0) queued++;
+    }
+    if (queued >= STRIDE_MAX_STEPS) return -ENOSPC;
     s->steps[s->n_steps].length_m = v[0];
     s->steps[s->n_steps].lateral_m = v[1];
     s->steps[s->n_steps].turn_rad = v[2];

@@ -49,7 +49,8 @@ const char *const *scenario_names(void);
  * "t_single_s V", "t_double_s V", "z_c_m V" set gait parameters; "pause V" stands V seconds at
  * rest after the step before it (stop-and-go). Starts from the default
  * scenario timeline. On error returns -EINVAL (bad number, non-finite, unknown key), -ERANGE
- * (a value beyond the gait limits) or -ENOSPC (too many steps), with *err_line set to the
+ * (a value beyond the gait limits) or -ENOSPC (more steps, with the pauses between them, than
+ * the generator queues: STRIDE_MAX_STEPS), with *err_line set to the
  * 1-based offending line; *out is then unspecified. */
 int scenario_parse_steps(const char *text, uint32_t len, scenario_t *out, uint32_t *err_line);
 

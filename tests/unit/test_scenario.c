@@ -144,6 +144,25 @@ START_TEST(parse_bad_files)
         ck_assert_int_eq(parse(big, &line), -ENOSPC);
         ck_assert_uint_eq(line, STRIDE_MAX_STEPS + 1u);
     }
+    {
+        /* pauses between steps take room in the generator's queue: half the steps, each
+         * followed by a pause, fill it; the step after them is refused, not left to
+         * scenario_queue to fail on; a pause after the last step takes none */
+        static char big[STRIDE_MAX_STEPS * 20u + 32u];
+        uint32_t line = 0, k;
+        big[0] = '\0';
+        for (k = 0; k < STRIDE_MAX_STEPS / 2u; k++) strcat(big, "0.1 0 0\npause 1\n");
+        ck_assert_int_eq(parse(big, &line), 0);
+        strcat(big, "0.1 0 0\n");
+        ck_assert_int_eq(parse(big, &line), -ENOSPC);
+        ck_assert_uint_eq(line, STRIDE_MAX_STEPS + 1u);
+        big[0] = '\0';
+        for (k = 0; k < STRIDE_MAX_STEPS / 2u - 1u; k++) strcat(big, "0.1 0 0\npause 1\n");
+        strcat(big, "0.1 0 0\n0.1 0 0\npause 1\n");
+        ck_assert_int_eq(parse(big, &line), 0);
+        gait_init(&g, &sc.gait, 0.0, 0.0, 0.0, 0.0);
+        ck_assert_int_eq(scenario_queue(&sc, &g), 0);
+    }
 }
 END_TEST
 

@@ -397,11 +397,13 @@ fresh-test:
 # xauth (of xvfb), libnewlib-arm-none-eabi (of gcc-arm-none-eabi); parallel (make robustness)
 # recommends nothing; clang (its clang-14 recommends llvm-14-dev and python3: neither needed)
 # and libclang-rt-14-dev (libFuzzer and the sanitizer runtimes; recommends nothing) build
-# make fuzz. `file` and python3 are used by the script tests. CI proves the list in a bare
+# make fuzz. `file` and python3 are used by the script tests; openjdk-17-jre (not only the
+# headless JDK) has the AWT's X11 library lcm-spy's window needs. CI proves the list in a bare
 # Debian 12 root (make fresh-test).
 DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev liblcm-bin \
-  liblcm-java libjchart2d-java openjdk-17-jdk-headless gnuplot-nox xvfb xauth imagemagick \
-  can-utils iproute2 rt-tests valgrind file python3 qemu-system-x86 qemu-user busybox-static \
+  liblcm-java libjchart2d-java openjdk-17-jdk-headless openjdk-17-jre gnuplot-nox xvfb xauth \
+  imagemagick can-utils iproute2 rt-tests valgrind file python3 qemu-system-x86 qemu-user \
+  busybox-static \
   cpio kmod linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu \
   libc6-dev-arm64-cross parallel clang libclang-rt-14-dev
 DEB_PKGS_ARM64 := check:arm64 libsubunit-dev:arm64
@@ -424,7 +426,9 @@ deps:
 DEPS_USED := cmd:gcc:build-essential cmd:pkg-config:pkg-config pc:check:check pc:ode:libode-dev \
   pc:ccd:libccd-dev file:/usr/include/lcm/lcm.h:liblcm-dev cmd:lcm-gen:liblcm-bin cmd:lcm-logger:liblcm-bin \
   file:/usr/share/java/lcm.jar:liblcm-java file:/usr/share/java/jchart2d.jar:libjchart2d-java \
-  cmd:javac:openjdk-17-jdk-headless cmd:gnuplot:gnuplot-nox cmd:Xvfb:xvfb cmd:xauth:xauth \
+  cmd:javac:openjdk-17-jdk-headless \
+  file:/usr/lib/jvm/java-17-openjdk-amd64/lib/libawt_xawt.so:openjdk-17-jre \
+  cmd:gnuplot:gnuplot-nox cmd:Xvfb:xvfb cmd:xauth:xauth \
   cmd:import:imagemagick cmd:candump:can-utils cmd:ip:iproute2 cmd:cyclictest:rt-tests \
   cmd:valgrind:valgrind cmd:file:file cmd:python3:python3 cmd:parallel:parallel \
   cmd:qemu-system-x86_64:qemu-system-x86 cmd:qemu-aarch64:qemu-user file:/bin/busybox:busybox-static \

@@ -65,7 +65,8 @@ done
 [ -n "$found" ] || fail "lcm-spy never printed 'Found N LCM types': $(tail -5 "$OUT/spy.out")"
 # let it receive and tabulate a few seconds of traffic, then photograph the screen
 sleep 6
-kill -0 "$spy" 2>/dev/null || fail "lcm-spy exited: $(tail -5 "$OUT/spy.out")"
+kill -0 "$spy" 2>/dev/null ||
+  fail "lcm-spy exited: $(grep -m 1 -E 'Exception|Error' "$OUT/spy.out" || tail -5 "$OUT/spy.out")"
 kill -0 "${pids[1]}" 2>/dev/null || fail "lcmpub exited: $(tail -3 "$OUT/lcmpub.out")"
 import -display ":$d" -window root "$OUT/spy.png" 2>>"$OUT/xvfb.out" || fail "screenshot failed"
 [ -s "$OUT/spy.png" ] || fail "empty screenshot"

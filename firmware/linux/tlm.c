@@ -370,6 +370,22 @@ static void answer(tlm_t *t, int64_t seq, int32_t kind, const cmd_verdict_t *vd)
     }
 }
 
+void tlm_cmd_from_msg(const stride_command *m, cmd_t *out)
+{
+    memset(out, 0, sizeof *out);
+    out->seq = m->seq;
+    out->kind = m->kind;
+    out->n_steps = m->n_steps;
+    for (unsigned i = 0; i < CMD_MAX_STEPS; i++) {
+        out->steps[i].length_m = m->step_length_m[i];
+        out->steps[i].lateral_m = m->step_lateral_m[i];
+        out->steps[i].turn_rad = m->step_turn_rad[i];
+    }
+    out->vx_mps = m->vx_mps;
+    out->vy_mps = m->vy_mps;
+    out->yaw_rate_rad_s = m->yaw_rate_rad_s;
+}
+
 static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     (void)channel;
@@ -389,18 +405,7 @@ static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, void *us
         return;
     }
     cmd_t in, ok;
-    memset(&in, 0, sizeof in);
-    in.seq = m.seq;
-    in.kind = m.kind;
-    in.n_steps = m.n_steps;
-    for (unsigned i = 0; i < CMD_MAX_STEPS; i++) {
-        in.steps[i].length_m = m.step_length_m[i];
-        in.steps[i].lateral_m = m.step_lateral_m[i];
-        in.steps[i].turn_rad = m.step_turn_rad[i];
-    }
-    in.vx_mps = m.vx_mps;
-    in.vy_mps = m.vy_mps;
-    in.yaw_rate_rad_s = m.yaw_rate_rad_s;
+    tlm_cmd_from_msg(&m, &in);
     stride_command_decode_cleanup(&m);
 
     /* The loop must have room before the command counts as accepted: a full command ring is a

@@ -163,6 +163,10 @@ void tlm_set_time(tlm_t *t, double t_s);
  * when commands are off. */
 int tlm_cmd_poll(tlm_t *t, cmd_t *out);
 
+/* The validator's command from a decoded LCM `command` message (every field copied, nothing
+ * checked: cmd.h validates it). Pure; also what the command fuzz target feeds the validator. */
+void tlm_cmd_from_msg(const stride_command *m, cmd_t *out);
+
 /* A snapshot of the counters (any thread). */
 void tlm_get_stats(const tlm_t *t, tlm_stats_t *out);
 

@@ -24,6 +24,7 @@
 #include "fuzz_check.h"
 #include "gait.h"
 #include "stride_command.h"
+#include "tlm.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -73,18 +74,7 @@ static void one(cmd_validator_t *v, const cmd_limits_t *lim, const uint8_t *msg,
     FUZZ_CHECK(memcmp(back, msg, (size_t)n) == 0);
 
     cmd_t in, out, out0;
-    memset(&in, 0, sizeof in);
-    in.seq = m.seq;
-    in.kind = m.kind;
-    in.n_steps = m.n_steps;
-    for (unsigned i = 0; i < CMD_MAX_STEPS; i++) {
-        in.steps[i].length_m = m.step_length_m[i];
-        in.steps[i].lateral_m = m.step_lateral_m[i];
-        in.steps[i].turn_rad = m.step_turn_rad[i];
-    }
-    in.vx_mps = m.vx_mps;
-    in.vy_mps = m.vy_mps;
-    in.yaw_rate_rad_s = m.yaw_rate_rad_s;
+    tlm_cmd_from_msg(&m, &in); /* as walkctl's command thread does */
     stride_command_decode_cleanup(&m);
 
     memset(&out0, 0x5a, sizeof out0);

@@ -73,6 +73,11 @@ HAL_SRC   := $(wildcard hal/*.c)
 LINUX_SRC := $(wildcard firmware/linux/*.c)
 SIM_SRC   := $(wildcard sil/sim/*.c)
 LCM_DEFS  := $(wildcard lcmtypes/*.lcm)
+# firmware/util: helpers the programs share (checked number parsers, a command line's step file
+# or scenario), C99 and its library only; its archive links into every program that uses it.
+UTIL_SRC  := $(wildcard firmware/util/*.c)
+UTIL_LIB  := $(B)/libstride_util.a
+INC += -Ifirmware/util
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
 
@@ -138,6 +143,10 @@ $(HAL_LIB): $(call obj,$(HAL_SRC))
 $(LINUX_LIB): $(call obj,$(LINUX_SRC))
 $(SIM_LIB): $(call obj,$(SIM_SRC))
 $(LCM_LIB): $(patsubst $(B)/lcmgen/c/%.c,$(B)/obj/lcmgen/%.o,$(LCM_GEN_C))
+$(UTIL_LIB): $(call obj,$(UTIL_SRC))
+	@mkdir -p $(@D)
+	rm -f $@
+	$(AR) rcs $@ $^
 $(CORE_LIB) $(HAL_LIB) $(LINUX_LIB) $(SIM_LIB) $(LCM_LIB):
 	@mkdir -p $(@D)
 	rm -f $@
@@ -174,13 +183,13 @@ define link
 $(CC) $(CFLAGS) -o $@ $^ $(1)
 endef
 # What links the simulator (walksim, tests/integ, tests/bench): our libraries, then the system's.
-SIM_LINK_LIBS := $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
+SIM_LINK_LIBS := $(SIM_LIB) $(UTIL_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
 SIM_SYS_LIBS = $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
 
-$(B)/walkplan: $(call obj,$(wildcard firmware/walkplan/*.c)) $(CORE_LIB)
+$(B)/walkplan: $(call obj,$(wildcard firmware/walkplan/*.c)) $(UTIL_LIB) $(CORE_LIB)
 	$(call link,-lm)
 
-$(B)/walkctl: $(call obj,$(wildcard firmware/walkctl/*.c)) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
+$(B)/walkctl: $(call obj,$(wildcard firmware/walkctl/*.c)) $(UTIL_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
 	$(call link,$(LCM_LIBS) -lpthread -lm)
 
 $(B)/walksim: $(call obj,$(wildcard sil/walksim/*.c)) $(SIM_LINK_LIBS)
@@ -190,7 +199,7 @@ $(B)/log2csv: $(call obj,$(wildcard sil/log2csv/*.c)) $(LCM_LIB)
 	$(call link,$(LCM_LIBS) -lm)
 
 # lcmpub: every stride LCM type with known values (lcm-spy and log2csv tests).
-$(B)/lcmpub: $(call obj,$(wildcard sil/lcmpub/*.c)) $(LCM_LIB)
+$(B)/lcmpub: $(call obj,$(wildcard sil/lcmpub/*.c)) $(UTIL_LIB) $(LCM_LIB)
 	$(call link,$(LCM_LIBS) -lm)
 
 # ---- fuzzing -------------------------------------------------------------------------------
@@ -209,7 +218,7 @@ FUZZ_BINS := $(addprefix $(B)/fuzz/fuzz_,$(FUZZ_NAMES))
 # What the targets take from outside the core: the world-file parser, walkctl's options (and
 # the telemetry their --lcm-rate check uses), the LCM types. An archive: each target links what
 # it uses.
-FUZZ_LIB_SRC := $(CORE_SRC) sil/sim/sim_worldfile.c firmware/walkctl/opts.c $(LINUX_SRC)
+FUZZ_LIB_SRC := $(CORE_SRC) sil/sim/sim_worldfile.c firmware/walkctl/opts.c $(LINUX_SRC) $(UTIL_SRC)
 FUZZ_LIB_OBJ := $(patsubst %.c,$(B)/fuzz/obj/%.o,$(FUZZ_LIB_SRC)) \
   $(patsubst $(B)/lcmgen/c/%.c,$(B)/fuzz/obj/lcmgen/%.o,$(LCM_GEN_C))
 $(B)/fuzz/obj/%.o: %.c
@@ -469,7 +478,7 @@ cross-mcu:
 
 # compile_commands.json (repository root, where clangd and clang-tidy look): one entry per C file
 # we compile, with the exact command of its rule above; rewritten on every call (it is cheap).
-CDB_SRC := $(CORE_SRC) $(HAL_SRC) $(LINUX_SRC) $(SIM_SRC) \
+CDB_SRC := $(CORE_SRC) $(HAL_SRC) $(LINUX_SRC) $(SIM_SRC) $(UTIL_SRC) \
   $(wildcard $(addsuffix /*.c,firmware/walkplan firmware/walkctl sil/walksim sil/log2csv sil/lcmpub)) \
   $(wildcard tests/unit/test_*.c tests/integ/test_*.c tests/vcan/test_*.c tests/bench/bench_*.c)
 json_str = "$(subst ",\",$(subst \,\\,$(1)))"

@@ -23,6 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "scenario_file.h"
 #include "walkctl_run.h"
 
 /* Everything the process owns. Static: large, and locked by mlockall once. */
@@ -30,45 +31,14 @@ static walkctl_run_t W;
 
 /* ---- start-up ----------------------------------------------------------------------------- */
 
+/* --steps FILE, or --scenario NAME (default circle). Returns 0, or 2 after a line on stderr. */
 static int load_scenario(walkctl_run_t *w)
 {
-    const walkctl_opts_t *o = &w->opt;
-    if (o->steps_file) {
-        static char text[65536];
-        uint32_t err_line = 0;
-        size_t n;
-        int err;
-        FILE *f = fopen(o->steps_file, "r");
-        if (!f) {
-            fprintf(stderr, "walkctl: cannot open step file %s: %s\n", o->steps_file, strerror(errno));
-            return 2;
-        }
-        n = fread(text, 1, sizeof text, f);
-        if (ferror(f) || n == sizeof text) {
-            fprintf(stderr, "walkctl: step file %s: %s\n", o->steps_file,
-                    ferror(f) ? "read error" : "too long (64 KiB at most)");
-            fclose(f);
-            return 2;
-        }
-        fclose(f);
-        err = scenario_parse_steps(text, (uint32_t)n, &w->scn, &err_line);
-        if (err) {
-            fprintf(stderr, "walkctl: step file %s line %u: %s\n", o->steps_file, (unsigned)err_line,
-                    err == -ERANGE ? "value beyond the gait limits"
-                    : err == -ENOSPC ? "too many steps" : "bad line");
-            return 2;
-        }
-        return 0;
-    }
-    {
-        const char *name = o->scenario ? o->scenario : "circle";
-        if (scenario_by_name(name, &w->scn) != 0) {
-            const char *const *n = scenario_names();
-            fprintf(stderr, "walkctl: unknown scenario %s (known:", name);
-            for (; *n; n++) fprintf(stderr, " %s", *n);
-            fprintf(stderr, ")\n");
-            return 2;
-        }
+    char why[256];
+    if (scenario_file_load(w->opt.steps_file, w->opt.scenario ? w->opt.scenario : "circle", &w->scn, why,
+                           sizeof why) != 0) {
+        fprintf(stderr, "walkctl: %s\n", why);
+        return 2;
     }
     return 0;
 }

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "parse.h"
 #include "tlm.h"
 #include "walkctl.h"
 
@@ -57,28 +58,6 @@ static int bad_option(const char *what, const char *arg)
 {
     fprintf(stderr, "walkctl: %s%s%s (see --help)\n", what, arg ? ": " : "", arg ? arg : "");
     return 2;
-}
-
-static int parse_double(const char *s, double lo, double hi, double *out)
-{
-    char *end;
-    double v;
-    errno = 0;
-    v = strtod(s, &end);
-    if (errno != 0 || end == s || *end != '\0' || !isfinite(v) || v < lo || v > hi) return -EINVAL;
-    *out = v;
-    return 0;
-}
-
-static int parse_long(const char *s, long lo, long hi, long *out)
-{
-    char *end;
-    long v;
-    errno = 0;
-    v = strtol(s, &end, 10);
-    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) return -EINVAL;
-    *out = v;
-    return 0;
 }
 
 /* Split "a,b,c" into o->ifname[]. */

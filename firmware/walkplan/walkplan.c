@@ -3,6 +3,7 @@
  * path, and the worst ZMP margin of the ZMP implied by finite differences of the sampled COM.
  */
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,6 +11,7 @@
 
 #include "gait.h"
 #include "lipm.h"
+#include "parse.h"
 #include "scenario.h"
 
 #define WP_PI 3.14159265358979323846
@@ -66,18 +68,6 @@ static int die(const char *msg, const char *arg)
 {
     fprintf(stderr, "walkplan: %s%s%s\n", msg, arg ? ": " : "", arg ? arg : "");
     return 1;
-}
-
-static int parse_double(const char *s, double *out)
-{
-    char *end;
-    double v;
-    if (s == NULL || *s == '\0') return -EINVAL;
-    errno = 0;
-    v = strtod(s, &end);
-    if (*end != '\0' || errno == ERANGE || !isfinite(v)) return -EINVAL;
-    *out = v;
-    return 0;
 }
 
 static const char *errstr(int err)
@@ -227,7 +217,7 @@ int main(int argc, char **argv)
             return die("unknown option (see --help)", a);
         }
         if (!val) return die("missing value for", a);
-        if (parse_double(val, &v)) {
+        if (parse_double(val, -DBL_MAX, DBL_MAX, &v)) {
             fprintf(stderr, "walkplan: %s: not a finite number: %s\n", a, val);
             return 1;
         }

@@ -50,6 +50,7 @@
 #include <lcm/eventlog.h>
 #include <lcm/lcm.h>
 
+#include "parse.h"
 #include "stride_can_stats.h"
 #include "stride_command.h"
 #include "stride_command_status.h"
@@ -337,17 +338,6 @@ static int send_commands(lcm_t *lcm, const char *path, double gap_ms, answers_t 
     return ans->failed ? 1 : 0;
 }
 
-static int parse_num(const char *s, double lo, double hi, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi)
-        return -EINVAL;
-    *out = v;
-    return 0;
-}
-
 int main(int argc, char **argv)
 {
     const char *url = NULL, *log_path = NULL, *cmd_path = NULL, *ans_path = NULL;
@@ -365,24 +355,24 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[i], "--commands") && i + 1 < argc) {
             cmd_path = argv[++i];
         } else if (!strcmp(argv[i], "--gap-ms") && i + 1 < argc) {
-            if (parse_num(argv[++i], 0, 1e6, &gap_ms)) {
+            if (parse_double(argv[++i], 0, 1e6, &gap_ms)) {
                 fprintf(stderr, "lcmpub: bad --gap-ms '%s'\n", argv[i]);
                 return 2;
             }
         } else if (!strcmp(argv[i], "--answers") && i + 1 < argc) {
             ans_path = argv[++i];
         } else if (!strcmp(argv[i], "--wait-s") && i + 1 < argc) {
-            if (parse_num(argv[++i], 0, 3600, &wait_s)) {
+            if (parse_double(argv[++i], 0, 3600, &wait_s)) {
                 fprintf(stderr, "lcmpub: bad --wait-s '%s'\n", argv[i]);
                 return 2;
             }
         } else if (!strcmp(argv[i], "--count") && i + 1 < argc) {
-            if (parse_num(argv[++i], 0, 1e9, &count)) {
+            if (parse_double(argv[++i], 0, 1e9, &count)) {
                 fprintf(stderr, "lcmpub: bad --count '%s'\n", argv[i]);
                 return 2;
             }
         } else if (!strcmp(argv[i], "--rate") && i + 1 < argc) {
-            if (parse_num(argv[++i], 0.1, 1e5, &rate)) {
+            if (parse_double(argv[++i], 0.1, 1e5, &rate)) {
                 fprintf(stderr, "lcmpub: bad --rate '%s'\n", argv[i]);
                 return 2;
             }

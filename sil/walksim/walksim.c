@@ -45,8 +45,10 @@
 
 #include "ctrl.h"
 #include "hal_socketcan.h"
+#include "parse.h"
 #include "robot.h"
 #include "scenario.h"
+#include "scenario_file.h"
 #include "sim.h"
 #include "sim_io.h"
 #include "stride_sim_truth.h"
@@ -167,26 +169,6 @@ static void usage(FILE *f)
                "                  the file and its seed; a bad file is an error (status 2)\n");
 }
 
-static int parse_uint(const char *s, unsigned lo, unsigned hi, unsigned *out)
-{
-    char *end;
-    errno = 0;
-    unsigned long v = strtoul(s, &end, 10);
-    if (errno || end == s || *end || v < lo || v > hi || s[0] == '-') return -EINVAL;
-    *out = (unsigned)v;
-    return 0;
-}
-
-static int parse_double(const char *s, double lo, double hi, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi) return -EINVAL;
-    *out = v;
-    return 0;
-}
-
 static int parse_args(int argc, char **argv, opts_t *o)
 {
     memset(o, 0, sizeof *o);
@@ -271,36 +253,10 @@ static int parse_args(int argc, char **argv, opts_t *o)
 
 static int load_scenario(void)
 {
-    if (W.o.steps_file) {
-        static char text[65536];
-        uint32_t line = 0;
-        FILE *f = fopen(W.o.steps_file, "r");
-        if (!f) {
-            fprintf(stderr, "walksim: cannot open %s: %s\n", W.o.steps_file, strerror(errno));
-            return -ENOENT;
-        }
-        size_t n = fread(text, 1, sizeof text, f);
-        int rerr = ferror(f);
-        fclose(f);
-        if (rerr || n == sizeof text) {
-            fprintf(stderr, "walksim: %s: %s\n", W.o.steps_file, rerr ? "read error" : "too long (64 KiB at most)");
-            return -EINVAL;
-        }
-        int err = scenario_parse_steps(text, (uint32_t)n, &W.scn, &line);
-        if (err) {
-            fprintf(stderr, "walksim: %s line %u: %s\n", W.o.steps_file, (unsigned)line,
-                    err == -ERANGE ? "value beyond the gait limits" : err == -ENOSPC ? "too many steps" : "bad line");
-            return err;
-        }
-        return 0;
-    }
-    if (scenario_by_name(W.o.scenario, &W.scn) != 0) {
-        fprintf(stderr, "walksim: unknown scenario %s (known:", W.o.scenario);
-        for (const char *const *n = scenario_names(); *n; ++n) fprintf(stderr, " %s", *n);
-        fprintf(stderr, ")\n");
-        return -ENOENT;
-    }
-    return 0;
+    char why[256];
+    int err = scenario_file_load(W.o.steps_file, W.o.scenario, &W.scn, why, sizeof why);
+    if (err) fprintf(stderr, "walksim: %s\n", why);
+    return err;
 }
 
 /* The --push schedule: 'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop' per line, T finite,

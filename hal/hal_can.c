@@ -18,6 +18,18 @@ int hal_can_frame_check(const hal_can_frame_t *f)
     return 0;
 }
 
+int hal_can_send_check(int is_open, hal_can_stats_t *st, const hal_can_frame_t *f)
+{
+    if (!is_open) {
+        return HAL_CAN_ENOTOPEN;
+    }
+    if (hal_can_frame_check(f) != 0) {
+        st->tx_errors++;
+        return -EINVAL;
+    }
+    return 0;
+}
+
 int hal_can_filter_admits(const uint32_t *ids, size_t n, const hal_can_frame_t *f)
 {
     if ((f->flags & HAL_CAN_FLAG_ERR) != 0u || n == 0u) {

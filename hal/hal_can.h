@@ -117,6 +117,10 @@ static inline void hal_can_frame_init(hal_can_frame_t *f, uint32_t id, uint8_t l
  * HAL_CAN_FLAG_EXT), or HAL_CAN_FLAG_ERR set (error frames are received, never sent). */
 int hal_can_frame_check(const hal_can_frame_t *f);
 
+/* The start of every backend's send: HAL_CAN_ENOTOPEN when the bus is not open (is_open 0),
+ * else hal_can_frame_check's -EINVAL for a bad frame, counted in st->tx_errors; 0 to go on. */
+int hal_can_send_check(int is_open, hal_can_stats_t *st, const hal_can_frame_t *f);
+
 /* Whether a receive filter (the config's rx_ids) admits f: error frames always; with no ids
  * (n == 0) every frame; else only 11-bit data frames (no RTR, no EXT) whose id is listed.
  * Returns 1 or 0. */

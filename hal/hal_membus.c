@@ -92,12 +92,9 @@ static int membus_send(void *ctx, const hal_can_frame_t *f)
     if (ep == NULL) {
         return -EINVAL;
     }
-    if (!ep->is_open) {
-        return HAL_CAN_ENOTOPEN;
-    }
-    if (hal_can_frame_check(f) != 0) {
-        ep->stats.tx_errors++;
-        return -EINVAL;
+    const int err = hal_can_send_check(ep->is_open, &ep->stats, f);
+    if (err != 0) {
+        return err;
     }
     if (ep->tx_busy_left > 0u) {
         ep->tx_busy_left--;

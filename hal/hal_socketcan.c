@@ -137,12 +137,9 @@ static int socketcan_send(void *vctx, const hal_can_frame_t *f)
     if (ctx == NULL) {
         return -EINVAL;
     }
-    if (!ctx->is_open) {
-        return HAL_CAN_ENOTOPEN;
-    }
-    if (hal_can_frame_check(f) != 0) {
-        ctx->stats.tx_errors++;
-        return -EINVAL;
+    const int err = hal_can_send_check(ctx->is_open, &ctx->stats, f);
+    if (err != 0) {
+        return err;
     }
     struct can_frame cf;
     memset(&cf, 0, sizeof cf);

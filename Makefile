@@ -78,6 +78,10 @@ LCM_DEFS  := $(wildcard lcmtypes/*.lcm)
 UTIL_SRC  := $(wildcard firmware/util/*.c)
 UTIL_LIB  := $(B)/libstride_util.a
 INC += -Ifirmware/util
+# tests/support: code only the tests and benchmarks use (fakedrv_answer.h, tlm_bench.h), kept out
+# of the shipped libraries; its archive links into tests/integ and tests/bench.
+TEST_SUPPORT_SRC := $(wildcard tests/support/*.c)
+TEST_SUPPORT_LIB := $(B)/libstride_test_support.a
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
 
@@ -144,6 +148,8 @@ $(LINUX_LIB): $(call obj,$(LINUX_SRC))
 $(SIM_LIB): $(call obj,$(SIM_SRC))
 $(LCM_LIB): $(patsubst $(B)/lcmgen/c/%.c,$(B)/obj/lcmgen/%.o,$(LCM_GEN_C))
 $(UTIL_LIB): $(call obj,$(UTIL_SRC))
+$(TEST_SUPPORT_LIB): $(call obj,$(TEST_SUPPORT_SRC))
+$(UTIL_LIB) $(TEST_SUPPORT_LIB):
 	@mkdir -p $(@D)
 	rm -f $@
 	$(AR) rcs $@ $^
@@ -335,13 +341,13 @@ robustness: deps
 $(UNIT_TESTS): $(B)/tests/%: $(B)/obj/tests/unit/%.o $(CORE_LIB) $(HAL_LIB)
 	$(call link,$(CHECK_LIBS) -lm)
 
-$(INTEG_TESTS): $(B)/tests/%: $(B)/obj/tests/integ/%.o $(SIM_LINK_LIBS)
+$(INTEG_TESTS): $(B)/tests/%: $(B)/obj/tests/integ/%.o $(TEST_SUPPORT_LIB) $(SIM_LINK_LIBS)
 	$(call link,$(CHECK_LIBS) $(SIM_SYS_LIBS))
 
 $(VCAN_TESTS): $(B)/tests/vcan/%: $(B)/obj/tests/vcan/%.o $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB)
 	$(call link,$(CHECK_LIBS) -lpthread -lm)
 
-$(BENCHES): $(B)/bench/%: $(B)/obj/tests/bench/%.o $(SIM_LINK_LIBS)
+$(BENCHES): $(B)/bench/%: $(B)/obj/tests/bench/%.o $(TEST_SUPPORT_LIB) $(SIM_LINK_LIBS)
 	$(call link,$(SIM_SYS_LIBS))
 
 # ---- the SIL VM: Debian's kernel + a busybox initramfs with vcan and 9p (sil/run boots it when
@@ -480,7 +486,7 @@ cross-mcu:
 # we compile, with the exact command of its rule above; rewritten on every call (it is cheap).
 CDB_SRC := $(CORE_SRC) $(HAL_SRC) $(LINUX_SRC) $(SIM_SRC) $(UTIL_SRC) \
   $(wildcard $(addsuffix /*.c,firmware/walkplan firmware/walkctl sil/walksim sil/log2csv sil/lcmpub)) \
-  $(wildcard tests/unit/test_*.c tests/integ/test_*.c tests/vcan/test_*.c tests/bench/bench_*.c)
+  $(wildcard tests/unit/test_*.c tests/integ/test_*.c tests/vcan/test_*.c tests/bench/bench_*.c) $(TEST_SUPPORT_SRC)
 json_str = "$(subst ",\",$(subst \,\\,$(1)))"
 cdb_obj = $(if $(filter $(B)/lcmgen/%,$(1)),$(patsubst $(B)/lcmgen/c/%.c,$(B)/obj/lcmgen/%.o,$(1)),$(call obj,$(1)))
 cdb_entry = {"directory": $(call json_str,$(CURDIR)), "file": $(call json_str,$(1)), "output": $(call json_str,$(call cdb_obj,$(1))), "command": $(call json_str,$(CC) $(call cc_flags,$(1)) -c $(1) -o $(call cdb_obj,$(1)))}

@@ -1,5 +1,6 @@
 /* stride — in-process stand-in drives and IMU for walkctl --loopback (benchmarks, bench tests
- * without hardware or simulator).
+ * without hardware or simulator). The tests' and benches' array form of one tick is
+ * fakedrv_answer (tests/support/fakedrv_answer.h).
  *
  * Each of the robot table's twelve drives answers every frame addressed to it, as the MIT-mode
  * firmware does: enter / exit / zero special frames and commands alike get a reply. The model is
@@ -43,13 +44,6 @@ int fakedrv_handle(fakedrv_t *d, unsigned bus, const hal_can_frame_t *in, hal_ca
  * 0): the orientation frame (identity) and the rate frame (zero), with their buses. Returns how
  * many were written (0 or 2). */
 unsigned fakedrv_imu(const fakedrv_t *d, uint64_t tick, hal_can_frame_t out[2], unsigned bus[2]);
-
-/* One tick in process, for callers that hand frames over as arrays (benches, tests): the
- * drives' replies to the controller's n_tx frames of tick `tick`, then the IMU frames due at
- * it, written to rx[0..max_rx). Returns how many were written (extras beyond max_rx are
- * dropped and not counted). */
-uint32_t fakedrv_answer(fakedrv_t *d, uint64_t tick, const ctrl_frame_t *tx, uint32_t n_tx,
-                        ctrl_frame_t *rx, uint32_t max_rx);
 
 /* Drives still in motor mode. */
 unsigned fakedrv_in_motor_mode(const fakedrv_t *d);

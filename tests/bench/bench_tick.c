@@ -24,6 +24,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "../support/fakedrv_answer.h"
 #include "ctrl.h"
 #include "fakedrv.h"
 #include "gait.h"

@@ -2,7 +2,7 @@
  * in-process stand-in drives (fakedrv.h), paced by clock_nanosleep, run in alternating segments
  * without and with the telemetry of walkctl (tlm_walkctl_tick: joint states every tick, walk
  * state 100 Hz, timing and CAN 10 Hz, through the ring to the publisher thread and LCM):
- * tlm_bench_run() from firmware/linux/tlm_bench.h. A benchmark, not a test: it prints the two
+ * tlm_bench_run() from tests/support/tlm_bench.h. A benchmark, not a test: it prints the two
  * latency and compute distributions and their ratio; it fails only when it cannot run.
  *
  *   bench_tlm [--seconds S] [--rate HZ] [--prio N] [--cpu N] [--url URL]
@@ -16,12 +16,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../support/fakedrv_answer.h"
+#include "../support/tlm_bench.h"
 #include "ctrl.h"
 #include "fakedrv.h"
 #include "robot.h"
 #include "rt.h"
 #include "scenario.h"
-#include "tlm_bench.h"
 #include "tlm_walkctl.h"
 
 static ctrl_t C;

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "../unit/check_main.h"
+#include "../support/fakedrv_answer.h"
 #include "ctrl.h"
 #include "fakedrv.h"
 #include "robot.h"

@@ -82,6 +82,8 @@ INC += -Ifirmware/util
 # of the shipped libraries; its archive links into tests/integ and tests/bench.
 TEST_SUPPORT_SRC := $(wildcard tests/support/*.c)
 TEST_SUPPORT_LIB := $(B)/libstride_test_support.a
+# walkctl but its main(): options, buses, loops, results; an archive for tests/integ to drive.
+WALKCTL_LIB := $(B)/libstride_walkctl.a
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
 
@@ -149,7 +151,8 @@ $(SIM_LIB): $(call obj,$(SIM_SRC))
 $(LCM_LIB): $(patsubst $(B)/lcmgen/c/%.c,$(B)/obj/lcmgen/%.o,$(LCM_GEN_C))
 $(UTIL_LIB): $(call obj,$(UTIL_SRC))
 $(TEST_SUPPORT_LIB): $(call obj,$(TEST_SUPPORT_SRC))
-$(UTIL_LIB) $(TEST_SUPPORT_LIB):
+$(WALKCTL_LIB): $(call obj,$(filter-out firmware/walkctl/main.c,$(wildcard firmware/walkctl/*.c)))
+$(UTIL_LIB) $(TEST_SUPPORT_LIB) $(WALKCTL_LIB):
 	@mkdir -p $(@D)
 	rm -f $@
 	$(AR) rcs $@ $^
@@ -195,7 +198,7 @@ SIM_SYS_LIBS = $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
 $(B)/walkplan: $(call obj,$(wildcard firmware/walkplan/*.c)) $(UTIL_LIB) $(CORE_LIB)
 	$(call link,-lm)
 
-$(B)/walkctl: $(call obj,$(wildcard firmware/walkctl/*.c)) $(UTIL_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
+$(B)/walkctl: $(call obj,firmware/walkctl/main.c) $(WALKCTL_LIB) $(UTIL_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
 	$(call link,$(LCM_LIBS) -lpthread -lm)
 
 $(B)/walksim: $(call obj,$(wildcard sil/walksim/*.c)) $(SIM_LINK_LIBS)
@@ -341,7 +344,7 @@ robustness: deps
 $(UNIT_TESTS): $(B)/tests/%: $(B)/obj/tests/unit/%.o $(CORE_LIB) $(HAL_LIB)
 	$(call link,$(CHECK_LIBS) -lm)
 
-$(INTEG_TESTS): $(B)/tests/%: $(B)/obj/tests/integ/%.o $(TEST_SUPPORT_LIB) $(SIM_LINK_LIBS)
+$(INTEG_TESTS): $(B)/tests/%: $(B)/obj/tests/integ/%.o $(TEST_SUPPORT_LIB) $(WALKCTL_LIB) $(SIM_LINK_LIBS)
 	$(call link,$(CHECK_LIBS) $(SIM_SYS_LIBS))
 
 $(VCAN_TESTS): $(B)/tests/vcan/%: $(B)/obj/tests/vcan/%.o $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB)

@@ -17,7 +17,8 @@
 #   make fuzz       every fuzz target under libFuzzer, 10 million runs each (tests/fuzz/README.md)
 #
 # Sources are found by folder: firmware/core (the portable core), hal (CAN and time backends),
-# firmware/linux (walkctl's Linux parts), sil/sim (the simulator), one folder per program.
+# firmware/linux (walkctl's Linux parts), firmware/util (the programs' shared helpers), sil/sim
+# (the simulator), tests/support (test-only code), one folder per program.
 
 CROSS_COMPILE ?=
 ifeq ($(origin CC),default)

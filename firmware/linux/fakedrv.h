@@ -18,7 +18,6 @@
 #define STRIDE_FAKEDRV_H
 
 #include <stdint.h>
-#include "ctrl.h"
 #include "hal_can.h"
 #include "robot.h"
 #include "stride_config.h"

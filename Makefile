@@ -50,17 +50,22 @@ ODE_CFLAGS := $(shell $(PKG_CONFIG) --cflags ode 2>/dev/null)
 ODE_LIBS := $(shell $(PKG_CONFIG) --libs ode 2>/dev/null || echo -lode)
 LCM_LIBS := $(shell $(PKG_CONFIG) --libs lcm 2>/dev/null || echo -llcm)
 CCD_LIBS := $(shell $(PKG_CONFIG) --libs ccd 2>/dev/null || echo -lccd)
+# libsodium: the HMAC-SHA256 of signed commands (firmware/linux/tlm_auth.c)
+SODIUM_LIBS := $(shell $(PKG_CONFIG) --libs libsodium 2>/dev/null || echo -lsodium)
 
 # Cross builds for a Debian arch (aarch64-linux-gnu- -> arm64): Check comes from the arm64
 # -dev packages (make deps); Debian's liblcm-dev is not multi-arch co-installable, so walkctl
-# links against liblcm's arm64 .debs (and what liblcm1 needs) unpacked into a sysroot inside the
+# links against liblcm's and libsodium's arm64 .debs (and what liblcm1 needs) unpacked into a sysroot inside the
 # build dir with apt-get download + dpkg-deb -x. Its headers come first via -isystem.
 CROSS_DEB_ARCH := $(if $(filter aarch64-linux-gnu-,$(CROSS_COMPILE)),arm64)
 ifneq ($(CROSS_DEB_ARCH),)
 CROSS_TRIPLET := $(patsubst %-,%,$(CROSS_COMPILE))
 LCM_SYSROOT := $(B)/sysroot
 LCM_SYSROOT_DEBS := liblcm1 liblcm-dev libglib2.0-0 libffi8 libpcre2-8-0 libmount1 libblkid1 \
-  libselinux1 zlib1g
+  libselinux1 zlib1g libsodium23 libsodium-dev
+# the stamp names the list: a sysroot unpacked from another list is made again
+LCM_SYSROOT_STAMP := $(LCM_SYSROOT)/.stamp-$(shell echo $(LCM_SYSROOT_DEBS) | cksum | cut -d' ' -f1)
+SODIUM_LIBS := -lsodium
 LCM_LIBS := -L$(LCM_SYSROOT)/usr/lib/$(CROSS_TRIPLET) \
   -Wl,-rpath-link,$(LCM_SYSROOT)/usr/lib/$(CROSS_TRIPLET) \
   -Wl,-rpath-link,$(LCM_SYSROOT)/lib/$(CROSS_TRIPLET) -llcm
@@ -151,8 +156,8 @@ $(LCM_STAMP): $(LCM_DEFS)
 $(LCM_GEN_C): $(LCM_STAMP)
 ifneq ($(CROSS_DEB_ARCH),)
 # Every object waits for the cross sysroot (they all wait for the LCM stamp).
-$(LCM_STAMP): | $(LCM_SYSROOT)/.stamp
-$(LCM_SYSROOT)/.stamp:
+$(LCM_STAMP): | $(LCM_SYSROOT_STAMP)
+$(LCM_SYSROOT_STAMP):
 	@rm -rf $(LCM_SYSROOT) && mkdir -p $(LCM_SYSROOT)/debs
 	cd $(LCM_SYSROOT)/debs && { apt-get download $(addsuffix :$(CROSS_DEB_ARCH),$(LCM_SYSROOT_DEBS)) || \
 	  { $(SUDO) apt-get update -q && apt-get download $(addsuffix :$(CROSS_DEB_ARCH),$(LCM_SYSROOT_DEBS)); }; }
@@ -175,13 +180,13 @@ $(CC) $(CFLAGS) -o $@ $^ $(1)
 endef
 # What links the simulator (walksim, tests/integ, tests/bench): our libraries, then the system's.
 SIM_LINK_LIBS := $(SIM_LIB) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
-SIM_SYS_LIBS = $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) -lpthread -lm
+SIM_SYS_LIBS = $(ODE_LIBS) $(CCD_LIBS) $(LCM_LIBS) $(SODIUM_LIBS) -lpthread -lm
 
 $(B)/walkplan: $(call obj,$(wildcard firmware/walkplan/*.c)) $(CORE_LIB)
 	$(call link,-lm)
 
 $(B)/walkctl: $(call obj,$(wildcard firmware/walkctl/*.c)) $(LINUX_LIB) $(CORE_LIB) $(HAL_LIB) $(LCM_LIB)
-	$(call link,$(LCM_LIBS) -lpthread -lm)
+	$(call link,$(LCM_LIBS) $(SODIUM_LIBS) -lpthread -lm)
 
 $(B)/walksim: $(call obj,$(wildcard sil/walksim/*.c)) $(SIM_LINK_LIBS)
 	$(call link,$(SIM_SYS_LIBS))
@@ -189,9 +194,10 @@ $(B)/walksim: $(call obj,$(wildcard sil/walksim/*.c)) $(SIM_LINK_LIBS)
 $(B)/log2csv: $(call obj,$(wildcard sil/log2csv/*.c)) $(LCM_LIB)
 	$(call link,$(LCM_LIBS) -lm)
 
-# lcmpub: every stride LCM type with known values (lcm-spy and log2csv tests).
-$(B)/lcmpub: $(call obj,$(wildcard sil/lcmpub/*.c)) $(LCM_LIB)
-	$(call link,$(LCM_LIBS) -lm)
+# lcmpub: every stride LCM type with known values (lcm-spy and log2csv tests); signed commands
+# (firmware/linux/tlm_auth.c).
+$(B)/lcmpub: $(call obj,$(wildcard sil/lcmpub/*.c)) $(LINUX_LIB) $(CORE_LIB) $(LCM_LIB)
+	$(call link,$(LCM_LIBS) $(SODIUM_LIBS) -lm)
 
 # ---- fuzzing -------------------------------------------------------------------------------
 #   make fuzz [FUZZ_RUNS=N] [FUZZ_TIME=S]   every tests/fuzz/fuzz_NAME.c under libFuzzer
@@ -224,7 +230,7 @@ $(B)/fuzz/obj/tests/fuzz/%.o: tests/fuzz/%.c $(LCM_STAMP)
 $(B)/fuzz/libfuzzed.a: $(FUZZ_LIB_OBJ)
 	rm -f $@ && $(AR) rcs $@ $^
 $(B)/fuzz/fuzz_%: $(B)/fuzz/obj/tests/fuzz/fuzz_%.o $(B)/fuzz/libfuzzed.a
-	$(FUZZ_CC) $(FUZZ_SAN) -fsanitize=fuzzer -o $@ $^ $(LCM_LIBS) -lpthread -lm
+	$(FUZZ_CC) $(FUZZ_SAN) -fsanitize=fuzzer -o $@ $^ $(LCM_LIBS) $(SODIUM_LIBS) -lpthread -lm
 .PRECIOUS: $(B)/fuzz/obj/tests/fuzz/%.o
 .PHONY: fuzz fuzz-build
 fuzz-build: $(FUZZ_BINS)
@@ -398,14 +404,15 @@ fresh-test:
 # recommends nothing; clang (its clang-14 recommends llvm-14-dev and python3: neither needed)
 # and libclang-rt-14-dev (libFuzzer and the sanitizer runtimes; recommends nothing) build
 # make fuzz. `file` and python3 are used by the script tests; openjdk-17-jre (not only the
-# headless JDK) has the AWT's X11 library lcm-spy's window needs. CI proves the list in a bare
+# headless JDK) has the AWT's X11 library lcm-spy's window needs; libsodium-dev (signed
+# commands) recommends nothing. CI proves the list in a bare
 # Debian 12 root (make fresh-test).
 DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev liblcm-bin \
   liblcm-java libjchart2d-java openjdk-17-jdk-headless openjdk-17-jre gnuplot-nox xvfb xauth \
   imagemagick can-utils iproute2 rt-tests valgrind file python3 qemu-system-x86 qemu-user \
   busybox-static \
   cpio kmod linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu \
-  libc6-dev-arm64-cross parallel clang libclang-rt-14-dev
+  libc6-dev-arm64-cross parallel clang libclang-rt-14-dev libsodium-dev
 DEB_PKGS_ARM64 := check:arm64 libsubunit-dev:arm64
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 deps:
@@ -424,7 +431,7 @@ deps:
 # once rather than found by a failing compile or test. (lcm is checked by its header: its .pc
 # wants glib's, which liblcm-dev does not bring; the link falls back to -llcm.)
 DEPS_USED := cmd:gcc:build-essential cmd:pkg-config:pkg-config pc:check:check pc:ode:libode-dev \
-  pc:ccd:libccd-dev file:/usr/include/lcm/lcm.h:liblcm-dev cmd:lcm-gen:liblcm-bin cmd:lcm-logger:liblcm-bin \
+  pc:ccd:libccd-dev pc:libsodium:libsodium-dev file:/usr/include/lcm/lcm.h:liblcm-dev cmd:lcm-gen:liblcm-bin cmd:lcm-logger:liblcm-bin \
   file:/usr/share/java/lcm.jar:liblcm-java file:/usr/share/java/jchart2d.jar:libjchart2d-java \
   cmd:javac:openjdk-17-jdk-headless \
   file:/usr/lib/jvm/java-17-openjdk-amd64/lib/libawt_xawt.so:openjdk-17-jre \

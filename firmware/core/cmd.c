@@ -47,6 +47,9 @@ const char *cmd_reason_str(cmd_reason_t r)
     case CMD_R_REPLAY: return "replayed sequence number";
     case CMD_R_STALE: return "stale sequence number";
     case CMD_R_RATE: return "rate limit";
+    case CMD_R_UNSIGNED: return "unsigned: no MAC";
+    case CMD_R_KEY: return "signed with another key";
+    case CMD_R_MAC: return "MAC mismatch: forged or modified";
     case CMD_R_NUM: break;
     }
     return "unknown";
@@ -89,9 +92,17 @@ static int reject(cmd_validator_t *v, cmd_verdict_t *verdict, cmd_reason_t r, in
 
 void cmd_count_malformed(cmd_validator_t *v)
 {
+    (void)cmd_count_refused(v, CMD_R_MALFORMED);
+}
+
+int cmd_count_refused(cmd_validator_t *v, cmd_reason_t r)
+{
+    if ((unsigned)r == (unsigned)CMD_R_OK || (unsigned)r >= (unsigned)CMD_R_NUM)
+        return -EINVAL;
     v->n_seen++;
     v->n_rejected++;
-    v->n_by_reason[CMD_R_MALFORMED]++;
+    v->n_by_reason[r]++;
+    return 0;
 }
 
 int cmd_validate(cmd_validator_t *v, const cmd_limits_t *lim, const cmd_t *in, double t_s,

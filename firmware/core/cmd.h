@@ -45,8 +45,9 @@ typedef enum {
     CMD_KIND_DAMP = 4
 } cmd_kind_t;
 
-/* Why a command was refused. Index of cmd_validator_t.n_by_reason; at most 12 (the size of
- * command_status.n_by_reason). */
+/* Why a command was refused. Index of cmd_validator_t.n_by_reason; at most 16 (the size of
+ * command_status.n_by_reason). The receiver decides MALFORMED and the three of the MAC check
+ * (firmware/linux/tlm_auth.h) before cmd_validate() and counts them with cmd_count_refused(). */
 typedef enum {
     CMD_R_OK = 0,
     CMD_R_MALFORMED = 1, /* could not be decoded at all (counted by the receiver) */
@@ -58,8 +59,12 @@ typedef enum {
     CMD_R_REPLAY = 7,    /* the same sequence number as the last accepted one */
     CMD_R_STALE = 8,     /* a sequence number below the last accepted one */
     CMD_R_RATE = 9,      /* rate limit: no token left */
-    CMD_R_NUM = 10
+    CMD_R_UNSIGNED = 10, /* no MAC, and the receiver wants one */
+    CMD_R_KEY = 11,      /* signed with another key (its key id is not the receiver's) */
+    CMD_R_MAC = 12,      /* the MAC does not match: forged, or modified after signing */
+    CMD_R_NUM = 13
 } cmd_reason_t;
+STRIDE_STATIC_ASSERT(CMD_R_NUM <= 16, cmd_reasons_fit_command_status);
 
 /* A command as received (after the wire decode). kind is an int, not cmd_kind_t, because it
  * is untrusted. */
@@ -117,6 +122,12 @@ int cmd_validate(cmd_validator_t *v, const cmd_limits_t *lim, const cmd_t *in, d
 
 /* Count a command that could not be decoded (CMD_R_MALFORMED). */
 void cmd_count_malformed(cmd_validator_t *v);
+
+/* Count a command the receiver refused before cmd_validate() (CMD_R_MALFORMED, CMD_R_UNSIGNED,
+ * CMD_R_KEY, CMD_R_MAC; also CMD_R_RATE for a loop with no room): n_seen, n_rejected and the
+ * reason's counter move, nothing else. Returns 0, or -EINVAL for CMD_R_OK or a reason outside
+ * the enum (nothing counted). */
+int cmd_count_refused(cmd_validator_t *v, cmd_reason_t r);
 
 /* A short English reason, never NULL ("ok" for CMD_R_OK, "unknown" outside the enum). */
 const char *cmd_reason_str(cmd_reason_t r);

@@ -153,6 +153,8 @@ int tlm_open(tlm_t *t, const tlm_config_t *cfg)
     }
     if (cfg->commands && !valid_limits(&cfg->cmd_limits))
         return -EINVAL;
+    if (cfg->commands && tlm_cmd_policy(cfg->url, cfg->auth, 1) != 0)
+        return -EPERM;
 
     memset(t, 0, sizeof *t);
     t->cfg = *cfg;
@@ -164,8 +166,10 @@ int tlm_open(tlm_t *t, const tlm_config_t *cfg)
     cmd_validator_init(&t->validator, &cfg->cmd_limits, 0.0);
     const char *url = cfg->url != NULL ? cfg->url : TLM_DEFAULT_URL;
     lcm_t *lcm = lcm_create(url);
-    if (lcm == NULL)
+    if (lcm == NULL) {
+        tlm_key_wipe(&t->cfg.key);
         return -EIO;
+    }
     t->lcm = lcm;
     t->lcm_sub = lcm;
     /* Commands over udpm get their own instance with a large receive buffer: its socket sees
@@ -179,6 +183,7 @@ int tlm_open(tlm_t *t, const tlm_config_t *cfg)
         if (sub == NULL) {
             lcm_destroy(lcm);
             t->lcm = t->lcm_sub = NULL;
+            tlm_key_wipe(&t->cfg.key);
             return -EIO;
         }
         t->lcm_sub = sub;
@@ -300,6 +305,9 @@ void tlm_get_stats(const tlm_t *t, tlm_stats_t *out)
     out->cmd_accepted = __atomic_load_n(&t->cmd_accepted, __ATOMIC_RELAXED);
     out->cmd_rejected = __atomic_load_n(&t->cmd_rejected, __ATOMIC_RELAXED);
     out->cmd_ring_full = __atomic_load_n(&t->cmd_ring_full, __ATOMIC_RELAXED);
+    out->cmd_unsigned = __atomic_load_n(&t->cmd_auth[0], __ATOMIC_RELAXED);
+    out->cmd_other_key = __atomic_load_n(&t->cmd_auth[1], __ATOMIC_RELAXED);
+    out->cmd_bad_mac = __atomic_load_n(&t->cmd_auth[2], __ATOMIC_RELAXED);
 }
 
 void *tlm_lcm(tlm_t *t)
@@ -355,7 +363,7 @@ static void answer(tlm_t *t, int64_t seq, int32_t kind, const cmd_verdict_t *vd)
     st.last_seq = t->validator.last_seq;
     st.n_accepted = (int64_t)t->validator.n_accepted;
     st.n_rejected = (int64_t)t->validator.n_rejected;
-    for (unsigned i = 0; i < CMD_R_NUM && i < 12u; i++)
+    for (unsigned i = 0; i < CMD_R_NUM && i < 16u; i++)
         st.n_by_reason[i] = (int64_t)t->validator.n_by_reason[i];
     /* Published from this (non-RT) thread: the telemetry ring has one producer, the loop. */
     uint8_t buf[TLM_SLOT_BYTES];
@@ -403,6 +411,21 @@ static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, void *us
         __atomic_add_fetch(&t->cmd_rejected, 1u, __ATOMIC_RELAXED);
         answer(t, -1, -1, &vd);
         return;
+    }
+    /* The MAC before anything else looks at the command: a refusal moves only the counters. */
+    if (t->cfg.auth) {
+        cmd_reason_t r = tlm_cmd_verify(&t->cfg.key, &m);
+        if (r != CMD_R_OK) {
+            (void)cmd_count_refused(&t->validator, r);
+            __atomic_add_fetch(&t->cmd_auth[r == CMD_R_UNSIGNED ? 0 : r == CMD_R_KEY ? 1 : 2], 1u,
+                               __ATOMIC_RELAXED);
+            __atomic_add_fetch(&t->cmd_rejected, 1u, __ATOMIC_RELAXED);
+            vd.reason = r;
+            vd.err = tlm_auth_errno(r);
+            answer(t, m.seq, m.kind, &vd);
+            stride_command_decode_cleanup(&m);
+            return;
+        }
     }
     cmd_t in, ok;
     tlm_cmd_from_msg(&m, &in);
@@ -532,5 +555,6 @@ void tlm_close(tlm_t *t)
         lcm_destroy(t->lcm_sub);
     lcm_destroy(t->lcm);
     t->lcm = t->lcm_sub = NULL;
+    tlm_key_wipe(&t->cfg.key);
     t->open = 0;
 }

@@ -9,7 +9,9 @@
  *
  * Non-real-time side: a publisher thread (SCHED_OTHER, explicitly: it does not inherit the
  * loop's SCHED_FIFO) drains the ring and calls lcm_publish(). With commands enabled a subscriber
- * thread receives STRIDE_CMD, decodes it (untrusted: a decode failure is counted), validates it
+ * thread receives STRIDE_CMD, decodes it (untrusted: a decode failure is counted), checks its MAC
+ * with the robot's key when it has one (tlm_auth.h: refused unsigned, other key, bad MAC, each
+ * counted with its reason before the validator sees the command), validates it
  * with firmware/core/cmd.h at the controller time the loop last stored with tlm_set_time(),
  * answers every command on STRIDE_CMD_STATUS (published from that thread), and passes
  * accepted ones to the loop through a second SPSC ring (tlm_cmd_poll()). Over udpm the
@@ -30,6 +32,7 @@
 #include <stdint.h>
 
 #include "cmd.h"
+#include "tlm_auth.h"
 #include "tlm_ring.h"
 
 #include "stride_can_stats.h"
@@ -76,6 +79,8 @@ typedef struct {
     double loop_rate_hz;           /* ticks per second of the loop that calls tlm_due() */
     double rate_hz[TLM_CH_COUNT];  /* per channel; <= 0 off; >= loop_rate_hz every tick */
     int commands;                  /* 1: listen on STRIDE_CMD (walkctl --commands) */
+    int auth;                      /* 1: every command must carry a MAC made with key */
+    tlm_key_t key;                 /* with auth (tlm_key_load()); tlm_open() copies it */
     cmd_limits_t cmd_limits;       /* the envelope and rate limit for commands */
     int loop_cpu;                  /* >= 0: the CPU the real-time loop is pinned to; the
                                       telemetry threads then run on every other online CPU
@@ -93,6 +98,9 @@ typedef struct {
     uint64_t cmd_accepted;   /* passed to the loop */
     uint64_t cmd_rejected;   /* refused (validation, malformed, or the command ring full) */
     uint64_t cmd_ring_full;
+    uint64_t cmd_unsigned;   /* refused by the MAC check: no MAC (CMD_R_UNSIGNED) */
+    uint64_t cmd_other_key;  /* another key id (CMD_R_KEY) */
+    uint64_t cmd_bad_mac;    /* the MAC does not match (CMD_R_MAC) */
 } tlm_stats_t;
 
 /* The telemetry context. Large (about 2 MB of ring): declare it static. Fields are private. */
@@ -112,6 +120,7 @@ typedef struct {
     void *subscription;
     uint64_t encode_errors, published, publish_errors; /* atomic */
     uint64_t cmd_received, cmd_accepted, cmd_rejected, cmd_ring_full; /* atomic */
+    uint64_t cmd_auth[3];            /* atomic: unsigned, other key, bad MAC */
 } tlm_t;
 
 /* Defaults for a loop at loop_rate_hz: joint states every tick, walk state 100 Hz, timing and
@@ -126,7 +135,8 @@ void tlm_default_config(tlm_config_t *c, double loop_rate_hz);
 int tlm_config_rates(tlm_config_t *c, const char *spec);
 
 /* Connect to LCM and set everything up. Not RT-safe. -EINVAL bad config (rate not finite or
- * <= 0, bad command limits), -EIO lcm_create() failed (the URL or the network: LCM's udpm needs a
+ * <= 0, bad command limits), -EPERM commands without a key (auth 0) on a URL whose packets can
+ * leave the machine (tlm_cmd_policy()), -EIO lcm_create() failed (the URL or the network: LCM's udpm needs a
  * multicast route: README.md, "Multicast on a developer's machine"). */
 int tlm_open(tlm_t *t, const tlm_config_t *cfg);
 
@@ -134,8 +144,8 @@ int tlm_open(tlm_t *t, const tlm_config_t *cfg);
  * open or started already, -errno from pthread_create. */
 int tlm_start(tlm_t *t);
 
-/* Stop the threads (the publisher drains what is queued first), disconnect. Safe on a context
- * that never opened. Not RT-safe. */
+/* Stop the threads (the publisher drains what is queued first), disconnect, wipe the key. Safe
+ * on a context that never opened. Not RT-safe. */
 void tlm_close(tlm_t *t);
 
 /* The LCM channel name of a channel, NULL outside the enum. */

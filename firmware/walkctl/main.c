@@ -753,9 +753,18 @@ static int telemetry_open(void)
         fprintf(stderr, "walkctl: the scenario's gait limits are not usable for commands\n");
         return 2;
     }
+    if (W.opt.commands && W.opt.key_file) { /* signed commands only (tlm_auth.h) */
+        char why[128];
+        if (tlm_key_load(W.opt.key_file, &tc.key, why, sizeof why) != 0) {
+            fprintf(stderr, "walkctl: --key %s: %s\n", W.opt.key_file, why);
+            return 2;
+        }
+        tc.auth = 1;
+    }
     for (b = 0; b < STRIDE_MAX_BUSES; b++) tlm_load[b] = b < W.load.n_buses ? W.load.bus[b].load : 0.0;
     tlm_walkctl_init(&TLMW);
     err = tlm_open(&TLM, &tc);
+    tlm_key_wipe(&tc.key); /* TLM holds its own copy */
     if (err) {
         fprintf(stderr, "walkctl: cannot open LCM %s: %s (udpm needs a multicast route: "
                 "ip route add 224.0.0.0/4 dev lo)\n", tc.url ? tc.url : TLM_DEFAULT_URL, strerror(-err));
@@ -769,8 +778,10 @@ static int telemetry_open(void)
     }
     tlm_on = 1;
     if (!W.opt.quiet)
-        printf("walkctl: LCM telemetry on %s%s\n", tc.url ? tc.url : TLM_DEFAULT_URL,
-               W.opt.commands ? ", listening for commands on " TLM_CMD_CHANNEL : "");
+        printf("walkctl: LCM telemetry on %s%s%s\n", tc.url ? tc.url : TLM_DEFAULT_URL,
+               W.opt.commands ? ", listening for commands on " TLM_CMD_CHANNEL : "",
+               !W.opt.commands ? "" : tc.auth ? " (signed with the --key only)"
+                                              : " (UNSIGNED: --insecure-commands)");
     return 0;
 }
 
@@ -790,6 +801,10 @@ static void telemetry_close(FILE *out)
                 (unsigned long long)st.cmd_received, (unsigned long long)st.cmd_accepted,
                 (unsigned long long)st.cmd_rejected, (unsigned long long)TLMW.cmd_applied,
                 (unsigned long long)TLMW.cmd_refused);
+    if (W.opt.commands && W.opt.key_file)
+        fprintf(out, "walkctl: commands refused by the MAC check: %llu unsigned, %llu another "
+                "key, %llu bad MAC\n", (unsigned long long)st.cmd_unsigned,
+                (unsigned long long)st.cmd_other_key, (unsigned long long)st.cmd_bad_mac);
 }
 
 /* ---- main --------------------------------------------------------------------------------- */

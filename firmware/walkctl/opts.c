@@ -45,7 +45,12 @@ void walkctl_usage(FILE *out)
 "  --lcm-rate LIST     telemetry rates per channel, e.g. JOINTS=100,WALK=50 (0 = off; default:\n"
 "                      joints every tick, walk 100 Hz, timing and CAN 10 Hz)\n"
 "  --commands          accept walk commands over LCM (steps keep coming until a stop;\n"
-"                      with the ZMP compensation a step is walked 0.8 s after it came)\n"
+"                      with the ZMP compensation a step is walked 0.8 s after it came);\n"
+"                      needs --key FILE or --insecure-commands\n"
+"  --key FILE          take only commands signed with this key (HMAC-SHA256; FILE: 64 hex\n"
+"                      digits on one line, mode 600); the rest are refused and counted\n"
+"  --insecure-commands take unsigned commands: anyone who reaches the LCM group can walk\n"
+"                      the robot. Refused on a URL whose ttl lets packets leave the machine\n"
 "  --quiet             print only warnings and the summary\n"
 "  --help              this text\n"
 "exit status: 0 the run ended normally (drives out of motor mode), 1 a run-time error, 2 a bad\n"
@@ -101,11 +106,32 @@ static int parse_can_list(const char *s, walkctl_opts_t *o)
     return 0;
 }
 
+/* Who may send commands (tlm_auth.h): a key, or unsigned on purpose and on this machine only. */
+static int check_command_auth(const walkctl_opts_t *o)
+{
+    if (!o->commands) {
+        if (o->key_file) return bad_option("--key goes with --commands", NULL);
+        if (o->insecure_commands) return bad_option("--insecure-commands goes with --commands", NULL);
+        return 0;
+    }
+    if (o->key_file && o->insecure_commands)
+        return bad_option("give --key or --insecure-commands, not both", NULL);
+    switch (tlm_cmd_policy(o->lcm_url, o->key_file != NULL, o->insecure_commands)) {
+    case 0: return 0;
+    case -ENOKEY:
+        return bad_option("--commands needs --key FILE (signed commands), or --insecure-commands "
+                          "to take unsigned ones from anyone on this machine", NULL);
+    default:
+        return bad_option("--insecure-commands refused: packets on this --lcm URL can leave the "
+                          "machine (ttl > 0); use --key FILE", o->lcm_url);
+    }
+}
+
 int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
 {
     enum { O_CAN = 256, O_LOOPBACK, O_CLOCK, O_SCENARIO, O_STEPS, O_RESULTS, O_RATE, O_BITRATE,
            O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_FF, O_NO_ZMP_COMP, O_TORSO_K, O_NO_IMU, O_NO_EST, O_STAB, O_NO_STAB, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
-           O_COMMANDS, O_QUIET, O_HELP };
+           O_COMMANDS, O_KEY, O_INSECURE_COMMANDS, O_QUIET, O_HELP };
     static const struct option longopts[] = {
         { "can", required_argument, NULL, O_CAN },
         { "loopback", no_argument, NULL, O_LOOPBACK },
@@ -132,6 +158,8 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
         { "lcm", required_argument, NULL, O_LCM },
         { "lcm-rate", required_argument, NULL, O_LCM_RATE },
         { "commands", no_argument, NULL, O_COMMANDS },
+        { "key", required_argument, NULL, O_KEY },
+        { "insecure-commands", no_argument, NULL, O_INSECURE_COMMANDS },
         { "quiet", no_argument, NULL, O_QUIET },
         { "help", no_argument, NULL, O_HELP },
         { NULL, 0, NULL, 0 },
@@ -220,6 +248,11 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
             break;
         }
         case O_COMMANDS: o->commands = 1; break;
+        case O_KEY:
+            if (optarg[0] == '\0') return bad_option("--key needs a file name", NULL);
+            o->key_file = optarg;
+            break;
+        case O_INSECURE_COMMANDS: o->insecure_commands = 1; break;
         case O_QUIET: o->quiet = 1; break;
         case O_HELP: o->help = 1; return 0;
         default:
@@ -231,5 +264,5 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
     if (o->loopback == (o->n_can > 0)) return bad_option("give exactly one of --can LIST and --loopback", NULL);
     if (o->loopback && o->clock_sync) return bad_option("--loopback runs on --clock monotonic", NULL);
     if (o->scenario && o->steps_file) return bad_option("give --scenario or --steps, not both", NULL);
-    return 0;
+    return check_command_auth(o);
 }

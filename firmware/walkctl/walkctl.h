@@ -38,6 +38,8 @@ typedef struct {
     const char *lcm_url;     /* NULL: no telemetry */
     const char *lcm_rates;   /* NULL: default channel rates; else "NAME=HZ,..." (tlm.h) */
     int commands;
+    const char *key_file;    /* --key: commands must be signed with this key (tlm_auth.h) */
+    int insecure_commands;   /* --insecure-commands: unsigned commands, on a ttl=0 URL only */
     int quiet;
     int help;
 } walkctl_opts_t;

@@ -110,6 +110,7 @@ static const field_t command_f[] = {
     FS(command, n_steps, F_I8), FA(command, step_length_m, F_F64, 8),
     FA(command, step_lateral_m, F_F64, 8), FA(command, step_turn_rad, F_F64, 8),
     FS(command, vx_mps, F_F64), FS(command, vy_mps, F_F64), FS(command, yaw_rate_rad_s, F_F64),
+    FS(command, key_id, F_I64), FS(command, mac_len, F_I8), FA(command, mac, F_I8, 32),
 };
 static const field_t command_status_f[] = {
     FS(command_status, utime, F_I64), FS(command_status, seq, F_I64),
@@ -117,7 +118,7 @@ static const field_t command_status_f[] = {
     FS(command_status, reason, F_I32), FS(command_status, reason_code, F_I32),
     FS(command_status, reason_text, F_STR), FS(command_status, seq_jump, F_I8),
     FS(command_status, last_seq, F_I64), FS(command_status, n_accepted, F_I64),
-    FS(command_status, n_rejected, F_I64), FA(command_status, n_by_reason, F_I64, 12),
+    FS(command_status, n_rejected, F_I64), FA(command_status, n_by_reason, F_I64, 16),
 };
 static const field_t sim_truth_f[] = {
     FS(sim_truth, utime, F_I64), FS(sim_truth, tick, F_I64), FS(sim_truth, t_s, F_F64),

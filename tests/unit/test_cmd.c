@@ -384,6 +384,42 @@ START_TEST(reason_strings)
 }
 END_TEST
 
+/* The receiver's refusals (the MAC check, tlm_auth.h): each its own counter, the accepted
+ * state untouched; OK and values outside the enum are not counted. */
+START_TEST(receiver_refusals_counted_by_reason)
+{
+    cmd_limits_t lim = test_limits();
+    cmd_validator_t v;
+    cmd_validator_init(&v, &lim, 0.0);
+    cmd_t c = steps_cmd(3, 0.1, 0.0, 0.0), out;
+    cmd_verdict_t vd;
+    ck_assert_int_eq(cmd_validate(&v, &lim, &c, 0.5, &out, &vd), 0);
+    const cmd_validator_t before = v;
+    ck_assert_int_eq(cmd_count_refused(&v, CMD_R_UNSIGNED), 0);
+    ck_assert_int_eq(cmd_count_refused(&v, CMD_R_KEY), 0);
+    ck_assert_int_eq(cmd_count_refused(&v, CMD_R_KEY), 0);
+    ck_assert_int_eq(cmd_count_refused(&v, CMD_R_MAC), 0);
+    ck_assert_int_eq(cmd_count_refused(&v, CMD_R_MAC), 0);
+    ck_assert_int_eq(cmd_count_refused(&v, CMD_R_MAC), 0);
+    ck_assert_int_eq(cmd_count_refused(&v, CMD_R_OK), -EINVAL);
+    ck_assert_int_eq(cmd_count_refused(&v, CMD_R_NUM), -EINVAL);
+    ck_assert_int_eq(cmd_count_refused(&v, (cmd_reason_t)-1), -EINVAL);
+    ck_assert_uint_eq(v.n_by_reason[CMD_R_UNSIGNED], 1);
+    ck_assert_uint_eq(v.n_by_reason[CMD_R_KEY], 2);
+    ck_assert_uint_eq(v.n_by_reason[CMD_R_MAC], 3);
+    ck_assert_uint_eq(v.n_by_reason[CMD_R_OK], 0);
+    ck_assert_uint_eq(v.n_rejected, 6);
+    ck_assert_uint_eq(v.n_seen, 7);
+    ck_assert_uint_eq(v.n_accepted, 1);
+    ck_assert_int_eq(v.last_seq, 3);
+    ck_assert_int_eq(memcmp(&v.tokens, &before.tokens, sizeof v.tokens), 0);
+    ck_assert_int_eq(memcmp(&v.t_last_s, &before.t_last_s, sizeof v.t_last_s), 0);
+    ck_assert_str_eq(cmd_reason_str(CMD_R_UNSIGNED), "unsigned: no MAC");
+    ck_assert_str_eq(cmd_reason_str(CMD_R_KEY), "signed with another key");
+    ck_assert_str_eq(cmd_reason_str(CMD_R_MAC), "MAC mismatch: forged or modified");
+}
+END_TEST
+
 static Suite *cmd_suite(void)
 {
     Suite *s = suite_create("cmd");
@@ -395,6 +431,7 @@ static Suite *cmd_suite(void)
     tcase_add_test(tc, token_bucket);
     tcase_add_test(tc, ten_thousand_hostile_commands);
     tcase_add_test(tc, reason_strings);
+    tcase_add_test(tc, receiver_refusals_counted_by_reason);
     suite_add_tcase(s, tc);
     return s;
 }

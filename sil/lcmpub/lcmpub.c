@@ -1,7 +1,8 @@
 /* lcmpub — a test publisher of every stride LCM type, with values known in advance.
  *
  *   build/lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]
- *   build/lcmpub [--url URL] --commands FILE [--gap-ms MS] [--answers LOG [--wait-s S]]
+ *   build/lcmpub [--url URL] --commands FILE [--key KEYFILE [--flip-byte N]] [--gap-ms MS]
+ *                [--answers LOG [--wait-s S]]
  *
  * --commands: publish one stride.command on STRIDE_CMD per line of FILE, MS milliseconds apart
  * (default 10; 0 = as fast as possible), then exit. A line is
@@ -9,6 +10,11 @@
  * (kind 1 steps, 2 velocity, 3 stop, 4 damp; numbers as strtod reads them, "nan" and "inf"
  * included; every step of a steps command gets the same length, lateral and turn); '#' starts a
  * comment. Values are sent as written, without any check: this is the hostile sender.
+ * --key KEYFILE: sign every command with the key in KEYFILE (firmware/linux/tlm_auth.h, the
+ * format walkctl --key reads); without it commands go out unsigned (mac_len 0).
+ * --flip-byte N: after signing, flip the lowest bit of byte N of each encoded message (0 is the
+ * first byte of the type fingerprint; the sequence number's last byte is 23): a message
+ * modified on the way.
  * --answers LOG: listen on STRIDE_CMD_STATUS from before the first command, write every answer
  * that arrives into the LCM event log LOG (as lcm-logger would, but this listener drains its
  * queue between sends, so a burst's answers are not dropped on a busy machine), and after the
@@ -58,6 +64,7 @@
 #include "stride_loop_timing.h"
 #include "stride_sim_truth.h"
 #include "stride_walk_state.h"
+#include "tlm_auth.h"
 
 typedef struct {
     lcm_t *lcm;
@@ -253,7 +260,8 @@ static void drain(lcm_t *lcm, int timeout_ms)
 }
 
 /* --commands: one command per line. Returns 0, 1 (LCM failed) or 2 (bad file). */
-static int send_commands(lcm_t *lcm, const char *path, double gap_ms, answers_t *ans, double wait_s)
+static int send_commands(lcm_t *lcm, const char *path, double gap_ms, answers_t *ans, double wait_s,
+                         const tlm_key_t *key, long flip)
 {
     FILE *f = fopen(path, "r");
     if (f == NULL) {
@@ -302,7 +310,24 @@ static int send_commands(lcm_t *lcm, const char *path, double gap_ms, answers_t 
         c.vx_mps = v[6];
         c.vy_mps = v[7];
         c.yaw_rate_rad_s = v[8];
-        if (stride_command_publish(lcm, "STRIDE_CMD", &c) != 0) {
+        if (key != NULL && tlm_cmd_sign(key, &c) != 0) {
+            fclose(f);
+            return 1;
+        }
+        uint8_t buf[1024];
+        int len = stride_command_encode(buf, 0, (int)sizeof buf, &c);
+        if (len <= 0) {
+            fclose(f);
+            return 1;
+        }
+        if (flip >= len) {
+            fprintf(stderr, "lcmpub: --flip-byte %ld is past the message's %d bytes\n", flip, len);
+            fclose(f);
+            return 2;
+        }
+        if (flip >= 0)
+            buf[flip] ^= 0x01u;
+        if (lcm_publish(lcm, "STRIDE_CMD", buf, (unsigned)len) != 0) {
             fclose(f);
             return 1;
         }
@@ -350,12 +375,13 @@ static int parse_num(const char *s, double lo, double hi, double *out)
 
 int main(int argc, char **argv)
 {
-    const char *url = NULL, *log_path = NULL, *cmd_path = NULL, *ans_path = NULL;
-    double count = 100, rate = 50, gap_ms = 10, wait_s = 5;
+    const char *url = NULL, *log_path = NULL, *cmd_path = NULL, *ans_path = NULL, *key_path = NULL;
+    double count = 100, rate = 50, gap_ms = 10, wait_s = 5, flip = -1;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help")) {
             printf("usage: lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]\n"
-                   "       lcmpub [--url URL] --commands FILE [--gap-ms MS] [--answers LOG [--wait-s S]]\n"
+                   "       lcmpub [--url URL] --commands FILE [--key KEYFILE [--flip-byte N]] [--gap-ms MS]\n"
+                   "              [--answers LOG [--wait-s S]]\n"
                    "  every stride LCM type with known values (see sil/lcmpub/lcmpub.c)\n");
             return 0;
         } else if (!strcmp(argv[i], "--url") && i + 1 < argc) {
@@ -367,6 +393,13 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[i], "--gap-ms") && i + 1 < argc) {
             if (parse_num(argv[++i], 0, 1e6, &gap_ms)) {
                 fprintf(stderr, "lcmpub: bad --gap-ms '%s'\n", argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(argv[i], "--key") && i + 1 < argc) {
+            key_path = argv[++i];
+        } else if (!strcmp(argv[i], "--flip-byte") && i + 1 < argc) {
+            if (parse_num(argv[++i], 0, 4096, &flip) || flip > floor(flip)) {
+                fprintf(stderr, "lcmpub: bad --flip-byte '%s'\n", argv[i]);
                 return 2;
             }
         } else if (!strcmp(argv[i], "--answers") && i + 1 < argc) {
@@ -395,6 +428,19 @@ int main(int argc, char **argv)
         fprintf(stderr, "lcmpub: --answers goes with --commands\n");
         return 2;
     }
+    if ((key_path != NULL || flip >= 0) && cmd_path == NULL) {
+        fprintf(stderr, "lcmpub: --key and --flip-byte go with --commands\n");
+        return 2;
+    }
+    tlm_key_t key;
+    memset(&key, 0, sizeof key);
+    if (key_path != NULL) {
+        char why[128];
+        if (tlm_key_load(key_path, &key, why, sizeof why) != 0) {
+            fprintf(stderr, "lcmpub: --key %s: %s\n", key_path, why);
+            return 2;
+        }
+    }
     out_t o;
     memset(&o, 0, sizeof o);
     if (cmd_path != NULL) {
@@ -422,7 +468,9 @@ int main(int argc, char **argv)
                 return 1;
             }
         }
-        int r = send_commands(lcm, cmd_path, gap_ms, ans_path ? &ans : NULL, wait_s);
+        int r = send_commands(lcm, cmd_path, gap_ms, ans_path ? &ans : NULL, wait_s,
+                              key_path ? &key : NULL, (long)flip);
+        tlm_key_wipe(&key);
         if (ans.log != NULL) lcm_eventlog_destroy(ans.log);
         lcm_destroy(lcm);
         return r;

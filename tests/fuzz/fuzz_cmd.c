@@ -1,15 +1,21 @@
-/* stride — fuzz target: the command path of walkctl --commands (firmware/linux/tlm.c
- * on_command) from raw LCM bytes: the generated stride_command decoder, then cmd_validate
- * (firmware/core/cmd.h) with walkctl's limits (default gait, 20 commands/s, burst 5).
+/* stride — fuzz target: the command path of walkctl --commands --key (firmware/linux/tlm.c
+ * on_command) from raw LCM bytes: the generated stride_command decoder, the MAC check with a
+ * fixed key (firmware/linux/tlm_auth.h), then cmd_validate (firmware/core/cmd.h) with walkctl's
+ * limits (default gait, 20 commands/s, burst 5).
  *
- * Input: a sequence of records, each: 1 byte clock step, 2 bytes length n (little-endian), n bytes
- * of an LCM stride_command message (fingerprint first). The clock step advances controller time
- * by code * 4 ms for code 0..250; 251 steps back 1 s, 252 makes it NaN, 253 +infinity, 254 and
- * 255 jump 100 s.
+ * Input: a sequence of records, each: 1 byte clock step, 1 byte flags, 2 bytes length n
+ * (little-endian), n bytes of an LCM stride_command message (fingerprint first). The clock step
+ * advances controller time by code * 4 ms for code 0..250; 251 steps back 1 s, 252 makes it NaN,
+ * 253 +infinity, 254 and 255 jump 100 s. Flags bit 0: sign the decoded message with the key
+ * first (what a sender holding the key does; a fuzzer cannot forge a MAC, so without this the
+ * validator would see nothing).
  *
  * Checked beyond "no crash":
  *   - a message that does not decode to exactly its length is counted malformed, nothing else;
  *   - a decoded message encodes back to the same bytes (the generated codec round-trips);
+ *   - the MAC check: a signed message passes; mac_len 0 is CMD_R_UNSIGNED, a key id not ours
+ *     CMD_R_KEY, anything else that fails CMD_R_MAC; a refusal moves only n_seen, n_rejected and
+ *     its reason's counter; a message that passes carries exactly the MAC our key makes for it;
  *   - a refused command leaves the validator byte-identical but for n_seen, n_rejected and its
  *     reason's counter (each +1), and *out untouched; the errno is the reason's;
  *   - an accepted command moves n_seen, n_accepted, last_seq = seq, t_last_s = t; tokens stay in
@@ -25,6 +31,7 @@
 #include "gait.h"
 #include "stride_command.h"
 #include "tlm.h"
+#include "tlm_auth.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -41,6 +48,9 @@ static int expected_err(cmd_reason_t r)
     case CMD_R_RATE: return -EBUSY;
     case CMD_R_OK:
     case CMD_R_MALFORMED:
+    case CMD_R_UNSIGNED: /* the MAC check's, not the validator's */
+    case CMD_R_KEY:
+    case CMD_R_MAC:
     case CMD_R_NUM: return 1; /* never a refusal's reason */
     }
     return 1;
@@ -54,8 +64,8 @@ static void check_step(const cmd_limits_t *lim, const gait_step_cmd_t *s)
     FUZZ_CHECK(fabs(s->turn_rad) <= lim->max_turn_rad);
 }
 
-static void one(cmd_validator_t *v, const cmd_limits_t *lim, const uint8_t *msg, int n,
-                double t_s)
+static void one(cmd_validator_t *v, const cmd_limits_t *lim, const tlm_key_t *key, int sign,
+                const uint8_t *msg, int n, double t_s)
 {
     stride_command m;
     memset(&m, 0, sizeof m);
@@ -72,6 +82,27 @@ static void one(cmd_validator_t *v, const cmd_limits_t *lim, const uint8_t *msg,
     FUZZ_CHECK(stride_command_encoded_size(&m) == n && n <= (int)sizeof back);
     FUZZ_CHECK(stride_command_encode(back, 0, (int)sizeof back, &m) == n);
     FUZZ_CHECK(memcmp(back, msg, (size_t)n) == 0);
+
+    if (sign) {
+        FUZZ_CHECK(tlm_cmd_sign(key, &m) == 0);
+        FUZZ_CHECK(tlm_cmd_verify(key, &m) == CMD_R_OK);
+    }
+    const cmd_reason_t ar = tlm_cmd_verify(key, &m); /* as walkctl's command thread does */
+    if (ar != CMD_R_OK) {
+        FUZZ_CHECK((ar == CMD_R_UNSIGNED) == (m.mac_len == 0));
+        FUZZ_CHECK(ar != CMD_R_KEY || m.key_id != key->key_id);
+        FUZZ_CHECK(ar == CMD_R_UNSIGNED || ar == CMD_R_KEY || ar == CMD_R_MAC);
+        cmd_validator_t want = *v;
+        want.n_seen++;
+        want.n_rejected++;
+        want.n_by_reason[ar]++;
+        FUZZ_CHECK(cmd_count_refused(v, ar) == 0);
+        FUZZ_CHECK(memcmp(v, &want, sizeof want) == 0);
+        return;
+    }
+    stride_command again = m;
+    FUZZ_CHECK(m.key_id == key->key_id && m.mac_len == (int8_t)TLM_MAC_BYTES);
+    FUZZ_CHECK(tlm_cmd_sign(key, &again) == 0 && memcmp(again.mac, m.mac, sizeof m.mac) == 0);
 
     cmd_t in, out, out0;
     tlm_cmd_from_msg(&m, &in); /* as walkctl's command thread does */
@@ -124,14 +155,22 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     gait_default_params(&gp);
     cmd_limits_t lim;
     FUZZ_CHECK(cmd_limits_from_gait(&gp, 20.0, 5.0, &lim) == 0);
+    static tlm_key_t key;
+    static int have_key;
+    if (!have_key) {
+        static const char hex[] = "f00dfeedc0ffee00112233445566778899aabbccddeeff0123456789abcdef01";
+        FUZZ_CHECK(tlm_key_parse(hex, sizeof hex - 1u, &key) == 0);
+        have_key = 1;
+    }
     cmd_validator_t v;
     double t_s = 10.0;
     cmd_validator_init(&v, &lim, t_s);
     size_t i = 0;
-    while (i + 3u <= size) {
+    while (i + 4u <= size) {
         const uint8_t code = data[i];
-        const size_t n = (size_t)data[i + 1u] | (size_t)data[i + 2u] << 8;
-        i += 3u;
+        const int sign = (data[i + 1u] & 1u) != 0u;
+        const size_t n = (size_t)data[i + 2u] | (size_t)data[i + 3u] << 8;
+        i += 4u;
         if (code <= 250u) {
             t_s += (double)code * 0.004;
         } else if (code == 251u) {
@@ -144,7 +183,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             t_s = (isfinite(t_s) ? t_s : 10.0) + 100.0;
         }
         const size_t take = n < size - i ? n : size - i;
-        one(&v, &lim, data + i, (int)take, t_s);
+        one(&v, &lim, &key, sign, data + i, (int)take, t_s);
         i += take;
     }
     return 0;

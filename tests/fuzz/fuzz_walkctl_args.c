@@ -6,14 +6,16 @@
  * ranges the options state (rate 1..20000 Hz, bitrate 10000..1000000, prio 0..99, cpu -1..1023,
  * gain scales 0..10, torso-k >= 0, duration 0..86400 s, sync timeout 1..600000 ms, ff and stab
  * known values), names 1..STRIDE_MAX_BUSES non-empty CAN interfaces inside can_list or none with
- * --loopback (unless --help), and parsing it again gives the same options (the interface names
- * at the same places of can_list).
+ * --loopback (unless --help), takes commands only with --key or with --insecure-commands on a
+ * URL that stays on the machine (tlm_auth.h), and parsing it again gives the same options (the
+ * interface names at the same places of can_list).
  */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
 
 #include "fuzz_check.h"
+#include "tlm_auth.h"
 #include "walkctl.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -80,5 +82,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         FUZZ_CHECK(o.ifname[k][0] != '\0');
     }
     FUZZ_CHECK(!(o.scenario != NULL && o.steps_file != NULL));
+    FUZZ_CHECK(!o.commands || (o.key_file != NULL && !o.insecure_commands) ||
+               (o.key_file == NULL && o.insecure_commands && tlm_url_local(o.lcm_url)));
+    FUZZ_CHECK(o.commands || (o.key_file == NULL && !o.insecure_commands));
     return 0;
 }

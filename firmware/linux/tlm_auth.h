@@ -17,7 +17,7 @@
  *
  * Key file: one line of 64 hex digits (the 32 key bytes), then an optional newline, nothing
  * else; a regular file with no permission for group or others (chmod 600). Make one with
- *   (umask 077; od -An -tx1 -N32 /dev/urandom | tr -d ' \n'; echo) > robot.key
+ *   (umask 077; { od -An -tx1 -N32 /dev/urandom | tr -d ' \n'; echo; } > robot.key)
  *
  * Nothing here is RT-safe: walkctl's command thread (tlm.h) and the tools call it.
  */

@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
 # Commands end to end through walkctl: walkctl --loopback --commands (in-process stand-in drives,
 # its own clock) inside a private network namespace, commands sent over LCM by build/lcmpub
-# --commands, everything recorded by lcm-logger and read back with build/log2csv.
+# --commands, everything recorded by lcm-logger and read back with build/log2csv. walkctl takes
+# only commands signed with a key made here (--key); lcmpub signs with it.
+#  0. walkctl refuses to start: --commands without a key, unsigned commands on a ttl=1 URL, a
+#     key file that group or others may read, a key file of the wrong length;
 #  1. a scripted sequence: good steps, NaN, out of the envelope, replay, stale, velocity,
 #     unknown kind, bad count: each answered on STRIDE_CMD_STATUS with the expected reason;
 #  2. a flood of 20 good commands at once: the rate limit (5 burst, 20/s) refuses some;
+#  2a. the MAC check: an unsigned command, one signed with another key, one modified on the way
+#     (its sequence number's last byte), and a signed command sent twice: refused as unsigned,
+#     another key, bad MAC and replay, each counted with its reason; the first of the pair taken;
 #  3. 1000 hostile commands (NaN/inf/huge numbers, bad kinds and counts, stale sequence numbers):
 #     every one refused and answered, none reaches the controller;
 #  4. stop: the walk ends, walkctl finishes normally; its counters agree with what was sent;
@@ -32,6 +38,23 @@ ip netns add "$ns" && ip netns exec "$ns" ip link set lo up &&
   ip netns exec "$ns" ip route add 224.0.0.0/4 dev lo ||
   { echo "FAIL: lcm commands: cannot set up the network namespace"; exit 1; }
 inns() { ip netns exec "$ns" "$@"; }
+key=$tmp/robot.key other=$tmp/other.key
+for k in "$key" "$other"; do (umask 077; { od -An -tx1 -N32 /dev/urandom | tr -d ' \n'; echo; } >"$k"); done
+
+# ---- 0: start refusals (each exits 2 before a tick) --------------------------------------------
+refuse() { # what, wanted text, walkctl options...
+  local what=$1 want=$2; shift 2
+  out=$("$B/walkctl" --loopback --scenario straight --prio 0 --duration 0.01 "$@" 2>&1); r=$?
+  if [ $r -eq 2 ] && echo "$out" | grep -q -- "$want"; then pass "refused to start: $what (exit 2)"
+  else fail "refused to start: $what" "exit $r, '$(echo "$out" | tail -1)', want exit 2 and '$want'"; fi
+}
+refuse "commands without a key" "needs --key FILE" --commands
+refuse "unsigned commands on a ttl=1 URL" "can leave the machine" --commands --insecure-commands \
+  --lcm 'udpm://239.255.76.67:7667?ttl=1'
+cp "$key" "$tmp/shared.key"; chmod 640 "$tmp/shared.key"
+refuse "a key file group may read" "chmod 600" --commands --key "$tmp/shared.key"
+(umask 077; echo 0011 >"$tmp/short.key")
+refuse "a key file of 4 hex digits" "want 64 hex digits" --commands --key "$tmp/short.key"
 
 # ---- run 1 -----------------------------------------------------------------------------------
 # only the command traffic: the 1 kHz telemetry would crowd the logger's socket on a busy machine
@@ -39,8 +62,8 @@ ip netns exec "$ns" lcm-logger --quiet -c 'STRIDE_CMD.*|STRIDE_EVENT' --lcm-url=
   "$tmp/run1.lcmlog" >/dev/null 2>&1 &
 logger=$!; pids+=($logger)
 sleep 0.5
-ip netns exec "$ns" "$B/walkctl" --loopback --scenario straight --commands --lcm "$URL" --prio 0 \
-  --results "$tmp/ctl1.json" >"$tmp/ctl1.out" 2>&1 &
+ip netns exec "$ns" "$B/walkctl" --loopback --scenario straight --commands --key "$key" --lcm "$URL" \
+  --prio 0 --results "$tmp/ctl1.json" >"$tmp/ctl1.out" 2>&1 &
 ctl=$!; pids+=($ctl)
 sleep 4 # the walk starts at t = 3 s
 
@@ -65,12 +88,22 @@ awk 'BEGIN { srand(7); for (i = 0; i < 1000; i++) { s = 100000 + i; r = int(rand
   else if (r == 4) print s, 1, (rand() < 0.5 ? 0 : 9), 0.1, 0, 0, 0, 0, 0
   else print 4 + int(rand() * 5), 1, 1, 0.1, 0, 0, 0, 0, 0 } }' >"$tmp/hostile.txt"  # stale: 4..8
 echo "200000 3 0 0 0 0 0 0 0" >"$tmp/stop.txt"
-inns "$B/lcmpub" --url "$URL" --commands "$tmp/seq.txt" --gap-ms 50 >/dev/null || fail "sending" "sequence"
-inns "$B/lcmpub" --url "$URL" --commands "$tmp/flood.txt" --gap-ms 1 >/dev/null || fail "sending" "flood"
+echo "30 1 1 0.1 0 0 0 0 0" >"$tmp/a30.txt"
+echo "31 1 1 0.1 0 0 0 0 0" >"$tmp/a31.txt"
+echo "32 1 1 0.1 0 0 0 0 0" >"$tmp/a32.txt"   # byte 23 flipped: read as seq 33
+printf '34 1 1 0.1 0 0 0 0 0\n34 1 1 0.1 0 0 0 0 0\n' >"$tmp/a34.txt"
+send() { inns "$B/lcmpub" --url "$URL" "$@" >/dev/null; }
+send --commands "$tmp/seq.txt" --key "$key" --gap-ms 50 || fail "sending" "sequence"
+send --commands "$tmp/flood.txt" --key "$key" --gap-ms 1 || fail "sending" "flood"
 sleep 0.5 # the bucket refills (and is refused nothing below)
-inns "$B/lcmpub" --url "$URL" --commands "$tmp/hostile.txt" --gap-ms 2 >/dev/null || fail "sending" "hostile"
+send --commands "$tmp/a30.txt" || fail "sending" "unsigned"
+send --commands "$tmp/a31.txt" --key "$other" || fail "sending" "another key"
+send --commands "$tmp/a32.txt" --key "$key" --flip-byte 23 || fail "sending" "modified"
+send --commands "$tmp/a34.txt" --key "$key" --gap-ms 50 || fail "sending" "twice"
+sleep 0.2
+send --commands "$tmp/hostile.txt" --key "$key" --gap-ms 2 || fail "sending" "hostile"
 sleep 0.5
-inns "$B/lcmpub" --url "$URL" --commands "$tmp/stop.txt" >/dev/null || fail "sending" "stop"
+send --commands "$tmp/stop.txt" --key "$key" || fail "sending" "stop"
 for _ in $(seq 600); do kill -0 $ctl 2>/dev/null || break; sleep 0.1; done
 if kill -0 $ctl 2>/dev/null; then
   fail "stop ends the walk" "walkctl still running 60 s after the stop command"
@@ -101,6 +134,17 @@ n_fl=$(echo "$rows" | awk -F, '$1 >= 10 && $1 <= 29' | wc -l)
   && pass "a flood of 20 is rate limited ($n_ok accepted, $n_rate refused of $n_fl logged)" \
   || fail "a flood of 20 is rate limited" "$n_ok accepted, $n_rate rate-limited of $n_fl logged"
 
+# 2a. the MAC check: unsigned (10), another key (11), modified (12, answered with the seq it read),
+#     the same signed command twice: taken (0), then a replay (7)
+want="30:10:0 31:11:0 33:12:0 34:0:1 34:7:0"
+got=$(echo "$rows" | awk -F, '$1 >= 30 && $1 <= 34 { printf "%s%s:%s:%s", n++ ? " " : "", $1, $2, $3 }')
+[ "$got" = "$want" ] && pass "the MAC check refuses unsigned, another key, a modified byte; a replay is refused ($got)" \
+  || fail "the MAC check" "seq:reason:accepted '$got', want '$want'"
+nbr=$(awk -F, 'NR == 1 { for (k = 1; k <= NF; k++) c[$k] = k; next }
+  $c["seq"] == 34 && $c["reason_code"] == 7 { print $c["n_by_reason_10"], $c["n_by_reason_11"], $c["n_by_reason_12"] }' "$st")
+[ "$nbr" = "1 1 1" ] && pass "each MAC refusal counted with its own reason (n_by_reason 10..12: $nbr)" \
+  || fail "each MAC refusal counted with its own reason" "n_by_reason 10..12 '$nbr', want '1 1 1'"
+
 # 3. the hostile thousand (seq 4..8 stale, 100000.. malformed): UDP may lose a few on a busy
 #    machine (walkctl counts what arrived); of those that arrived none was accepted: every
 #    answer says refused, and the cumulative accepted count does not move from the first
@@ -121,15 +165,18 @@ fi
 # 4. the stop: accepted and applied; walkctl done; its exact counters add up:
 #    accepted = 1 + 1 (velocity) + the flood's accepted + the stop; received = accepted + refused
 sum=$(grep -E '^walkctl: commands:' "$tmp/ctl1.out")
-acc_want=$((2 + n_ok + 1))
+acc_want=$((2 + n_ok + 1 + 1))
 recv=$(echo "$sum" | sed -nE 's/.*: ([0-9]+) received.*/\1/p')
-if [ $rc -eq 0 ] && grep -q 'ended in done' "$tmp/ctl1.out" && [ "${recv:-0}" -ge 930 ] && [ "$recv" -le 1029 ] &&
+if [ $rc -eq 0 ] && grep -q 'ended in done' "$tmp/ctl1.out" && [ "${recv:-0}" -ge 930 ] && [ "$recv" -le 1034 ] &&
    [ "$stop_row" = "200000,0,1,$acc_want,$((recv - acc_want))" ] &&
    echo "$sum" | grep -q "$recv received, $acc_want accepted, $((recv - acc_want)) rejected, $acc_want applied"; then
-  pass "stop ends the walk; $recv of 1029 received, $acc_want accepted and applied, $((recv - acc_want)) refused"
+  pass "stop ends the walk; $recv of 1034 received, $acc_want accepted and applied, $((recv - acc_want)) refused"
 else
   fail "stop ends the walk" "rc $rc, stop status '$stop_row', '$sum' (want $acc_want accepted); $(grep 'ended in' "$tmp/ctl1.out")"
 fi
+grep -q 'MAC check: 1 unsigned, 1 another key, 1 bad MAC' "$tmp/ctl1.out" \
+  && pass "walkctl's summary counts the MAC refusals (1 unsigned, 1 another key, 1 bad MAC)" \
+  || fail "walkctl's summary counts the MAC refusals" "'$(grep 'MAC check' "$tmp/ctl1.out")'"
 ev=$tmp/csv1/STRIDE_EVENT.csv
 n_applied=$(grep -c 'applied"' "$ev" 2>/dev/null)
 [ "$n_applied" -ge 3 ] && grep -q '"stop applied"' "$ev" \
@@ -137,12 +184,12 @@ n_applied=$(grep -c 'applied"' "$ev" 2>/dev/null)
   || fail "accepted commands reached the controller" "$n_applied applied events"
 
 # ---- run 2: emergency damping ------------------------------------------------------------
-ip netns exec "$ns" "$B/walkctl" --loopback --scenario straight --commands --lcm "$URL" --prio 0 \
-  --results "$tmp/ctl2.json" >"$tmp/ctl2.out" 2>&1 &
+ip netns exec "$ns" "$B/walkctl" --loopback --scenario straight --commands --key "$key" --lcm "$URL" \
+  --prio 0 --results "$tmp/ctl2.json" >"$tmp/ctl2.out" 2>&1 &
 ctl=$!; pids+=($ctl)
 sleep 4
 echo "1 4 0 0 0 0 0 0 0" >"$tmp/damp.txt"
-inns "$B/lcmpub" --url "$URL" --commands "$tmp/damp.txt" >/dev/null
+send --commands "$tmp/damp.txt" --key "$key"
 for _ in $(seq 300); do kill -0 $ctl 2>/dev/null || break; sleep 0.1; done
 kill -0 $ctl 2>/dev/null && kill -INT $ctl
 wait $ctl; rc=$?; pids=()

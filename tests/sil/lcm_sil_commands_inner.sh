@@ -2,9 +2,10 @@
 # tests/sil/lcm_sil_commands_inner.sh OUT [FWD_M TURN_LEN_M TURN_RAD] — the part of tests/sil/test_lcm_sil_commands.sh that
 # runs inside `sil/run exec` (vcan0..3 and LCM multicast on that environment's loopback; not a
 # test of its own). walksim (an empty step file: stand, walk from t = 3 s, rest 1 s) is the time
-# master; walkctl --clock sync --commands on the same empty step file stands the robot up and,
-# from t = 3 s, walks in place until commands arrive. Commands go out
-# with lcmpub --commands at given simulated times (read from walksim's trajectory CSV):
+# master; walkctl --clock sync --commands --key on the same empty step file stands the robot up
+# and, from t = 3 s, walks in place until commands arrive. Commands go out signed (a key made
+# here, in a private directory of this environment's /tmp) with lcmpub --commands --key at given
+# simulated times (read from walksim's trajectory CSV):
 #   forward (seq 1: 4 steps of FWD_M = 0.1 m) and turn (seq 2: 4 steps of TURN_LEN_M = 0.05 m
 #   turning TURN_RAD = 0.2 rad, by default) at
 #   once, then 10 000 hostile commands in 5 bursts (the last one a flood with no gap) while
@@ -34,7 +35,10 @@ log() { echo "inner: $(date +%T) $*" >>"$out/inner.log"; }
 [ "${STRIDE_SIL_ENV:-}" = vm ] && { echo 16777216 >/proc/sys/net/core/rmem_max; } 2>>"$out/inner.log"
 log "environment ${STRIDE_SIL_ENV:-?}, net.core.rmem_max $(cat /proc/sys/net/core/rmem_max 2>/dev/null)"
 pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; }
+keydir=$(mktemp -d)
+key=$keydir/robot.key
+(umask 077; { od -An -tx1 -N32 /dev/urandom | tr -d ' \n'; echo; } >"$key")
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; rm -rf "$keydir"; }
 trap cleanup EXIT
 
 # the hostile 10 000: every line carries the reason it must be refused with (its last field)
@@ -71,8 +75,8 @@ wait_simt() { # wait_simt T LIMIT_S: until simulated time >= T (0: gave up after
 }
 send() { # send NAME FILE GAP_MS
   local t0; t0=$(simt)
-  "$B/lcmpub" --url "$URL" --commands "$2" --gap-ms "$3" --answers "$out/ans-$1.lcmlog" >>"$out/inner.log" \
-    2>&1 || log "lcmpub $1 failed"
+  "$B/lcmpub" --url "$URL" --commands "$2" --key "$key" --gap-ms "$3" --answers "$out/ans-$1.lcmlog" \
+    >>"$out/inner.log" 2>&1 || log "lcmpub $1 failed"
   echo "$1 $t0 $(simt) $SECONDS" >>"$out/times.txt"
   log "sent $1 ($(wc -l <"$2") commands) sim t $t0 .. $(simt)"
 }
@@ -84,7 +88,7 @@ logger=$!; pids+=($logger)
   --traj-every 5 --idle-s 3 >"$out/walksim.log" 2>&1 &
 sim=$!; pids+=($sim)
 candump -n 1 -T 10000 vcan0,080:7FF >/dev/null 2>&1 || log "no SYNC from walksim within 10 s"
-"$B/walkctl" --can "$CAN" --clock sync --steps "$out/.none.txt" --commands --lcm "$URL" \
+"$B/walkctl" --can "$CAN" --clock sync --steps "$out/.none.txt" --commands --key "$key" --lcm "$URL" \
   --lcm-rate JOINTS=0,WALK=10,TIMING=1,CAN=1 --results "$out/ctl.json" >"$out/walkctl.log" 2>&1 &
 ctl=$!; pids+=($ctl)
 log "started walksim $sim, walkctl $ctl"

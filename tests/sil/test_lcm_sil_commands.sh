@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Commands drive a SIL walk end to end, on the simulated robot: `sil/run exec` runs
 # tests/sil/lcm_sil_commands_inner.sh (walksim on an empty step file as the time master over
-# vcan0..3, walkctl --clock sync --commands (the legs' ZMP compensation on, as always),
-# commands sent by lcmpub --commands over LCM, the command traffic recorded by lcm-logger). Then, here, from walksim's sim.json and trajectory,
+# vcan0..3, walkctl --clock sync --commands --key (the legs' ZMP compensation on, as always),
+# commands signed and sent by lcmpub --commands --key over LCM, the command traffic recorded by
+# lcm-logger). Then, here, from walksim's sim.json and trajectory,
 # walkctl's ctl.json and summary, and the STRIDE_CMD_STATUS answers each lcmpub received (--answers, log2csv):
 #  1. forward: 4 steps of 0.1 m move the pelvis forward (> 0.2 m in the 3.3 s after they were
 #     sent: the compensation looks 0.8 s ahead, so a step is walked 0.8 s later, ctrl.h);
@@ -15,7 +16,8 @@
 #     and the walk's end pose that of the valid commands alone (walksim --inproc --push with the
 #     same commands at the same instants, no command channel);
 #  4. stop: the walk comes to rest and ends normally; no fault, no missed SYNC, no lockstep
-#     miss, no fall; walkctl accepted and applied exactly the 3 valid commands.
+#     miss, no fall; walkctl accepted and applied exactly the 3 valid commands, every command
+#     signed: none refused by the MAC check.
 set -u
 cd "$(dirname "$0")/../.."
 B=${BUILDDIR:-build}
@@ -153,6 +155,13 @@ if [ "$valid" = "1 2 10 " ] && echo "$sum" | grep -qE ': 10003 received, 3 accep
   pass "accepted = the 3 valid commands (forward, turn, stop), all applied: '$sum'"
 else
   fail "accepted = the valid commands" "accepted seqs '$valid', summary '$sum'"
+fi
+mac=$(grep -E '^walkctl: commands refused by the MAC check:' "$out/walkctl.log")
+if grep -q 'listening for commands on STRIDE_CMD (signed with the --key only)' "$out/walkctl.log" &&
+   echo "$mac" | grep -q ': 0 unsigned, 0 another key, 0 bad MAC'; then
+  pass "the walk was driven by signed commands: walkctl took signed ones only and refused none by the MAC"
+else
+  fail "signed commands" "'$(grep -m1 'listening for commands' "$out/walkctl.log")', '$mac'"
 fi
 # walkctl's own mode log (walksim's walk_end_t_s is that of its own, empty, step file)
 mt() { grep -o "{\"t_s\": [0-9.]*, \"mode\": \"$1\"}" "$out/ctl.json" 2>/dev/null | head -1 | sed -E 's/.*t_s": ([0-9.]+).*/\1/'; }

@@ -144,7 +144,8 @@ int tlm_key_load(const char *path, tlm_key_t *out, char *why, size_t why_cap)
             say(why, why_cap, "not a hex digit at character %d (want %u hex digits on one line)",
                 bad + 1, TLM_KEY_HEX);
         else
-            say(why, why_cap, "%zu characters, want %u hex digits (%u bytes) on one line", digits, TLM_KEY_HEX, TLM_KEY_BYTES);
+            say(why, why_cap, "%zu characters, want %u hex digits (%u bytes) on one line", digits,
+                TLM_KEY_HEX, TLM_KEY_BYTES);
     } else if (err != 0) {
         say(why, why_cap, "libsodium failed to start");
     }

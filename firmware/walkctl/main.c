@@ -125,9 +125,18 @@ static int telemetry_open(walkctl_run_t *w)
         fprintf(stderr, "walkctl: the scenario's gait limits are not usable for commands\n");
         return 2;
     }
+    if (w->opt.commands && w->opt.key_file) { /* signed commands only (tlm_auth.h) */
+        char why[128];
+        if (tlm_key_load(w->opt.key_file, &tc.key, why, sizeof why) != 0) {
+            fprintf(stderr, "walkctl: --key %s: %s\n", w->opt.key_file, why);
+            return 2;
+        }
+        tc.auth = 1;
+    }
     for (b = 0; b < STRIDE_MAX_BUSES; b++) w->tlm_load[b] = b < w->load.n_buses ? w->load.bus[b].load : 0.0;
     tlm_walkctl_init(&w->tlmw);
     err = tlm_open(&w->tlm, &tc);
+    tlm_key_wipe(&tc.key); /* w->tlm holds its own copy */
     if (err) {
         fprintf(stderr, "walkctl: cannot open LCM %s: %s (udpm needs a multicast route: "
                 "ip route add 224.0.0.0/4 dev lo)\n", tc.url ? tc.url : TLM_DEFAULT_URL, strerror(-err));
@@ -141,8 +150,10 @@ static int telemetry_open(walkctl_run_t *w)
     }
     w->tlm_on = 1;
     if (!w->opt.quiet)
-        printf("walkctl: LCM telemetry on %s%s\n", tc.url ? tc.url : TLM_DEFAULT_URL,
-               w->opt.commands ? ", listening for commands on " TLM_CMD_CHANNEL : "");
+        printf("walkctl: LCM telemetry on %s%s%s\n", tc.url ? tc.url : TLM_DEFAULT_URL,
+               w->opt.commands ? ", listening for commands on " TLM_CMD_CHANNEL : "",
+               !w->opt.commands ? "" : tc.auth ? " (signed with the --key only)"
+                                               : " (UNSIGNED: --insecure-commands)");
     return 0;
 }
 
@@ -162,6 +173,10 @@ static void telemetry_close(walkctl_run_t *w, FILE *out)
                 (unsigned long long)st.cmd_received, (unsigned long long)st.cmd_accepted,
                 (unsigned long long)st.cmd_rejected, (unsigned long long)w->tlmw.cmd_applied,
                 (unsigned long long)w->tlmw.cmd_refused);
+    if (w->opt.commands && w->opt.key_file)
+        fprintf(out, "walkctl: commands refused by the MAC check: %llu unsigned, %llu another "
+                "key, %llu bad MAC\n", (unsigned long long)st.cmd_unsigned,
+                (unsigned long long)st.cmd_other_key, (unsigned long long)st.cmd_bad_mac);
 }
 
 /* ---- main --------------------------------------------------------------------------------- */

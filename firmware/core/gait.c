@@ -67,6 +67,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "geom2.h"
 #include "lipm.h"
 #include "robot.h"
 
@@ -896,11 +897,6 @@ static void foot_corners(const gait_params_t *p, const gait_foot_t *f, double ou
     }
 }
 
-static double cross3(const double o[2], const double a[2], const double b[2])
-{
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-}
-
 /* Signed distance from the edges of a counter-clockwise convex polygon, positive inside. */
 static double poly_margin(const double (*h)[2], unsigned n, const double q[2])
 {
@@ -920,7 +916,7 @@ double gait_zmp_margin(const gait_params_t *p, gait_support_t support, const gai
                        const double *zmp_m)
 {
     double pts[8][2], hull[16][2], c[4][2];
-    unsigned i, j, n = 0, k;
+    unsigned n;
     switch (support) {
     case GAIT_LEFT:
     case GAIT_RIGHT:
@@ -934,31 +930,6 @@ double gait_zmp_margin(const gait_params_t *p, gait_support_t support, const gai
     memcpy(pts, c, sizeof c);
     foot_corners(p, &foot[1], c);
     memcpy(pts + 4, c, sizeof c);
-    /* sort by x then y (insertion), then Andrew's monotone chain */
-    for (i = 1; i < 8u; i++) {
-        double t0 = pts[i][0], t1 = pts[i][1];
-        j = i;
-        while (j > 0u && (pts[j - 1u][0] > t0 || (!(pts[j - 1u][0] < t0) && pts[j - 1u][1] > t1))) {
-            pts[j][0] = pts[j - 1u][0];
-            pts[j][1] = pts[j - 1u][1];
-            j--;
-        }
-        pts[j][0] = t0;
-        pts[j][1] = t1;
-    }
-    for (i = 0; i < 8u; i++) {
-        while (n >= 2u && cross3(hull[n - 2u], hull[n - 1u], pts[i]) <= 0.0) n--;
-        hull[n][0] = pts[i][0];
-        hull[n][1] = pts[i][1];
-        n++;
-    }
-    k = n + 1u;
-    for (i = 7u; i-- > 0u;) {
-        while (n >= k && cross3(hull[n - 2u], hull[n - 1u], pts[i]) <= 0.0) n--;
-        hull[n][0] = pts[i][0];
-        hull[n][1] = pts[i][1];
-        n++;
-    }
-    n--; /* the last point repeats the first */
+    n = geom2_hull8(pts, hull);
     return poly_margin((const double(*)[2])hull, n, zmp_m);
 }

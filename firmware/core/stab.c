@@ -11,11 +11,13 @@
  *  - hip_max_Nm 0 by default: the torso torque fights the torso feedback that keeps the torso
  *    upright (ctrl.h's torso_k); in the SIL a cap of 50 or 150 N m made no push survivable
  *    that was not survived without it.
- *  - The polygon: corners of the shrunk rectangles, their convex hull by Andrew's monotone chain
- *    (at most eight points, insertion sort); a point outside goes to the nearest point of the
+ *  - The polygon: corners of the shrunk rectangles, their convex hull (geom2.h: Andrew's
+ *    monotone chain, the same as the pattern's ZMP margin); a point outside goes to the nearest point of the
  *    hull's edges.
  */
 #include "stab.h"
+
+#include "geom2.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -79,15 +81,10 @@ static void foot_corners(const stab_config_t *cfg, const gait_foot_t *f, double 
     }
 }
 
-static double cross3(const double o[2], const double a[2], const double b[2])
-{
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-}
-
 int stab_support_polygon(const stab_config_t *cfg, const gait_sample_t *p, double xy[8][2])
 {
     double pt[8][2], h[16][2];
-    unsigned n, i, j, k = 0u, lower;
+    unsigned i, k;
     if (cfg == NULL || p == NULL || xy == NULL) return -EINVAL;
     if (p->support == GAIT_LEFT || p->support == GAIT_RIGHT) {
         foot_corners(cfg, &p->foot[p->support == GAIT_LEFT ? 0 : 1], xy); /* already CCW */
@@ -96,31 +93,7 @@ int stab_support_polygon(const stab_config_t *cfg, const gait_sample_t *p, doubl
     if (p->support != GAIT_DOUBLE) return -EINVAL;
     foot_corners(cfg, &p->foot[0], pt);
     foot_corners(cfg, &p->foot[1], pt + 4);
-    n = 8u;
-    for (i = 1; i < n; i++) { /* sort by x, then y */
-        double a0 = pt[i][0], a1 = pt[i][1];
-        for (j = i; j > 0u && (pt[j - 1][0] > a0 || (!(pt[j - 1][0] < a0) && pt[j - 1][1] > a1));
-             j--) {
-            pt[j][0] = pt[j - 1][0];
-            pt[j][1] = pt[j - 1][1];
-        }
-        pt[j][0] = a0;
-        pt[j][1] = a1;
-    }
-    for (i = 0; i < n; i++) { /* lower hull */
-        while (k >= 2u && cross3(h[k - 2], h[k - 1], pt[i]) <= 0.0) k--;
-        h[k][0] = pt[i][0];
-        h[k][1] = pt[i][1];
-        k++;
-    }
-    lower = k + 1u;
-    for (i = n - 1u; i-- > 0u;) { /* upper hull */
-        while (k >= lower && cross3(h[k - 2], h[k - 1], pt[i]) <= 0.0) k--;
-        h[k][0] = pt[i][0];
-        h[k][1] = pt[i][1];
-        k++;
-    }
-    k--; /* the last point is the first */
+    k = geom2_hull8(pt, h);
     if (k > 8u) k = 8u; /* cannot happen: a hull of eight points */
     for (i = 0; i < k; i++) {
         xy[i][0] = h[i][0];
@@ -136,7 +109,7 @@ static int clamp_polygon(double poly[8][2], unsigned n, double q[2])
     double best[2] = {q[0], q[1]}, best_d2 = -1.0;
     unsigned i, outside = 0u;
     for (i = 0; i < n; i++)
-        if (cross3(poly[i], poly[(i + 1u) % n], q) < 0.0) outside = 1u;
+        if (geom2_cross(poly[i], poly[(i + 1u) % n], q) < 0.0) outside = 1u;
     if (!outside) return 0;
     for (i = 0; i < n; i++) {
         const double *a = poly[i], *b = poly[(i + 1u) % n];

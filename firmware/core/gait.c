@@ -285,6 +285,32 @@ static void phase_init(gait_t *g, gait_phase_t *ph, uint8_t kind, double t0, dou
     ph->walking = 1u;
 }
 
+/* Append a piece of kind `kind` over [t0, t1] of the span [span_t0, span_t1] whose ZMP rests
+ * at p0, the COM starting at (c0, v0); the horizon COM is moved to its end, tau after t0. */
+static void push_piece(gait_t *g, uint8_t kind, double t0, double t1, double span_t0,
+                       double span_t1, const double c0[2], const double v0[2], const double p0[2],
+                       double tau)
+{
+    gait_phase_t ph;
+    double c[2], v[2];
+    unsigned k;
+    phase_init(g, &ph, kind, t0, t1);
+    ph.ph_t0_s = span_t0;
+    ph.ph_t1_s = span_t1;
+    for (k = 0; k < 2u; k++) {
+        ph.c0_m[k] = c0[k];
+        ph.v0_mps[k] = v0[k];
+        ph.p0_m[k] = p0[k];
+        ph.pv_mps[k] = 0.0;
+    }
+    ph_push(g, &ph);
+    (void)propagate(g, &ph, tau, c, v, 0); /* a failure leaves NaN: refused when sampled */
+    for (k = 0; k < 2u; k++) {
+        g->h_c_m[k] = c[k];
+        g->h_v_mps[k] = v[k];
+    }
+}
+
 /* Append two double-support ZMP pieces (durations t1, t2) that take the horizon COM to the
  * components (xib, zetab); the candidates' durations are scaled to keep the ZMP inside.
  * Returns the total duration; the horizon COM is moved to the end. */
@@ -295,7 +321,6 @@ static double two_pieces(gait_t *g, uint8_t kind, double t0, double span_extra, 
     double best_margin = -DBL_MAX, best_p[2][2] = {{0.0, 0.0}, {0.0, 0.0}}, best_t = base;
     double xi0[2], zeta0[2];
     unsigned i, k;
-    gait_phase_t ph;
     for (k = 0; k < 2u; k++) {
         xi0[k] = g->h_c_m[k] + g->t_c_s * g->h_v_mps[k];
         zeta0[k] = g->h_c_m[k] - g->t_c_s * g->h_v_mps[k];
@@ -316,22 +341,8 @@ static double two_pieces(gait_t *g, uint8_t kind, double t0, double span_extra, 
         if (m >= 0.2 * g->p.foot_width_m) break; /* well inside: keep the shortest */
     }
     for (i = 0; i < 2u; i++) {
-        double c[2], v[2];
-        phase_init(g, &ph, kind, t0 + best_t * (double)i, t0 + best_t * (double)(i + 1u));
-        ph.ph_t0_s = t0;
-        ph.ph_t1_s = t0 + 2.0 * best_t + span_extra;
-        for (k = 0; k < 2u; k++) {
-            ph.c0_m[k] = g->h_c_m[k];
-            ph.v0_mps[k] = g->h_v_mps[k];
-            ph.p0_m[k] = best_p[i][k];
-            ph.pv_mps[k] = 0.0;
-        }
-        ph_push(g, &ph);
-        (void)propagate(g, &ph, best_t, c, v, 0); /* a failure leaves NaN: refused when sampled */
-        for (k = 0; k < 2u; k++) {
-            g->h_c_m[k] = c[k];
-            g->h_v_mps[k] = v[k];
-        }
+        push_piece(g, kind, t0 + best_t * (double)i, t0 + best_t * (double)(i + 1u), t0,
+                   t0 + 2.0 * best_t + span_extra, g->h_c_m, g->h_v_mps, best_p[i], best_t);
     }
     *t_pieces = best_t;
     return 2.0 * best_t;
@@ -371,42 +382,137 @@ static void plan_stop(gait_t *g, double t0)
     plan_rest(g, t0 + dur);
 }
 
-/* Plan support phase j from the horizon (t_j), and what follows it up to the next support. */
+/* The length of the step between the nominal feet sl -> sw, in the current step's frame. */
+static double step_length(const gait_t *g, uint8_t sl, uint8_t sw)
+{
+    double d[2], loc[2];
+    d[0] = g->nom_foot[sw].x_m - g->nom_foot[sl].x_m;
+    d[1] = g->nom_foot[sw].y_m - g->nom_foot[sl].y_m;
+    rot(-g->cur_theta_rad, d, loc);
+    return loc[0];
+}
+
+/* Commit step j+1, whose swing leg is the current support leg sl: the next queued step, a
+ * closing step (a pause or a stop asked for), or a step in place; none after a closing step. */
+static void commit_next(gait_t *g, uint8_t sl)
+{
+    const gait_entry_t *e;
+    if (g->cur_kind == GAIT_ST_CLOSE) {
+        g->next_kind = GAIT_ST_NONE;
+        return;
+    }
+    e = q_peek(g);
+    memset(&g->next_cmd, 0, sizeof g->next_cmd);
+    if (e != 0 && e->kind == GAIT_Q_STEP) {
+        g->next_cmd = e->cmd;
+        g->next_kind = GAIT_ST_STEP;
+        q_pop(g);
+    } else if ((e != 0 && e->kind == GAIT_Q_PAUSE) || g->stop_req) {
+        g->next_kind = GAIT_ST_CLOSE;
+    } else {
+        g->next_kind = GAIT_ST_STEP; /* walk in place until steps come */
+    }
+    g->next_theta_rad = commit(g, &g->next_cmd, sl);
+}
+
+/* The closing support's ZMP on the support foot f: a constant offset inside the foot that
+ * brings the divergent component xi to the midpoint of the final stance at touchdown
+ * (xi_end = p + (xi_0 - p) e^{T_s/T_c}); the stop pieces then only settle zeta. */
+static void closing_zmp(const gait_t *g, const gait_foot_t *f, uint8_t sl, uint8_t sw,
+                        double p0[2])
+{
+    double e = exp(g->p.t_single_s / g->t_c_s), mid[2], pz[2], d[2], loc[2];
+    unsigned k;
+    mid[0] = f->x_m + 0.5 * (g->nom_foot[sw].x_m - g->nom_foot[sl].x_m);
+    mid[1] = f->y_m + 0.5 * (g->nom_foot[sw].y_m - g->nom_foot[sl].y_m);
+    for (k = 0; k < 2u; k++) {
+        double xi0 = g->h_c_m[k] + g->t_c_s * g->h_v_mps[k];
+        pz[k] = (xi0 * e - mid[k]) / (e - 1.0);
+    }
+    d[0] = pz[0] - f->x_m;
+    d[1] = pz[1] - f->y_m;
+    rot(-f->yaw_rad, d, loc);
+    if (loc[0] > 0.3 * g->p.foot_length_m) loc[0] = 0.3 * g->p.foot_length_m;
+    if (loc[0] < -0.3 * g->p.foot_length_m) loc[0] = -0.3 * g->p.foot_length_m;
+    if (loc[1] > 0.3 * g->p.foot_width_m) loc[1] = 0.3 * g->p.foot_width_m;
+    if (loc[1] < -0.3 * g->p.foot_width_m) loc[1] = -0.3 * g->p.foot_width_m;
+    rot(f->yaw_rad, loc, d);
+    p0[0] = f->x_m + d[0];
+    p0[1] = f->y_m + d[1];
+}
+
+/* Step j's foothold G_j (x, y) by (42), per axis of the next step's frame, from the support
+ * phase's end state (cf, vf). The aim of phase j+1 is the primitive of the step from G_j itself
+ * to the next nominal foothold, so a foothold that lands off its nominal place is walked back
+ * to the nominal chain; x_i is linear in that aim, and the self-consistent G_j is solved in
+ * closed form. s_cur: the current step's length (the closing step's aim repeats it). */
+static void foothold_42(const gait_t *g, uint8_t sl, const double cf[2], const double vf[2],
+                        double s_cur, gait_foot_t *land)
+{
+    double cp[2], cl[2], nl[2], vloc[2], gl[2], d[2], cpl[2];
+    double th = g->next_theta_rad;
+    double ct = cosh(g->p.t_single_s / g->t_c_s), st = sinh(g->p.t_single_s / g->t_c_s);
+    double kk[2], qq[2];
+    unsigned k;
+    kk[0] = 2.0 + (1.0 + ct) * g->p.t_double_s / (g->t_c_s * st);
+    kk[1] = 2.0 + (ct - 1.0) * g->p.t_double_s / (g->t_c_s * st);
+    qq[0] = (1.0 + ct) / (g->t_c_s * st);
+    qq[1] = (ct - 1.0) / (g->t_c_s * st);
+    for (k = 0; k < 2u; k++) cp[k] = cf[k] + vf[k] * g->p.t_double_s; /* (43) */
+    rot(-th, cp, cl);
+    d[0] = g->nom_foot[sl].x_m;
+    d[1] = g->nom_foot[sl].y_m;
+    rot(-th, d, nl);
+    /* before the closing step, aim as if the walk went on with one more step like this
+     * one: the closing support's ZMP offset does the braking */
+    if (g->next_kind == GAIT_ST_CLOSE) nl[0] += s_cur;
+    rot(-th, vf, vloc);
+    for (k = 0; k < 2u; k++) {
+        double beta = 0.0, gamma = 0.0;
+        (void)lipm_control_law(g->t_c_s, g->p.t_single_s, g->p.weight_a, g->p.weight_b, 0.0,
+                               0.0, vloc[k], &gamma);
+        (void)lipm_control_law(g->t_c_s, g->p.t_single_s, g->p.weight_a, g->p.weight_b, 1.0,
+                               qq[k], 0.0, &beta);
+        gl[k] = (cl[k] - gamma - beta * nl[k] / kk[k]) / (1.0 - beta / kk[k]);
+    }
+    rot(th, gl, cpl);
+    land->x_m = cpl[0];
+    land->y_m = cpl[1];
+}
+
+/* The double support after support phase j (from tend, the COM at cf moving at vf), then
+ * the turn to the next support: leg sw, the committed step j+1. */
+static void plan_double(gait_t *g, double tend, const double cf[2], const double vf[2],
+                        uint8_t sw)
+{
+    gait_phase_t ph;
+    unsigned k;
+    phase_init(g, &ph, GAIT_PH_DOUBLE, tend, tend + g->p.t_double_s);
+    for (k = 0; k < 2u; k++) {
+        ph.c0_m[k] = ph.p0_m[k] = cf[k];
+        ph.v0_mps[k] = ph.pv_mps[k] = vf[k];
+        g->h_c_m[k] = cf[k] + vf[k] * g->p.t_double_s;
+    }
+    ph_push(g, &ph);
+    yaw_push(g, tend + g->p.t_double_s + 0.5 * g->p.t_single_s, g->next_theta_rad);
+    g->h_support_leg = sw;
+    g->cur_kind = g->next_kind;
+    g->cur_theta_rad = g->next_theta_rad;
+}
+
+/* Plan support phase j from the horizon (t_j), and what follows it up to the next support:
+ * commit step j+1, the support piece (its ZMP on the foot, or the closing offset), step j's
+ * landing, then the double support (or, after a closing step, the stop). */
 static void plan_single(gait_t *g, double tj)
 {
     uint8_t sl = g->h_support_leg, sw = (uint8_t)(1u - sl);
     const gait_foot_t f = g->h_foot[sl];
     gait_foot_t land;
     gait_phase_t ph;
-    double cf[2], vf[2], tend = tj + g->p.t_single_s, s_cur;
+    double cf[2], vf[2], tend = tj + g->p.t_single_s, s_cur = step_length(g, sl, sw);
     unsigned k;
 
-    /* the current step's length in its frame (the closing step's aim repeats it) */
-    {
-        double d[2], loc[2];
-        d[0] = g->nom_foot[sw].x_m - g->nom_foot[sl].x_m;
-        d[1] = g->nom_foot[sw].y_m - g->nom_foot[sl].y_m;
-        rot(-g->cur_theta_rad, d, loc);
-        s_cur = loc[0];
-    }
-    /* commit step j+1 (the next swing is the current support leg) */
-    if (g->cur_kind == GAIT_ST_CLOSE) {
-        g->next_kind = GAIT_ST_NONE;
-    } else {
-        const gait_entry_t *e = q_peek(g);
-        memset(&g->next_cmd, 0, sizeof g->next_cmd);
-        if (e != 0 && e->kind == GAIT_Q_STEP) {
-            g->next_cmd = e->cmd;
-            g->next_kind = GAIT_ST_STEP;
-            q_pop(g);
-        } else if ((e != 0 && e->kind == GAIT_Q_PAUSE) || g->stop_req) {
-            g->next_kind = GAIT_ST_CLOSE;
-        } else {
-            g->next_kind = GAIT_ST_STEP; /* walk in place until steps come */
-        }
-        g->next_theta_rad = commit(g, &g->next_cmd, sl);
-    }
-
+    commit_next(g, sl);
     phase_init(g, &ph, GAIT_PH_SINGLE, tj, tend);
     ph.support = sl == ROBOT_LEFT ? GAIT_LEFT : GAIT_RIGHT;
     ph.swing_leg = sw;
@@ -417,28 +523,7 @@ static void plan_single(gait_t *g, double tj)
     }
     ph.p0_m[0] = f.x_m;
     ph.p0_m[1] = f.y_m;
-    if (g->cur_kind == GAIT_ST_CLOSE) {
-        /* The closing support: a constant ZMP offset inside the foot that brings the
-         * divergent component xi to the midpoint of the final stance at touchdown
-         * (xi_end = p + (xi_0 - p) e^{T_s/T_c}); the stop pieces then only settle zeta. */
-        double e = exp(g->p.t_single_s / g->t_c_s), mid[2], pz[2], d[2], loc[2];
-        mid[0] = f.x_m + 0.5 * (g->nom_foot[sw].x_m - g->nom_foot[sl].x_m);
-        mid[1] = f.y_m + 0.5 * (g->nom_foot[sw].y_m - g->nom_foot[sl].y_m);
-        for (k = 0; k < 2u; k++) {
-            double xi0 = g->h_c_m[k] + g->t_c_s * g->h_v_mps[k];
-            pz[k] = (xi0 * e - mid[k]) / (e - 1.0);
-        }
-        d[0] = pz[0] - f.x_m;
-        d[1] = pz[1] - f.y_m;
-        rot(-f.yaw_rad, d, loc);
-        if (loc[0] > 0.3 * g->p.foot_length_m) loc[0] = 0.3 * g->p.foot_length_m;
-        if (loc[0] < -0.3 * g->p.foot_length_m) loc[0] = -0.3 * g->p.foot_length_m;
-        if (loc[1] > 0.3 * g->p.foot_width_m) loc[1] = 0.3 * g->p.foot_width_m;
-        if (loc[1] < -0.3 * g->p.foot_width_m) loc[1] = -0.3 * g->p.foot_width_m;
-        rot(f.yaw_rad, loc, d);
-        ph.p0_m[0] = f.x_m + d[0];
-        ph.p0_m[1] = f.y_m + d[1];
-    }
+    if (g->cur_kind == GAIT_ST_CLOSE) closing_zmp(g, &f, sl, sw, ph.p0_m);
     (void)propagate(g, &ph, g->p.t_single_s, cf, vf, 0); /* NaN on failure, as above */
 
     memset(&land, 0, sizeof land);
@@ -448,38 +533,7 @@ static void plan_single(gait_t *g, double tj)
         land.x_m = f.x_m + (g->nom_foot[sw].x_m - g->nom_foot[sl].x_m);
         land.y_m = f.y_m + (g->nom_foot[sw].y_m - g->nom_foot[sl].y_m);
     } else {
-        /* (42) per axis of the next step's frame. The aim of phase j+1 is the primitive of
-         * the step from G_j itself to the next nominal foothold, so a foothold that lands
-         * off its nominal place is walked back to the nominal chain; x_i is linear in that
-         * aim, and the self-consistent G_j is solved in closed form. */
-        double cp[2], cl[2], nl[2], vloc[2], gl[2], d[2], cpl[2];
-        double th = g->next_theta_rad;
-        double ct = cosh(g->p.t_single_s / g->t_c_s), st = sinh(g->p.t_single_s / g->t_c_s);
-        double kk[2], qq[2];
-        kk[0] = 2.0 + (1.0 + ct) * g->p.t_double_s / (g->t_c_s * st);
-        kk[1] = 2.0 + (ct - 1.0) * g->p.t_double_s / (g->t_c_s * st);
-        qq[0] = (1.0 + ct) / (g->t_c_s * st);
-        qq[1] = (ct - 1.0) / (g->t_c_s * st);
-        for (k = 0; k < 2u; k++) cp[k] = cf[k] + vf[k] * g->p.t_double_s; /* (43) */
-        rot(-th, cp, cl);
-        d[0] = g->nom_foot[sl].x_m;
-        d[1] = g->nom_foot[sl].y_m;
-        rot(-th, d, nl);
-        /* before the closing step, aim as if the walk went on with one more step like this
-         * one: the closing support's ZMP offset does the braking */
-        if (g->next_kind == GAIT_ST_CLOSE) nl[0] += s_cur;
-        rot(-th, vf, vloc);
-        for (k = 0; k < 2u; k++) {
-            double beta = 0.0, gamma = 0.0;
-            (void)lipm_control_law(g->t_c_s, g->p.t_single_s, g->p.weight_a, g->p.weight_b, 0.0,
-                                   0.0, vloc[k], &gamma);
-            (void)lipm_control_law(g->t_c_s, g->p.t_single_s, g->p.weight_a, g->p.weight_b, 1.0,
-                                   qq[k], 0.0, &beta);
-            gl[k] = (cl[k] - gamma - beta * nl[k] / kk[k]) / (1.0 - beta / kk[k]);
-        }
-        rot(th, gl, cpl);
-        land.x_m = cpl[0];
-        land.y_m = cpl[1];
+        foothold_42(g, sl, cf, vf, s_cur, &land);
     }
     ph.swing_to = land;
     ph_push(g, &ph);
@@ -495,124 +549,102 @@ static void plan_single(gait_t *g, double tj)
         plan_stop(g, tend);
         return;
     }
-    phase_init(g, &ph, GAIT_PH_DOUBLE, tend, tend + g->p.t_double_s);
-    for (k = 0; k < 2u; k++) {
-        ph.c0_m[k] = ph.p0_m[k] = cf[k];
-        ph.v0_mps[k] = ph.pv_mps[k] = vf[k];
-        g->h_c_m[k] = cf[k] + vf[k] * g->p.t_double_s;
-    }
-    ph_push(g, &ph);
-    yaw_push(g, tend + g->p.t_double_s + 0.5 * g->p.t_single_s, g->next_theta_rad);
-    g->h_support_leg = sw;
-    g->cur_kind = g->next_kind;
-    g->cur_theta_rad = g->next_theta_rad;
+    plan_double(g, tend, cf, vf, sw);
 }
 
-/* From rest at ts: take the first queued step, plan the start pieces and the first support. */
+/* The first swing leg of a walk from rest: toward a sideways step, else toward the turn, else
+ * the right. */
+static uint8_t first_swing(const gait_step_cmd_t *c)
+{
+    if (c->lateral_m > 1e-9 || (fabs(c->lateral_m) <= 1e-9 && c->turn_rad > 1e-9))
+        return ROBOT_LEFT;
+    return ROBOT_RIGHT;
+}
+
+/* The divergent component xi_b the first start piece must end on: the first support's aim
+ * (the primitive's end state of step 1, frame yaw th) propagated back over T_s, then over the
+ * second start piece (t3, the ZMP at the support foot f). */
+static void start_xi(const gait_t *g, const gait_foot_t *f, uint8_t sl, uint8_t sw, double th,
+                     double t3, double xib[2])
+{
+    double tgt[4], off[2], xd[2], vd[2], fp[2], xi0[2], et, e3;
+    unsigned k;
+    primitive(g, &g->nom_foot[sl], &g->nom_foot[sw], th, tgt);
+    rot(th, tgt, off);
+    xd[0] = f->x_m + off[0];
+    xd[1] = f->y_m + off[1];
+    rot(th, tgt + 2, vd);
+    et = exp(g->p.t_single_s / g->t_c_s);
+    e3 = exp(t3 / g->t_c_s);
+    fp[0] = f->x_m;
+    fp[1] = f->y_m;
+    for (k = 0; k < 2u; k++) {
+        double xit = xd[k] + g->t_c_s * vd[k];
+        xi0[k] = fp[k] + (xit - fp[k]) / et;
+    }
+    /* back over the last piece (ZMP at the support foot) */
+    for (k = 0; k < 2u; k++) xib[k] = fp[k] + (xi0[k] - fp[k]) / e3;
+}
+
+/* One ZMP piece p from rest at m for t1: xi - p grows by e = e^{t1/T_c} from m - p, so
+ * xi_b = p + (m - p) e gives p = m - (xi_b - m) / (e - 1): the ZMP steps to the side away
+ * from the first support foot (under the swing foot) and behind, which pushes the body
+ * over the support foot and forward. zeta follows (p + (m - p) / e). The first t1 of a
+ * few that keeps p well inside the feet's hull is used (tried longest first); returns it, the
+ * ZMP in p. */
+static double start_zmp(const gait_t *g, const double m[2], const double xib[2], double base,
+                        double p[2])
+{
+    static const double scales[5] = {2.0, 1.5, 1.0, 0.75, 0.5};
+    double best = -DBL_MAX, tbest = base;
+    unsigned i, k;
+    p[0] = m[0];
+    p[1] = m[1];
+    for (i = 0; i < 5u; i++) {
+        double t1 = base * scales[i], e = exp(t1 / g->t_c_s), pz[2], mg;
+        for (k = 0; k < 2u; k++) pz[k] = m[k] - (xib[k] - m[k]) / (e - 1.0);
+        mg = gait_zmp_margin(&g->p, GAIT_DOUBLE, g->h_foot, pz);
+        if (mg > best + 1e-12) {
+            best = mg;
+            tbest = t1;
+            p[0] = pz[0];
+            p[1] = pz[1];
+        }
+        if (mg >= 0.2 * g->p.foot_width_m) break;
+    }
+    return tbest;
+}
+
+/* From rest at ts: take the first queued step, plan the start pieces (the ZMP toward the swing
+ * foot for dur, then at the support foot for T_dbl) and the first support. */
 static void plan_start(gait_t *g, double ts)
 {
     const gait_entry_t *e = q_peek(g);
     gait_step_cmd_t c = e->cmd;
     uint8_t sw, sl;
-    double tgt[4], off[2], xd[2], vd[2], xi0[2], xib[2], m[2];
-    double et, e3, t3 = g->p.t_double_s, base = 0.5 * (g->p.t_single_s + g->p.t_double_s);
+    double xib[2], m[2], pz[2], fp[2], rest_v[2] = {0.0, 0.0};
+    double t3 = g->p.t_double_s, base = 0.5 * (g->p.t_single_s + g->p.t_double_s);
     double th, dur;
-    gait_phase_t ph;
     gait_foot_t f;
-    unsigned k;
 
     q_pop(g);
-    /* the first swing leg: toward a sideways step, else toward the turn, else the right */
-    if (c.lateral_m > 1e-9 || (fabs(c.lateral_m) <= 1e-9 && c.turn_rad > 1e-9))
-        sw = ROBOT_LEFT;
-    else
-        sw = ROBOT_RIGHT;
+    sw = first_swing(&c);
     sl = (uint8_t)(1u - sw);
     th = commit(g, &c, sw);
     g->cur_kind = GAIT_ST_STEP;
     g->cur_theta_rad = th;
     f = g->h_foot[sl];
 
-    /* the first support's aim: the primitive's end state of step 1 */
-    primitive(g, &g->nom_foot[sl], &g->nom_foot[sw], th, tgt);
-    rot(th, tgt, off);
-    xd[0] = f.x_m + off[0];
-    xd[1] = f.y_m + off[1];
-    rot(th, tgt + 2, vd);
-    et = exp(g->p.t_single_s / g->t_c_s);
-    e3 = exp(t3 / g->t_c_s);
+    start_xi(g, &f, sl, sw, th, t3, xib);
     m[0] = g->h_c_m[0];
     m[1] = g->h_c_m[1];
-    {
-        double fp[2];
-        fp[0] = f.x_m;
-        fp[1] = f.y_m;
-        for (k = 0; k < 2u; k++) {
-            double xit = xd[k] + g->t_c_s * vd[k];
-            xi0[k] = fp[k] + (xit - fp[k]) / et;
-        }
-        /* back over the last piece (ZMP at the support foot) */
-        for (k = 0; k < 2u; k++) xib[k] = fp[k] + (xi0[k] - fp[k]) / e3;
-    }
-    /* One ZMP piece p from rest at m for t1: xi - p grows by e = e^{t1/T_c} from m - p, so
-     * xi_b = p + (m - p) e gives p = m - (xi_b - m) / (e - 1): the ZMP steps to the side away
-     * from the first support foot (under the swing foot) and behind, which pushes the body
-     * over the support foot and forward. zeta follows (p + (m - p) / e). The first t1 of a
-     * few that keeps p well inside the feet's hull is used (tried longest first). */
-    {
-        static const double scales[5] = {2.0, 1.5, 1.0, 0.75, 0.5};
-        double best = -DBL_MAX, pbest[2] = {m[0], m[1]}, tbest = base;
-        unsigned i;
-        for (i = 0; i < 5u; i++) {
-            double t1 = base * scales[i], e = exp(t1 / g->t_c_s), pz[2], mg;
-            for (k = 0; k < 2u; k++) pz[k] = m[k] - (xib[k] - m[k]) / (e - 1.0);
-            mg = gait_zmp_margin(&g->p, GAIT_DOUBLE, g->h_foot, pz);
-            if (mg > best + 1e-12) {
-                best = mg;
-                tbest = t1;
-                pbest[0] = pz[0];
-                pbest[1] = pz[1];
-            }
-            if (mg >= 0.2 * g->p.foot_width_m) break;
-        }
-        yaw_push(g, ts, yaw_last(g));
-        dur = tbest;
-        phase_init(g, &ph, GAIT_PH_START, ts, ts + dur);
-        ph.ph_t1_s = ts + dur + t3;
-        for (k = 0; k < 2u; k++) {
-            ph.c0_m[k] = m[k];
-            ph.v0_mps[k] = 0.0;
-            ph.p0_m[k] = pbest[k];
-        }
-        ph_push(g, &ph);
-        {
-            double cc[2], vv[2];
-            (void)propagate(g, &ph, dur, cc, vv, 0); /* NaN on failure, as above */
-            for (k = 0; k < 2u; k++) {
-                g->h_c_m[k] = cc[k];
-                g->h_v_mps[k] = vv[k];
-            }
-        }
-    }
-    phase_init(g, &ph, GAIT_PH_START, ts + dur, ts + dur + t3);
-    ph.ph_t0_s = ts;
-    ph.ph_t1_s = ts + dur + t3;
-    for (k = 0; k < 2u; k++) {
-        ph.c0_m[k] = g->h_c_m[k];
-        ph.v0_mps[k] = g->h_v_mps[k];
-        ph.pv_mps[k] = 0.0;
-    }
-    ph.p0_m[0] = f.x_m;
-    ph.p0_m[1] = f.y_m;
-    ph_push(g, &ph);
-    {
-        double cc[2], vv[2];
-        (void)propagate(g, &ph, t3, cc, vv, 0); /* NaN on failure, as above */
-        for (k = 0; k < 2u; k++) {
-            g->h_c_m[k] = cc[k];
-            g->h_v_mps[k] = vv[k];
-        }
-    }
+    dur = start_zmp(g, m, xib, base, pz);
+    yaw_push(g, ts, yaw_last(g));
+    push_piece(g, GAIT_PH_START, ts, ts + dur, ts, ts + dur + t3, m, rest_v, pz, dur);
+    fp[0] = f.x_m;
+    fp[1] = f.y_m;
+    push_piece(g, GAIT_PH_START, ts + dur, ts + dur + t3, ts, ts + dur + t3, g->h_c_m, g->h_v_mps,
+               fp, t3);
     g->h_support_leg = sl;
     yaw_push(g, ts + dur + t3 + 0.5 * g->p.t_single_s, th);
     plan_single(g, ts + dur + t3);

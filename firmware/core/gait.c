@@ -831,21 +831,17 @@ static void body_yaw(const gait_t *g, double t, double *yaw, double *rate)
     *yaw = a->yaw_rad;
 }
 
-int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
+/* The piece that answers for t_s (the plan covers it): the last that starts at or before t_s,
+ * or its neighbour at a boundary (below). 0 when there is none. */
+static const gait_phase_t *piece_at(gait_t *g, double t_s)
 {
     const gait_phase_t *ph = 0;
-    double c[2], v[2], a[2], tau, span;
     uint32_t i;
-    int err;
-    if (g == 0 || out == 0 || !fin(t_s) || g->ph_count == 0u) return -EINVAL;
-    if (t_s < g->ph[g->ph_head].t0_s) return -EINVAL;
-    err = extend(g, t_s);
-    if (err) return err;
     for (i = g->ph_count; i-- > 0u;) {
         ph = ph_at(g, i);
         if (ph->t0_s <= t_s) break;
     }
-    if (ph == 0 || t_s < ph->t0_s) return -EINVAL;
+    if (ph == 0 || t_s < ph->t0_s) return 0;
     /* The instant of lift-off belongs to the double support before it (the swing foot is
      * still down, at rest): within 1 ns of a single support's start, answer from the piece
      * before (continuous there), so a sample on the boundary is in both feet's hull. Likewise
@@ -866,7 +862,40 @@ int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
     else if (ph->kind == GAIT_PH_START && t_s - ph->t0_s < 1e-9 && i > 0u &&
              ph_at(g, i - 1u)->kind == GAIT_PH_REST && ph_at(g, i - 1u)->t0_s < ph->t0_s)
         ph = ph_at(g, i - 1u);
+    return ph;
+}
 
+/* The swing foot of single-support piece ph at tau after its start, into out (its pose and
+ * velocity): the quintic s(u) horizontally and in yaw, the lift 16 u^2 (1 - u)^2 high. */
+static void swing_foot(const gait_t *g, const gait_phase_t *ph, double tau, gait_sample_t *out)
+{
+    const gait_foot_t *f0 = &ph->foot[ph->swing_leg], *f1 = &ph->swing_to;
+    double tsw = ph->t1_s - ph->t0_s, u = tau / tsw, du, s, omu;
+    gait_foot_t *sf = &out->foot[ph->swing_leg];
+    if (u > 1.0) u = 1.0;
+    omu = 1.0 - u;
+    s = quintic(u, &du);
+    sf->x_m = f0->x_m + s * (f1->x_m - f0->x_m);
+    sf->y_m = f0->y_m + s * (f1->y_m - f0->y_m);
+    sf->yaw_rad = f0->yaw_rad + s * (f1->yaw_rad - f0->yaw_rad);
+    sf->z_m = g->p.lift_m * 16.0 * u * u * omu * omu;
+    out->foot_vel_mps[ph->swing_leg][0] = du / tsw * (f1->x_m - f0->x_m);
+    out->foot_vel_mps[ph->swing_leg][1] = du / tsw * (f1->y_m - f0->y_m);
+    out->foot_vel_mps[ph->swing_leg][2] = g->p.lift_m * 32.0 * u * omu * (1.0 - 2.0 * u) / tsw;
+    out->foot_yaw_rate_rad_s[ph->swing_leg] = du / tsw * (f1->yaw_rad - f0->yaw_rad);
+}
+
+int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
+{
+    const gait_phase_t *ph = 0;
+    double c[2], v[2], a[2], tau, span;
+    int err;
+    if (g == 0 || out == 0 || !fin(t_s) || g->ph_count == 0u) return -EINVAL;
+    if (t_s < g->ph[g->ph_head].t0_s) return -EINVAL;
+    err = extend(g, t_s);
+    if (err) return err;
+    ph = piece_at(g, t_s);
+    if (ph == 0) return -EINVAL;
     tau = t_s - ph->t0_s;
     err = propagate(g, ph, tau, c, v, a);
     if (err) return err; /* *out untouched, t_last_s too */
@@ -884,22 +913,7 @@ int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
     out->support = (gait_support_t)ph->support;
     out->foot[0] = ph->foot[0];
     out->foot[1] = ph->foot[1];
-    if (ph->kind == GAIT_PH_SINGLE) {
-        const gait_foot_t *f0 = &ph->foot[ph->swing_leg], *f1 = &ph->swing_to;
-        double tsw = ph->t1_s - ph->t0_s, u = tau / tsw, du, s, omu;
-        gait_foot_t *sf = &out->foot[ph->swing_leg];
-        if (u > 1.0) u = 1.0;
-        omu = 1.0 - u;
-        s = quintic(u, &du);
-        sf->x_m = f0->x_m + s * (f1->x_m - f0->x_m);
-        sf->y_m = f0->y_m + s * (f1->y_m - f0->y_m);
-        sf->yaw_rad = f0->yaw_rad + s * (f1->yaw_rad - f0->yaw_rad);
-        sf->z_m = g->p.lift_m * 16.0 * u * u * omu * omu;
-        out->foot_vel_mps[ph->swing_leg][0] = du / tsw * (f1->x_m - f0->x_m);
-        out->foot_vel_mps[ph->swing_leg][1] = du / tsw * (f1->y_m - f0->y_m);
-        out->foot_vel_mps[ph->swing_leg][2] = g->p.lift_m * 32.0 * u * omu * (1.0 - 2.0 * u) / tsw;
-        out->foot_yaw_rate_rad_s[ph->swing_leg] = du / tsw * (f1->yaw_rad - f0->yaw_rad);
-    }
+    if (ph->kind == GAIT_PH_SINGLE) swing_foot(g, ph, tau, out);
     body_yaw(g, t_s, &out->body_yaw_rad, &out->body_yaw_rate_rad_s);
     out->step_index = ph->step_index;
     span = ph->ph_t1_s - ph->ph_t0_s;

@@ -275,23 +275,13 @@ static void filter_axis(double w2, double dt, const double *k, unsigned n, doubl
     if (n > 2u) x[2] += k[2] * y;
 }
 
-int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *tau_Nm,
-               const double *imu_quat, const double *imu_rate_rad_s, const gait_sample_t *p)
+/* The checks of one update's inputs: EST_FLAG_NO_INPUT, _BAD_IMU, _BAD_PATTERN as they apply;
+ * the IMU's unit quaternion into qm. */
+static unsigned input_flags(const double *q_rad, const double *imu_quat,
+                            const double *imu_rate_rad_s, const gait_sample_t *p, double qm[4])
 {
-    kin_pose_t p0;
-    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
-    kin_rot_t R, Ri;
-    double ez_b[3], sole_w[3], com_b[3], com_w[3], load[STRIDE_NUM_LEGS], qm[4], qf[4];
-    unsigned flags = 0u, l, i, stance, cand, pat;
-    int have_load = 0, have_imu = imu_quat != NULL, fresh = 0;
-    if (e == NULL || rb == NULL || p == NULL) return -EINVAL;
-
-    /* inputs */
-    if (q_rad == NULL) {
-        e->flags = EST_FLAG_NO_INPUT;
-        e->cnt.held++;
-        return -ENODATA;
-    }
+    unsigned flags = 0u, i;
+    const int have_imu = imu_quat != NULL;
     for (i = 0; i < STRIDE_NUM_JOINTS; i++)
         if (!fin(q_rad[i])) flags |= EST_FLAG_NO_INPUT;
     if (have_imu && quat_unit(imu_quat, qm) != 0) flags |= EST_FLAG_BAD_IMU;
@@ -299,65 +289,62 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
         (!fin(imu_rate_rad_s[0]) || !fin(imu_rate_rad_s[1]) || !fin(imu_rate_rad_s[2])))
         flags |= EST_FLAG_BAD_IMU;
     if (!pattern_ok(p)) flags |= EST_FLAG_BAD_PATTERN;
-    if (flags & EST_FLAGS_HELD) {
-        e->flags = flags;
-        e->cnt.held++;
-        return -EINVAL;
-    }
+    return flags;
+}
 
-    memset(&p0, 0, sizeof p0);
-    p0.R.m[0][0] = p0.R.m[1][1] = p0.R.m[2][2] = 1.0;
-    if (kin_legs_fk(rb, &p0, q_rad, fr) != 0) { /* cannot happen: the inputs are checked */
-        e->flags = EST_FLAG_NO_INPUT;
-        e->cnt.held++;
-        return -EINVAL;
-    }
-
-    pat = p->support == GAIT_RIGHT ? 1u : 0u;
-    stance = e->valid ? e->stance : pat;
-    if (!have_imu) flags |= EST_FLAG_NO_IMU;
-
-    /* pelvis orientation: the IMU's, through the complementary filter when it has the rate */
-    if (have_imu) {
-        /* a new frame pulls by the time since the last one over tau (one that repeats the last
-         * exactly is the same frame, up to EST_IMU_SAME_TICKS ticks) */
-        fresh = memcmp(qm, e->q_meas, sizeof qm) != 0 || e->q_age + 1u >= EST_IMU_SAME_TICKS;
-        if (imu_rate_rad_s != NULL && e->cfg.orient_tau_s > 0.0 && e->q_ok) {
-            double a = fresh ? (double)(e->q_age + 1u) * e->cfg.period_s / e->cfg.orient_tau_s : 0.0;
-            memcpy(qf, e->q_f, sizeof qf);
-            quat_blend(qf, imu_rate_rad_s, e->cfg.period_s, qm, a > 1.0 ? 1.0 : a);
-        } else {
-            memcpy(qf, qm, sizeof qf);
-        }
-        quat_rot(qf, &Ri);
-        if (!e->valid || !e->yaw_set || e->pin) {
-            /* the stance sole's yaw is the pattern's */
-            kin_rot_t Rs;
-            unsigned r, c2, m;
-            for (r = 0; r < 3u; r++)
-                for (c2 = 0; c2 < 3u; c2++) {
-                    Rs.m[r][c2] = 0.0;
-                    for (m = 0; m < 3u; m++) Rs.m[r][c2] += Ri.m[r][m] * fr[stance].sole.R.m[m][c2];
-                }
-            e->yaw_off_rad = wrap_pi(p->foot[stance].yaw_rad - atan2(Rs.m[1][0], Rs.m[0][0]));
-            e->yaw_off_cs[0] = cos(e->yaw_off_rad);
-            e->yaw_off_cs[1] = sin(e->yaw_off_rad);
-            e->yaw_set = 1u;
-        }
-        turn_z(e->yaw_off_cs[0], e->yaw_off_cs[1], &Ri, &R);
-    } else {
+/* The pelvis orientation R from the IMU's quaternion qm, through the complementary filter when
+ * it has the rate (the filtered quaternion into qf, *fresh: a new frame), its yaw aligned with
+ * the pattern's stance sole when first seen or pinned; or, with no IMU (qm NULL), the stance
+ * sole flat at the pattern's yaw. fr: the legs' frames in the pelvis frame. */
+static void orientation(est_t *e, const kin_leg_frames_t fr[STRIDE_NUM_LEGS], unsigned stance,
+                        const gait_sample_t *p, const double *qm, const double *imu_rate_rad_s,
+                        double qf[4], int *fresh, kin_rot_t *R)
+{
+    kin_rot_t Ri;
+    if (qm == NULL) {
         /* the stance sole flat at the pattern's yaw: R = Rz(yaw) Rs^T */
         kin_rot_t St;
         unsigned r, c2;
         for (r = 0; r < 3u; r++)
             for (c2 = 0; c2 < 3u; c2++) St.m[r][c2] = fr[stance].sole.R.m[c2][r];
-        turn_z(cos(p->foot[stance].yaw_rad), sin(p->foot[stance].yaw_rad), &St, &R);
+        turn_z(cos(p->foot[stance].yaw_rad), sin(p->foot[stance].yaw_rad), &St, R);
+        return;
     }
-    ez_b[0] = R.m[2][0];
-    ez_b[1] = R.m[2][1];
-    ez_b[2] = R.m[2][2];
+    /* a new frame pulls by the time since the last one over tau (one that repeats the last
+     * exactly is the same frame, up to EST_IMU_SAME_TICKS ticks) */
+    *fresh = memcmp(qm, e->q_meas, 4u * sizeof qm[0]) != 0 || e->q_age + 1u >= EST_IMU_SAME_TICKS;
+    if (imu_rate_rad_s != NULL && e->cfg.orient_tau_s > 0.0 && e->q_ok) {
+        double a = *fresh ? (double)(e->q_age + 1u) * e->cfg.period_s / e->cfg.orient_tau_s : 0.0;
+        memcpy(qf, e->q_f, 4u * sizeof qf[0]);
+        quat_blend(qf, imu_rate_rad_s, e->cfg.period_s, qm, a > 1.0 ? 1.0 : a);
+    } else {
+        memcpy(qf, qm, 4u * sizeof qf[0]);
+    }
+    quat_rot(qf, &Ri);
+    if (!e->valid || !e->yaw_set || e->pin) {
+        /* the stance sole's yaw is the pattern's */
+        kin_rot_t Rs;
+        unsigned r, c2, m;
+        for (r = 0; r < 3u; r++)
+            for (c2 = 0; c2 < 3u; c2++) {
+                Rs.m[r][c2] = 0.0;
+                for (m = 0; m < 3u; m++) Rs.m[r][c2] += Ri.m[r][m] * fr[stance].sole.R.m[m][c2];
+            }
+        e->yaw_off_rad = wrap_pi(p->foot[stance].yaw_rad - atan2(Rs.m[1][0], Rs.m[0][0]));
+        e->yaw_off_cs[0] = cos(e->yaw_off_rad);
+        e->yaw_off_cs[1] = sin(e->yaw_off_rad);
+        e->yaw_set = 1u;
+    }
+    turn_z(e->yaw_off_cs[0], e->yaw_off_cs[1], &Ri, R);
+}
 
-    /* loads and contact */
+/* Both legs' vertical loads (N) from the measured torques (tau_Nm may be NULL). Returns 1 when
+ * both are known, else 0 with load zero. */
+static int legs_load(const robot_t *rb, const kin_leg_frames_t fr[STRIDE_NUM_LEGS],
+                     const double *tau_Nm, const double ez_b[3], double load[STRIDE_NUM_LEGS])
+{
+    int have_load = 0;
+    unsigned i, l;
     load[0] = load[1] = 0.0;
     if (tau_Nm != NULL) {
         have_load = 1;
@@ -370,40 +357,53 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
             if (leg_load(rb, l, &fr[l], t3, ez_b, &load[l]) != 0 || !fin(load[l])) have_load = 0;
         }
     }
-    if (!have_load) {
-        flags |= EST_FLAG_NO_LOAD;
-        load[0] = load[1] = 0.0;
-        e->cnt.no_load++;
-    }
+    if (!have_load) load[0] = load[1] = 0.0;
+    return have_load;
+}
 
-    /* the stance foot */
-    cand = stance;
+/* The stance foot this tick should have: the pattern's in single support (the other when the
+ * loads clearly say so: EST_FLAG_CONTACT_DISAGREE into *flags), the more loaded foot once per
+ * double support, the pattern's when the estimate starts. pat: the pattern's support leg. */
+static unsigned stance_next(est_t *e, const gait_sample_t *p, unsigned pat, unsigned stance,
+                            int have_load, const double load[STRIDE_NUM_LEGS], unsigned *flags)
+{
+    unsigned cand = stance;
     if (!e->valid) {
         cand = pat;
     } else if (p->support != GAIT_DOUBLE) {
         cand = pat;
         if (have_load && load[pat] < e->cfg.load_min_N && load[1u - pat] >= e->cfg.load_min_N) {
             cand = 1u - pat;
-            flags |= EST_FLAG_CONTACT_DISAGREE;
+            *flags |= EST_FLAG_CONTACT_DISAGREE;
             e->cnt.disagree++;
         }
     } else if (have_load && !e->ds_handed && load[1u - stance] > load[stance] + e->cfg.load_hyst_N) {
         cand = 1u - stance; /* once per double support: the weight goes over once */
     }
     e->ds_handed = (uint8_t)(p->support == GAIT_DOUBLE && (e->ds_handed || cand != stance));
+    return cand;
+}
 
-    /* leg odometry */
+/* Leg odometry: the pelvis pose from the stance sole's anchor, the other sole's position
+ * averaged while it is down in double support, and the anchor handed over when the stance
+ * changes to cand (EST_FLAG_SWITCH into *flags). Returns the stance after it. */
+static unsigned odometry(est_t *e, const kin_rot_t *R, const kin_leg_frames_t fr[STRIDE_NUM_LEGS],
+                         const gait_sample_t *p, unsigned stance, unsigned cand, int have_load,
+                         const double load[STRIDE_NUM_LEGS], unsigned *flags)
+{
+    double sole_w[3];
+    unsigned i;
     if (!e->valid || e->pin) {
         e->anchor_m[0] = p->foot[stance].x_m;
         e->anchor_m[1] = p->foot[stance].y_m;
         e->anchor_m[2] = p->foot[stance].z_m;
     }
-    kin_rot_apply(&R, fr[stance].sole.p_m, sole_w);
+    kin_rot_apply(R, fr[stance].sole.p_m, sole_w);
     for (i = 0; i < 3u; i++) e->pelvis.p_m[i] = e->anchor_m[i] - sole_w[i];
-    e->pelvis.R = R;
+    e->pelvis.R = *R;
     /* the other sole's position while it is down in double support, averaged: what the next
      * anchor starts from (one tick's reading carries the sensors' noise into every step after) */
-    kin_rot_apply(&R, fr[1u - stance].sole.p_m, sole_w);
+    kin_rot_apply(R, fr[1u - stance].sole.p_m, sole_w);
     if (e->valid && !e->pin && p->support == GAIT_DOUBLE &&
         (!have_load || load[1u - stance] > e->cfg.load_min_N)) {
         for (i = 0; i < 3u; i++) e->next_sum_m[i] += e->pelvis.p_m[i] + sole_w[i];
@@ -419,19 +419,22 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
         e->next_sum_m[0] = e->next_sum_m[1] = e->next_sum_m[2] = 0.0;
         e->next_n = 0u;
         stance = cand;
-        flags |= EST_FLAG_SWITCH;
+        *flags |= EST_FLAG_SWITCH;
         e->cnt.switches++;
     }
-    e->stance = stance;
-    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
-        e->load_N[l] = load[l];
-        e->contact[l] = have_load ? (uint8_t)(load[l] > e->cfg.load_min_N)
-                                  : (uint8_t)(p->support == GAIT_DOUBLE || pat == l);
-    }
+    return stance;
+}
 
-    /* COM by odometry, then the filter */
-    (void)kin_body_com_frames(rb, &p0, fr, com_b); /* p0 is valid */
-    kin_rot_apply(&R, com_b, com_w);
+/* The whole-body COM by odometry (the legs' frames fr built for the pelvis at p0, turned by R
+ * onto the estimated pelvis), then the LIPM filter's step with the pattern's ZMP. */
+static void com_filter(est_t *e, const robot_t *rb, const kin_pose_t *p0,
+                       const kin_leg_frames_t fr[STRIDE_NUM_LEGS], const kin_rot_t *R,
+                       const gait_sample_t *p)
+{
+    double com_b[3], com_w[3];
+    unsigned i;
+    (void)kin_body_com_frames(rb, p0, fr, com_b); /* p0 is valid */
+    kin_rot_apply(R, com_b, com_w);
     for (i = 0; i < 3u; i++) e->com_odo_m[i] = e->pelvis.p_m[i] + com_w[i];
     if (!e->valid) {
         for (i = 0; i < 3u; i++) {
@@ -455,6 +458,63 @@ int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *t
             e->com_vel_mps[2] = x[1];
         }
     }
+}
+
+/* One update, in the order of est.h: inputs, the legs' FK in the pelvis frame, orientation,
+ * loads, stance, odometry, contact, COM and its filter; then the IMU's state is kept. */
+int est_update(est_t *e, const robot_t *rb, const double *q_rad, const double *tau_Nm,
+               const double *imu_quat, const double *imu_rate_rad_s, const gait_sample_t *p)
+{
+    kin_pose_t p0;
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
+    kin_rot_t R;
+    double ez_b[3], load[STRIDE_NUM_LEGS], qm[4], qf[4];
+    unsigned flags, l, stance, cand, pat;
+    int have_load, have_imu = imu_quat != NULL, fresh = 0;
+    if (e == NULL || rb == NULL || p == NULL) return -EINVAL;
+
+    if (q_rad == NULL) {
+        e->flags = EST_FLAG_NO_INPUT;
+        e->cnt.held++;
+        return -ENODATA;
+    }
+    flags = input_flags(q_rad, imu_quat, imu_rate_rad_s, p, qm);
+    if (flags & EST_FLAGS_HELD) {
+        e->flags = flags;
+        e->cnt.held++;
+        return -EINVAL;
+    }
+
+    memset(&p0, 0, sizeof p0);
+    p0.R.m[0][0] = p0.R.m[1][1] = p0.R.m[2][2] = 1.0;
+    if (kin_legs_fk(rb, &p0, q_rad, fr) != 0) { /* cannot happen: the inputs are checked */
+        e->flags = EST_FLAG_NO_INPUT;
+        e->cnt.held++;
+        return -EINVAL;
+    }
+
+    pat = p->support == GAIT_RIGHT ? 1u : 0u;
+    stance = e->valid ? e->stance : pat;
+    if (!have_imu) flags |= EST_FLAG_NO_IMU;
+    orientation(e, fr, stance, p, have_imu ? qm : NULL, imu_rate_rad_s, qf, &fresh, &R);
+    ez_b[0] = R.m[2][0];
+    ez_b[1] = R.m[2][1];
+    ez_b[2] = R.m[2][2];
+
+    have_load = legs_load(rb, fr, tau_Nm, ez_b, load);
+    if (!have_load) {
+        flags |= EST_FLAG_NO_LOAD;
+        e->cnt.no_load++;
+    }
+    cand = stance_next(e, p, pat, stance, have_load, load, &flags);
+    stance = odometry(e, &R, fr, p, stance, cand, have_load, load, &flags);
+    e->stance = stance;
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        e->load_N[l] = load[l];
+        e->contact[l] = have_load ? (uint8_t)(load[l] > e->cfg.load_min_N)
+                                  : (uint8_t)(p->support == GAIT_DOUBLE || pat == l);
+    }
+    com_filter(e, rb, &p0, fr, &R, p);
     if (have_imu) {
         memcpy(e->q_f, qf, sizeof e->q_f);
         memcpy(e->q_meas, qm, sizeof e->q_meas);

@@ -274,7 +274,6 @@ static void stand_refs(ctrl_t *c)
     c->have_ref = 1u;
 }
 
-/* References for WALK and STOP: the pattern at t. 0 or the gait's / kinematics' error. */
 /* Torso roll and pitch (rad) from the IMU orientation quaternion (ZYX angles). */
 static void torso_roll_pitch(const ctrl_t *c, double *roll, double *pitch)
 {
@@ -353,20 +352,14 @@ static void stab_hips(ctrl_t *c, const gait_sample_t *p)
     }
 }
 
-static int walk_refs(ctrl_t *c)
+/* The legs' compensation at t (mbzmp.h), blended in over the first 0.3 s of the walk (the stand
+ * ramp ends on the uncompensated posture); the last tick's offset kept for the stabiliser's
+ * reference velocity. */
+static void comp_offset(ctrl_t *c)
 {
-    double zmp[2];
-    gait_sample_t p;
-    double q[STRIDE_NUM_JOINTS];
-    kin_pose_t pelvis;
-    unsigned j;
-    int err = gait_sample(&c->gait, c->t_s, &p);
-    if (err) return err;
     c->mb_off_prev_m[0] = c->mb_off_m[0];
     c->mb_off_prev_m[1] = c->mb_off_m[1];
     if (c->cfg.zmp_comp) {
-        /* blend the compensation in over the first 0.3 s of the walk: the stand ramp ends on
-         * the uncompensated posture */
         double off[2], u = (c->t_s - c->scn.t_walk_s) / 0.3;
         mbzmp_offset(&c->mb, c->t_s, off);
         u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
@@ -374,50 +367,101 @@ static int walk_refs(ctrl_t *c)
         c->mb_off_m[0] = u * off[0];
         c->mb_off_m[1] = u * off[1];
     }
-    zmp[0] = p.zmp_m[0];
-    zmp[1] = p.zmp_m[1];
-    stabilise(c, &p, zmp);
-    err = posture_from_pattern(c, &p, q, &pelvis);
+}
+
+/* COM tracking of the pattern p: the pelvis and the twelve angles q. 0, the kinematics' error,
+ * or -EDOM for a non-finite angle. */
+static int track(ctrl_t *c, const gait_sample_t *p, double q[STRIDE_NUM_JOINTS],
+                 kin_pose_t *pelvis)
+{
+    unsigned j;
+    int err = posture_from_pattern(c, p, q, pelvis);
     if (err) return err;
     for (j = 0; j < STRIDE_NUM_JOINTS; j++)
         if (!fin(q[j])) return -EDOM;
+    return 0;
+}
+
+/* The joint rate reference: the backward difference from the last tick's angles to q (zero on
+ * the first reference), q kept for the next. 0 or kin_rates_fd's error. */
+static int rate_refs(ctrl_t *c, const double q[STRIDE_NUM_JOINTS])
+{
     if (c->have_ref) {
         unsigned flags = 0u;
-        err = kin_rates_fd(c->robot, c->q_plan_rad, q, c->cfg.period_s, c->qd_ref_rad_s, &flags,
-                           NULL);
+        int err = kin_rates_fd(c->robot, c->q_plan_rad, q, c->cfg.period_s, c->qd_ref_rad_s,
+                               &flags, NULL);
         if (err) return err;
         if (flags & KIN_FLAG_RATE) c->cnt.rate_clamped++;
     } else {
         memset(c->qd_ref_rad_s, 0, sizeof c->qd_ref_rad_s);
     }
-    memcpy(c->q_plan_rad, q, sizeof q);
+    memcpy(c->q_plan_rad, q, sizeof c->q_plan_rad);
+    return 0;
+}
+
+/* The feed-forward of the reference (pelvis, q) with the ground force at zmp: the inverse
+ * dynamics (dyn_ff), the gravity model (gravity_ff) or none, into tau_ff_Nm. 0, the model's
+ * error, or -EDOM for a non-finite torque. */
+static int feed_forward(ctrl_t *c, const kin_pose_t *pelvis, const double q[STRIDE_NUM_JOINTS],
+                        const gait_sample_t *p, const double zmp[2])
+{
+    double g[STRIDE_NUM_JOINTS];
+    unsigned j;
+    int err;
     memset(c->tau_ff_Nm, 0, sizeof c->tau_ff_Nm);
-    if (c->cfg.dyn_ff || c->cfg.gravity_ff) {
-        double g[STRIDE_NUM_JOINTS];
-        if (c->cfg.dyn_ff)
-            err = dynamics_ff(c, &pelvis, q, &p, zmp, g);
-        else
-            err = kin_gravity_torques(c->robot, &pelvis, q, (unsigned)p.support, zmp,
-                                      p.com_acc_mps2, g);
-        if (err) return err;
-        for (j = 0; j < STRIDE_NUM_JOINTS; j++)
-            if (!fin(g[j])) return -EDOM;
-        memcpy(c->tau_ff_Nm, g, sizeof g);
+    if (!c->cfg.dyn_ff && !c->cfg.gravity_ff) return 0;
+    if (c->cfg.dyn_ff)
+        err = dynamics_ff(c, pelvis, q, p, zmp, g);
+    else
+        err = kin_gravity_torques(c->robot, pelvis, q, (unsigned)p->support, zmp,
+                                  p->com_acc_mps2, g);
+    if (err) return err;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++)
+        if (!fin(g[j])) return -EDOM;
+    memcpy(c->tau_ff_Nm, g, sizeof g);
+    return 0;
+}
+
+/* Torso feedback: the supporting hips stand the torso back up (both of them in double
+ * support): a torso rolled or pitched by theta gets torso_k theta from each supporting hip. */
+static void torso_feedback(ctrl_t *c, const gait_sample_t *p)
+{
+    double roll, pitch;
+    unsigned l;
+    if (!(c->cfg.torso_k > 0.0 && c->cfg.use_imu && c->imu_seen)) return;
+    torso_roll_pitch(c, &roll, &pitch);
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        int swing = (p->support == GAIT_LEFT && l == (unsigned)ROBOT_RIGHT) ||
+                    (p->support == GAIT_RIGHT && l == (unsigned)ROBOT_LEFT);
+        if (swing) continue;
+        c->tau_ff_Nm[robot_joint_index((robot_leg_t)l, ROBOT_HIP_ROLL)] += c->cfg.torso_k * roll;
+        c->tau_ff_Nm[robot_joint_index((robot_leg_t)l, ROBOT_HIP_PITCH)] += c->cfg.torso_k * pitch;
     }
-    if (c->cfg.torso_k > 0.0 && c->cfg.use_imu && c->imu_seen) {
-        /* the supporting hips stand the torso back up (both of them in double support): a
-         * torso rolled or pitched by theta gets torso_k theta from each supporting hip */
-        double roll, pitch;
-        unsigned l;
-        torso_roll_pitch(c, &roll, &pitch);
-        for (l = 0; l < STRIDE_NUM_LEGS; l++) {
-            int swing = (p.support == GAIT_LEFT && l == (unsigned)ROBOT_RIGHT) ||
-                        (p.support == GAIT_RIGHT && l == (unsigned)ROBOT_LEFT);
-            if (swing) continue;
-            c->tau_ff_Nm[robot_joint_index((robot_leg_t)l, ROBOT_HIP_ROLL)] += c->cfg.torso_k * roll;
-            c->tau_ff_Nm[robot_joint_index((robot_leg_t)l, ROBOT_HIP_PITCH)] += c->cfg.torso_k * pitch;
-        }
-    }
+}
+
+/* References for WALK and STOP, in the tick's order (DESIGN.md section 5): the pattern at t,
+ * the legs' compensation, the stabiliser's ZMP, COM tracking and IK, the rate reference, the
+ * feed-forward, the torso feedback and the stabiliser's hips. 0 or the gait's / kinematics'
+ * error (the references then stay the last tick's). */
+static int walk_refs(ctrl_t *c)
+{
+    double zmp[2];
+    gait_sample_t p;
+    double q[STRIDE_NUM_JOINTS];
+    kin_pose_t pelvis;
+    int err = gait_sample(&c->gait, c->t_s, &p);
+    if (err) return err;
+    comp_offset(c);
+    zmp[0] = p.zmp_m[0];
+    zmp[1] = p.zmp_m[1];
+    stabilise(c, &p, zmp);
+    err = track(c, &p, q, &pelvis);
+    if (err) return err;
+    err = rate_refs(c, q);
+    if (err) return err;
+    err = feed_forward(c, &pelvis, q, &p, zmp);
+    if (err) return err;
+    torso_feedback(c, &p);
     if (c->stab_out.flags & STAB_FLAG_HIP) stab_hips(c, &p);
     memcpy(c->q_ref_rad, q, sizeof q);
     c->pelvis_ref = pelvis;
@@ -597,6 +641,66 @@ static int emit_all(ctrl_t *c, ctrl_frame_t *tx, uint32_t *n_tx, int *bad_joint)
     return 0;
 }
 
+/* ---- one tick, in its order (ctrl.h, DESIGN.md section 5) ------------------------------------ */
+
+/* The tick's state from what came in: time, every joint's and the IMU's age one tick older,
+ * then each received frame (replies, IMU, SYNC, errors). */
+static void receive(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx)
+{
+    uint32_t i;
+    unsigned j;
+    c->t_s = t_s;
+    c->tick++;
+    c->cnt.ticks++;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++)
+        if (c->joint[j].age_ticks < UINT32_MAX) c->joint[j].age_ticks++;
+    if (c->imu_age_ticks < UINT32_MAX) c->imu_age_ticks++;
+    for (i = 0; i < n_rx; i++) rx_frame(c, &rx[i]);
+}
+
+/* The compensation's look-ahead sample (mbzmp_update), from MBZMP_AHEAD_S before the walk. */
+static void look_ahead(ctrl_t *c)
+{
+    if (c->cfg.zmp_comp && c->t_s >= c->scn.t_walk_s - MBZMP_AHEAD_S) {
+        int err = mbzmp_update(&c->mb, c->t_s);
+        if (err) c->cnt.zmp_comp_errors++;
+    }
+}
+
+/* The mode's references: the stand ramp, or the walk's (a failure latches the pattern fault;
+ * the pattern come to rest after the walk moves to STOP). */
+static void references(ctrl_t *c)
+{
+    int err;
+    if (c->mode == CTRL_MODE_STAND) stand_refs(c);
+    if (c->mode != CTRL_MODE_WALK && c->mode != CTRL_MODE_STOP) return;
+    err = walk_refs(c);
+    if (err) {
+        latch(c, CTRL_FAULT_PATTERN, -1, -1, (double)err);
+    } else if (c->mode == CTRL_MODE_WALK && !c->pattern.walking &&
+               (c->walk_moved || (c->scn.n_steps == 0u && !c->cfg.keep_walking)) &&
+               c->walk_stopped) {
+        enter_mode(c, CTRL_MODE_STOP);
+    }
+}
+
+/* The tick's frames into tx. A joint's command that cannot be computed or encoded (a gain of
+ * the robot table the PD or the codec refuses) latches the pattern fault, and every drive gets
+ * its damping frame now: the tick has already advanced, so it is not an error of ctrl_tick's.
+ * Damping frames always encode (ctrl_init checked the profiles and the damping gain; the
+ * measured positions are finite), so the second pass cannot fail. */
+static int frames_out(ctrl_t *c, ctrl_frame_t *tx, uint32_t *n_tx)
+{
+    int bad_joint = -1;
+    int err = emit_all(c, tx, n_tx, &bad_joint);
+    if (err) {
+        latch(c, CTRL_FAULT_PATTERN, bad_joint, (int)c->robot->joint[bad_joint].drive.bus,
+              (double)err);
+        err = emit_all(c, tx, n_tx, &bad_joint);
+    }
+    return err;
+}
+
 /* ---- API ------------------------------------------------------------------------------------- */
 
 int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const scenario_t *scn)
@@ -677,56 +781,18 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
 int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl_frame_t *tx,
               uint32_t max_tx, uint32_t *n_tx)
 {
-    uint32_t i;
-    unsigned j;
-    int err;
     if (n_tx != NULL) *n_tx = 0;
     if (c == NULL || n_tx == NULL || tx == NULL || (rx == NULL && n_rx > 0u)) return -EINVAL;
     if (!fin(t_s) || (c->tick > 0u && t_s < c->t_s)) return -EINVAL;
     if (max_tx < STRIDE_NUM_JOINTS) return -ENOSPC;
 
-    c->t_s = t_s;
-    c->tick++;
-    c->cnt.ticks++;
-    for (j = 0; j < STRIDE_NUM_JOINTS; j++)
-        if (c->joint[j].age_ticks < UINT32_MAX) c->joint[j].age_ticks++;
-    if (c->imu_age_ticks < UINT32_MAX) c->imu_age_ticks++;
-    for (i = 0; i < n_rx; i++) rx_frame(c, &rx[i]);
-
+    receive(c, t_s, rx, n_rx);
     advance_mode(c);
-    /* the compensation's look-ahead runs from MBZMP_AHEAD_S before the walk */
-    if (c->cfg.zmp_comp && t_s >= c->scn.t_walk_s - MBZMP_AHEAD_S) {
-        err = mbzmp_update(&c->mb, t_s);
-        if (err) c->cnt.zmp_comp_errors++;
-    }
+    look_ahead(c);
     if (active_mode(c->mode)) safety(c);
-    if (c->mode == CTRL_MODE_STAND) stand_refs(c);
-    if (c->mode == CTRL_MODE_WALK || c->mode == CTRL_MODE_STOP) {
-        err = walk_refs(c);
-        if (err) {
-            latch(c, CTRL_FAULT_PATTERN, -1, -1, (double)err);
-        } else if (c->mode == CTRL_MODE_WALK && !c->pattern.walking &&
-                   (c->walk_moved || (c->scn.n_steps == 0u && !c->cfg.keep_walking)) &&
-                   c->walk_stopped) {
-            enter_mode(c, CTRL_MODE_STOP);
-        }
-    }
+    references(c);
     if (c->cfg.use_est && active_mode(c->mode)) estimate(c);
-    {
-        int bad_joint = -1;
-        err = emit_all(c, tx, n_tx, &bad_joint);
-        if (err) {
-            /* A joint's command could not be computed or encoded (a gain of the robot table the
-             * PD or the codec refuses). The tick has already advanced, so it is not an error
-             * of ctrl_tick's: the fault latches and every drive gets its damping frame now.
-             * Damping frames always encode (ctrl_init checked the profiles and the damping
-             * gain; the measured positions are finite), so the second pass cannot fail. */
-            latch(c, CTRL_FAULT_PATTERN, bad_joint, (int)c->robot->joint[bad_joint].drive.bus,
-                  (double)err);
-            err = emit_all(c, tx, n_tx, &bad_joint);
-        }
-        return err;
-    }
+    return frames_out(c, tx, n_tx);
 }
 
 int ctrl_push_steps(ctrl_t *c, const gait_step_cmd_t *steps, uint32_t n, uint32_t *n_queued)

@@ -253,62 +253,50 @@ static void broyden(double W[2][2], double Wn[2][2], const double dp[2], const d
     }
 }
 
-int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t *tgt,
-                  kin_track_solution_t *out)
+/* The pelvis rotation of the target (kin_rot_rpy's), keeping the yaw's cosine cy and sine sy
+ * for the Jacobian. */
+static void target_rotation(const kin_track_target_t *tgt, kin_rot_t *R, double *cy, double *sy)
 {
-    if (tr == NULL) {
-        return -EINVAL;
-    }
-    if (rb == NULL || tgt == NULL || out == NULL || !target_valid(tgt)) {
-        tr->stats.rejects++;
-        return -EINVAL;
-    }
-
-    /* the pelvis rotation, kin_rot_rpy's, keeping the yaw's cosine and sine for the Jacobian */
-    kin_pose_t pelvis;
-    double cy, sy, ca, sa;
-    cos_sin(tgt->pelvis_rpy_rad[2], &cy, &sy);
-    rot_identity(&pelvis.R);
-    rot_mul_z(&pelvis.R, cy, sy, &pelvis.R);
+    double ca, sa;
+    cos_sin(tgt->pelvis_rpy_rad[2], cy, sy);
+    rot_identity(R);
+    rot_mul_z(R, *cy, *sy, R);
     cos_sin(tgt->pelvis_rpy_rad[1], &ca, &sa);
-    rot_mul_y(&pelvis.R, ca, sa, &pelvis.R);
+    rot_mul_y(R, ca, sa, R);
     cos_sin(tgt->pelvis_rpy_rad[0], &ca, &sa);
-    rot_mul_x(&pelvis.R, ca, sa, &pelvis.R);
+    rot_mul_x(R, ca, sa, R);
+}
 
-    /* start: the target less the last (or nominal) COM offset, turned with the pelvis */
+/* The first pelvis position: the target less the last (or nominal) COM offset, turned with
+ * the pelvis (warm after two solutions: the offset extrapolated by its last change). */
+static void start_position(const kin_tracker_t *tr, const kin_track_target_t *tgt, int warm,
+                           kin_pose_t *pelvis)
+{
     double off_w[3], off_start[3];
-    const int warm = tr->warm;
     for (unsigned i = 0; i < 3u; i++) {
-        /* warm after two solutions: the offset extrapolated by its last change */
         off_start[i] = warm && tr->have_prev ? 2.0 * tr->offset_m[i] - tr->offset_prev_m[i]
                                              : tr->offset_m[i];
     }
-    kin_rot_apply(&pelvis.R, off_start, off_w);
-    pelvis.p_m[0] = tgt->com_m[0] - off_w[0];
-    pelvis.p_m[1] = tgt->com_m[1] - off_w[1];
-    pelvis.p_m[2] = tgt->pelvis_z_m;
+    kin_rot_apply(&pelvis->R, off_start, off_w);
+    pelvis->p_m[0] = tgt->com_m[0] - off_w[0];
+    pelvis->p_m[1] = tgt->com_m[1] - off_w[1];
+    pelvis->p_m[2] = tgt->pelvis_z_m;
+}
 
-    /* the inverse Jacobian in the world: Rz(yaw) Jinv Rz(yaw)^T, the nominal one and the one
-     * this call starts from */
-    double Wn[2][2], W[2][2];
-    turn2(tr->jinv, cy, sy, Wn);
-    turn2(warm ? tr->jinv_warm : tr->jinv, cy, sy, W);
-    unsigned steps = warm ? KIN_TRACK_ITERS_WARM : KIN_TRACK_ITERS;
-
-    kin_track_model_t md_now;
-    const kin_track_model_t *md = &tr->model;
-    if (md->rb != rb) {
-        track_model(rb, &md_now);
-        md = &md_now;
-    }
-    track_call_t tc;
-    track_call(rb, md, &pelvis.R, tgt->sole, &tc);
+/* The quasi-Newton steps (kin.h): `steps` of them (one for a warm start this near), each
+ * refining W by Broyden's update, then the last evaluation with the joint limits, whose frames
+ * go straight to the tracker (kin_tracker_fk). Moves pelvis, writes q and com; returns the
+ * last evaluation's flags. */
+static unsigned iterate(kin_tracker_t *tr, const robot_t *rb, const track_call_t *tc,
+                        const kin_track_target_t *tgt, int warm, unsigned steps, double W[2][2],
+                        double Wn[2][2], kin_pose_t *pelvis, double q[STRIDE_NUM_JOINTS],
+                        double com[3])
+{
     kin_leg_frames_t fr[STRIDE_NUM_LEGS];
-    double q[STRIDE_NUM_JOINTS] = { 0.0 }, com[3], c_prev[2] = { 0.0, 0.0 }, dp[2] = { 0.0, 0.0 };
+    double c_prev[2] = { 0.0, 0.0 }, dp[2] = { 0.0, 0.0 };
     unsigned f = 0;
     for (unsigned it = 0; it <= steps; it++) {
-        /* the last evaluation's frames go straight to the tracker (kin_tracker_fk) */
-        f = track_eval(rb, &tc, &pelvis, it == steps ? q : NULL, it == steps ? tr->last_frames : fr,
+        f = track_eval(rb, tc, pelvis, it == steps ? q : NULL, it == steps ? tr->last_frames : fr,
                        com);
         if (it > 0u) {
             double dc[2] = { com[0] - c_prev[0], com[1] - c_prev[1] };
@@ -325,9 +313,71 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
         dp[1] = W[1][0] * ex + W[1][1] * ey;
         c_prev[0] = com[0];
         c_prev[1] = com[1];
-        pelvis.p_m[0] += dp[0];
-        pelvis.p_m[1] += dp[1];
+        pelvis->p_m[0] += dp[0];
+        pelvis->p_m[1] += dp[1];
     }
+    return f;
+}
+
+/* Keep a clean solution's pelvis, angles and COM offset for kin_tracker_fk and the next call
+ * (warm when unflagged, with this call's W turned back into the yaw frame). */
+static void keep_solution(kin_tracker_t *tr, const kin_pose_t *pelvis,
+                          const double q[STRIDE_NUM_JOINTS], const double com[3], unsigned f,
+                          double W[2][2], double cy, double sy)
+{
+    tr->frames_ok = 1;
+    tr->last_pelvis = *pelvis;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        tr->last_q_rad[j] = q[j];
+    }
+    tr->warm = (f == 0u);
+    if (f == 0u) {
+        turn2(W, cy, -sy, tr->jinv_warm);
+    }
+    kin_count_flags(&tr->stats, f);
+    double dw[3] = { com[0] - pelvis->p_m[0], com[1] - pelvis->p_m[1], com[2] - pelvis->p_m[2] };
+    for (unsigned i = 0; i < 3u; i++) {
+        tr->offset_prev_m[i] = tr->offset_m[i];
+    }
+    tr->have_prev = tr->have_last;
+    mat_t_vec(&pelvis->R, dw, tr->offset_m);
+    tr->have_last = 1;
+}
+
+int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t *tgt,
+                  kin_track_solution_t *out)
+{
+    if (tr == NULL) {
+        return -EINVAL;
+    }
+    if (rb == NULL || tgt == NULL || out == NULL || !target_valid(tgt)) {
+        tr->stats.rejects++;
+        return -EINVAL;
+    }
+
+    kin_pose_t pelvis;
+    double cy, sy;
+    const int warm = tr->warm;
+    target_rotation(tgt, &pelvis.R, &cy, &sy);
+    start_position(tr, tgt, warm, &pelvis);
+
+    /* the inverse Jacobian in the world: Rz(yaw) Jinv Rz(yaw)^T, the nominal one and the one
+     * this call starts from */
+    double Wn[2][2], W[2][2];
+    turn2(tr->jinv, cy, sy, Wn);
+    turn2(warm ? tr->jinv_warm : tr->jinv, cy, sy, W);
+
+    kin_track_model_t md_now;
+    const kin_track_model_t *md = &tr->model;
+    if (md->rb != rb) {
+        track_model(rb, &md_now);
+        md = &md_now;
+    }
+    track_call_t tc;
+    track_call(rb, md, &pelvis.R, tgt->sole, &tc);
+    double q[STRIDE_NUM_JOINTS] = { 0.0 }, com[3];
+    unsigned f = iterate(tr, rb, &tc, tgt, warm, warm ? KIN_TRACK_ITERS_WARM : KIN_TRACK_ITERS, W,
+                         Wn, &pelvis, q, com);
     if (!finite3(com) || !finite3(pelvis.p_m)) {
         /* cannot happen with finite input; kept so that no NaN ever leaves */
         tr->frames_ok = 0;
@@ -335,16 +385,7 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
         tr->stats.rejects++;
         return -EINVAL;
     }
-    tr->frames_ok = 1;
-    tr->last_pelvis = pelvis;
-    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
-        tr->last_q_rad[j] = q[j];
-    }
-    /* a clean solution makes the next call warm, with this call's W (back in the yaw frame) */
-    tr->warm = (f == 0u);
-    if (f == 0u) {
-        turn2(W, cy, -sy, tr->jinv_warm);
-    }
+    keep_solution(tr, &pelvis, q, com, f, W, cy, sy);
 
     out->pelvis = pelvis;
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
@@ -358,15 +399,6 @@ int kin_track_com(kin_tracker_t *tr, const robot_t *rb, const kin_track_target_t
     const double ex = tgt->com_m[0] - com[0], ey = tgt->com_m[1] - com[1];
     out->com_err_m = sqrt(ex * ex + ey * ey);
     out->flags = f;
-    kin_count_flags(&tr->stats, f);
-
-    double dw[3] = { com[0] - pelvis.p_m[0], com[1] - pelvis.p_m[1], com[2] - pelvis.p_m[2] };
-    for (unsigned i = 0; i < 3u; i++) {
-        tr->offset_prev_m[i] = tr->offset_m[i];
-    }
-    tr->have_prev = tr->have_last;
-    mat_t_vec(&pelvis.R, dw, tr->offset_m);
-    tr->have_last = 1;
     return 0;
 }
 

@@ -42,7 +42,7 @@ static void body_com_core(const robot_t *rb, const kin_pose_t *pelvis,
 int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
                  const double q_rad[STRIDE_NUM_JOINTS], double com_m[3])
 {
-    if (rb == NULL || pelvis == NULL || q_rad == NULL || com_m == NULL || !pose_valid(pelvis)) {
+    if (rb == NULL || pelvis == NULL || q_rad == NULL || com_m == NULL || !kin_pose_valid(pelvis)) {
         return -EINVAL;
     }
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
@@ -60,7 +60,7 @@ int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
 int kin_body_com_frames(const robot_t *rb, const kin_pose_t *pelvis,
                         const kin_leg_frames_t fr[STRIDE_NUM_LEGS], double com_m[3])
 {
-    if (rb == NULL || pelvis == NULL || fr == NULL || com_m == NULL || !pose_valid(pelvis)) {
+    if (rb == NULL || pelvis == NULL || fr == NULL || com_m == NULL || !kin_pose_valid(pelvis)) {
         return -EINVAL;
     }
     body_com_core(rb, pelvis, fr, com_m);

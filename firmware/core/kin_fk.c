@@ -21,9 +21,9 @@ void kin_fk_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
     }
     /* hip yaw, roll, pitch at the hip point */
     kin_rot_t *L0 = &out->link[0].R, *L1 = &out->link[1].R, *L2 = &out->link[2].R;
-    rot_mul_z(&pelvis->R, c[ROBOT_HIP_YAW], s[ROBOT_HIP_YAW], L0);
-    rot_mul_x(L0, c[ROBOT_HIP_ROLL], s[ROBOT_HIP_ROLL], L1);
-    rot_mul_y(L1, c[ROBOT_HIP_PITCH], s[ROBOT_HIP_PITCH], L2);
+    kin_rot_mul_z(&pelvis->R, c[ROBOT_HIP_YAW], s[ROBOT_HIP_YAW], L0);
+    kin_rot_mul_x(L0, c[ROBOT_HIP_ROLL], s[ROBOT_HIP_ROLL], L1);
+    kin_rot_mul_y(L1, c[ROBOT_HIP_PITCH], s[ROBOT_HIP_PITCH], L2);
     for (unsigned i = 0; i < 3u; i++) {
         out->link[0].p_m[i] = hip[i];
         out->link[1].p_m[i] = hip[i];
@@ -35,15 +35,15 @@ void kin_fk_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
     for (unsigned i = 0; i < 3u; i++) {
         knee[i] = hip[i] - rb->thigh_m * L2->m[i][2];
     }
-    rot_mul_y(L2, c[ROBOT_KNEE], s[ROBOT_KNEE], &out->link[3].R);
+    kin_rot_mul_y(L2, c[ROBOT_KNEE], s[ROBOT_KNEE], &out->link[3].R);
 
     double ankle[3];
     for (unsigned i = 0; i < 3u; i++) {
         out->link[3].p_m[i] = knee[i];
         ankle[i] = knee[i] - rb->shank_m * out->link[3].R.m[i][2];
     }
-    rot_mul_y(&out->link[3].R, c[ROBOT_ANKLE_PITCH], s[ROBOT_ANKLE_PITCH], &out->link[4].R);
-    rot_mul_x(&out->link[4].R, c[ROBOT_ANKLE_ROLL], s[ROBOT_ANKLE_ROLL], &out->link[5].R);
+    kin_rot_mul_y(&out->link[3].R, c[ROBOT_ANKLE_PITCH], s[ROBOT_ANKLE_PITCH], &out->link[4].R);
+    kin_rot_mul_x(&out->link[4].R, c[ROBOT_ANKLE_ROLL], s[ROBOT_ANKLE_ROLL], &out->link[5].R);
     R = &out->link[5].R;
     out->sole.R = *R;
 
@@ -73,7 +73,7 @@ int kin_leg_fk(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
     if (rb == NULL || pelvis == NULL || q_rad == NULL || out == NULL || !kin_leg_ok(leg)) {
         return -EINVAL;
     }
-    if (!pose_valid(pelvis)) {
+    if (!kin_pose_valid(pelvis)) {
         return -EINVAL;
     }
     for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
@@ -88,7 +88,7 @@ int kin_leg_fk(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
 int kin_legs_fk(const robot_t *rb, const kin_pose_t *pelvis, const double q_rad[STRIDE_NUM_JOINTS],
                 kin_leg_frames_t fr[STRIDE_NUM_LEGS])
 {
-    if (rb == NULL || pelvis == NULL || q_rad == NULL || fr == NULL || !pose_valid(pelvis)) {
+    if (rb == NULL || pelvis == NULL || q_rad == NULL || fr == NULL || !kin_pose_valid(pelvis)) {
         return -EINVAL;
     }
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {

@@ -91,7 +91,7 @@ int kin_gravity_torques(const robot_t *rb, const kin_pose_t *pelvis,
                         double tau_Nm[STRIDE_NUM_JOINTS])
 {
     if (rb == NULL || pelvis == NULL || q_rad == NULL || zmp_m == NULL || tau_Nm == NULL ||
-        support > 2u || !pose_valid(pelvis) || !isfinite(zmp_m[0]) || !isfinite(zmp_m[1]) ||
+        support > 2u || !kin_pose_valid(pelvis) || !isfinite(zmp_m[0]) || !isfinite(zmp_m[1]) ||
         (com_acc_mps2 != NULL && !finite3(com_acc_mps2))) {
         return -EINVAL;
     }

@@ -110,9 +110,9 @@ unsigned kin_ik_solve(const robot_t *rb, const kin_ik_goal_t *g, const double p[
 
     /* the frames from the foot up to the thigh */
     fr->link[5].R = *Rf;
-    rot_mul_x(Rf, c5, -s5, &fr->link[4].R);
-    rot_mul_y(&fr->link[4].R, c4, -s4, &fr->link[3].R);
-    rot_mul_y(&fr->link[3].R, c3, -s3, &fr->link[2].R);
+    kin_rot_mul_x(Rf, c5, -s5, &fr->link[4].R);
+    kin_rot_mul_y(&fr->link[4].R, c4, -s4, &fr->link[3].R);
+    kin_rot_mul_y(&fr->link[3].R, c3, -s3, &fr->link[2].R);
 
     /* hip (only when asked: COM tracking's inner steps need no hip angles when the hip links'
      * COMs do not depend on them, see track_model): M = R_pelvis^T R_thigh = Rz(q0) Rx(q1)
@@ -135,8 +135,8 @@ unsigned kin_ik_solve(const robot_t *rb, const kin_ik_goal_t *g, const double p[
         double n2 = sqrt(M20 * M20 + M22 * M22);
         c2 = ratio(M22, n2, 1.0);
         s2 = ratio(-M20, n2, 0.0);
-        rot_mul_y(&fr->link[2].R, c2, -s2, &fr->link[1].R);
-        rot_mul_z(Rp, c0, s0, &fr->link[0].R);
+        kin_rot_mul_y(&fr->link[2].R, c2, -s2, &fr->link[1].R);
+        kin_rot_mul_z(Rp, c0, s0, &fr->link[0].R);
     }
 
     /* joint origins: hip point, knee thigh_m down the thigh, ankle shank_m down the shank (the
@@ -207,7 +207,7 @@ int kin_leg_ik(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
                kin_stats_t *stats)
 {
     if (rb == NULL || pelvis == NULL || sole == NULL || q_rad == NULL || !kin_leg_ok(leg) ||
-        !pose_valid(pelvis) || !pose_valid(sole)) {
+        !kin_pose_valid(pelvis) || !kin_pose_valid(sole)) {
         if (stats != NULL) {
             stats->rejects++;
         }

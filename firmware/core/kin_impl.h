@@ -21,7 +21,7 @@ static inline void rot_identity(kin_rot_t *R)
 }
 
 /* D = S Rz(a), S Rx(a), S Ry(a) given c = cos a, s = sin a (column operations; D may be S). */
-static inline void rot_mul_z(const kin_rot_t *S, double c, double s, kin_rot_t *D)
+static inline void kin_rot_mul_z(const kin_rot_t *S, double c, double s, kin_rot_t *D)
 {
     for (unsigned i = 0; i < 3u; i++) {
         double x = S->m[i][0], y = S->m[i][1], z = S->m[i][2];
@@ -31,7 +31,7 @@ static inline void rot_mul_z(const kin_rot_t *S, double c, double s, kin_rot_t *
     }
 }
 
-static inline void rot_mul_x(const kin_rot_t *S, double c, double s, kin_rot_t *D)
+static inline void kin_rot_mul_x(const kin_rot_t *S, double c, double s, kin_rot_t *D)
 {
     for (unsigned i = 0; i < 3u; i++) {
         double x = S->m[i][0], y = S->m[i][1], z = S->m[i][2];
@@ -41,7 +41,7 @@ static inline void rot_mul_x(const kin_rot_t *S, double c, double s, kin_rot_t *
     }
 }
 
-static inline void rot_mul_y(const kin_rot_t *S, double c, double s, kin_rot_t *D)
+static inline void kin_rot_mul_y(const kin_rot_t *S, double c, double s, kin_rot_t *D)
 {
     for (unsigned i = 0; i < 3u; i++) {
         double x = S->m[i][0], y = S->m[i][1], z = S->m[i][2];
@@ -64,30 +64,11 @@ static inline int finite3(const double v[3])
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
-/* A finite proper rotation: R^T R = I to 1e-6 and det R > 0. No separate finiteness test: the
- * diagonal of R^T R holds every entry squared, so a NaN or an infinity anywhere (or an entry
- * whose square overflows) makes one of them NaN or infinite, which the test refuses. */
-static inline int rot_valid(const kin_rot_t *R)
-{
-    for (unsigned i = 0; i < 3u; i++) {
-        for (unsigned j = i; j < 3u; j++) { /* R^T R is symmetric: its upper triangle */
-            double d = R->m[0][i] * R->m[0][j] + R->m[1][i] * R->m[1][j] + R->m[2][i] * R->m[2][j];
-            double e = (i == j) ? d - 1.0 : d;
-            if (!(fabs(e) <= 1e-6)) {
-                return 0;
-            }
-        }
-    }
-    double det = R->m[0][0] * (R->m[1][1] * R->m[2][2] - R->m[1][2] * R->m[2][1]) -
-                 R->m[0][1] * (R->m[1][0] * R->m[2][2] - R->m[1][2] * R->m[2][0]) +
-                 R->m[0][2] * (R->m[1][0] * R->m[2][1] - R->m[1][1] * R->m[2][0]);
-    return det > 0.0;
-}
+/* A finite proper rotation: R^T R = I to 1e-6 and det R > 0 (kin_vec.c). */
+int kin_rot_valid(const kin_rot_t *R);
 
-static inline int pose_valid(const kin_pose_t *p)
-{
-    return finite3(p->p_m) && rot_valid(&p->R);
-}
+/* A finite position and a proper rotation (kin_vec.c). */
+int kin_pose_valid(const kin_pose_t *p);
 
 static inline double clampd(double x, double lo, double hi)
 {

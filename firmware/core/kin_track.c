@@ -207,7 +207,7 @@ static int target_valid(const kin_track_target_t *t)
         !finite3(t->pelvis_rpy_rad)) {
         return 0;
     }
-    return pose_valid(&t->sole[0]) && pose_valid(&t->sole[1]);
+    return kin_pose_valid(&t->sole[0]) && kin_pose_valid(&t->sole[1]);
 }
 
 /* B = Rz(yaw) A Rz(yaw)^T (sign +1) or Rz(yaw)^T A Rz(yaw) (sign -1), c = cos yaw, s = sin yaw. */
@@ -260,11 +260,11 @@ static void target_rotation(const kin_track_target_t *tgt, kin_rot_t *R, double 
     double ca, sa;
     cos_sin(tgt->pelvis_rpy_rad[2], cy, sy);
     rot_identity(R);
-    rot_mul_z(R, *cy, *sy, R);
+    kin_rot_mul_z(R, *cy, *sy, R);
     cos_sin(tgt->pelvis_rpy_rad[1], &ca, &sa);
-    rot_mul_y(R, ca, sa, R);
+    kin_rot_mul_y(R, ca, sa, R);
     cos_sin(tgt->pelvis_rpy_rad[0], &ca, &sa);
-    rot_mul_x(R, ca, sa, R);
+    kin_rot_mul_x(R, ca, sa, R);
 }
 
 /* The first pelvis position: the target less the last (or nominal) COM offset, turned with

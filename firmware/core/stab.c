@@ -12,8 +12,8 @@
  *    upright (ctrl.h's torso_k); in the SIL a cap of 50 or 150 N m made no push survivable
  *    that was not survived without it.
  *  - The polygon: corners of the shrunk rectangles, their convex hull (geom2.h: Andrew's
- *    monotone chain, the same as the pattern's ZMP margin); a point outside goes to the nearest point of the
- *    hull's edges.
+ *    monotone chain, the same as the pattern's ZMP margin); a point outside goes to the nearest
+ *    point of the hull's edges.
  */
 #include "stab.h"
 

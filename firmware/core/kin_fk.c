@@ -7,8 +7,8 @@
 
 /* FK from the cosines c[k] and sines s[k] of the six joint angles. */
 void kin_fk_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
-                      const double c[STRIDE_JOINTS_PER_LEG], const double s[STRIDE_JOINTS_PER_LEG],
-                      kin_leg_frames_t *out)
+               const double c[STRIDE_JOINTS_PER_LEG], const double s[STRIDE_JOINTS_PER_LEG],
+               kin_leg_frames_t *out)
 {
     const kin_rot_t *R;
     double hip[3], d[3];
@@ -57,7 +57,7 @@ void kin_fk_cs(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
 }
 
 void kin_fk_q(const robot_t *rb, robot_leg_t leg, const kin_pose_t *pelvis,
-                        const double q[STRIDE_JOINTS_PER_LEG], kin_leg_frames_t *out)
+              const double q[STRIDE_JOINTS_PER_LEG], kin_leg_frames_t *out)
 {
     double c[STRIDE_JOINTS_PER_LEG], s[STRIDE_JOINTS_PER_LEG];
     for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {

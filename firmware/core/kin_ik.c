@@ -38,7 +38,7 @@ static double ratio(double x, double n, double fallback)
 }
 
 void kin_ik_goal(const robot_t *rb, robot_leg_t leg, const kin_rot_t *Rp,
-                     const kin_pose_t *sole, double c_min, double c_max, kin_ik_goal_t *g)
+                 const kin_pose_t *sole, double c_min, double c_max, kin_ik_goal_t *g)
 {
     const double *off = rb->hip_offset_m[leg];
     double off_v[3] = { off[0], off[1], off[2] }, d[3];
@@ -54,21 +54,67 @@ void kin_ik_goal(const robot_t *rb, robot_leg_t leg, const kin_rot_t *Rp,
     g->c_max = c_max;
 }
 
+/* Reach: move the ankle along the hip-ankle line into [c_min, c_max]. r is the hip seen from the
+ * ankle (foot frame), *C its length; both are moved. Returns KIN_FLAG_REACH or 0. */
+static unsigned reach_clamp(const kin_ik_goal_t *g, double r[3], double *C)
+{
+    if (!(*C > g->c_max || *C < g->c_min)) {
+        return 0;
+    }
+    double Cn = clampd(*C, g->c_min, g->c_max);
+    if (*C > 1e-12) {
+        for (unsigned i = 0; i < 3u; i++) {
+            r[i] *= Cn / *C;
+        }
+    } else {
+        r[0] = 0.0;
+        r[1] = 0.0;
+        r[2] = Cn;
+    }
+    *C = Cn;
+    return KIN_FLAG_REACH;
+}
+
+/* The hip's cosines and sines (c, s of joints 0..2) from the thigh's frame fr->link[2].R and the
+ * pelvis rotation Rp: M = R_pelvis^T R_thigh = Rz(q0) Rx(q1) Ry(q2), the entries that give the
+ * angles; then the frames of links 1 and 0. */
+static void hip_angles_from_thigh(const kin_rot_t *Rp, kin_leg_frames_t *fr, double c[3],
+                                  double s[3])
+{
+    const double (*T)[3] = (const double (*)[3])fr->link[2].R.m;
+    const double (*P)[3] = (const double (*)[3])Rp->m;
+    double M01 = P[0][0] * T[0][1] + P[1][0] * T[1][1] + P[2][0] * T[2][1];
+    double M11 = P[0][1] * T[0][1] + P[1][1] * T[1][1] + P[2][1] * T[2][1];
+    double M21 = P[0][2] * T[0][1] + P[1][2] * T[1][1] + P[2][2] * T[2][1];
+    double M20 = P[0][2] * T[0][0] + P[1][2] * T[1][0] + P[2][2] * T[2][0];
+    double M22 = P[0][2] * T[0][2] + P[1][2] * T[1][2] + P[2][2] * T[2][2];
+    double cb = sqrt(M01 * M01 + M11 * M11); /* cos q1 >= 0 */
+    c[0] = ratio(M11, cb, 1.0);
+    s[0] = ratio(-M01, cb, 0.0);
+    double n1 = sqrt(M21 * M21 + cb * cb);
+    c[1] = ratio(cb, n1, 1.0);
+    s[1] = ratio(M21, n1, 0.0);
+    double n2 = sqrt(M20 * M20 + M22 * M22);
+    c[2] = ratio(M22, n2, 1.0);
+    s[2] = ratio(-M20, n2, 0.0);
+    kin_rot_mul_y(&fr->link[2].R, c[2], -s[2], &fr->link[1].R);
+    kin_rot_mul_z(Rp, c[0], s[0], &fr->link[0].R);
+}
+
 /* IK without input checks (the callers check), for the pelvis origin at p. Writes the cosines
  * c / sines s of the six angles and the leg's link frames (link[] of fr, not its sole), built
  * from the foot up: link 5 is the foot, link 4 = foot Rx(-q5), link 3 = link 4 Ry(-q4), the
  * thigh link 2 = link 3 Ry(-q3), link 1 = link 2 Ry(-q2), link 0 = pelvis Rz(q0). They are the
  * frames forward kinematics of (c, s) gives, to rounding, so the COM needs no second pass down
- * the chain. With hip_angles 0 the hip angles and the frames of links 0 and 1 are left out (c, s of
- * the hip joints 1, 0; link[0].R, link[1].R unwritten). Joint limits are not applied here
+ * the chain. With hip_angles 0 the hip angles and the frames of links 0 and 1 are left out (c, s
+ * of the hip joints 1, 0; link[0].R, link[1].R unwritten). Joint limits are not applied here
  * (kin_ik_angles does). Returns KIN_FLAG_REACH or 0. */
 unsigned kin_ik_solve(const robot_t *rb, const kin_ik_goal_t *g, const double p[3], int hip_angles,
-                          kin_leg_frames_t *fr, double c[STRIDE_JOINTS_PER_LEG],
-                          double s[STRIDE_JOINTS_PER_LEG])
+                      kin_leg_frames_t *fr, double c[STRIDE_JOINTS_PER_LEG],
+                      double s[STRIDE_JOINTS_PER_LEG])
 {
-    unsigned flags = 0;
     const double A = rb->thigh_m, B = rb->shank_m;
-    const kin_rot_t *Rf = g->Rf, *Rp = g->Rp;
+    const kin_rot_t *Rf = g->Rf;
     double hip[3], d[3], r[3];
     for (unsigned i = 0; i < 3u; i++) {
         hip[i] = p[i] + g->hip_off[i];
@@ -77,22 +123,7 @@ unsigned kin_ik_solve(const robot_t *rb, const kin_ik_goal_t *g, const double p[
     /* the hip seen from the ankle, foot frame */
     mat_t_vec(Rf, d, r);
     double C = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-
-    /* reach: move the ankle along the hip-ankle line into [c_min, c_max] */
-    if (C > g->c_max || C < g->c_min) {
-        double Cn = clampd(C, g->c_min, g->c_max);
-        if (C > 1e-12) {
-            for (unsigned i = 0; i < 3u; i++) {
-                r[i] *= Cn / C;
-            }
-        } else {
-            r[0] = 0.0;
-            r[1] = 0.0;
-            r[2] = Cn;
-        }
-        C = Cn;
-        flags |= KIN_FLAG_REACH;
-    }
+    const unsigned flags = reach_clamp(g, r, &C);
 
     /* knee (0..pi, so its sine is the positive root) */
     double c3 = clampd((C * C - A * A - B * B) / (2.0 * A * B), -1.0, 1.0);
@@ -115,28 +146,10 @@ unsigned kin_ik_solve(const robot_t *rb, const kin_ik_goal_t *g, const double p[
     kin_rot_mul_y(&fr->link[3].R, c3, -s3, &fr->link[2].R);
 
     /* hip (only when asked: COM tracking's inner steps need no hip angles when the hip links'
-     * COMs do not depend on them, see track_model): M = R_pelvis^T R_thigh = Rz(q0) Rx(q1)
-     * Ry(q2), the entries that give the angles */
-    double c0 = 1.0, s0 = 0.0, c1 = 1.0, s1 = 0.0, c2 = 1.0, s2 = 0.0;
+     * COMs do not depend on them, see track_model) */
+    double ch[3] = { 1.0, 1.0, 1.0 }, sh[3] = { 0.0, 0.0, 0.0 };
     if (hip_angles) {
-        const double (*T)[3] = (const double (*)[3])fr->link[2].R.m;
-        const double (*P)[3] = (const double (*)[3])Rp->m;
-        double M01 = P[0][0] * T[0][1] + P[1][0] * T[1][1] + P[2][0] * T[2][1];
-        double M11 = P[0][1] * T[0][1] + P[1][1] * T[1][1] + P[2][1] * T[2][1];
-        double M21 = P[0][2] * T[0][1] + P[1][2] * T[1][1] + P[2][2] * T[2][1];
-        double M20 = P[0][2] * T[0][0] + P[1][2] * T[1][0] + P[2][2] * T[2][0];
-        double M22 = P[0][2] * T[0][2] + P[1][2] * T[1][2] + P[2][2] * T[2][2];
-        double cb = sqrt(M01 * M01 + M11 * M11); /* cos q1 >= 0 */
-        c0 = ratio(M11, cb, 1.0);
-        s0 = ratio(-M01, cb, 0.0);
-        double n1 = sqrt(M21 * M21 + cb * cb);
-        c1 = ratio(cb, n1, 1.0);
-        s1 = ratio(M21, n1, 0.0);
-        double n2 = sqrt(M20 * M20 + M22 * M22);
-        c2 = ratio(M22, n2, 1.0);
-        s2 = ratio(-M20, n2, 0.0);
-        kin_rot_mul_y(&fr->link[2].R, c2, -s2, &fr->link[1].R);
-        kin_rot_mul_z(Rp, c0, s0, &fr->link[0].R);
+        hip_angles_from_thigh(g->Rp, fr, ch, sh);
     }
 
     /* joint origins: hip point, knee thigh_m down the thigh, ankle shank_m down the shank (the
@@ -152,12 +165,12 @@ unsigned kin_ik_solve(const robot_t *rb, const kin_ik_goal_t *g, const double p[
         fr->link[5].p_m[i] = ankle;
     }
 
-    c[ROBOT_HIP_YAW] = c0;
-    s[ROBOT_HIP_YAW] = s0;
-    c[ROBOT_HIP_ROLL] = c1;
-    s[ROBOT_HIP_ROLL] = s1;
-    c[ROBOT_HIP_PITCH] = c2;
-    s[ROBOT_HIP_PITCH] = s2;
+    c[ROBOT_HIP_YAW] = ch[0];
+    s[ROBOT_HIP_YAW] = sh[0];
+    c[ROBOT_HIP_ROLL] = ch[1];
+    s[ROBOT_HIP_ROLL] = sh[1];
+    c[ROBOT_HIP_PITCH] = ch[2];
+    s[ROBOT_HIP_PITCH] = sh[2];
     c[ROBOT_KNEE] = c3;
     s[ROBOT_KNEE] = s3;
     c[ROBOT_ANKLE_PITCH] = c4;
@@ -167,10 +180,10 @@ unsigned kin_ik_solve(const robot_t *rb, const kin_ik_goal_t *g, const double p[
     return flags;
 }
 
-/* The angles of a kin_ik_solve solution, each from its own cosine and sine (q3 in [0, pi]), clamped
- * to the joint limits (c, s follow the clamp). Returns KIN_FLAG_LIMIT or 0. */
+/* The angles of a kin_ik_solve solution, each from its own cosine and sine (q3 in [0, pi]),
+ * clamped to the joint limits (c, s follow the clamp). Returns KIN_FLAG_LIMIT or 0. */
 unsigned kin_ik_angles(const robot_t *rb, robot_leg_t leg, double c[STRIDE_JOINTS_PER_LEG],
-                           double s[STRIDE_JOINTS_PER_LEG], double q[STRIDE_JOINTS_PER_LEG])
+                       double s[STRIDE_JOINTS_PER_LEG], double q[STRIDE_JOINTS_PER_LEG])
 {
     const robot_joint_t *jt = &rb->joint[robot_joint_index(leg, ROBOT_HIP_YAW)];
     unsigned flags = 0;

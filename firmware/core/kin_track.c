@@ -104,7 +104,8 @@ static unsigned track_eval(const robot_t *rb, const track_call_t *tc, const kin_
     unsigned f = 0;
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
         robot_leg_t leg = (robot_leg_t)l;
-        f |= kin_ik_solve(rb, &tc->leg[l], pelvis->p_m, q != NULL || tc->md->inner_hip, &fr[l], c, s);
+        f |= kin_ik_solve(rb, &tc->leg[l], pelvis->p_m, q != NULL || tc->md->inner_hip, &fr[l], c,
+                          s);
         if (q != NULL) {
             unsigned lim = kin_ik_angles(rb, leg, c, s, &q[l * STRIDE_JOINTS_PER_LEG]);
             if (lim != 0u) {

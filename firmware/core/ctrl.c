@@ -703,11 +703,74 @@ static int frames_out(ctrl_t *c, ctrl_frame_t *tx, uint32_t *n_tx)
 
 /* ---- API ------------------------------------------------------------------------------------- */
 
+/* The pattern of the scenario: the generator started at t_walk_s, every step queued, the stop
+ * after them (unless keep_walking). 0 or the generator's error. */
+static int init_pattern(ctrl_t *c, const ctrl_config_t *cfg, const scenario_t *scn)
+{
+    uint32_t i;
+    int err = gait_init(&c->gait, &scn->gait, scn->start_x_m, scn->start_y_m, scn->start_yaw_rad,
+                        scn->t_walk_s);
+    if (err) return err;
+    for (i = 0; i < scn->n_steps; i++) {
+        err = gait_push(&c->gait, &scn->steps[i]);
+        if (err) return err;
+    }
+    if (!cfg->keep_walking) {
+        err = gait_stop(&c->gait);
+        if (err) return err;
+        c->walk_stopped = 1u;
+    }
+    return 0;
+}
+
+/* The estimator (when used) and the stabiliser with their defaults and the configured
+ * stabiliser gains. 0 or their error. */
+static int init_est_stab(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot,
+                         const scenario_t *scn)
+{
+    stab_config_t sc;
+    int err;
+    if (cfg->use_est) {
+        est_config_t ec;
+        err = est_default_config(&ec, robot, cfg->period_s, scn->gait.z_c_m);
+        if (!err) err = est_init(&c->est, &ec);
+        if (err) return err;
+    }
+    err = stab_default_config(&sc, &scn->gait, robot->total_mass_kg);
+    if (err) return err;
+    sc.t_conv_s = cfg->stab_t_conv_s;
+    sc.hip_max_Nm = cfg->stab_hip_max_Nm;
+    return stab_init(&c->stab, &sc);
+}
+
+/* The walking posture of the pattern's start p (the stand ramp's goal and the first
+ * reference), its gravity torques at rest, and the gains. 0, the kinematics' error, or -EDOM
+ * for a non-finite angle. */
+static int init_posture(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot,
+                        const gait_sample_t *p)
+{
+    /* at rest at t_walk: both feet down, the ground force at the pattern's ZMP */
+    const double still[3] = {0.0, 0.0, 0.0};
+    unsigned j;
+    int err = posture_from_pattern(c, p, c->q_walk_rad, &c->pelvis_ref);
+    if (err) return err;
+    err = kin_gravity_torques(robot, &c->pelvis_ref, c->q_walk_rad, (unsigned)p->support, p->zmp_m,
+                              still, c->tau_stand_ff_Nm);
+    if (err) return err;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        if (!fin(c->q_walk_rad[j])) return -EDOM;
+        c->kp_Nm_per_rad[j] = robot->joint[j].kp_Nm_per_rad * cfg->kp_scale;
+        c->kd_Nms_per_rad[j] = robot->joint[j].kd_Nms_per_rad * cfg->kd_scale;
+        c->q_ref_rad[j] = c->q_walk_rad[j];
+        c->q_plan_rad[j] = c->q_walk_rad[j];
+    }
+    return 0;
+}
+
 int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const scenario_t *scn)
 {
     gait_sample_t p;
     unsigned j;
-    uint32_t i;
     int err;
     if (c == NULL || cfg == NULL || robot == NULL || scn == NULL) return -EINVAL;
     if (!config_ok(cfg) || !scenario_ok(scn)) return -EINVAL;
@@ -727,55 +790,16 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
 
     err = kin_tracker_init(&c->kin, robot);
     if (err) return err;
-    err = gait_init(&c->gait, &scn->gait, scn->start_x_m, scn->start_y_m, scn->start_yaw_rad,
-                    scn->t_walk_s);
+    err = init_pattern(c, cfg, scn);
     if (err) return err;
-    for (i = 0; i < scn->n_steps; i++) {
-        err = gait_push(&c->gait, &scn->steps[i]);
-        if (err) return err;
-    }
-    if (!cfg->keep_walking) {
-        err = gait_stop(&c->gait);
-        if (err) return err;
-        c->walk_stopped = 1u;
-    }
     err = mbzmp_init(&c->mb, robot, &c->gait, scn->t_walk_s);
     if (err) return err;
     err = gait_sample(&c->gait, scn->t_walk_s, &p);
     if (err) return err;
     c->pattern_start = p;
-    if (cfg->use_est) {
-        est_config_t ec;
-        err = est_default_config(&ec, robot, cfg->period_s, scn->gait.z_c_m);
-        if (!err) err = est_init(&c->est, &ec);
-        if (err) return err;
-    }
-    {
-        stab_config_t sc;
-        err = stab_default_config(&sc, &scn->gait, robot->total_mass_kg);
-        if (err) return err;
-        sc.t_conv_s = cfg->stab_t_conv_s;
-        sc.hip_max_Nm = cfg->stab_hip_max_Nm;
-        err = stab_init(&c->stab, &sc);
-        if (err) return err;
-    }
-    err = posture_from_pattern(c, &p, c->q_walk_rad, &c->pelvis_ref);
+    err = init_est_stab(c, cfg, robot, scn);
     if (err) return err;
-    {
-        /* at rest at t_walk: both feet down, the ground force at the pattern's ZMP */
-        const double still[3] = {0.0, 0.0, 0.0};
-        err = kin_gravity_torques(robot, &c->pelvis_ref, c->q_walk_rad, (unsigned)p.support, p.zmp_m,
-                                  still, c->tau_stand_ff_Nm);
-        if (err) return err;
-    }
-    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
-        if (!fin(c->q_walk_rad[j])) return -EDOM;
-        c->kp_Nm_per_rad[j] = robot->joint[j].kp_Nm_per_rad * cfg->kp_scale;
-        c->kd_Nms_per_rad[j] = robot->joint[j].kd_Nms_per_rad * cfg->kd_scale;
-        c->q_ref_rad[j] = c->q_walk_rad[j];
-        c->q_plan_rad[j] = c->q_walk_rad[j];
-    }
-    return 0;
+    return init_posture(c, cfg, robot, &p);
 }
 
 int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl_frame_t *tx,

@@ -142,30 +142,13 @@ int invdyn_torques(const robot_t *rb, const kin_pose_t *pelvis,
     return invdyn_torques_posture(rb, &ps, acc_mps2, support, zmp_m, tau_Nm);
 }
 
-int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
-                           const invdyn_links_t *acc_mps2, unsigned support, const double zmp_m[2],
-                           double tau_Nm[STRIDE_NUM_JOINTS])
+/* The force each link needs, m (acc + g e_z) (acc NULL: m g e_z), and the ground's total. */
+static void link_forces(const robot_t *rb, const invdyn_links_t *acc_mps2,
+                        double force[INVDYN_LINKS][3], double f_tot[3])
 {
-    const kin_leg_frames_t *fr;
-    const invdyn_links_t *pos;
-    double force[INVDYN_LINKS][3];
-    double f_tot[3] = { 0.0, 0.0, 0.0 }, share[STRIDE_NUM_LEGS], point[STRIDE_NUM_LEGS][3];
-    double tau[STRIDE_NUM_JOINTS], sum = 0.0;
     const double g = STRIDE_GRAVITY_MPS2;
-    unsigned i, l, k;
-    if (rb == NULL || ps == NULL || zmp_m == NULL || tau_Nm == NULL || support > 2u ||
-        !isfinite(zmp_m[0]) || !isfinite(zmp_m[1]))
-        return -EINVAL;
-    if (acc_mps2 != NULL) {
-        /* all finite iff their sum is (as poses_finite) */
-        for (i = 0; i < INVDYN_LINKS; i++) sum += acc_mps2->v[i][0] + acc_mps2->v[i][1] + acc_mps2->v[i][2];
-        if (!isfinite(sum)) return -EINVAL;
-    }
-    fr = ps->leg;
-    pos = &ps->com_m;
-
-    /* the force each link needs, m (acc + g e_z), and the ground's total */
-    k = 0u;
+    unsigned i, k = 0u;
+    f_tot[0] = f_tot[1] = f_tot[2] = 0.0;
     for (i = 0; i < INVDYN_LINKS; i++) {
         /* link i: the body, then each leg's links in order (k counts them without a division) */
         const double m = i == 0u ? rb->body.mass_kg : rb->leg[k].mass_kg;
@@ -183,55 +166,66 @@ int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
         f_tot[1] += force[i][1];
         f_tot[2] += force[i][2];
     }
+}
 
-    /* where the ground pushes, and how much on each foot */
-    for (l = 0; l < STRIDE_NUM_LEGS; l++)
-        for (i = 0; i < 3u; i++) point[l][i] = fr[l].sole.p_m[i];
-    if (support == 0u) {
-        double dx = point[1][0] - point[0][0], dy = point[1][1] - point[0][1];
-        double len2 = dx * dx + dy * dy, s = 0.5;
-        if (len2 > 1e-12) {
-            s = ((zmp_m[0] - point[0][0]) * dx + (zmp_m[1] - point[0][1]) * dy) / len2;
-            if (s < 0.0) s = 0.0;
-            if (s > 1.0) s = 1.0;
-        }
-        share[0] = 1.0 - s;
-        share[1] = s;
-    } else {
-        unsigned sl = support - 1u;
-        share[sl] = 1.0;
-        share[1u - sl] = 0.0;
-        point[sl][0] = zmp_m[0];
-        point[sl][1] = zmp_m[1];
+/* Leg l's six torques into tau (global joint order), from the foot up: the distal links' needs
+ * less the ground's push fl at point. With mom = sum over the distal links of p_i x f_i - p_F x F
+ * and fsum = sum f_i - F, the moment about the joint origin o is sum (p_i - o) x f_i -
+ * (p_F - o) x F = mom - o x fsum. Each torque is added to *sum (the finiteness witness). */
+static void leg_torques(const robot_t *rb, unsigned l, const kin_leg_frames_t *fr,
+                        const invdyn_links_t *pos, const double force[INVDYN_LINKS][3],
+                        const double point[3], const double fl[3],
+                        double tau[STRIDE_NUM_JOINTS], double *sum)
+{
+    double mom[3], fsum[3];
+    unsigned i, k;
+    kin_cross(point, fl, mom);
+    for (i = 0; i < 3u; i++) {
+        mom[i] = -mom[i];
+        fsum[i] = -fl[i];
     }
+    for (k = STRIDE_JOINTS_PER_LEG; k-- > 0u;) {
+        unsigned li = 1u + STRIDE_JOINTS_PER_LEG * l + k, j = STRIDE_JOINTS_PER_LEG * l + k;
+        const double *o = fr->link[k].p_m;
+        double pxf[3], oxf[3], axis[3];
+        kin_cross(pos->v[li], force[li], pxf);
+        for (i = 0; i < 3u; i++) {
+            mom[i] += pxf[i];
+            fsum[i] += force[li][i];
+        }
+        kin_cross(o, fsum, oxf);
+        kin_rot_apply(&fr->link[k].R, rb->joint[j].axis, axis);
+        tau[j] = axis[0] * (mom[0] - oxf[0]) + axis[1] * (mom[1] - oxf[1]) +
+                 axis[2] * (mom[2] - oxf[2]);
+        *sum += tau[j];
+    }
+}
 
-    /* each joint, from the foot up: the distal links' needs less the ground's push. With
-     * mom = sum over the distal links of p_i x f_i - p_F x F and fsum = sum f_i - F, the moment
-     * about the joint origin o is sum (p_i - o) x f_i - (p_F - o) x F = mom - o x fsum. */
+int invdyn_torques_posture(const robot_t *rb, const invdyn_posture_t *ps,
+                           const invdyn_links_t *acc_mps2, unsigned support, const double zmp_m[2],
+                           double tau_Nm[STRIDE_NUM_JOINTS])
+{
+    double force[INVDYN_LINKS][3];
+    double f_tot[3], share[STRIDE_NUM_LEGS], point[STRIDE_NUM_LEGS][3];
+    double tau[STRIDE_NUM_JOINTS], sum = 0.0;
+    unsigned i, l;
+    if (rb == NULL || ps == NULL || zmp_m == NULL || tau_Nm == NULL || support > 2u ||
+        !isfinite(zmp_m[0]) || !isfinite(zmp_m[1]))
+        return -EINVAL;
+    if (acc_mps2 != NULL) {
+        /* all finite iff their sum is (as poses_finite) */
+        for (i = 0; i < INVDYN_LINKS; i++) sum += acc_mps2->v[i][0] + acc_mps2->v[i][1] + acc_mps2->v[i][2];
+        if (!isfinite(sum)) return -EINVAL;
+    }
+    link_forces(rb, acc_mps2, force, f_tot);
+    /* where the ground pushes, and how much on each foot */
+    kin_ground_split(ps->leg, support, zmp_m, share, point);
     sum = 0.0;
     for (l = 0; l < STRIDE_NUM_LEGS; l++) {
-        double mom[3], fsum[3], fl[3];
+        double fl[3];
         for (i = 0; i < 3u; i++) fl[i] = share[l] * f_tot[i];
-        kin_cross(point[l], fl, mom);
-        for (i = 0; i < 3u; i++) {
-            mom[i] = -mom[i];
-            fsum[i] = -fl[i];
-        }
-        for (k = STRIDE_JOINTS_PER_LEG; k-- > 0u;) {
-            unsigned li = 1u + STRIDE_JOINTS_PER_LEG * l + k, j = STRIDE_JOINTS_PER_LEG * l + k;
-            const double *o = fr[l].link[k].p_m;
-            double pxf[3], oxf[3], axis[3];
-            kin_cross(pos->v[li], force[li], pxf);
-            for (i = 0; i < 3u; i++) {
-                mom[i] += pxf[i];
-                fsum[i] += force[li][i];
-            }
-            kin_cross(o, fsum, oxf);
-            kin_rot_apply(&fr[l].link[k].R, rb->joint[j].axis, axis);
-            tau[j] = axis[0] * (mom[0] - oxf[0]) + axis[1] * (mom[1] - oxf[1]) +
-                     axis[2] * (mom[2] - oxf[2]);
-            sum += tau[j];
-        }
+        leg_torques(rb, l, &ps->leg[l], &ps->com_m, (const double(*)[3])force, point[l], fl, tau,
+                    &sum);
     }
     if (!isfinite(sum)) return -EINVAL;
     for (i = 0; i < STRIDE_NUM_JOINTS; i++) tau_Nm[i] = tau[i];

@@ -6,9 +6,7 @@
 #include <stddef.h>
 
 /* The ground force F = M (g e_z + com_acc) (com_acc may be NULL) and each foot's share of it
- * and point of application: all of it at the ZMP on the supporting foot's sole height in
- * single support (support 1 left, 2 right); in double support (0) split between the sole
- * centres in the ratio the ZMP divides the segment between them. */
+ * and point of application (kin_ground_split). */
 static void ground_force(const robot_t *rb, const kin_leg_frames_t fr[STRIDE_NUM_LEGS],
                          unsigned support, const double zmp_m[2], const double *com_acc_mps2,
                          double f_tot[3], double share[STRIDE_NUM_LEGS],
@@ -27,28 +25,7 @@ static void ground_force(const robot_t *rb, const kin_leg_frames_t fr[STRIDE_NUM
             f_tot[i] += m_all * com_acc_mps2[i];
         }
     }
-    for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
-        for (unsigned i = 0; i < 3u; i++) {
-            point[l][i] = fr[l].sole.p_m[i];
-        }
-    }
-    if (support == 0u) {
-        double dx = point[1][0] - point[0][0], dy = point[1][1] - point[0][1];
-        double len2 = dx * dx + dy * dy;
-        double s = 0.5;
-        if (len2 > 1e-12) {
-            s = clampd(((zmp_m[0] - point[0][0]) * dx + (zmp_m[1] - point[0][1]) * dy) / len2,
-                       0.0, 1.0);
-        }
-        share[0] = 1.0 - s;
-        share[1] = s;
-    } else {
-        unsigned sl = support - 1u; /* 1 left -> 0, 2 right -> 1 */
-        share[sl] = 1.0;
-        share[1u - sl] = 0.0;
-        point[sl][0] = zmp_m[0];
-        point[sl][1] = zmp_m[1];
-    }
+    kin_ground_split(fr, support, zmp_m, share, point);
 }
 
 /* One leg's six torques (tau[0..6), joint order) from its frames f, its ground force fl at

@@ -366,7 +366,8 @@ static int send_commands(lcm_t *lcm, const char *path, double gap_ms, answers_t 
 int main(int argc, char **argv)
 {
     const char *url = NULL, *log_path = NULL, *cmd_path = NULL, *ans_path = NULL, *key_path = NULL;
-    double count = 100, rate = 50, gap_ms = 10, wait_s = 5, flip = -1;
+    double count = 100, rate = 50, gap_ms = 10, wait_s = 5;
+    long flip = -1;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help")) {
             printf("usage: lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]\n"
@@ -388,7 +389,7 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[i], "--key") && i + 1 < argc) {
             key_path = argv[++i];
         } else if (!strcmp(argv[i], "--flip-byte") && i + 1 < argc) {
-            if (parse_num(argv[++i], 0, 4096, &flip) || flip > floor(flip)) {
+            if (parse_long(argv[++i], 0, 4096, &flip)) {
                 fprintf(stderr, "lcmpub: bad --flip-byte '%s'\n", argv[i]);
                 return 2;
             }

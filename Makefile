@@ -10,13 +10,14 @@
 #   make robustness the robustness benchmark: pushes, model error, imperfections, gaits (README)
 #   make cross-mcu  the portable core for a Cortex-M4F (arm-none-eabi), with its sizes
 #   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board
-#   make sanitize   unit tests under ASan + UBSan
+#   make sanitize   unit and integration suites, walksim under ASan + UBSan + LSan
 #   make analyze    cppcheck over the code we own
 #   make compile_commands.json   every compile command, for editors and clang tools (clangd)
 #   make clean      remove $(BUILDDIR) (only it: build/ stays when BUILDDIR points elsewhere)
 #   make fuzz       every fuzz target under libFuzzer, 10 million runs each (tests/fuzz/README.md)
 #
-# Sources are found by folder: firmware/core (the portable core), hal (CAN and time backends),
+# Sources are found by folder: firmware/core (the portable core), hal (the CAN and time
+# contracts; their backends in hal/linux and hal/mem),
 # firmware/linux (walkctl's Linux parts), sil/sim (the simulator), one folder per program.
 
 CROSS_COMPILE ?=
@@ -42,7 +43,19 @@ WARN := -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Wsign-conversion 
         -Wmissing-prototypes -Wstrict-prototypes
 # Generated LCM code is not ours to make warning-clean.
 WARN_GEN := -std=c99 -w
-INC := -Ifirmware/core -Ihal -Ifirmware/linux -Isil/sim -I$(B)/lcmgen/c
+# Each layer sees only the headers of the layers it may use (firmware/DESIGN.md, section 1):
+# the core its own folder and the HAL's portable contracts (hal/: hal_can.h is the frame type the
+# codecs use; check-core-heap allows no other header from outside firmware/core); the HAL's
+# backends (hal/linux: SocketCAN and the POSIX clock, hal/mem: the in-memory bus) the contracts;
+# firmware/ the core, the HAL and the LCM types; the unit tests the core and the HAL; sil/ and
+# the other tests everything. $(call inc,SOURCE) picks a source's.
+INC_CORE  := -Ifirmware/core -Ihal
+INC_HAL   := -Ihal -Ihal/linux -Ihal/mem
+INC_LINUX := -Ifirmware/core $(INC_HAL) -Ifirmware/linux -I$(B)/lcmgen/c
+INC_UNIT  := -Ifirmware/core $(INC_HAL)
+INC_SIL   := $(INC_LINUX) -Isil/sim
+inc = $(if $(filter firmware/core/% firmware/walkplan/%,$(1)),$(INC_CORE),$(if $(filter hal/%,$(1)),$(INC_HAL),$(if \
+  $(filter firmware/%,$(1)),$(INC_LINUX),$(if $(filter tests/unit/%,$(1)),$(INC_UNIT),$(INC_SIL)))))
 DEPFLAGS = -MMD -MP
 
 CHECK_LIBS := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
@@ -69,7 +82,7 @@ endif
 
 # ---- sources -------------------------------------------------------------------------------
 CORE_SRC  := $(wildcard firmware/core/*.c)
-HAL_SRC   := $(wildcard hal/*.c)
+HAL_SRC   := $(wildcard hal/*.c hal/linux/*.c hal/mem/*.c)
 LINUX_SRC := $(wildcard firmware/linux/*.c)
 SIM_SRC   := $(wildcard sil/sim/*.c)
 LCM_DEFS  := $(wildcard lcmtypes/*.lcm)
@@ -112,22 +125,22 @@ all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS)
 
 # ---- compile -------------------------------------------------------------------------------
 # The flags of each compile rule, also written into compile_commands.json (cc_flags: a source's).
-CC_FLAGS = $(INC) $(WARN) $(CFLAGS) $(DEPFLAGS)
-CC_FLAGS_SIL = $(INC) $(ODE_CFLAGS) $(WARN) $(CFLAGS) $(DEPFLAGS)
+CC_FLAGS = $(call inc,$(1)) $(WARN) $(CFLAGS) $(DEPFLAGS)
+CC_FLAGS_SIL = $(call inc,$(1)) $(ODE_CFLAGS) $(WARN) $(CFLAGS) $(DEPFLAGS)
 CC_FLAGS_GEN = -I$(B)/lcmgen/c $(WARN_GEN) $(CFLAGS)
 cc_flags = $(if $(filter $(B)/lcmgen/%,$(1)),$(CC_FLAGS_GEN),$(if $(filter sil/%,$(1)),$(CC_FLAGS_SIL),$(CC_FLAGS)))
 
 $(B)/obj/firmware/core/%.o: firmware/core/%.c
 	@mkdir -p $(@D)
-	$(CC) $(CC_FLAGS) -c $< -o $@
+	$(CC) $(call cc_flags,$<) -c $< -o $@
 
 $(B)/obj/sil/%.o: sil/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(CC_FLAGS_SIL) -c $< -o $@
+	$(CC) $(call cc_flags,$<) -c $< -o $@
 
 $(B)/obj/%.o: %.c $(if $(LCM_DEFS),$(LCM_STAMP))
 	@mkdir -p $(@D)
-	$(CC) $(CC_FLAGS) -c $< -o $@
+	$(CC) $(call cc_flags,$<) -c $< -o $@
 
 $(B)/obj/lcmgen/%.o: $(B)/lcmgen/c/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
@@ -214,13 +227,13 @@ FUZZ_LIB_OBJ := $(patsubst %.c,$(B)/fuzz/obj/%.o,$(FUZZ_LIB_SRC)) \
   $(patsubst $(B)/lcmgen/c/%.c,$(B)/fuzz/obj/lcmgen/%.o,$(LCM_GEN_C))
 $(B)/fuzz/obj/%.o: %.c
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(INC) $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+	$(FUZZ_CC) $(INC_SIL) $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
 $(B)/fuzz/obj/lcmgen/%.o: $(B)/lcmgen/c/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) -I$(B)/lcmgen/c -std=c99 -w -g -O1 $(FUZZ_SAN) -fsanitize=fuzzer-no-link -c $< -o $@
 $(B)/fuzz/obj/tests/fuzz/%.o: tests/fuzz/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(INC) -Itests/fuzz -Ifirmware/walkctl $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+	$(FUZZ_CC) $(INC_SIL) -Itests/fuzz -Ifirmware/walkctl $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
 $(B)/fuzz/libfuzzed.a: $(FUZZ_LIB_OBJ)
 	rm -f $@ && $(AR) rcs $@ $^
 $(B)/fuzz/fuzz_%: $(B)/fuzz/obj/tests/fuzz/fuzz_%.o $(B)/fuzz/libfuzzed.a
@@ -236,6 +249,42 @@ fuzz: fuzz-build
 	    -artifact_prefix=$(B)/fuzz/crash-$$n- $(B)/fuzz/corpus/$$n tests/fuzz/corpus/$$n || exit 1; \
 	done
 -include $(patsubst %.o,%.d,$(FUZZ_LIB_OBJ) $(patsubst tests/fuzz/%.c,$(B)/fuzz/obj/tests/fuzz/%.o,$(wildcard tests/fuzz/fuzz_*.c)))
+
+# ---- sanitisers ----------------------------------------------------------------------------
+#   make sanitize   the unit and integration suites and walksim under ASan + UBSan (+ LSan)
+# Built by gcc with SAN_FLAGS into $(SAN_B) (a build dir of its own: its own objects, libraries
+# and generated LCM code; the normal build is untouched). Every suite runs through tests/run
+# (Check's fork mode as in make test), then walksim walks the circle in process and the straight
+# walk with tests/sanitize/imperfect.wf (every kind of imperfection on). Any report fails the
+# target: the runtimes write them to $(SAN_B)/reports/ (log_path), and a suite or walk that a
+# report stopped also fails by its status. Leak checking is on; tests/sanitize/lsan.supp holds
+# the suppressions for leaks outside our code, each with its reason.
+SAN_B := $(B)/san
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+SAN_CFLAGS := -O1 -g $(SAN_FLAGS)
+SAN_WORLD := tests/sanitize/imperfect.wf
+SAN_REPORTS := $(abspath $(SAN_B))/reports
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:log_path=$(SAN_REPORTS)/asan \
+  LSAN_OPTIONS=suppressions=$(abspath tests/sanitize/lsan.supp):print_suppressions=0 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(SAN_REPORTS)/ubsan
+SAN_TESTS := $(patsubst $(B)/%,$(SAN_B)/%,$(UNIT_TESTS) $(INTEG_TESTS))
+.PHONY: sanitize sanitize-build
+sanitize-build: $(UNIT_TESTS) $(INTEG_TESTS) $(B)/walksim
+sanitize:
+	@[ -z "$(CROSS_COMPILE)" ] || { echo "sanitize: a native build only (CROSS_COMPILE is set)" >&2; exit 1; }
+	$(MAKE) --no-print-directory BUILDDIR=$(SAN_B) CFLAGS='$(SAN_CFLAGS)' sanitize-build
+	@rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS); rc=0; \
+	$(SAN_ENV) tests/run $(SAN_TESTS) || rc=1; \
+	echo "=== walksim --inproc --scenario circle (sanitised)"; \
+	$(SAN_ENV) $(SAN_B)/walksim --inproc --scenario circle --quiet || rc=1; \
+	echo "=== walksim --inproc --scenario straight --world $(SAN_WORLD) (sanitised)"; \
+	$(SAN_ENV) $(SAN_B)/walksim --inproc --scenario straight --world $(SAN_WORLD) --quiet || rc=1; \
+	reports=$$(ls $(SAN_REPORTS)); \
+	if [ -n "$$reports" ]; then \
+	  for r in $(SAN_REPORTS)/*; do echo "--- $$r"; cat "$$r"; done; \
+	  echo "sanitize: FAIL: $$(echo $$reports | wc -w) sanitiser reports in $(SAN_REPORTS)" >&2; exit 1; fi; \
+	if [ $$rc -ne 0 ]; then echo "sanitize: FAIL: a suite or walk failed under the sanitisers" >&2; exit 1; fi; \
+	echo "sanitize: $(words $(SAN_TESTS)) suites and 2 walks under $(SAN_FLAGS): no reports"
 
 # ---- LCM tools -----------------------------------------------------------------------------
 #   make spy [LCM_URL=udpm://...]   lcm-spy with our types (Debian's /usr/bin/lcm-spy fails on Java 17)
@@ -353,8 +402,11 @@ unit: $(UNIT_TESTS)
 bench: $(BENCHES) $(B)/walkctl
 	tests/bench/bench.sh $(B)
 
-# The core must not reference the heap, nor include an OS header.
+# The core must not reference the heap, nor include an OS header, nor a quoted header from
+# outside firmware/core other than CORE_QUOTED_OK (the HAL's CAN contract: the frame type the
+# codecs use, firmware/DESIGN.md section 1); a quoted name with a / in it is refused too.
 CORE_HEADERS_OK := stdint.h stddef.h stdbool.h math.h float.h errno.h string.h limits.h
+CORE_QUOTED_OK := hal_can.h
 check-core-heap: $(CORE_LIB)
 	@if nm -u $(CORE_LIB) | grep -E '\b(malloc|calloc|realloc|free|aligned_alloc|posix_memalign)\b'; then \
 	  echo "check-core-heap: the core references a heap function" >&2; exit 1; \
@@ -363,6 +415,13 @@ check-core-heap: $(CORE_LIB)
 	  grep -vxF $(addprefix -e ,$(CORE_HEADERS_OK))); \
 	if [ -n "$$bad" ]; then echo "check-core-heap: the core includes OS headers: $$bad" >&2; exit 1; \
 	else echo "check-core-heap: the core includes only $(CORE_HEADERS_OK)"; fi
+	@bad=$$(grep -HE '^\s*#\s*include\s*"' firmware/core/*.[ch] | \
+	  sed -E 's/^([^:]+):[^"]*"([^"]*)".*/\1 \2/' | while read -r f h; do \
+	    case "$$h" in */*) echo "$$f: \"$$h\"";; *) [ -f "firmware/core/$$h" ] || \
+	      case " $(CORE_QUOTED_OK) " in *" $$h "*) ;; *) echo "$$f: \"$$h\"";; esac;; esac; \
+	  done); \
+	if [ -n "$$bad" ]; then echo "check-core-heap: the core includes headers from outside firmware/core:" $$bad >&2; exit 1; \
+	else echo "check-core-heap: the core's quoted includes are its own headers and $(CORE_QUOTED_OK)"; fi
 
 # aarch64: walkctl and the unit tests, built with Debian's cross compiler; the tests run under
 # qemu-aarch64 (with CK_FORK=no: Check's fork mode hangs under qemu-user).
@@ -459,7 +518,7 @@ cross-mcu:
 	@mkdir -p $(B)/mcu
 	@for f in $(CORE_SRC); do \
 	  echo "  MCU $$f"; \
-	  $(MCU_CC) $(INC) $(WARN) $(MCU_FLAGS) -c $$f -o $(B)/mcu/$$(basename $$f .c).o || exit 1; \
+	  $(MCU_CC) $(INC_CORE) $(WARN) $(MCU_FLAGS) -c $$f -o $(B)/mcu/$$(basename $$f .c).o || exit 1; \
 	done
 	rm -f $(B)/mcu/libstride_core.a
 	arm-none-eabi-ar rcs $(B)/mcu/libstride_core.a $(B)/mcu/*.o

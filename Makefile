@@ -255,35 +255,36 @@ fuzz: fuzz-build
 # Built by gcc with SAN_FLAGS into $(SAN_B) (a build dir of its own: its own objects, libraries
 # and generated LCM code; the normal build is untouched). Every suite runs through tests/run
 # (Check's fork mode as in make test), then walksim walks the circle in process and the straight
-# walk with tests/sanitize/imperfect.wf (every kind of imperfection on). Any report fails the
-# target: the runtimes write them to $(SAN_B)/reports/ (log_path), and a suite or walk that a
-# report stopped also fails by its status. Leak checking is on; tests/sanitize/lsan.supp holds
-# the suppressions for leaks outside our code, each with its reason.
+# walk with tests/sanitize/imperfect.wf (every kind of imperfection on). Everything they print
+# goes to $(SAN_B)/sanitize.log; any sanitiser report in it ("==PID==ERROR: ..." of ASan and
+# LSan, "FILE:LINE:COL: runtime error: ..." of UBSan, which ignores log_path beside ASan) fails
+# the target, and so does a suite or walk that failed. Leak checking is on, with no suppression:
+# nothing leaks, ours or the libraries' (ODE, Check, LCM, glib) on these paths.
 SAN_B := $(B)/san
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 SAN_CFLAGS := -O1 -g $(SAN_FLAGS)
 SAN_WORLD := tests/sanitize/imperfect.wf
-SAN_REPORTS := $(abspath $(SAN_B))/reports
-SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:log_path=$(SAN_REPORTS)/asan \
-  LSAN_OPTIONS=suppressions=$(abspath tests/sanitize/lsan.supp):print_suppressions=0 \
-  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(SAN_REPORTS)/ubsan
+SAN_LOG := $(SAN_B)/sanitize.log
+SAN_REPORT_RE := ^==[0-9]+==ERROR: |: runtime error: 
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 SAN_TESTS := $(patsubst $(B)/%,$(SAN_B)/%,$(UNIT_TESTS) $(INTEG_TESTS))
 .PHONY: sanitize sanitize-build
 sanitize-build: $(UNIT_TESTS) $(INTEG_TESTS) $(B)/walksim
 sanitize:
 	@[ -z "$(CROSS_COMPILE)" ] || { echo "sanitize: a native build only (CROSS_COMPILE is set)" >&2; exit 1; }
 	$(MAKE) --no-print-directory BUILDDIR=$(SAN_B) CFLAGS='$(SAN_CFLAGS)' sanitize-build
-	@rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS); rc=0; \
-	$(SAN_ENV) tests/run $(SAN_TESTS) || rc=1; \
-	echo "=== walksim --inproc --scenario circle (sanitised)"; \
-	$(SAN_ENV) $(SAN_B)/walksim --inproc --scenario circle --quiet || rc=1; \
-	echo "=== walksim --inproc --scenario straight --world $(SAN_WORLD) (sanitised)"; \
-	$(SAN_ENV) $(SAN_B)/walksim --inproc --scenario straight --world $(SAN_WORLD) --quiet || rc=1; \
-	reports=$$(ls $(SAN_REPORTS)); \
-	if [ -n "$$reports" ]; then \
-	  for r in $(SAN_REPORTS)/*; do echo "--- $$r"; cat "$$r"; done; \
-	  echo "sanitize: FAIL: $$(echo $$reports | wc -w) sanitiser reports in $(SAN_REPORTS)" >&2; exit 1; fi; \
-	if [ $$rc -ne 0 ]; then echo "sanitize: FAIL: a suite or walk failed under the sanitisers" >&2; exit 1; fi; \
+	@{ $(SAN_ENV) tests/run $(SAN_TESTS) || echo "sanitize: FAILED: a suite under the sanitisers"; \
+	  echo "=== walksim --inproc --scenario circle (sanitised)"; \
+	  $(SAN_ENV) $(SAN_B)/walksim --inproc --scenario circle --quiet || echo "sanitize: FAILED: the circle"; \
+	  echo "=== walksim --inproc --scenario straight --world $(SAN_WORLD) (sanitised)"; \
+	  $(SAN_ENV) $(SAN_B)/walksim --inproc --scenario straight --world $(SAN_WORLD) --quiet || \
+	    echo "sanitize: FAILED: the straight walk with $(SAN_WORLD)"; } 2>&1 | tee $(SAN_LOG); \
+	n=$$(grep -cE '$(SAN_REPORT_RE)' $(SAN_LOG)); \
+	if [ "$$n" -ne 0 ]; then grep -E '$(SAN_REPORT_RE)' $(SAN_LOG) >&2; \
+	  echo "sanitize: FAIL: $$n sanitiser reports (above; all of it in $(SAN_LOG))" >&2; exit 1; fi; \
+	if grep -q '^sanitize: FAILED: ' $(SAN_LOG); then \
+	  echo "sanitize: FAIL: $$(grep -c '^sanitize: FAILED: ' $(SAN_LOG)) of the runs failed ($(SAN_LOG))" >&2; exit 1; fi; \
 	echo "sanitize: $(words $(SAN_TESTS)) suites and 2 walks under $(SAN_FLAGS): no reports"
 
 # ---- LCM tools -----------------------------------------------------------------------------

@@ -287,6 +287,23 @@ sanitize:
 	  echo "sanitize: FAIL: $$(grep -c '^sanitize: FAILED: ' $(SAN_LOG)) of the runs failed ($(SAN_LOG))" >&2; exit 1; fi; \
 	echo "sanitize: $(words $(SAN_TESTS)) suites and 2 walks under $(SAN_FLAGS): no reports"
 
+# ---- static analysis ----------------------------------------------------------------------
+#   make analyze    cppcheck over the code we own (firmware/, hal/, sil/, tests/)
+# Every C file there, with the headers they include (our own and the generated LCM types', whose
+# findings are not ours: suppressed by path); system headers are not read. Warnings, style,
+# performance and portability; any finding fails the target. Suppressions: inline ones
+# (/* cppcheck-suppress ID ; reason */) and tests/analyze/cppcheck.supp, each with its reason.
+ANALYZE_DIRS := firmware hal sil tests
+CPPCHECK_FLAGS := --std=c99 --enable=warning,style,performance,portability --error-exitcode=1 \
+  --inline-suppr --suppressions-list=tests/analyze/cppcheck.supp --suppress='*:$(B)/*' -q -j2 \
+  --template='{file}:{line}:{column}: {severity}: {id}: {message}' \
+  $(INC_SIL) -Ifirmware/walkctl -Itests/unit -Itests/fuzz
+.PHONY: analyze
+analyze: $(LCM_STAMP)
+	cppcheck $(CPPCHECK_FLAGS) $(ANALYZE_DIRS)
+	@echo "analyze: cppcheck $$(cppcheck --version | sed 's/^Cppcheck //'): no findings in $(ANALYZE_DIRS)" \
+	  "($$(find $(ANALYZE_DIRS) -name '*.c' | wc -l) C files)"
+
 # ---- LCM tools -----------------------------------------------------------------------------
 #   make spy [LCM_URL=udpm://...]   lcm-spy with our types (Debian's /usr/bin/lcm-spy fails on Java 17)
 #   make plots-log LOG=run.lcmlog   pictures from a SIL log into $(B)/plots-log/
@@ -457,7 +474,9 @@ fresh-test:
 # xauth (of xvfb), libnewlib-arm-none-eabi (of gcc-arm-none-eabi); parallel (make robustness)
 # recommends nothing; clang (its clang-14 recommends llvm-14-dev and python3: neither needed)
 # and libclang-rt-14-dev (libFuzzer and the sanitizer runtimes; recommends nothing) build
-# make fuzz. `file` and python3 are used by the script tests; openjdk-17-jre (not only the
+# make fuzz; cppcheck (recommends nothing) runs make analyze; gcc's ASan, LSan and UBSan
+# runtimes (make sanitize) come with build-essential (gcc-12 depends on them).
+# `file` and python3 are used by the script tests; openjdk-17-jre (not only the
 # headless JDK) has the AWT's X11 library lcm-spy's window needs. CI proves the list in a bare
 # Debian 12 root (make fresh-test).
 DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev liblcm-bin \
@@ -465,7 +484,7 @@ DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev li
   imagemagick can-utils iproute2 rt-tests valgrind file python3 qemu-system-x86 qemu-user \
   busybox-static \
   cpio kmod linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu \
-  libc6-dev-arm64-cross parallel clang libclang-rt-14-dev
+  libc6-dev-arm64-cross parallel clang libclang-rt-14-dev cppcheck
 DEB_PKGS_ARM64 := check:arm64 libsubunit-dev:arm64
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 deps:
@@ -497,7 +516,9 @@ DEPS_USED := cmd:gcc:build-essential cmd:pkg-config:pkg-config pc:check:check pc
   cmd:aarch64-linux-gnu-gcc:gcc-aarch64-linux-gnu \
   file:/usr/aarch64-linux-gnu/include/stdio.h:libc6-dev-arm64-cross \
   file:/usr/lib/aarch64-linux-gnu/pkgconfig/check.pc:check:arm64 cmd:clang:clang \
-  glob:/usr/lib/llvm-14/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a:libclang-rt-14-dev
+  glob:/usr/lib/llvm-14/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a:libclang-rt-14-dev \
+  cmd:cppcheck:cppcheck glob:/usr/lib/gcc/x86_64-linux-gnu/*/libasan.so:build-essential \
+  glob:/usr/lib/gcc/x86_64-linux-gnu/*/libubsan.so:build-essential
 .PHONY: deps-check
 deps-check:
 	@bad=""; for u in $(DEPS_USED); do \

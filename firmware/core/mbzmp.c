@@ -24,6 +24,7 @@ static int effective_height(const robot_t *r, double *z_eff)
     mass[0] = r->body.mass_kg;
     for (i = 0; i < STRIDE_NUM_JOINTS; i++) mass[1u + i] = r->leg[i % STRIDE_JOINTS_PER_LEG].mass_kg;
     for (step = 0; step < 2u; step++) {
+        /* cppcheck-suppress uninitvar ; out is where this step writes its links: a and b are not read here */
         invdyn_links_t *out = step ? &b : &a;
         int err;
         pelvis.p_m[0] = step ? eps : 0.0;

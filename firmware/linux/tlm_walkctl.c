@@ -294,6 +294,7 @@ static void fill_can(tlm_walkctl_t *w, stride_can_stats *m, const ctrl_t *c, uin
     unsigned n = l->n_bus < 4u ? l->n_bus : 4u;
     m->n_buses = (int8_t)n;
     double dt = t_s - w->can_prev_t_s;
+    /* cppcheck-suppress knownConditionTrueFalse ; n is the loop's bus count (0..4), not known here */
     for (unsigned b = 0; b < n; b++) {
         hal_can_stats_t s;
         memset(&s, 0, sizeof s);

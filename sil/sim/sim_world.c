@@ -148,6 +148,7 @@ static void place_bodies(sim_world_t *w, double p[SIM_NUM_BODIES][3],
         m3_apply(R[b], w->com_local_m[b], d);
         dBodySetPosition(w->body[b], (dReal)(p[b][0] + d[0]), (dReal)(p[b][1] + d[1]),
                          (dReal)(p[b][2] + d[2]));
+        /* cppcheck-suppress uninitvar ; to_ode_R fills Ro (ODE's dMatrix3, a type cppcheck does not see) */
         to_ode_R(R[b], Ro);
         dBodySetRotation(w->body[b], Ro);
         dBodySetLinearVel(w->body[b], 0, 0, 0);
@@ -326,6 +327,7 @@ static void add_terrain_box(sim_world_t *w, const double sz[3], const double c[3
     dMatrix3 Ro;
     dGeomID g = dCreateBox(0, (dReal)sz[0], (dReal)sz[1], (dReal)sz[2]);
     dGeomSetPosition(g, (dReal)c[0], (dReal)c[1], (dReal)c[2]);
+    /* cppcheck-suppress uninitvar ; to_ode_R fills Ro (ODE's dMatrix3, a type cppcheck does not see) */
     to_ode_R(R, Ro);
     dGeomSetRotation(g, Ro);
     w->terrain[w->n_terrain++] = g;

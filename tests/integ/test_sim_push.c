@@ -509,7 +509,7 @@ START_TEST(test_imu_latency_period)
         frames += (unsigned)quat_seen;
     }
     printf("imu: %u frames in %u ticks (period %u), worst |q - q(k - %u)|_1 %.2e, against q(k) %.2e\n", frames,
-           N, P, L, worst, moved);
+           (unsigned)N, (unsigned)P, (unsigned)L, worst, moved);
     ck_assert_uint_eq(frames, (N - 1u) / P + 1u);
     ck_assert_double_le(worst, 4.0 * 0.5 / IMU_QUAT_SCALE + 1e-9); /* the int16 rounding */
     ck_assert_double_gt(moved, 1e-3);                               /* the robot was moving */

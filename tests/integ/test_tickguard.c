@@ -48,7 +48,7 @@ static int loop_tick(uint64_t k, double t_s, uint32_t *n_tx)
  * without a fault (one missing reply is within the controller's stale budget). */
 START_TEST(one_failed_tick_is_counted_and_sends_nothing)
 {
-    uint64_t k, k_bad = 0, tick0 = 0;
+    uint64_t k, k_bad = 0, tick0;
     uint32_t n_tx = 99;
     setup();
     for (k = 0; k < 60000u && !ctrl_done(&C); k++) {

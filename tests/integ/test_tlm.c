@@ -150,6 +150,7 @@ static void *producer(void *arg)
         int tries = i % 4u == 0u ? 1 : 200;
         if (i % 3u == 0u) {
             int err = -ENOSPC;
+            /* cppcheck-suppress redundantInitialization ; err keeps -ENOSPC if no push ran */
             while (tries-- > 0 && (err = tlm_ring_push(&c->ring, (uint32_t)(i & 0xFFFFu), rec, len)) != 0) {
                 c->refused++;
                 sched_yield();
@@ -263,6 +264,7 @@ START_TEST(put_path_does_not_allocate_and_counts_drops)
     fill_joints(&js, 1);
     /* the counter sees allocations (else the check below would prove nothing) */
     unsigned long before = n_alloc;
+    /* cppcheck-suppress unusedAllocatedMemory ; allocated only to see the counter count it */
     void *volatile probe = malloc(16);
     ck_assert_uint_eq(n_alloc, before + 1u);
     free(probe);

@@ -103,6 +103,7 @@ static double walk(gait_t *g, const scenario_t *sc, double rate_hz, gait_sample_
             if (k > t_rest + (long)(0.5 * rate_hz)) break;
         }
     }
+    /* cppcheck-suppress uninitvar ; the loop always samples w[2] (it runs 120 s of ticks) */
     ck_assert_msg(!w[2].walking, "%s did not come to rest", sc->name);
     *last = w[2];
     return worst;
@@ -374,6 +375,7 @@ START_TEST(body_yaw_faces_walking_direction)
     for (k = 0; k < 14000; k++) {
         ck_assert_int_eq(gait_sample(&g_a, (double)k * 1e-3, &s), 0);
         if (!first) {
+            /* cppcheck-suppress uninitvar ; prev is read only after the first sample set it (first) */
             double j = fabs(s.body_yaw_rate_rad_s - prev.body_yaw_rate_rad_s);
             if (j > max_jump) max_jump = j;
             /* the rate is the derivative of the yaw */

@@ -400,7 +400,7 @@ START_TEST(test_checked_entry_points_same)
     ck_assert_int_eq(servo_profile_check(&d), 0);
     servo_cmd_t g = {1.0, 2.0, 100.0, 2.0, -10.0};
     hal_can_frame_t f, fc;
-    unsigned cl = 99u, clc = 77u;
+    unsigned cl = 99u, clc;
     ck_assert_int_eq(servo_encode_cmd_checked(&d, &g, &f, &cl), 0);
     ck_assert_uint_eq(cl, 0u);
     ck_assert_uint_eq(f.id, 4u);

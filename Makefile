@@ -449,16 +449,23 @@ cross-aarch64:
 
 unit-build: $(UNIT_TESTS)
 
-# make test: deps, build, tests; it prints (and writes to $(B)/stage-times.txt) how long each took.
+# make test: deps, build, sanitize, analyze, tests; it prints (and writes to
+# $(B)/stage-times.txt) how long each took. A failed sanitize or analyze does not stop the tests;
+# it fails make test at the end.
 test:
 	@t0=$$(date +%s); \
 	$(MAKE) --no-print-directory deps || exit 1; t1=$$(date +%s); \
 	{ $(MAKE) all vm && $(MAKE) check-core-heap cross-mcu cross-aarch64; } || exit 1; t2=$$(date +%s); \
+	$(MAKE) --no-print-directory sanitize; rs=$$?; t3=$$(date +%s); \
+	$(MAKE) --no-print-directory analyze; ra=$$?; t4=$$(date +%s); \
 	tests/run $(UNIT_TESTS) $(INTEG_TESTS) \
 	  $(addprefix qemu:,$(patsubst $(B)/%,$(AARCH64_B)/%,$(UNIT_TESTS))) \
-	  $(SIL_TESTS); rc=$$?; t3=$$(date +%s); \
+	  $(SIL_TESTS); rc=$$?; t5=$$(date +%s); \
 	mkdir -p $(B); \
-	echo "stage times: deps $$((t1 - t0))s, build $$((t2 - t1))s, tests $$((t3 - t2))s" | tee $(B)/stage-times.txt; \
+	echo "stage times: deps $$((t1 - t0))s, build $$((t2 - t1))s, sanitize $$((t3 - t2))s," \
+	  "analyze $$((t4 - t3))s, tests $$((t5 - t4))s" | tee $(B)/stage-times.txt; \
+	[ $$rs -eq 0 ] || { echo "test: make sanitize failed (above)"; rc=1; }; \
+	[ $$ra -eq 0 ] || { echo "test: make analyze failed (above)"; rc=1; }; \
 	exit $$rc
 
 # make fresh-test: make test in a bare Debian 12 root made for the run (mmdebstrap), from a clone

@@ -1,4 +1,4 @@
-/* Check suite: the in-memory CAN bus used across two threads (hal/hal_membus.h: each endpoint
+/* Check suite: the in-memory CAN bus used across two threads (hal/mem/hal_membus.h: each endpoint
  * owned by one thread, rings single-producer / single-consumer).
  *
  * In tests/integ rather than tests/unit because the unit suites also run under qemu-aarch64,

@@ -1,5 +1,5 @@
 /* Check suite: the time contract's POSIX backend (hal/hal_time.h), and the SocketCAN error
- * mapping and config checks that need no CAN socket (hal/hal_socketcan.h). */
+ * mapping and config checks that need no CAN socket (hal/linux/hal_socketcan.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <signal.h>

@@ -1,4 +1,4 @@
-/* Check suite: the in-memory CAN bus (hal/hal_membus.h) and the shared frame rules of
+/* Check suite: the in-memory CAN bus (hal/mem/hal_membus.h) and the shared frame rules of
  * hal_can.h it uses. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>

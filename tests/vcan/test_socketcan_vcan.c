@@ -1,4 +1,4 @@
-/* Check suite: the SocketCAN backend (hal/hal_socketcan.h) on real vcan devices.
+/* Check suite: the SocketCAN backend (hal/linux/hal_socketcan.h) on real vcan devices.
  *
  * NEEDS vcan0 and vcan1 (a kernel with CAN): run it through `sil/run exec -- ...` (a private
  * network namespace with native vcan, or the qemu VM); tests/sil/test_vcan_suites.sh does.

@@ -10,7 +10,7 @@
 #   make robustness the robustness benchmark: pushes, model error, imperfections, gaits (README)
 #   make cross-mcu  the portable core for a Cortex-M4F (arm-none-eabi), with its sizes
 #   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board
-#   make sanitize   unit and integration suites, walksim under ASan + UBSan + LSan
+#   make sanitize   unit and integration suites, walksim, walkctl under ASan + UBSan + LSan
 #   make analyze    cppcheck over the code we own
 #   make compile_commands.json   every compile command, for editors and clang tools (clangd)
 #   make clean      remove $(BUILDDIR) (only it: build/ stays when BUILDDIR points elsewhere)
@@ -251,11 +251,13 @@ fuzz: fuzz-build
 -include $(patsubst %.o,%.d,$(FUZZ_LIB_OBJ) $(patsubst tests/fuzz/%.c,$(B)/fuzz/obj/tests/fuzz/%.o,$(wildcard tests/fuzz/fuzz_*.c)))
 
 # ---- sanitisers ----------------------------------------------------------------------------
-#   make sanitize   the unit and integration suites and walksim under ASan + UBSan (+ LSan)
+#   make sanitize   the unit and integration suites, walksim and walkctl under ASan + UBSan + LSan
 # Built by gcc with SAN_FLAGS into $(SAN_B) (a build dir of its own: its own objects, libraries
 # and generated LCM code; the normal build is untouched). Every suite runs through tests/run
 # (Check's fork mode as in make test), then walksim walks the circle in process and the straight
-# walk with tests/sanitize/imperfect.wf (every kind of imperfection on). Everything they print
+# walk with tests/sanitize/imperfect.wf (every kind of imperfection on), and walkctl runs 2 s on
+# its loopback with telemetry and commands on LCM's in-process memq:// (its threads, the
+# telemetry ring, the publishers; no network, no SCHED_FIFO). Everything they print
 # goes to $(SAN_B)/sanitize.log; any sanitiser report in it ("==PID==ERROR: ..." of ASan and
 # LSan, "FILE:LINE:COL: runtime error: ..." of UBSan, which ignores log_path beside ASan) fails
 # the target, and so does a suite or walk that failed. Leak checking is on, with no suppression:
@@ -270,7 +272,7 @@ SAN_ENV := ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_a
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 SAN_TESTS := $(patsubst $(B)/%,$(SAN_B)/%,$(UNIT_TESTS) $(INTEG_TESTS))
 .PHONY: sanitize sanitize-build
-sanitize-build: $(UNIT_TESTS) $(INTEG_TESTS) $(B)/walksim
+sanitize-build: $(UNIT_TESTS) $(INTEG_TESTS) $(B)/walksim $(B)/walkctl
 sanitize:
 	@[ -z "$(CROSS_COMPILE)" ] || { echo "sanitize: a native build only (CROSS_COMPILE is set)" >&2; exit 1; }
 	$(MAKE) --no-print-directory BUILDDIR=$(SAN_B) CFLAGS='$(SAN_CFLAGS)' sanitize-build
@@ -279,13 +281,16 @@ sanitize:
 	  $(SAN_ENV) $(SAN_B)/walksim --inproc --scenario circle --quiet || echo "sanitize: FAILED: the circle"; \
 	  echo "=== walksim --inproc --scenario straight --world $(SAN_WORLD) (sanitised)"; \
 	  $(SAN_ENV) $(SAN_B)/walksim --inproc --scenario straight --world $(SAN_WORLD) --quiet || \
-	    echo "sanitize: FAILED: the straight walk with $(SAN_WORLD)"; } 2>&1 | tee $(SAN_LOG); \
+	    echo "sanitize: FAILED: the straight walk with $(SAN_WORLD)"; \
+	  echo "=== walkctl --loopback --scenario straight --duration 2 --lcm memq:// --commands (sanitised)"; \
+	  $(SAN_ENV) $(SAN_B)/walkctl --loopback --scenario straight --duration 2 --prio 0 --quiet \
+	    --lcm memq:// --commands || echo "sanitize: FAILED: walkctl on its loopback"; } 2>&1 | tee $(SAN_LOG); \
 	n=$$(grep -cE '$(SAN_REPORT_RE)' $(SAN_LOG)); \
 	if [ "$$n" -ne 0 ]; then grep -E '$(SAN_REPORT_RE)' $(SAN_LOG) >&2; \
 	  echo "sanitize: FAIL: $$n sanitiser reports (above; all of it in $(SAN_LOG))" >&2; exit 1; fi; \
 	if grep -q '^sanitize: FAILED: ' $(SAN_LOG); then \
 	  echo "sanitize: FAIL: $$(grep -c '^sanitize: FAILED: ' $(SAN_LOG)) of the runs failed ($(SAN_LOG))" >&2; exit 1; fi; \
-	echo "sanitize: $(words $(SAN_TESTS)) suites and 2 walks under $(SAN_FLAGS): no reports"
+	echo "sanitize: $(words $(SAN_TESTS)) suites, 2 walksim walks and a walkctl run under $(SAN_FLAGS): no reports"
 
 # ---- static analysis ----------------------------------------------------------------------
 #   make analyze    cppcheck over the code we own (firmware/, hal/, sil/, tests/)

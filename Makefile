@@ -47,14 +47,15 @@ WARN_GEN := -std=c99 -w
 # the core its own folder and the HAL's portable contracts (hal/: hal_can.h is the frame type the
 # codecs use; check-core-heap allows no other header from outside firmware/core); the HAL's
 # backends (hal/linux: SocketCAN and the POSIX clock, hal/mem: the in-memory bus) the contracts;
-# firmware/ the core, the HAL and the LCM types; the unit tests the core and the HAL; sil/ and
-# the other tests everything. $(call inc,SOURCE) picks a source's.
+# the rest of firmware/ (firmware/linux, the programs walkctl and walkplan) the core, the HAL and
+# the LCM types; the unit tests the core and the HAL; sil/ and the other tests everything.
+# $(call inc,SOURCE) picks a source's.
 INC_CORE  := -Ifirmware/core -Ihal
 INC_HAL   := -Ihal -Ihal/linux -Ihal/mem
 INC_LINUX := -Ifirmware/core $(INC_HAL) -Ifirmware/linux -I$(B)/lcmgen/c
 INC_UNIT  := -Ifirmware/core $(INC_HAL)
 INC_SIL   := $(INC_LINUX) -Isil/sim
-inc = $(if $(filter firmware/core/% firmware/walkplan/%,$(1)),$(INC_CORE),$(if $(filter hal/%,$(1)),$(INC_HAL),$(if \
+inc = $(if $(filter firmware/core/%,$(1)),$(INC_CORE),$(if $(filter hal/%,$(1)),$(INC_HAL),$(if \
   $(filter firmware/%,$(1)),$(INC_LINUX),$(if $(filter tests/unit/%,$(1)),$(INC_UNIT),$(INC_SIL)))))
 DEPFLAGS = -MMD -MP
 

@@ -10,15 +10,16 @@
 #   make robustness the robustness benchmark: pushes, model error, imperfections, gaits (README)
 #   make cross-mcu  the portable core for a Cortex-M4F (arm-none-eabi), with its sizes
 #   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board
-#   make sanitize   unit tests under ASan + UBSan
+#   make sanitize   unit and integration suites, walksim, walkctl under ASan + UBSan + LSan
 #   make analyze    cppcheck over the code we own
 #   make compile_commands.json   every compile command, for editors and clang tools (clangd)
 #   make clean      remove $(BUILDDIR) (only it: build/ stays when BUILDDIR points elsewhere)
 #   make fuzz       every fuzz target under libFuzzer, 10 million runs each (tests/fuzz/README.md)
 #
-# Sources are found by folder: firmware/core (the portable core), hal (CAN and time backends),
-# firmware/linux (walkctl's Linux parts), firmware/util (the programs' shared helpers), sil/sim
-# (the simulator), tests/support (test-only code), one folder per program.
+# Sources are found by folder: firmware/core (the portable core), hal (the CAN and time
+# contracts; their backends in hal/linux and hal/mem), firmware/linux (walkctl's Linux parts),
+# firmware/util (the programs' shared helpers), sil/sim (the simulator), tests/support
+# (test-only code), one folder per program.
 
 CROSS_COMPILE ?=
 ifeq ($(origin CC),default)
@@ -43,7 +44,20 @@ WARN := -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Wsign-conversion 
         -Wmissing-prototypes -Wstrict-prototypes
 # Generated LCM code is not ours to make warning-clean.
 WARN_GEN := -std=c99 -w
-INC := -Ifirmware/core -Ihal -Ifirmware/linux -Isil/sim -I$(B)/lcmgen/c
+# Each layer sees only the headers of the layers it may use (firmware/DESIGN.md, section 1):
+# the core its own folder and the HAL's portable contracts (hal/: hal_can.h is the frame type the
+# codecs use; check-core-heap allows no other header from outside firmware/core); the HAL's
+# backends (hal/linux: SocketCAN and the POSIX clock, hal/mem: the in-memory bus) the contracts;
+# the rest of firmware/ (firmware/linux, the programs walkctl and walkplan) the core, the HAL and
+# the LCM types; the unit tests the core and the HAL; sil/ and the other tests everything.
+# $(call inc,SOURCE) picks a source's.
+INC_CORE  := -Ifirmware/core -Ihal
+INC_HAL   := -Ihal -Ihal/linux -Ihal/mem
+INC_LINUX := -Ifirmware/core $(INC_HAL) -Ifirmware/linux -Ifirmware/util -I$(B)/lcmgen/c
+INC_UNIT  := -Ifirmware/core $(INC_HAL)
+INC_SIL   := $(INC_LINUX) -Isil/sim
+inc = $(if $(filter firmware/core/%,$(1)),$(INC_CORE),$(if $(filter hal/%,$(1)),$(INC_HAL),$(if \
+  $(filter firmware/%,$(1)),$(INC_LINUX),$(if $(filter tests/unit/%,$(1)),$(INC_UNIT),$(INC_SIL)))))
 DEPFLAGS = -MMD -MP
 
 CHECK_LIBS := $(shell $(PKG_CONFIG) --libs check 2>/dev/null || echo -lcheck -lsubunit -lrt -lm -pthread)
@@ -75,7 +89,7 @@ endif
 
 # ---- sources -------------------------------------------------------------------------------
 CORE_SRC  := $(wildcard firmware/core/*.c)
-HAL_SRC   := $(wildcard hal/*.c)
+HAL_SRC   := $(wildcard hal/*.c hal/linux/*.c hal/mem/*.c)
 LINUX_SRC := $(wildcard firmware/linux/*.c)
 SIM_SRC   := $(wildcard sil/sim/*.c)
 LCM_DEFS  := $(wildcard lcmtypes/*.lcm)
@@ -83,7 +97,6 @@ LCM_DEFS  := $(wildcard lcmtypes/*.lcm)
 # or scenario), C99 and its library only; its archive links into every program that uses it.
 UTIL_SRC  := $(wildcard firmware/util/*.c)
 UTIL_LIB  := $(B)/libstride_util.a
-INC += -Ifirmware/util
 # tests/support: code only the tests and benchmarks use (fakedrv_answer.h, tlm_bench.h), kept out
 # of the shipped libraries; its archive links into tests/integ and tests/bench.
 TEST_SUPPORT_SRC := $(wildcard tests/support/*.c)
@@ -129,22 +142,22 @@ all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS)
 
 # ---- compile -------------------------------------------------------------------------------
 # The flags of each compile rule, also written into compile_commands.json (cc_flags: a source's).
-CC_FLAGS = $(INC) $(WARN) $(CFLAGS) $(DEPFLAGS)
-CC_FLAGS_SIL = $(INC) $(ODE_CFLAGS) $(WARN) $(CFLAGS) $(DEPFLAGS)
+CC_FLAGS = $(call inc,$(1)) $(WARN) $(CFLAGS) $(DEPFLAGS)
+CC_FLAGS_SIL = $(call inc,$(1)) $(ODE_CFLAGS) $(WARN) $(CFLAGS) $(DEPFLAGS)
 CC_FLAGS_GEN = -I$(B)/lcmgen/c $(WARN_GEN) $(CFLAGS)
 cc_flags = $(if $(filter $(B)/lcmgen/%,$(1)),$(CC_FLAGS_GEN),$(if $(filter sil/%,$(1)),$(CC_FLAGS_SIL),$(CC_FLAGS)))
 
 $(B)/obj/firmware/core/%.o: firmware/core/%.c
 	@mkdir -p $(@D)
-	$(CC) $(CC_FLAGS) -c $< -o $@
+	$(CC) $(call cc_flags,$<) -c $< -o $@
 
 $(B)/obj/sil/%.o: sil/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(CC_FLAGS_SIL) -c $< -o $@
+	$(CC) $(call cc_flags,$<) -c $< -o $@
 
 $(B)/obj/%.o: %.c $(if $(LCM_DEFS),$(LCM_STAMP))
 	@mkdir -p $(@D)
-	$(CC) $(CC_FLAGS) -c $< -o $@
+	$(CC) $(call cc_flags,$<) -c $< -o $@
 
 $(B)/obj/lcmgen/%.o: $(B)/lcmgen/c/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
@@ -239,13 +252,13 @@ FUZZ_LIB_OBJ := $(patsubst %.c,$(B)/fuzz/obj/%.o,$(FUZZ_LIB_SRC)) \
   $(patsubst $(B)/lcmgen/c/%.c,$(B)/fuzz/obj/lcmgen/%.o,$(LCM_GEN_C))
 $(B)/fuzz/obj/%.o: %.c
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(INC) $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+	$(FUZZ_CC) $(INC_SIL) $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
 $(B)/fuzz/obj/lcmgen/%.o: $(B)/lcmgen/c/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) -I$(B)/lcmgen/c -std=c99 -w -g -O1 $(FUZZ_SAN) -fsanitize=fuzzer-no-link -c $< -o $@
 $(B)/fuzz/obj/tests/fuzz/%.o: tests/fuzz/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(INC) -Itests/fuzz -Ifirmware/walkctl $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+	$(FUZZ_CC) $(INC_SIL) -Itests/fuzz -Ifirmware/walkctl $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
 $(B)/fuzz/libfuzzed.a: $(FUZZ_LIB_OBJ)
 	rm -f $@ && $(AR) rcs $@ $^
 $(B)/fuzz/fuzz_%: $(B)/fuzz/obj/tests/fuzz/fuzz_%.o $(B)/fuzz/libfuzzed.a
@@ -261,6 +274,65 @@ fuzz: fuzz-build
 	    -artifact_prefix=$(B)/fuzz/crash-$$n- $(B)/fuzz/corpus/$$n tests/fuzz/corpus/$$n || exit 1; \
 	done
 -include $(patsubst %.o,%.d,$(FUZZ_LIB_OBJ) $(patsubst tests/fuzz/%.c,$(B)/fuzz/obj/tests/fuzz/%.o,$(wildcard tests/fuzz/fuzz_*.c)))
+
+# ---- sanitisers ----------------------------------------------------------------------------
+#   make sanitize   the unit and integration suites, walksim and walkctl under ASan + UBSan + LSan
+# Built by gcc with SAN_FLAGS into $(SAN_B) (a build dir of its own: its own objects, libraries
+# and generated LCM code; the normal build is untouched). Every suite runs through tests/run
+# (Check's fork mode as in make test), then walksim walks the circle in process and the straight
+# walk with tests/sanitize/imperfect.wf (every kind of imperfection on), and walkctl runs 2 s on
+# its loopback with telemetry and commands on LCM's in-process memq:// (its threads, the
+# telemetry ring, the publishers; no network, no SCHED_FIFO). Everything they print
+# goes to $(SAN_B)/sanitize.log; any sanitiser report in it ("==PID==ERROR: ..." of ASan and
+# LSan, "FILE:LINE:COL: runtime error: ..." of UBSan, which ignores log_path beside ASan) fails
+# the target, and so does a suite or walk that failed. Leak checking is on, with no suppression:
+# nothing leaks, ours or the libraries' (ODE, Check, LCM, glib) on these paths.
+SAN_B := $(B)/san
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+SAN_CFLAGS := -O1 -g $(SAN_FLAGS)
+SAN_WORLD := tests/sanitize/imperfect.wf
+SAN_LOG := $(SAN_B)/sanitize.log
+SAN_REPORT_RE := ^==[0-9]+==ERROR: |: runtime error: 
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+SAN_TESTS := $(patsubst $(B)/%,$(SAN_B)/%,$(UNIT_TESTS) $(INTEG_TESTS))
+.PHONY: sanitize sanitize-build
+sanitize-build: $(UNIT_TESTS) $(INTEG_TESTS) $(B)/walksim $(B)/walkctl
+sanitize:
+	@[ -z "$(CROSS_COMPILE)" ] || { echo "sanitize: a native build only (CROSS_COMPILE is set)" >&2; exit 1; }
+	$(MAKE) --no-print-directory BUILDDIR=$(SAN_B) CFLAGS='$(SAN_CFLAGS)' sanitize-build
+	@{ $(SAN_ENV) tests/run $(SAN_TESTS) || echo "sanitize: FAILED: a suite under the sanitisers"; \
+	  echo "=== walksim --inproc --scenario circle (sanitised)"; \
+	  $(SAN_ENV) $(SAN_B)/walksim --inproc --scenario circle --quiet || echo "sanitize: FAILED: the circle"; \
+	  echo "=== walksim --inproc --scenario straight --world $(SAN_WORLD) (sanitised)"; \
+	  $(SAN_ENV) $(SAN_B)/walksim --inproc --scenario straight --world $(SAN_WORLD) --quiet || \
+	    echo "sanitize: FAILED: the straight walk with $(SAN_WORLD)"; \
+	  echo "=== walkctl --loopback --scenario straight --duration 2 --lcm memq:// --commands (sanitised)"; \
+	  $(SAN_ENV) $(SAN_B)/walkctl --loopback --scenario straight --duration 2 --prio 0 --quiet \
+	    --lcm memq:// --commands || echo "sanitize: FAILED: walkctl on its loopback"; } 2>&1 | tee $(SAN_LOG); \
+	n=$$(grep -cE '$(SAN_REPORT_RE)' $(SAN_LOG)); \
+	if [ "$$n" -ne 0 ]; then grep -E '$(SAN_REPORT_RE)' $(SAN_LOG) >&2; \
+	  echo "sanitize: FAIL: $$n sanitiser reports (above; all of it in $(SAN_LOG))" >&2; exit 1; fi; \
+	if grep -q '^sanitize: FAILED: ' $(SAN_LOG); then \
+	  echo "sanitize: FAIL: $$(grep -c '^sanitize: FAILED: ' $(SAN_LOG)) of the runs failed ($(SAN_LOG))" >&2; exit 1; fi; \
+	echo "sanitize: $(words $(SAN_TESTS)) suites, 2 walksim walks and a walkctl run under $(SAN_FLAGS): no reports"
+
+# ---- static analysis ----------------------------------------------------------------------
+#   make analyze    cppcheck over the code we own (firmware/, hal/, sil/, tests/)
+# Every C file there, with the headers they include (our own and the generated LCM types', whose
+# findings are not ours: suppressed by path); system headers are not read. Warnings, style,
+# performance and portability; any finding fails the target. Suppressions: inline ones
+# (/* cppcheck-suppress ID ; reason */) and tests/analyze/cppcheck.supp, each with its reason.
+ANALYZE_DIRS := firmware hal sil tests
+CPPCHECK_FLAGS := --std=c99 --enable=warning,style,performance,portability --error-exitcode=1 \
+  --inline-suppr --suppressions-list=tests/analyze/cppcheck.supp --suppress='*:$(B)/*' -q -j2 \
+  --template='{file}:{line}:{column}: {severity}: {id}: {message}' \
+  $(INC_SIL) -Ifirmware/walkctl -Itests/unit -Itests/fuzz
+.PHONY: analyze
+analyze: $(LCM_STAMP)
+	cppcheck $(CPPCHECK_FLAGS) $(ANALYZE_DIRS)
+	@echo "analyze: cppcheck $$(cppcheck --version | sed 's/^Cppcheck //'): no findings in $(ANALYZE_DIRS)" \
+	  "($$(find $(ANALYZE_DIRS) -name '*.c' | wc -l) C files)"
 
 # ---- LCM tools -----------------------------------------------------------------------------
 #   make spy [LCM_URL=udpm://...]   lcm-spy with our types (Debian's /usr/bin/lcm-spy fails on Java 17)
@@ -378,8 +450,11 @@ unit: $(UNIT_TESTS)
 bench: $(BENCHES) $(B)/walkctl
 	tests/bench/bench.sh $(B)
 
-# The core must not reference the heap, nor include an OS header.
+# The core must not reference the heap, nor include an OS header, nor a quoted header from
+# outside firmware/core other than CORE_QUOTED_OK (the HAL's CAN contract: the frame type the
+# codecs use, firmware/DESIGN.md section 1); a quoted name with a / in it is refused too.
 CORE_HEADERS_OK := stdint.h stddef.h stdbool.h math.h float.h errno.h string.h limits.h
+CORE_QUOTED_OK := hal_can.h
 check-core-heap: $(CORE_LIB)
 	@if nm -u $(CORE_LIB) | grep -E '\b(malloc|calloc|realloc|free|aligned_alloc|posix_memalign)\b'; then \
 	  echo "check-core-heap: the core references a heap function" >&2; exit 1; \
@@ -388,6 +463,13 @@ check-core-heap: $(CORE_LIB)
 	  grep -vxF $(addprefix -e ,$(CORE_HEADERS_OK))); \
 	if [ -n "$$bad" ]; then echo "check-core-heap: the core includes OS headers: $$bad" >&2; exit 1; \
 	else echo "check-core-heap: the core includes only $(CORE_HEADERS_OK)"; fi
+	@bad=$$(grep -HE '^\s*#\s*include\s*"' firmware/core/*.[ch] | \
+	  sed -E 's/^([^:]+):[^"]*"([^"]*)".*/\1 \2/' | while read -r f h; do \
+	    case "$$h" in */*) echo "$$f: \"$$h\"";; *) [ -f "firmware/core/$$h" ] || \
+	      case " $(CORE_QUOTED_OK) " in *" $$h "*) ;; *) echo "$$f: \"$$h\"";; esac;; esac; \
+	  done); \
+	if [ -n "$$bad" ]; then echo "check-core-heap: the core includes headers from outside firmware/core:" $$bad >&2; exit 1; \
+	else echo "check-core-heap: the core's quoted includes are its own headers and $(CORE_QUOTED_OK)"; fi
 
 # aarch64: walkctl and the unit tests, built with Debian's cross compiler; the tests run under
 # qemu-aarch64 (with CK_FORK=no: Check's fork mode hangs under qemu-user).
@@ -397,16 +479,23 @@ cross-aarch64:
 
 unit-build: $(UNIT_TESTS)
 
-# make test: deps, build, tests; it prints (and writes to $(B)/stage-times.txt) how long each took.
+# make test: deps, build, sanitize, analyze, tests; it prints (and writes to
+# $(B)/stage-times.txt) how long each took. A failed sanitize or analyze does not stop the tests;
+# it fails make test at the end.
 test:
 	@t0=$$(date +%s); \
 	$(MAKE) --no-print-directory deps || exit 1; t1=$$(date +%s); \
 	{ $(MAKE) all vm && $(MAKE) check-core-heap cross-mcu cross-aarch64; } || exit 1; t2=$$(date +%s); \
+	$(MAKE) --no-print-directory sanitize; rs=$$?; t3=$$(date +%s); \
+	$(MAKE) --no-print-directory analyze; ra=$$?; t4=$$(date +%s); \
 	tests/run $(UNIT_TESTS) $(INTEG_TESTS) \
 	  $(addprefix qemu:,$(patsubst $(B)/%,$(AARCH64_B)/%,$(UNIT_TESTS))) \
-	  $(SIL_TESTS); rc=$$?; t3=$$(date +%s); \
+	  $(SIL_TESTS); rc=$$?; t5=$$(date +%s); \
 	mkdir -p $(B); \
-	echo "stage times: deps $$((t1 - t0))s, build $$((t2 - t1))s, tests $$((t3 - t2))s" | tee $(B)/stage-times.txt; \
+	echo "stage times: deps $$((t1 - t0))s, build $$((t2 - t1))s, sanitize $$((t3 - t2))s," \
+	  "analyze $$((t4 - t3))s, tests $$((t5 - t4))s" | tee $(B)/stage-times.txt; \
+	[ $$rs -eq 0 ] || { echo "test: make sanitize failed (above)"; rc=1; }; \
+	[ $$ra -eq 0 ] || { echo "test: make analyze failed (above)"; rc=1; }; \
 	exit $$rc
 
 # make fresh-test: make test in a bare Debian 12 root made for the run (mmdebstrap), from a clone
@@ -422,7 +511,9 @@ fresh-test:
 # xauth (of xvfb), libnewlib-arm-none-eabi (of gcc-arm-none-eabi); parallel (make robustness)
 # recommends nothing; clang (its clang-14 recommends llvm-14-dev and python3: neither needed)
 # and libclang-rt-14-dev (libFuzzer and the sanitizer runtimes; recommends nothing) build
-# make fuzz. `file` and python3 are used by the script tests; openjdk-17-jre (not only the
+# make fuzz; cppcheck (recommends nothing) runs make analyze; gcc's ASan, LSan and UBSan
+# runtimes (make sanitize) come with build-essential (gcc-12 depends on them).
+# `file` and python3 are used by the script tests; openjdk-17-jre (not only the
 # headless JDK) has the AWT's X11 library lcm-spy's window needs; libsodium-dev (signed
 # commands) recommends nothing. CI proves the list in a bare
 # Debian 12 root (make fresh-test).
@@ -431,7 +522,7 @@ DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev li
   imagemagick can-utils iproute2 rt-tests valgrind file python3 qemu-system-x86 qemu-user \
   busybox-static \
   cpio kmod linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu \
-  libc6-dev-arm64-cross parallel clang libclang-rt-14-dev libsodium-dev
+  libc6-dev-arm64-cross parallel clang libclang-rt-14-dev libsodium-dev cppcheck
 DEB_PKGS_ARM64 := check:arm64 libsubunit-dev:arm64
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 deps:
@@ -463,7 +554,9 @@ DEPS_USED := cmd:gcc:build-essential cmd:pkg-config:pkg-config pc:check:check pc
   cmd:aarch64-linux-gnu-gcc:gcc-aarch64-linux-gnu \
   file:/usr/aarch64-linux-gnu/include/stdio.h:libc6-dev-arm64-cross \
   file:/usr/lib/aarch64-linux-gnu/pkgconfig/check.pc:check:arm64 cmd:clang:clang \
-  glob:/usr/lib/llvm-14/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a:libclang-rt-14-dev
+  glob:/usr/lib/llvm-14/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a:libclang-rt-14-dev \
+  cmd:cppcheck:cppcheck glob:/usr/lib/gcc/x86_64-linux-gnu/*/libasan.so:build-essential \
+  glob:/usr/lib/gcc/x86_64-linux-gnu/*/libubsan.so:build-essential
 .PHONY: deps-check
 deps-check:
 	@bad=""; for u in $(DEPS_USED); do \
@@ -485,7 +578,7 @@ cross-mcu:
 	@mkdir -p $(B)/mcu
 	@for f in $(CORE_SRC); do \
 	  echo "  MCU $$f"; \
-	  $(MCU_CC) $(INC) $(WARN) $(MCU_FLAGS) -c $$f -o $(B)/mcu/$$(basename $$f .c).o || exit 1; \
+	  $(MCU_CC) $(INC_CORE) $(WARN) $(MCU_FLAGS) -c $$f -o $(B)/mcu/$$(basename $$f .c).o || exit 1; \
 	done
 	rm -f $(B)/mcu/libstride_core.a
 	arm-none-eabi-ar rcs $(B)/mcu/libstride_core.a $(B)/mcu/*.o

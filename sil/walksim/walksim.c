@@ -26,6 +26,11 @@
  * FILE robot snapshots for gnuplot at --snap-times T1,T2,... (default: 8 instants over the
  * walk); --lcm URL publishes the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every
  * --lcm-every ticks.
+ * Progress on stderr (--progress MODE): simulated seconds out of the scenario's planned length
+ * (its pattern's end + t_rest_s + the controller's damping hold), as one line rewritten in place
+ * ("\r", every 0.2 s wall) on a terminal, as a plain "walksim: progress ..." line every 5 s wall
+ * otherwise; the first after that interval, so a short run prints none; off with --quiet or
+ * --no-progress.
  * Exit status: 0 the run ended with every drive out of motor mode, 1 it did not (timeout,
  * error), 2 bad options.
  */
@@ -81,7 +86,12 @@ typedef struct {
     const char *push_file;
     const char *world;
     int quiet;
+    const char *progress;     /* auto, tty, lines, off */
+    double progress_every_s;  /* 0: the mode's default */
 } opts_t;
+
+/* --progress: how the run reports simulated time on stderr */
+typedef enum { PROGRESS_OFF = 0, PROGRESS_TTY, PROGRESS_LINES } progress_mode_t;
 
 /* --push: commands for the in-process controller at controller instants (see load_push). */
 #define MAX_PUSH 256u
@@ -113,6 +123,12 @@ static struct {
     /* --push schedule */
     push_t push[MAX_PUSH];
     unsigned n_push, next_push, push_refused;
+    /* progress */
+    progress_mode_t prog_mode;
+    double prog_total_s;      /* planned length of the run, < 0 unknown */
+    double prog_every_s, prog_t0_s, prog_next_s;
+    int prog_printed;         /* a report has been printed */
+    int prog_open;            /* tty: the report's line is not ended yet */
 } W;
 
 static double now_s(void)
@@ -132,6 +148,7 @@ static void usage(FILE *f)
             "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
             "               [--no-footsep] [--drive-pd] [--no-est] [--stab] [--no-stab]\n"
             "               [--stab-tc S] [--stab-hip NM] [--push FILE] [--world FILE]\n"
+            "               [--progress MODE] [--progress-every S] [--no-progress]\n"
             "               [--quiet] [--help]\n"
             "  --can LIST      the buses, bus 0 first (SocketCAN; vcan in SIL)\n"
             "  --inproc        run the controller tick in this process (no sockets)\n"
@@ -164,7 +181,12 @@ static void usage(FILE *f)
                "  --world FILE    the simulated robot's imperfections, pushes and terrain, one\n"
                "                  directive a line: seed, push, link, ground, encoder, imu, drive,\n"
                "                  can, slope, box (sim/sim_worldfile.h); the results JSON names\n"
-               "                  the file and its seed; a bad file is an error (status 2)\n");
+               "                  the file and its seed; a bad file is an error (status 2)\n"
+               "  --progress MODE simulated seconds out of the scenario's on stderr: tty (one\n"
+               "                  line rewritten in place), lines (a line at a time), off, auto\n"
+               "                  (the default: tty on a terminal, else lines); --progress-every S\n"
+               "                  wall seconds between reports (tty 0.2, lines 5); --no-progress\n"
+               "                  or --quiet: off\n");
 }
 
 static int parse_uint(const char *s, unsigned lo, unsigned hi, unsigned *out)
@@ -216,6 +238,7 @@ static int parse_args(int argc, char **argv, opts_t *o)
         else if (!strcmp(a, "--no-stab")) { o->no_stab = 1; takes = 0; }
         else if (!strcmp(a, "--stab")) { o->stab = 1; takes = 0; }
         else if (!strcmp(a, "--quiet")) { o->quiet = 1; takes = 0; }
+        else if (!strcmp(a, "--no-progress")) { o->progress = "off"; takes = 0; }
         else if (!v) err = -EINVAL;
         else if (!strcmp(a, "--can")) o->can_list = v;
         else if (!strcmp(a, "--scenario")) o->scenario = v;
@@ -240,6 +263,10 @@ static int parse_args(int argc, char **argv, opts_t *o)
         else if (!strcmp(a, "--watchdog-ms")) err = parse_uint(v, 1, 60000, &o->watchdog_ms);
         else if (!strcmp(a, "--push")) o->push_file = v;
         else if (!strcmp(a, "--world")) o->world = v;
+        else if (!strcmp(a, "--progress")) {
+            o->progress = v;
+            if (strcmp(v, "auto") && strcmp(v, "tty") && strcmp(v, "lines") && strcmp(v, "off")) err = -EINVAL;
+        } else if (!strcmp(a, "--progress-every")) err = parse_double(v, 0.05, 3600.0, &o->progress_every_s);
         else {
             fprintf(stderr, "walksim: unknown option %s (see --help)\n", a);
             return -EINVAL;
@@ -349,12 +376,91 @@ bad:
     return -EINVAL;
 }
 
+/* ---- progress ------------------------------------------------------------------------------ */
+/* The run's planned length in controller seconds: a copy of the simulation's pattern (the
+ * controller's own plan) sampled every 10 ms until it has come to rest (as sim.c's
+ * walk_end_t_s), then t_rest_s, the controller's damping hold and a tick to leave motor mode.
+ * -1 when unknown: a --push schedule (the walk goes on until its stop) or no pattern.
+ * Start-up only (up to max_s / 10 ms samples). */
+static double planned_length_s(void)
+{
+    static gait_t g; /* large; used once */
+    gait_sample_t smp;
+    ctrl_config_t cc;
+    int moved = 0;
+    if (W.o.push_file || !W.sim.m.pattern_ok) return -1.0;
+    ctrl_default_config(&cc);
+    g = W.sim.gait;
+    for (unsigned k = 0;; ++k) {
+        double t = W.scn.t_walk_s + 0.01 * (double)k;
+        if (t > W.o.max_s) return W.o.max_s;
+        if (gait_sample(&g, t, &smp) != 0) return -1.0;
+        if (smp.walking) moved = 1;
+        else if (moved || W.scn.n_steps == 0) return t + W.scn.t_rest_s + cc.t_damp_s + W.cfg.period_s;
+    }
+}
+
+static void progress_init(void)
+{
+    const char *m = W.o.quiet ? "off" : W.o.progress ? W.o.progress : "auto";
+    if (!strcmp(m, "auto")) m = isatty(STDERR_FILENO) ? "tty" : "lines";
+    W.prog_mode = !strcmp(m, "tty") ? PROGRESS_TTY : !strcmp(m, "lines") ? PROGRESS_LINES : PROGRESS_OFF;
+    if (W.prog_mode == PROGRESS_OFF) return;
+    W.prog_every_s = W.o.progress_every_s > 0.0 ? W.o.progress_every_s : W.prog_mode == PROGRESS_TTY ? 0.2 : 5.0;
+    W.prog_total_s = planned_length_s();
+    W.prog_t0_s = now_s();
+    W.prog_next_s = W.prog_t0_s + W.prog_every_s;
+}
+
+static void progress_print(double wall_s)
+{
+    double t = sim_time_s(&W.sim);
+    char text[128];
+    if (W.prog_total_s > 0.0)
+        snprintf(text, sizeof text, "walksim: progress %.1f / %.1f s simulated (%.0f%%), %.0f s wall", t,
+                 W.prog_total_s, fmin(100.0, 100.0 * t / W.prog_total_s), wall_s - W.prog_t0_s);
+    else
+        snprintf(text, sizeof text, "walksim: progress %.1f s simulated, %.0f s wall", t, wall_s - W.prog_t0_s);
+    if (W.prog_mode == PROGRESS_TTY) fprintf(stderr, "\r%s\033[K", text);
+    else fprintf(stderr, "%s\n", text);
+    fflush(stderr);
+    W.prog_printed = 1;
+    W.prog_open = W.prog_mode == PROGRESS_TTY;
+}
+
+/* Per tick: a report when its wall-clock interval has passed (a clock read every 16 ticks). */
+static void progress_tick(void)
+{
+    if (W.prog_mode == PROGRESS_OFF || W.sim.tick % 16u) return;
+    double w = now_s();
+    if (w < W.prog_next_s) return;
+    W.prog_next_s = w + W.prog_every_s;
+    progress_print(w);
+}
+
+/* Before another message on stderr: end the in-place line. */
+static void progress_break(void)
+{
+    if (W.prog_open) fputc('\n', stderr);
+    W.prog_open = 0;
+}
+
+/* At the end of the run: the last report, when there was one before (a short run prints none). */
+static void progress_end(void)
+{
+    if (W.prog_mode == PROGRESS_OFF) return;
+    if (W.prog_printed) progress_print(now_s());
+    progress_break();
+    W.prog_mode = PROGRESS_OFF;
+}
+
 /* Hand the controller the commands due by controller time t_s (before its tick at t_s). */
 static void apply_push(double t_s)
 {
     while (W.next_push < W.n_push && W.push[W.next_push].t_s <= t_s + 1e-9) {
         const push_t *p = &W.push[W.next_push++];
         int err = p->stop ? ctrl_walk_stop(&W.ctrl) : ctrl_push_steps(&W.ctrl, &p->cmd, 1u, NULL);
+        progress_break();
         if (err) {
             W.push_refused++;
             fprintf(stderr, "walksim: --push at %.3f s: the controller refused the %s: %s\n", p->t_s,
@@ -436,6 +542,7 @@ static void after_step(void)
     /* a row every traj_every ticks, and one at each push's start (fig10.gp draws it there) */
     if (W.traj && (W.sim.tick % W.o.traj_every == 0 || W.sim.push.tick_started)) sim_traj_row(&W.sim, W.traj);
     if (W.lcm && W.sim.tick % W.o.lcm_every == 0) publish_truth();
+    progress_tick();
 }
 
 /* ---- in process ------------------------------------------------------------------------------ */
@@ -472,6 +579,7 @@ static int run_inproc(void)
         return 1;
     }
     err = sim_inproc_run(&IP, &W.sim, &W.ctrl, W.o.max_s, on_step, NULL);
+    progress_end();
     if (err) fprintf(stderr, "walksim: in-process run: %s\n", strerror(-err));
     if (!W.o.quiet)
         fprintf(stderr, "walksim: controller ended in %s, fault %s; controller %.3f s of %.3f s wall\n",
@@ -597,6 +705,7 @@ static int run_can(void)
         sim_io_send_err(W.bus, W.n_bus, out, n, &W.io, write_err_frame, NULL);
         after_step();
         if (now_s() - last_rx > W.o.idle_s) {
+            progress_break();
             fprintf(stderr, "walksim: nothing from the controller for %.1f s: ending\n", W.o.idle_s);
             return 1;
         }
@@ -654,6 +763,7 @@ int main(int argc, char **argv)
         }
     }
     int rc;
+    progress_init();
     double t0 = now_s();
     if (W.o.inproc) {
         rc = run_inproc();
@@ -662,6 +772,7 @@ int main(int argc, char **argv)
         rc = run_can();
         close_buses();
     }
+    progress_end();
     double wall = now_s() - t0;
     if (!sim_all_exited(&W.sim)) rc = 1;
     if (W.push_refused || W.next_push < W.n_push) {

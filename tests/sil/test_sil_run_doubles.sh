@@ -3,7 +3,9 @@
 # walksim and walkctl (tests/sil/doubles: bash + can-utils, a cut-down lockstep). One run of
 # `sil/run fakescen --lcm-log --candump` in the environment the runner picks, into a results
 # directory outside the repo; checks the files it must leave, the summary copy, the walkctl extra
-# arguments, the candump logs (SYNC on bus 0 only, each bus's own ids) and the LCM log.
+# arguments, the candump logs (SYNC on bus 0 only, each bus's own ids), the LCM log, and
+# walksim's progress lines relayed out of the environment (the runner's terminal form forced with
+# STRIDE_PROGRESS=tty: one line rewritten in place) and kept out of walksim.log.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 pass() { echo "PASS: $*"; }
@@ -11,7 +13,7 @@ fail() { echo "FAIL: $*"; }
 
 dir=$(mktemp -d /tmp/stride-doubles.XXXXXX)
 trap 'rm -rf "$dir"' EXIT
-STRIDE_WALKSIM=tests/sil/doubles/fake_walksim STRIDE_WALKCTL=tests/sil/doubles/fake_walkctl \
+STRIDE_WALKSIM=tests/sil/doubles/fake_walksim STRIDE_WALKCTL=tests/sil/doubles/fake_walkctl STRIDE_PROGRESS=tty \
   sil/run fakescen --results "$dir" --lcm-log --candump --timeout 240 --fake-extra 7 2> "$dir/.runner.err"
 rc=$?
 sed 's/^/  | /' "$dir/.runner.err"
@@ -64,3 +66,14 @@ env=$(sed -nE 's/^sil\/run: environment: ([a-z]+).*/\1/p' "$dir/.runner.err" | h
 if [ -n "$env" ] && grep -q "^$env " "$dir/environment.txt" 2>/dev/null; then
   pass "doubles: environment.txt names the environment ($(cat "$dir/environment.txt"))"
 else fail "doubles: runner said '${env:-nothing}', environment.txt '$(cat "$dir/environment.txt" 2>/dev/null)'"; fi
+
+# progress: "\rwalksim: progress K / 5 ticks\033[K" for each tick, the line ended before the
+# runner's next line; none of it in walksim.log
+cr=$(printf '\r') esc=$(printf '\033')
+reports=$(grep -o "${cr}walksim: progress [0-9]* / 5 ticks${esc}\[K" "$dir/.runner.err" 2>/dev/null | wc -l)
+if [ "$reports" -eq 5 ] && grep -q "${cr}walksim: progress 5 / 5 ticks${esc}\[K$" "$dir/.runner.err" &&
+   ! grep -q 'walksim: progress' "$dir/walksim.log"; then
+  pass "doubles: walksim's 5 progress reports reached the runner's stderr as one line rewritten in place, none in walksim.log"
+else
+  fail "doubles: progress: $reports of 5 in-place reports on the runner's stderr, $(grep -c 'walksim: progress' "$dir/walksim.log" 2>/dev/null) in walksim.log (want 0)"
+fi

@@ -1,0 +1,78 @@
+# sil/progress.sh — progress of a long run for the person at the terminal (bash, sourced by
+# sil/run, tests/robustness/robustness.sh and tests/bench/bench.sh).
+#
+#   progress_init      PROGRESS_MODE from STRIDE_PROGRESS: tty (one line rewritten in place with
+#                      "\r"), lines (a plain line every STRIDE_PROGRESS_EVERY wall seconds, default
+#                      5: for a log), off, or auto (the default: tty when the progress stream is a
+#                      terminal, else lines). The stream is file descriptor STRIDE_PROGRESS_FD
+#                      (default 2, stderr). Returns 1 with a reason on stderr for a bad value
+#                      (nothing is set then).
+#   progress_show TEXT tty: TEXT replaces the line; lines: TEXT is printed when the interval has
+#                      passed since the last line (the first that long after progress_init, so a
+#                      short run prints none); off: nothing.
+#   progress_break     before other output on the same terminal: ends the in-place line.
+#   progress_end       the last TEXT when a line was printed before and this one was not; ends
+#                      the in-place line.
+#   progress_filter    stdin to stderr line by line, the "walksim: progress ..." lines (walksim
+#                      --progress lines) through progress_show, the others as they are (after
+#                      progress_break when the progress stream is stderr); progress_end at EOF.
+# Cost: a bash builtin or two per report; no process is started.
+
+progress_init() {
+  local mode=${STRIDE_PROGRESS:-auto} fd=${STRIDE_PROGRESS_FD:-2} every=${STRIDE_PROGRESS_EVERY:-5}
+  case "$mode" in
+    auto|tty|lines|off) ;;
+    *) echo "progress: STRIDE_PROGRESS wants auto, tty, lines or off, not '$mode'" >&2; return 1 ;;
+  esac
+  if ! [[ "$fd" =~ ^[0-9]$ ]] || ! { true >&"$fd"; } 2>/dev/null; then
+    echo "progress: STRIDE_PROGRESS_FD wants an open file descriptor 0..9, not '$fd'" >&2; return 1
+  fi
+  if ! [[ "$every" =~ ^[1-9][0-9]*$ ]]; then
+    echo "progress: STRIDE_PROGRESS_EVERY wants whole seconds >= 1, not '$every'" >&2; return 1
+  fi
+  if [ "$mode" = auto ]; then
+    if [ -t "$fd" ]; then mode=tty; else mode=lines; fi
+  fi
+  PROGRESS_MODE=$mode PROGRESS_FD=$fd PROGRESS_EVERY_S=$every
+  PROGRESS_NEXT=$((SECONDS + every)) PROGRESS_OPEN=0 PROGRESS_PRINTED=0 PROGRESS_PENDING=""
+  return 0
+}
+
+progress_show() {
+  case "${PROGRESS_MODE:-off}" in
+    tty) printf '\r%s\033[K' "$1" >&"$PROGRESS_FD"; PROGRESS_OPEN=1 ;;
+    lines)
+      if [ "$SECONDS" -ge "$PROGRESS_NEXT" ]; then
+        printf '%s\n' "$1" >&"$PROGRESS_FD"
+        PROGRESS_NEXT=$((SECONDS + PROGRESS_EVERY_S)) PROGRESS_PRINTED=1 PROGRESS_PENDING=""
+      else
+        PROGRESS_PENDING=$1
+      fi ;;
+  esac
+  return 0
+}
+
+progress_break() {
+  if [ "${PROGRESS_OPEN:-0}" = 1 ]; then printf '\n' >&"$PROGRESS_FD"; PROGRESS_OPEN=0; fi
+  return 0
+}
+
+progress_end() {
+  if [ "${PROGRESS_MODE:-off}" = lines ] && [ "${PROGRESS_PRINTED:-0}" = 1 ] && [ -n "$PROGRESS_PENDING" ]; then
+    printf '%s\n' "$PROGRESS_PENDING" >&"$PROGRESS_FD"
+  fi
+  PROGRESS_PENDING=""
+  progress_break
+}
+
+progress_filter() {
+  local line
+  while IFS= read -r line || [ -n "$line" ]; do
+    case "$line" in
+      "walksim: progress "*) progress_show "$line" ;;
+      *) [ "${PROGRESS_FD:-2}" = 2 ] && progress_break
+         printf '%s\n' "$line" >&2 ;;
+    esac
+  done
+  progress_end
+}

@@ -2,7 +2,7 @@
 #
 # sil_run SCENARIO: one `sil/run SCENARIO` (walksim + walkctl over vcan0..3: native vcan in a
 # network namespace, or inside the VM) into a fresh results directory $dir; then the checks
-# read walksim's sim.json (one "key": value per line, sim.h) and walkctl's ctl.json.
+# read walksim's sim.json (sim.h's keys) and walkctl's ctl.json through tests/sil/json_get.sh.
 # Every check prints PASS: or FAIL: with the measured value.
 
 pass() { echo "PASS: $*"; }
@@ -25,7 +25,7 @@ sil_run() {
   scen=$1
   dir=$(mktemp -d /tmp/stride-sil-$scen.XXXXXX)
   trap 'rm -rf "$dir"' EXIT
-  BUILDDIR=${BUILDDIR:-build} sil/run "$scen" --results "$dir" --timeout "${SIL_TIMEOUT:-1200}" 2> "$dir/.runner.err"
+  BUILDDIR=${BUILDDIR:-build} sil/run "$scen" --results "$dir" --timeout "${SIL_TIMEOUT:-1200}" --no-progress 2> "$dir/.runner.err"
   rc=$?
   sed 's/^/  | /' "$dir/.runner.err" | tail -n 20
   [ -s "$dir/summary.txt" ] && echo "  summary: $(cat "$dir/summary.txt")"
@@ -60,11 +60,11 @@ sil_common() {
     fail "$scen: damping at $dt s before the end of the walk ($we s) + rest ($tr s)"
   fi
   local ms
-  ms=$(grep -o '"missed_sync": [0-9]*' "$dir/ctl.json" 2>/dev/null | head -n 1 | sed 's/.*: //')
+  ms=$(json_get "$dir/ctl.json" counters.missed_sync)
   if [ "${ms:-x}" = 0 ]; then pass "$scen: walkctl saw every SYNC (no counter jump)"
   else fail "$scen: walkctl missed_sync = ${ms:-missing}"; fi
-  if grep -q '"fault": "none"' "$dir/ctl.json" 2>/dev/null; then pass "$scen: walkctl reports no fault"
-  else fail "$scen: walkctl fault: $(grep -E '"(fault|damping_reason)"' "$dir/ctl.json" 2>/dev/null | tr -d '\n')"; fi
+  if [ "$(json_get "$dir/ctl.json" fault)" = none ]; then pass "$scen: walkctl reports no fault"
+  else fail "$scen: walkctl fault: '$(json_get "$dir/ctl.json" fault)', damping reason '$(json_get "$dir/ctl.json" damping_reason)'"; fi
 }
 
 sil_walk() {

@@ -11,6 +11,7 @@
 #  5. a second run: emergency damping latches damping (fault "requested", exit status 3).
 set -u
 cd "$(dirname "$0")/../.."
+. tests/sil/json_get.sh
 B=${BUILDDIR:-build}
 URL='udpm://239.255.76.67:7667?ttl=0'
 tmp=$(mktemp -d)
@@ -146,7 +147,7 @@ inns "$B/lcmpub" --url "$URL" --commands "$tmp/damp.txt" >/dev/null
 for _ in $(seq 300); do kill -0 $ctl 2>/dev/null || break; sleep 0.1; done
 kill -0 $ctl 2>/dev/null && kill -INT $ctl
 wait $ctl; rc=$?; pids=()
-if [ $rc -eq 3 ] && grep -q '"fault": "requested"' "$tmp/ctl2.json" &&
+if [ $rc -eq 3 ] && [ "$(json_get "$tmp/ctl2.json" fault)" = requested ] &&
    grep -q 'damping requested by an operator command' "$tmp/ctl2.out"; then
   pass "emergency damping latches damping (exit 3, fault requested)"
 else

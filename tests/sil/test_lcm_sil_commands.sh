@@ -155,7 +155,7 @@ else
   fail "accepted = the valid commands" "accepted seqs '$valid', summary '$sum'"
 fi
 # walkctl's own mode log (walksim's walk_end_t_s is that of its own, empty, step file)
-mt() { grep -o "{\"t_s\": [0-9.]*, \"mode\": \"$1\"}" "$out/ctl.json" 2>/dev/null | head -1 | sed -E 's/.*t_s": ([0-9.]+).*/\1/'; }
+mt() { paste <(json_get "$out/ctl.json" 'modes.*.mode') <(json_get "$out/ctl.json" 'modes.*.t_s') | awk -v m="$1" '$1 == m { print $2; exit }'; }
 we=$(mt stop); dt=$(mt damping)
 rest=$(awk -F, -v a="${we:-1e9}" -v b="${dt:-0}" 'NR > 1 && NF == 29 && $1 >= a && $1 <= b - 0.05 {
     if (!n++) { x0 = $2; y0 = $3 } d = sqrt(($2 - x0)^2 + ($3 - y0)^2); if (d > dm) dm = d }
@@ -166,11 +166,11 @@ if grep -q 'ended in done' "$out/walkctl.log" && [ -n "$we" ] && [ -n "$dt" ] &&
 else
   fail "stop" "mode stop at ${we:-?} s (stop sent at ${t_stop:-?}), damping ${dt:-?}, pelvis moved ${rest:-?} m at rest; $(grep 'ended in' "$out/walkctl.log")"
 fi
-ms=$(grep -o '"missed_sync": [0-9]*' "$out/ctl.json" 2>/dev/null | head -n 1 | sed 's/.*: //')
+ms=$(json_get "$out/ctl.json" counters.missed_sync)
 lm=$(simval lockstep_misses); fell=$(simval fell); nan=$(simval nan_count); wd=$(simval watchdog_trips)
-if grep -q '"fault": "none"' "$out/ctl.json" && [ "${ms:-x}" = 0 ] && [ "$lm" = 0 ] && [ "$fell" = 0 ] &&
+if [ "$(json_get "$out/ctl.json" fault)" = none ] && [ "${ms:-x}" = 0 ] && [ "$lm" = 0 ] && [ "$fell" = 0 ] &&
    [ "$nan" = 0 ] && [ "$wd" = 0 ]; then
   pass "no fault, missed_sync 0, lockstep_misses 0, no fall, no NaN, no watchdog trip ($(simval ticks) ticks)"
 else
-  fail "run health" "fault $(grep -o '"fault": "[^"]*"' "$out/ctl.json"), missed_sync ${ms:-?}, lockstep_misses ${lm:-?}, fell ${fell:-?}, nan ${nan:-?}, watchdog ${wd:-?}"
+  fail "run health" "fault '$(json_get "$out/ctl.json" fault)', missed_sync ${ms:-?}, lockstep_misses ${lm:-?}, fell ${fell:-?}, nan ${nan:-?}, watchdog ${wd:-?}"
 fi

@@ -49,15 +49,19 @@ run fwd 'push step=4 phase=ss at=0.5 impulse=10 duration=0.1' --traj-every 1
 h=$(survived "$dir/fwd.json")
 if [ -z "$h" ]; then pass "sil-disturb: 10 N s forward at mid single support of step 4 walked through ($(summary fwd))"
 else fail "sil-disturb: 10 N s forward push" "$h; wanted no fall and damping only at the end"; fi
-line=$(grep -E '^    \{"body": ' "$dir/fwd.json")
-if [ "$(grep -cE '^    \{"body": ' "$dir/fwd.json")" = 1 ] &&
-   echo "$line" | grep -q '"body": "torso", "when": "step 4 ss at 0.500", "frame": "body", "started": 1, "t_want_s": 5.300000000, "start_t_s": 5.300000, "duration_s": 0.100000' &&
-   echo "$line" | grep -q '"force_abs_N": 100.000000, "impulse_Ns": 10.000000, "phase": "ss", "step": 4, "phase_at": 0.5000' &&
-   echo "$line" | awk '{ if (match($0, /"force_N": \[[^]]*\]/)) { split(substr($0, RSTART + 12, RLENGTH - 13), f, ", ")
-       exit !(f[1] > 99.9 && f[2] < 5 && f[2] > -5 && f[3] == 0) } exit 1 }'; then
-  pass "sil-disturb: the results record the push ($(echo "$line" | sed -E 's/.*"start_t_s": ([^,]*),.*"force_N": (\[[^]]*\]).*"impulse_Ns": ([^,]*),.*"phase": "([a-z]*)", "step": ([0-9]*).*/start \1 s, force \2 N, \3 N s, \4 of step \5/'))"
+# the results' one push, each value as the file writes it
+pv() { json_get "$dir/fwd.json" "pushes.0.$1"; }
+pwrong=""
+for kv in body=torso 'when=step 4 ss at 0.500' frame=body started=1 t_want_s=5.300000000 start_t_s=5.300000 \
+          duration_s=0.100000 force_abs_N=100.000000 impulse_Ns=10.000000 phase=ss step=4 phase_at=0.5000; do
+  [ "$(pv "${kv%%=*}")" = "${kv#*=}" ] || pwrong="$pwrong ${kv%%=*}='$(pv "${kv%%=*}")'"
+done
+if [ "$(json_get "$dir/fwd.json" 'pushes.*.body' | wc -l)" = 1 ] && [ -z "$pwrong" ] &&
+   awk -v x="$(pv force_N.0)" -v y="$(pv force_N.1)" -v z="$(pv force_N.2)" \
+     'BEGIN { exit !(x > 99.9 && y < 5 && y > -5 && z == 0) }'; then
+  pass "sil-disturb: the results record the push (start $(pv start_t_s) s, force $(pv force_N) N, $(pv impulse_Ns) N s, $(pv phase) of step $(pv step))"
 else
-  fail "sil-disturb: the push in the results" "'${line:-no push line}', wanted step 4 ss at 5.3 s, 10 N s, forward"
+  fail "sil-disturb: the push in the results" "$(json_get "$dir/fwd.json" 'pushes.*.body' | wc -l) pushes, wrong:${pwrong:- none}, force $(pv force_N); wanted one, step 4 ss at 5.3 s, 10 N s, forward"
 fi
 csv=$(awk -F, 'NR == 1 { ok = ($26 == "push_fx_N" && $29 == "push_Ns") } NR > 1 && NF == 29 { jx += $26 * 0.001; jy += $27 * 0.001
     if ($29 > 0 && !t0) t0 = $1 } END { if (!ok) print "bad header"; else printf "%.4f %.4f %.3f", jx, jy, t0 }' "$dir/fwd.csv")

@@ -38,11 +38,15 @@ run() {
   "$W" --inproc --scenario "$2" --world "$dir/$1.wf" --results "$dir/$1.json" --max-s 30 --quiet \
     >"$dir/$1.out" 2>"$dir/$1.err"
 }
-# per-bus counts of a run: "bus 0 dropped D delayed ... ; bus 1 ..."
+# per-bus counts of a run, the non-zero ones: "bus 0: dropped D delayed ...; bus 1: ..."
 buses() {
-  sed -nE 's/^  "can_faults": \[(.*)\],?$/\1/p' "$1" | sed -E 's/\}, \{/\n/g; s/[{}"]//g' |
-    awk -F', ' '{ printf "%sbus %s:", (NR > 1 ? "; " : ""), substr($1, 6)
-      for (i = 2; i <= NF; i++) { split($i, kv, ": "); if (kv[2] != 0) printf " %s %s", kv[1], kv[2] } }'
+  python3 -c '
+import json, sys
+with open(sys.argv[1]) as f:
+    per_bus = json.load(f)["can_faults"]
+print("; ".join("bus %s:%s" % (b["bus"], "".join(" %s %s" % (k, v) for k, v in b.items() if k != "bus" and v != 0))
+                for b in per_bus), end="")
+' "$1" 2>/dev/null
 }
 
 run base straight "# the perfect robot\n"

@@ -8,6 +8,7 @@
 # STRIDE_PROGRESS=tty: one line rewritten in place) and kept out of walksim.log.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
+. tests/sil/json_get.sh
 pass() { echo "PASS: $*"; }
 fail() { echo "FAIL: $*"; }
 
@@ -27,14 +28,15 @@ done
 [ -z "${missing:-}" ] && pass "doubles: every results file is there and non-empty" \
                       || fail "doubles: missing or empty:$missing"
 
-grep -q '"double": "fake_walksim", "scenario": "fakescen"' "$dir/sim.json" 2>/dev/null &&
-grep -q '"double": "fake_walkctl", "scenario": "fakescen"' "$dir/ctl.json" 2>/dev/null \
+[ "$(json_get "$dir/sim.json" double) $(json_get "$dir/sim.json" scenario)" = "fake_walksim fakescen" ] &&
+[ "$(json_get "$dir/ctl.json" double) $(json_get "$dir/ctl.json" scenario)" = "fake_walkctl fakescen" ] \
   && pass "doubles: sim.json and ctl.json were written by walksim and walkctl for the scenario" \
   || fail "doubles: sim.json/ctl.json: $(cat "$dir/sim.json" "$dir/ctl.json" 2>/dev/null | tr '\n' ' ')"
 
-grep -q '"lcm": "udpm://239.255.76.67:7667?ttl=0", "extra": "--fake-extra 7"' "$dir/ctl.json" 2>/dev/null \
+[ "$(json_get "$dir/ctl.json" lcm)" = "udpm://239.255.76.67:7667?ttl=0" ] &&
+[ "$(json_get "$dir/ctl.json" extra)" = "--fake-extra 7" ] \
   && pass "doubles: walkctl got the extra arguments (--fake-extra 7) and, for --lcm-log, LCM's default URL" \
-  || fail "doubles: walkctl's extra arguments: $(sed -n 's/.*"extra": //p' "$dir/ctl.json" 2>/dev/null)"
+  || fail "doubles: walkctl's extra arguments: '$(json_get "$dir/ctl.json" extra)', LCM URL '$(json_get "$dir/ctl.json" lcm)'"
 
 sum=$(cat "$dir/summary.txt" 2>/dev/null)
 last=$(grep '^fake_walksim: scenario' "$dir/walksim.log" 2>/dev/null | tail -n 1)

@@ -47,12 +47,12 @@ missing=""
 for k in scenario mode ticks duration_s all_exited final_x_m final_yaw_rad closure_m closure_yaw_rad \
          com_rms_m stand_err_max_m pelvis_z_min_m tilt_max_rad fell foot_sep_min_m foot_collisions \
          lockstep_misses nan_count damping_t_s walk_end_t_s t_rest_s mass_kg realtime_factor ode_share; do
-  grep -q "^  \"$k\": " "$dir/r.json" || missing="$missing $k"
+  json_get "$dir/r.json" "$k" >/dev/null || missing="$missing $k"
 done
 [ -z "$missing" ] && pass "walksim-cli: the results file has every key the tests read" \
                   || fail "walksim-cli: results keys missing:$missing"
-grep -q '"mass_kg": 56.000000' "$dir/r.json" && pass "walksim-cli: the simulated robot weighs 56 kg" \
-  || fail "walksim-cli: mass: $(grep mass_kg "$dir/r.json")"
+[ "$(json_get "$dir/r.json" mass_kg)" = 56.000000 ] && pass "walksim-cli: the simulated robot weighs 56 kg" \
+  || fail "walksim-cli: mass: '$(json_get "$dir/r.json" mass_kg)', want 56.000000"
 rows=$(($(wc -l < "$dir/t.csv") - 1)); ticks=$(json_get "$dir/r.json" ticks)
 [ -n "$ticks" ] && [ "$rows" -eq $((ticks / 50)) ] && head -n 1 "$dir/t.csv" | grep -q '^t_s,pelvis_x' \
   && pass "walksim-cli: trajectory CSV: header and one row per 50 ticks ($rows rows, $ticks ticks)" \

@@ -14,6 +14,7 @@
 #    exit 3 (walkctl's status for a run ended by a fault; sil/run then exits non-zero).
 set -u
 cd "$(dirname "$0")/../.." || exit 1
+. tests/sil/json_get.sh
 BUILDDIR=${BUILDDIR:-build}
 export BUILDDIR
 pass() { echo "PASS: $*"; }
@@ -26,18 +27,18 @@ printf 'seed 1\ncan bus=all error=0.01\ncan bus=2 busoff=2.5,0.1\n' >"$dir/fault
 # walksim with the world file (the results directory is writable inside the environment)
 printf '#!/bin/sh\nexec "%s/walksim" --world "%s/faults.wf" "$@"\n' "$b" "$dir" >"$dir/walksim"
 chmod +x "$dir/walksim"
-STRIDE_WALKSIM=$dir/walksim sil/run stand --results "$dir" --timeout "${SIL_TIMEOUT:-1200}" 2>"$dir/.runner.err"
+STRIDE_WALKSIM=$dir/walksim sil/run stand --results "$dir" --timeout "${SIL_TIMEOUT:-1200}" --no-progress 2>"$dir/.runner.err"
 rc=$?
 sed 's/^/  | /' "$dir/.runner.err" | tail -n 12
 if [ ! -s "$dir/sim.json" ] || [ ! -s "$dir/ctl.json" ]; then
   fail "vcan-faults: sil/run stand exited $rc without both results (see above)"
   exit 0
 fi
-sv() { sed -nE "s/^  \"$1\": \"?([^\",]*)\"?,?$/\1/p" "$dir/sim.json" | head -n 1; }
-cv() { sed -nE "s/^  \"$1\": \"?([^\",]*)\"?,?$/\1/p" "$dir/ctl.json" | head -n 1; }
-cnt() { grep -oE "\"$1\": [0-9]+" "$dir/ctl.json" | head -n 1 | sed 's/.*: //'; }
-# walkctl's per-bus counters: "err_frames A/B/C/D bus_off A/B/C/D"
-per_bus() { sed -nE 's/^  "buses": \[(.*)\],?$/\1/p' "$dir/ctl.json" | grep -oE "\"$1\": [0-9]+" | sed 's/.*: //' | paste -sd/; }
+sv() { json_get "$dir/sim.json" "$1"; }
+cv() { json_get "$dir/ctl.json" "$1"; }
+cnt() { json_get "$dir/ctl.json" "counters.$1"; }
+# walkctl's per-bus counters as A/B/C/D
+per_bus() { json_get "$dir/ctl.json" "buses.*.$1" | paste -sd/; }
 [ "$(sv world)" = "$dir/faults.wf" ] && pass "vcan-faults: walksim ran the world file ($(sv can_error_frames) error frames written, $(sv can_busoff_ticks) bus-off ticks)" ||
   fail "vcan-faults: walksim's world: '$(sv world)', want $dir/faults.wf"
 se=$(sv can_error_frames); ce=$(cnt rx_err_frames)

@@ -5,7 +5,7 @@
 #
 #   robustness.sh [--smoke] [--walksim PATH] [--args "WALKSIM OPTIONS"] [--out DIR] [--jobs N]
 #                 [--sshlogin LIST] [--only REGEX] [--seeds N] [--impulses "J1 J2 ..."]
-#                 [--compare OLD.json]
+#                 [--compare OLD.json] [--no-progress]
 #
 #   --smoke         a handful of trials (gen_trials.sh --smoke), for make test
 #   --walksim PATH  the simulator (default build/walksim)
@@ -22,6 +22,8 @@
 #   --only REGEX    just the trials whose id matches (grep -E)
 #   --seeds N, --impulses LIST   passed to gen_trials.sh
 #   --compare OLD   after the report, compare.sh OLD.json against this run's robustness.json
+#   --no-progress   no "trials done of total" on stderr (by default one line rewritten in place
+#                   on a terminal, a line every 5 s otherwise: sil/progress.sh, STRIDE_PROGRESS)
 # Prints the report's tables and the wall time. Exit status 0 when every trial ran (survived or
 # not: the outcome is the measurement), 1 when the pipeline itself failed.
 set -u
@@ -43,6 +45,7 @@ while [ $# -gt 0 ]; do
     --seeds) gen+=(--seeds "${2:?}"); shift ;;
     --impulses) gen+=(--impulses "${2:?}"); shift ;;
     --compare) compare=${2:?}; shift ;;
+    --no-progress) export STRIDE_PROGRESS=off ;;
     -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "robustness: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -51,6 +54,8 @@ done
 case "$jobs" in ''|*[!0-9]*|0) echo "robustness: --jobs wants a whole number >= 1" >&2; exit 2 ;; esac
 [ -x "$walksim" ] || { echo "robustness: $walksim is not built (make all)" >&2; exit 1; }
 command -v parallel >/dev/null || { echo "robustness: GNU parallel is missing (make deps)" >&2; exit 1; }
+. sil/progress.sh || exit 1
+progress_init || exit 2
 walksim=$(cd "$(dirname "$walksim")" && pwd)/$(basename "$walksim")
 mkdir -p "$out/trials" || exit 1
 out=$(cd "$out" && pwd)
@@ -72,10 +77,22 @@ if [ -n "$sshlogin" ]; then
 fi
 echo "robustness: $n trials, $where (walksim --inproc ${ROBUST_WALKSIM_ARGS:-}; $out)"
 t0=$(date +%s)
+: >"$out/results.tsv"
 parallel "${par[@]}" "$PWD/$here/run_trial.sh" "$walksim" "$([ -n "$sshlogin" ] && echo - || echo "$out/trials")" {} \
-  :::: "$out/trials.tsv" >"$out/results.tsv"
+  :::: "$out/trials.tsv" >"$out/results.tsv" &
+ppid=$!
+# progress: the result lines so far (parallel writes one as each trial ends)
+if [ "$PROGRESS_MODE" != off ]; then
+  while kill -0 "$ppid" 2>/dev/null; do
+    progress_show "robustness: $(wc -l <"$out/results.tsv") of $n trials done, $(($(date +%s) - t0)) s"
+    sleep 0.5
+  done
+fi
+wait "$ppid"
 prc=$?
 t1=$(date +%s)
+progress_show "robustness: $(wc -l <"$out/results.tsv") of $n trials done, $((t1 - t0)) s"
+progress_end
 got=$(wc -l <"$out/results.tsv")
 if [ "$prc" -ne 0 ] || [ "$got" -ne "$n" ]; then
   echo "robustness: $got of $n trials reported (parallel exit $prc)" >&2

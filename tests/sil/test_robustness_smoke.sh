@@ -14,6 +14,7 @@
 #     push limit when a copy has the walk fallen and the standing push limit lowered.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
+. tests/sil/json_get.sh
 B=${BUILDDIR:-build}
 W=$B/walksim
 pass() { echo "PASS: $*"; }
@@ -27,7 +28,7 @@ trap 'rm -rf "$dir"' EXIT
 tests/robustness/robustness.sh --smoke --walksim "$W" --out "$dir/out" >"$dir/table.txt" 2>"$dir/err"
 rc=$?
 n=$(awk -F'\t' 'NF >= 16' "$dir/out/results.tsv" 2>/dev/null | wc -l)
-njson=$(grep -c '^    {"id": ' "$dir/out/robustness.json" 2>/dev/null)
+njson=$(json_get "$dir/out/robustness.json" 'results.*.id' | wc -l)
 pngs=0
 for p in push_polar survival scenarios; do
   head -c 8 "$dir/out/$p.png" 2>/dev/null | od -An -tx1 | grep -q '89 50 4e 47 0d 0a 1a 0a' && pngs=$((pngs + 1))

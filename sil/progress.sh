@@ -13,6 +13,11 @@
 #   progress_break     before other output on the same terminal: ends the in-place line.
 #   progress_end       the last TEXT when a line was printed before and this one was not; ends
 #                      the in-place line.
+#   progress_clear     tty: wipes the in-place line (for a report that should not stay on screen).
+#   progress_run TEXT CMD...  runs CMD in the background (stdin /dev/null) and shows "TEXT, N s"
+#                      while it runs, then clears the line; returns CMD's exit status. The
+#                      caller's redirections of the call apply to CMD and to the reports: point
+#                      STRIDE_PROGRESS_FD at a descriptor of its own (e.g. exec 3>&2) first.
 #   progress_filter    stdin to stderr line by line, the "walksim: progress ..." lines (walksim
 #                      --progress lines) through progress_show, the others as they are (after
 #                      progress_break when the progress stream is stderr); progress_end at EOF.
@@ -63,6 +68,26 @@ progress_end() {
   fi
   PROGRESS_PENDING=""
   progress_break
+}
+
+progress_clear() {
+  if [ "${PROGRESS_OPEN:-0}" = 1 ]; then printf '\r\033[K' >&"$PROGRESS_FD"; PROGRESS_OPEN=0; fi
+  PROGRESS_PENDING=""
+  return 0
+}
+
+progress_run() {
+  local text=$1 t0=$SECONDS pid rc
+  shift
+  "$@" &
+  pid=$!
+  while kill -0 "$pid" 2>/dev/null; do
+    progress_show "$text, $((SECONDS - t0)) s"
+    sleep 0.5
+  done
+  wait "$pid"; rc=$?
+  progress_clear
+  return "$rc"
 }
 
 progress_filter() {

@@ -13,6 +13,8 @@
 #     period and SCHED_FIFO priority, both at once; their wake-up latency distributions (p50,
 #     p99, max) and the ratio walkctl / cyclictest.
 # A benchmark, not a test: it prints numbers; it fails only when a program cannot run.
+# While the long parts run (2, 5) their progress goes to stderr (sil/progress.sh: one line
+# rewritten in place on a terminal, a line every 5 s otherwise; STRIDE_PROGRESS=off for none).
 #
 # usage: tests/bench/bench.sh BUILDDIR
 set -u
@@ -23,6 +25,13 @@ RATE=${BENCH_RATE:-1000}
 CG_TICKS=2000
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+here=$(cd "$(dirname "$0")/../.." && pwd)
+. "$here/tests/sil/json_get.sh"
+. "$here/sil/progress.sh"
+# the reports on a descriptor of their own, so that redirecting a program leaves them on stderr
+exec 3>&2
+export STRIDE_PROGRESS_FD=3
+progress_init || exit 1
 bench=$B/bench/bench_tick
 walkctl=$B/walkctl
 for p in "$bench" "$walkctl"; do
@@ -37,7 +46,8 @@ echo "== 2. cost per tick, instructions (valgrind --tool=callgrind, $CG_TICKS wa
 if ! command -v valgrind >/dev/null; then
   echo "bench: valgrind not installed (make deps)"; exit 1
 fi
-valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
+progress_run "bench: callgrind, $CG_TICKS walking ticks (1 of 3)" \
+  valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
   "$bench" --callgrind "$CG_TICKS" >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
 callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null
 # inclusive Ir of a function (first line that names it, also as a compiler clone such as
@@ -63,12 +73,14 @@ printf '  %-44s %8s\n' "decode, 12 replies (servo_decode_reply_checked)" "$(per_
 printf '  %-44s %8s\n' "state estimate (est_update)" "$(per_tick est_update)"
 printf '  %-44s %8s\n' "  its FK of the measured angles (kin_legs_fk)" "$(per_tick kin_legs_fk)"
 printf '  %-44s %8s\n' "  its whole-body COM (kin_body_com_frames)" "$(per_tick kin_body_com_frames)"
-valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
+progress_run "bench: callgrind, $CG_TICKS walking ticks with --stab (2 of 3)" \
+  valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
   "$bench" --callgrind "$CG_TICKS" --stab >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
 callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null
 printf '  %-44s %8s\n' "ctrl_tick with the stabiliser (--stab)" "$(per_tick ctrl_tick)"
 printf '  %-44s %8s\n' "  the stabiliser (stab_update)" "$(per_tick stab_update)"
-valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
+progress_run "bench: callgrind, $CG_TICKS plain ticks (3 of 3)" \
+  valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file="$tmp/cg.out" \
   "$bench" --callgrind "$CG_TICKS" --plain >"$tmp/cg.log" 2>&1 || { cat "$tmp/cg.log"; exit 1; }
 callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null
 printf '  %-44s %8s\n' "plain ctrl_tick (3D-LIPM COM, PD only)" "$(per_tick ctrl_tick)"
@@ -93,7 +105,7 @@ if [ "$ctl_rc" -ne 0 ]; then
   echo "bench: walkctl exited with $ctl_rc"; cat "$tmp/ctl.txt"; exit 1
 fi
 # walkctl: the results' latency object (ns)
-jget() { sed -n 's/.*"latency": {[^}]*"'"$1"'":\([0-9-]*\).*/\1/p' "$tmp/ctl.json" | head -1; }
+jget() { json_get "$tmp/ctl.json" "latency.$1"; }
 w50=$(jget p50_ns); w99=$(jget p99_ns); wmax=$(jget max_ns)
 printf '  %-12s p50 %8.1f us   p99 %8.1f us   max %8.1f us\n' walkctl \
   "$(awk -v x="$w50" 'BEGIN{print x/1000}')" "$(awk -v x="$w99" 'BEGIN{print x/1000}')" \
@@ -144,15 +156,14 @@ echo "== 5. simulator: simulated seconds per wall-clock second, lockstep over vc
 # walkctl and walksim as two processes over vcan0..3: natively where the kernel has CAN, in the
 # qemu VM where it does not (sil/run says which). walksim's results give its wall time and the
 # time spent in dWorldStep. (The fast in-process mode is bench_sim, `make bench-sim`.)
+# sil/run shows walksim's progress on descriptor 3 (STRIDE_PROGRESS_FD), stderr to the file.
 simdir=$tmp/sil-circle
 if BUILDDIR=$B sil/run circle --results "$simdir" >"$tmp/sil.out" 2>&1; then
   env_used=$(cat "$simdir/environment.txt" 2>/dev/null)
-  awk -v env="$env_used" '
-    /"duration_s"/ { gsub(/[",]/, "", $2); sim = $2 }
-    /"wall_s"/ { gsub(/[",]/, "", $2); wall = $2 }
-    /"ode_share"/ { gsub(/[",]/, "", $2); ode = $2 }
-    END { printf "  %s: %.3f s simulated in %.1f s wall: x%.3f real time, ODE %.0f%% of it\n",
-          env, sim, wall, sim / wall, 100 * ode }' "$simdir/sim.json"
+  awk -v env="$env_used" -v sim="$(json_get "$simdir/sim.json" duration_s)" \
+      -v wall="$(json_get "$simdir/sim.json" wall_s)" -v ode="$(json_get "$simdir/sim.json" ode_share)" '
+    BEGIN { printf "  %s: %.3f s simulated in %.1f s wall: x%.3f real time, ODE %.0f%% of it\n",
+            env, sim, wall, sim / wall, 100 * ode }'
 else
   echo "  sil/run circle failed: $(tail -2 "$tmp/sil.out" | tr '\n' ' ')"
 fi

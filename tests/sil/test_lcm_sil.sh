@@ -15,7 +15,7 @@ for f in "$B/walkctl" "$B/walksim" "$B/log2csv"; do
 done
 rm -rf "$out"
 mkdir -p "$out"
-BUILDDIR=$B sil/run circle --lcm-log --results "$out" >"$out/sil-run.out" 2>&1
+BUILDDIR=$B sil/run circle --lcm-log --no-progress --results "$out" >"$out/sil-run.out" 2>&1
 rc=$?
 log=$out/run.lcmlog
 if [ ! -s "$log" ]; then

@@ -13,7 +13,8 @@
 # (cpu_s: walksim's user + system time, what the trial costs on a free core)
 # outcome is 'survived' or the first reason; reasons lists every one that applies, in order:
 #   error:WHAT       walksim refused the trial (bad world or step file, exit 2: its message),
-#                    or wrote no results, or they lack a key the criteria need
+#                    or wrote no results, or results that are not JSON, or they lack a key
+#                    the criteria need
 #   touch:BODY       a body other than the feet touched the ground (the first one that did)
 #   tilt             the torso tilted past the robot table's limit (tilt_limit_rad)
 #   fault:NAME       the controller latched damping (ctrl.h's fault name)
@@ -52,22 +53,35 @@ wall=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')
 cpu=$(awk '{ c = $1 + $2 } END { printf "%.2f", c }' "$tmp/time")
 [ "$keep" != - ] && [ -s "$tmp/r.json" ] && cp "$tmp/r.json" "$keep/$id.json"
 
-# the flat top-level "key": value lines of walksim's results
-res=$tmp/r.json
-[ -s "$res" ] || res=/dev/null
-awk -v rc="$rc" -v id="$id" -v group="$group" -v wall="$wall" -v cpu="$cpu" -v params="$params" \
+# walksim's results: its top-level values as the file writes them, "key<TAB>value" a line (python3's
+# json); a file that is not JSON: one line "-<TAB>not-json"; none: nothing
+flat() {
+  [ -s "$1" ] || return 0
+  python3 -c '
+import json, sys
+try:
+    with open(sys.argv[1]) as f:
+        doc = json.load(f, parse_float=str, parse_int=str)
+except (OSError, ValueError):
+    doc = None
+if not isinstance(doc, dict):
+    print("-\tnot-json")
+    sys.exit(0)
+for k, v in doc.items():
+    if not isinstance(v, (dict, list)):
+        print("%s\t%s" % (k, v if isinstance(v, str) else json.dumps(v)))
+' "$1"
+}
+flat "$tmp/r.json" | awk -F'\t' -v rc="$rc" -v id="$id" -v group="$group" -v wall="$wall" -v cpu="$cpu" -v params="$params" \
     -v msg="$(grep -v '^walksim: --push' "$tmp/err" | head -n 1 | sed "s|$tmp/||g" | tr '\t' ' ')" '
-  /^  "[a-z_0-9]+": / {
-    k = $1; gsub(/[":]/, "", k)
-    v = $0; sub(/^  "[a-z_0-9]+": /, "", v); sub(/,$/, "", v); gsub(/"/, "", v)
-    if (!(k in j)) j[k] = v
-  }
+  { if (!($1 in j)) j[$1] = $2 }
   function need(k) { if (!(k in j)) { missing = missing (missing == "" ? "" : "/") k } }
   function add(r) { reasons = reasons (reasons == "" ? "" : ",") r }
   END {
     if (rc == 2) { gsub(/[ ,]+/, "_", msg); add("error:refused:" msg) }
     else if (rc == 124) add("error:timeout")
     else if (NR == 0) add("error:no-results(exit " rc ")")
+    else if (("-" in j) && j["-"] == "not-json") add("error:results-not-json(exit " rc ")")
     else {
       need("body_touch_ticks"); need("first_touch_body"); need("tilt_max_rad"); need("tilt_limit_rad")
       need("ctrl_fault"); need("walk_end_t_s"); need("damping_t_s"); need("t_rest_s"); need("all_exited")
@@ -88,5 +102,5 @@ awk -v rc="$rc" -v id="$id" -v group="$group" -v wall="$wall" -v cpu="$cpu" -v p
     first = reasons; sub(/,.*/, "", first)
     printf "%s\t%s\t%s\t%s%s\t%s\t%s\t%s\n", id, group, reasons == "" ? "survived" : first,
            reasons == "" ? "-" : reasons, out, wall, cpu, params
-  }' "$res"
+  }'
 exit 0

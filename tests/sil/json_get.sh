@@ -53,3 +53,35 @@ for v, r in found:
     print(v)
 ' "$1" "$2"
 }
+
+#   json_without FILE REGEX  every top-level key of the JSON object in FILE but those REGEX
+#                       matches whole (Python re), one "key value" a line in the file's order, the
+#                       value as json_get prints it: to compare two results files but for some
+#                       keys. Status 1 when FILE is missing, 2 with a message when it is not JSON.
+json_without() {
+  python3 -c '
+import json, re, sys
+path, drop = sys.argv[1], re.compile(sys.argv[2])
+try:
+    with open(path) as f:
+        text = f.read()
+except OSError:
+    sys.exit(1)
+try:
+    doc = json.loads(text, parse_float=str, parse_int=str)
+    raw = json.loads(text)
+except ValueError as e:
+    print("json_without: %s: not JSON (%s)" % (path, e), file=sys.stderr)
+    sys.exit(2)
+if not isinstance(doc, dict):
+    sys.exit(1)
+for k, v in doc.items():
+    if drop.fullmatch(k):
+        continue
+    if isinstance(v, (list, dict)):
+        v = json.dumps(raw[k], separators=(",", ":"))
+    elif not isinstance(v, str):
+        v = json.dumps(v)
+    print("%s %s" % (k, v))
+' "$1" "$2"
+}

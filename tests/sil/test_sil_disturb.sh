@@ -92,9 +92,9 @@ run n2 "seed 3
 $noise"
 run n3 "seed 4
 $noise"
-strip() { grep -vE '^  "(wall_s|realtime_factor|ode_wall_s|ode_share|world)":' "$1"; }
+strip() { json_without "$1" 'wall_s|realtime_factor|ode_wall_s|ode_share|world'; }
 if [ -s "$dir/n1.csv" ] && cmp -s "$dir/n1.csv" "$dir/n2.csv" && cmp -s <(strip "$dir/n1.json") <(strip "$dir/n2.json") &&
-   [ "$(grep -c . "$dir/n1.json")" -gt 60 ]; then
+   [ "$(strip "$dir/n1.json" | wc -l)" -gt 60 ]; then
   pass "sil-disturb: the same world file and seed twice: results and trajectory identical ($(wc -l <"$dir/n1.csv") rows)"
 else
   fail "sil-disturb: same seed twice" "$(cmp "$dir/n1.csv" "$dir/n2.csv" 2>&1 | head -n 1); $(diff <(strip "$dir/n1.json") <(strip "$dir/n2.json") | head -n 2 | tr '\n' ' ')"

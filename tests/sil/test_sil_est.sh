@@ -59,9 +59,9 @@ for s in straight circle; do
   a=$(sed -E 's/est COM rms [0-9.]+ max [0-9.]+ m vel rms [0-9.]+ max [0-9.]+ m\/s  //' "$dir/$s.out")
   b=$(cat "$dir/$s-off.out")
   # every result but the estimate's and the wall-clock ones, at the results' 6 decimals
-  keep='"(est_[a-z_]+|wall_s|realtime_factor|ode_wall_s|ode_share)"'
-  ja=$(grep -vE "$keep" "$dir/$s.json")
-  jb=$(grep -vE "$keep" "$dir/$s-off.json" 2>/dev/null)
+  skip='est_[a-z_]+|wall_s|realtime_factor|ode_wall_s|ode_share'
+  ja=$(json_without "$dir/$s.json" "$skip")
+  jb=$(json_without "$dir/$s-off.json" "$skip" 2>/dev/null)
   if [ $rc -eq 0 ] && [ -n "$b" ] && [ "$a" = "$b" ] && ! grep -q 'est COM' "$dir/$s-off.out" &&
      [ -n "$jb" ] && [ "$ja" = "$jb" ] && [ "$(val "$dir/$s-off.json" est_samples)" = 0 ]; then
     pass "sil-est: $s: the same walk without the estimate (${b#*closure })"

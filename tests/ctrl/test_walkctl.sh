@@ -19,8 +19,10 @@ if [ ! -x "$W" ]; then
   fail build "$W is not built (make BUILDDIR=$BUILDDIR $W)"
   exit 1
 fi
-# json KEY FILE: the value of a top-level scalar key (numbers, strings, true/false)
-json() { sed -n 's/^  "'"$1"'": "\{0,1\}\([^",]*\)"\{0,1\},\{0,1\}$/\1/p' "$2" | head -1; }
+# json PATH FILE: the value at PATH (tests/sil/json_get.sh: a key, keys.and.indexes, '*' for every
+# element, one a line), as the file writes it
+. tests/sil/json_get.sh
+json() { json_get "$2" "$1"; }
 
 # ---- command line -------------------------------------------------------------------------
 if "$W" --help >"$tmp/help" 2>&1 && grep -q -- '--drive-pd' "$tmp/help" && grep -q -- '--clock' "$tmp/help"; then
@@ -63,14 +65,14 @@ fi
 rc=$?
 if [ "$rc" -eq 0 ] && [ "$(json mode_final "$tmp/straight.json")" = done ] &&
    [ "$(json mode_reached "$tmp/straight.json")" = stop ] && [ "$(json fault "$tmp/straight.json")" = none ] &&
-   grep -q '"mode": "walk"' "$tmp/straight.json" && grep -q '"mode": "exit"' "$tmp/straight.json"; then
+   json 'modes.*.mode' "$tmp/straight.json" | grep -qx walk && json 'modes.*.mode' "$tmp/straight.json" | grep -qx exit; then
   pass "straight scenario over loopback drives: enable, stand, walk, stop, damping, exit, done"
 else
   fail "straight scenario" "exit $rc, final $(json mode_final "$tmp/straight.json"), fault $(json fault "$tmp/straight.json")"
 fi
-# the pattern COM in the results: every 10 ms while walking, and the walk went forward
-n_com=$(grep -c '^    \[' "$tmp/straight.json")
-x_end=$(grep '^    \[' "$tmp/straight.json" | tail -1 | tr -d '[],' | awk '{print $2}')
+# the pattern COM in the results ([t, x, y, z] rows): every 10 ms while walking, and the walk went forward
+n_com=$(json 'com_pattern.*.0' "$tmp/straight.json" | wc -l)
+x_end=$(json 'com_pattern.*.1' "$tmp/straight.json" | tail -n 1)
 if [ "$n_com" -gt 100 ] && awk -v x="$x_end" 'BEGIN { exit !(x > 0.5) }'; then
   pass "results hold the pattern COM every 10 ms ($n_com samples, ends at x = $x_end m)"
 else
@@ -89,10 +91,10 @@ sleep 4
 kill -TERM "$pid"
 wait "$pid"
 rc=$?
-modes=$(grep -o '"mode": "[a-z]*"' "$tmp/term.json" | tr '\n' ' ')
+modes=$(json 'modes.*.mode' "$tmp/term.json" | tr '\n' ' ')
 if [ "$rc" -eq 0 ] && [ "$(json mode_final "$tmp/term.json")" = done ] &&
    [ "$(json loopback_drives_in_motor_mode "$tmp/term.json")" = 0 ] &&
-   grep -q 'signal 15' "$tmp/term.json" && echo "$modes" | grep -q '"damping" "mode": "exit" "mode": "done"'; then
+   json damping_reason "$tmp/term.json" | grep -q 'signal 15' && echo "$modes" | grep -q 'damping exit done $'; then
   pass "SIGTERM while walking goes through damping and exit motor mode, no drive left in motor mode ($modes)"
 else
   fail "SIGTERM" "exit $rc, modes $modes, reason $(json damping_reason "$tmp/term.json")"
@@ -154,8 +156,9 @@ if [ -x sil/run ]; then
   sil/run exec --timeout 120 -- "$W" --can vcan0,vcan1,vcan2,vcan3 --clock sync --scenario stand \
     --sync-timeout 500 --prio 0 --results "$rdir/ctl.json" >"$tmp/out" 2>&1
   rc=$?
-  if [ "$rc" -eq 3 ] && grep -q 'no SYNC for 500 ms' "$rdir/ctl.json" && [ "$(json sync_lost "$rdir/ctl.json")" = true ] &&
-     [ "$(json mode_final "$rdir/ctl.json")" = done ] && grep -q '"counters": {[^}]*"tx_frames": 0,' "$rdir/ctl.json"; then
+  if [ "$rc" -eq 3 ] && json damping_reason "$rdir/ctl.json" | grep -q 'no SYNC for 500 ms' &&
+     [ "$(json sync_lost "$rdir/ctl.json")" = true ] && [ "$(json mode_final "$rdir/ctl.json")" = done ] &&
+     [ "$(json counters.tx_frames "$rdir/ctl.json")" = 0 ]; then
     pass "--clock sync without a simulator gives up after --sync-timeout with exit 3, having sent nothing ($(grep -m1 'environment:' "$tmp/out" | cut -c1-60))"
   else
     fail "sync lost" "exit $rc: $(tail -3 "$tmp/out")"

@@ -21,7 +21,7 @@
 #   progress_filter    stdin to stderr line by line, the "walksim: progress ..." lines (walksim
 #                      --progress lines) through progress_show, the others as they are (after
 #                      progress_break when the progress stream is stderr); progress_end at EOF.
-# Cost: a bash builtin or two per report; no process is started.
+# Cost: a few builtins per report; progress_run polls twice a second (a sleep each).
 
 progress_init() {
   local mode=${STRIDE_PROGRESS:-auto} fd=${STRIDE_PROGRESS_FD:-2} every=${STRIDE_PROGRESS_EVERY:-5}

@@ -703,18 +703,15 @@ static int frames_out(ctrl_t *c, ctrl_frame_t *tx, uint32_t *n_tx)
 
 /* ---- API ------------------------------------------------------------------------------------- */
 
-/* The pattern of the scenario: the generator started at t_walk_s, every step queued, the stop
- * after them (unless keep_walking). 0 or the generator's error. */
+/* The pattern of the scenario: the generator started at t_walk_s, every step and pause queued,
+ * the stop after them (unless keep_walking). 0 or the generator's error. */
 static int init_pattern(ctrl_t *c, const ctrl_config_t *cfg, const scenario_t *scn)
 {
-    uint32_t i;
     int err = gait_init(&c->gait, &scn->gait, scn->start_x_m, scn->start_y_m, scn->start_yaw_rad,
                         scn->t_walk_s);
     if (err) return err;
-    for (i = 0; i < scn->n_steps; i++) {
-        err = gait_push(&c->gait, &scn->steps[i]);
-        if (err) return err;
-    }
+    err = scenario_queue_steps(scn, &c->gait);
+    if (err) return err;
     if (!cfg->keep_walking) {
         err = gait_stop(&c->gait);
         if (err) return err;

@@ -70,7 +70,7 @@ int scenario_by_name(const char *name, scenario_t *out)
     return 0;
 }
 
-int scenario_queue(const scenario_t *s, gait_t *g)
+int scenario_queue_steps(const scenario_t *s, gait_t *g)
 {
     uint32_t i;
     int err;
@@ -83,7 +83,13 @@ int scenario_queue(const scenario_t *s, gait_t *g)
             if (err) return err;
         }
     }
-    return gait_stop(g);
+    return 0;
+}
+
+int scenario_queue(const scenario_t *s, gait_t *g)
+{
+    int err = scenario_queue_steps(s, g);
+    return err ? err : gait_stop(g);
 }
 
 /* ---- step files -------------------------------------------------------------------------- */

@@ -54,8 +54,12 @@ const char *const *scenario_names(void);
  * 1-based offending line; *out is then unspecified. */
 int scenario_parse_steps(const char *text, uint32_t len, scenario_t *out, uint32_t *err_line);
 
-/* Queue the whole scenario into a freshly initialised generator: every step, its pauses, then
- * gait_stop(). Returns 0 or the first gait error (-ENOSPC, -ERANGE, ...). Start-up only. */
+/* Queue the scenario's steps into a freshly initialised generator, each pause of
+ * pause_after_s (gait_push_pause) between the step it follows and the next. Returns 0 or the
+ * first gait error (-ENOSPC, -ERANGE, ...). Start-up only. */
+int scenario_queue_steps(const scenario_t *s, gait_t *g);
+
+/* scenario_queue_steps(), then gait_stop(): the whole scenario. Same errors. */
 int scenario_queue(const scenario_t *s, gait_t *g);
 
 #endif /* STRIDE_SCENARIO_H */

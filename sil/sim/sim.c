@@ -34,9 +34,7 @@ static int plan_pattern(sim_t *s)
     const scenario_t *scn = &s->scn;
     int err = gait_init(&s->gait, &scn->gait, scn->start_x_m, scn->start_y_m, scn->start_yaw_rad,
                         scn->t_walk_s);
-    for (uint32_t i = 0; !err && i < scn->n_steps; ++i) err = gait_push(&s->gait, &scn->steps[i]);
-    if (!err) err = gait_stop(&s->gait);
-    return err;
+    return err ? err : scenario_queue(scn, &s->gait);
 }
 
 int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario_t *scn)

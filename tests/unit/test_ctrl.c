@@ -402,6 +402,37 @@ START_TEST(stand_ramp_reaches_walking_posture)
 }
 END_TEST
 
+START_TEST(scenario_pauses_are_in_the_pattern)
+{
+    /* stop-and-go rests between its steps: the controller's pattern must be the scenario's
+     * whole queue (scenario_queue: steps, pauses, stop), sample for sample */
+    static ctrl_t c;
+    static gait_t ref;
+    ctrl_config_t cfg;
+    scenario_t scn;
+    gait_sample_t a, b;
+    unsigned k, still = 0;
+    ck_assert_int_eq(scenario_by_name("stop-and-go", &scn), 0);
+    ck_assert_double_gt(scn.pause_after_s[3], 0.5);
+    ctrl_default_config(&cfg);
+    ck_assert_int_eq(ctrl_init(&c, &cfg, robot_table(), &scn), 0);
+    ck_assert_int_eq(gait_init(&ref, &scn.gait, scn.start_x_m, scn.start_y_m, scn.start_yaw_rad,
+                               scn.t_walk_s), 0);
+    ck_assert_int_eq(scenario_queue(&scn, &ref), 0);
+    for (k = 0; k < 20000u; k++) {
+        double t = scn.t_walk_s + 0.001 * k;
+        ck_assert_int_eq(gait_sample(&c.gait, t, &a), 0);
+        ck_assert_int_eq(gait_sample(&ref, t, &b), 0);
+        ck_assert_double_eq_tol(a.com_m[0], b.com_m[0], 1e-12);
+        ck_assert_double_eq_tol(a.com_m[1], b.com_m[1], 1e-12);
+        ck_assert_uint_eq(a.step_index, b.step_index);
+        /* the pause: a stretch of at least 0.5 s inside the walk with the COM still */
+        if (a.step_index > 0u && a.step_index < scn.n_steps && fabs(a.com_vel_mps[0]) < 1e-6) still++;
+    }
+    ck_assert_uint_gt(still, 500u);
+}
+END_TEST
+
 START_TEST(stand_scenario_holds_then_exits)
 {
     rig_setup(0, 0);
@@ -979,6 +1010,7 @@ static Suite *ctrl_suite(void)
     tcase_add_test(tc, full_sequence_frames);
     tcase_add_test(tc, stand_ramp_reaches_walking_posture);
     tcase_add_test(tc, stand_scenario_holds_then_exits);
+    tcase_add_test(tc, scenario_pauses_are_in_the_pattern);
     tcase_add_test(tc, walk_references_reproduce_the_pattern);
     tcase_add_test(tc, silent_drive_latches_damping_within_3_ticks);
     tcase_add_test(tc, garbage_is_ignored_and_counted);

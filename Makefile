@@ -117,9 +117,13 @@ CC_FLAGS_SIL = $(INC) $(ODE_CFLAGS) $(WARN) $(CFLAGS) $(DEPFLAGS)
 CC_FLAGS_GEN = -I$(B)/lcmgen/c $(WARN_GEN) $(CFLAGS)
 cc_flags = $(if $(filter $(B)/lcmgen/%,$(1)),$(CC_FLAGS_GEN),$(if $(filter sil/%,$(1)),$(CC_FLAGS_SIL),$(CC_FLAGS)))
 
+# The core's objects also get their frame sizes (-fstack-usage: NAME.su) and call graphs
+# (-fcallgraph-info=su: NAME.ci) beside them, for ctrl_tick's worst stack depth
+# (tests/bench/stack_depth.py; make bench, tests/sil/test_stack_budget.sh). Code is unchanged.
+CORE_STACK_FLAGS := -fstack-usage -fcallgraph-info=su
 $(B)/obj/firmware/core/%.o: firmware/core/%.c
 	@mkdir -p $(@D)
-	$(CC) $(CC_FLAGS) -c $< -o $@
+	$(CC) $(CC_FLAGS) $(CORE_STACK_FLAGS) -c $< -o $@
 
 $(B)/obj/sil/%.o: sil/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)

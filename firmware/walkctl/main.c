@@ -844,7 +844,7 @@ int main(int argc, char **argv)
     memset(&rc, 0, sizeof rc);
     rc.prio = W.opt.prio;
     rc.cpu = W.opt.cpu;
-    rc.prefault_stack_bytes = 256u * 1024u;
+    rc.prefault_stack_bytes = WALKCTL_PREFAULT_STACK_BYTES;
     if (rt_setup(&rc, &rs) != 0) {
         fprintf(stderr, "walkctl: bad real-time configuration\n");
         return 2;

@@ -6,6 +6,10 @@
 #include <stdio.h>
 #include "stride_config.h"
 
+/* The stack walkctl touches before going real-time (rt_setup's prefault_stack_bytes): the
+ * loop must never need more (tests/sil/test_stack_budget.sh checks ctrl_tick's worst depth). */
+#define WALKCTL_PREFAULT_STACK_BYTES (256u * 1024u)
+
 /* --ff: the PD's feed-forward torque. */
 #define WALKCTL_FF_DYNAMICS 0 /* inverse dynamics of the reference motion (the default) */
 #define WALKCTL_FF_GRAVITY 1  /* its gravity torques only */

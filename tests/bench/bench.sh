@@ -12,6 +12,8 @@
 #     no CAN needed) for BENCH_SECONDS (default 10) beside cyclictest (rt-tests) with the same
 #     period and SCHED_FIFO priority, both at once; their wake-up latency distributions (p50,
 #     p99, max) and the ratio walkctl / cyclictest.
+#  6. ctrl_tick's worst stack depth (gcc's frame sizes along its deepest call path through the
+#     core, tests/bench/stack_depth.py) beside the stack walkctl prefaults, and the margin.
 # A benchmark, not a test: it prints numbers; it fails only when a program cannot run.
 #
 # usage: tests/bench/bench.sh BUILDDIR
@@ -155,4 +157,19 @@ if BUILDDIR=$B sil/run circle --results "$simdir" >"$tmp/sil.out" 2>&1; then
           env, sim, wall, sim / wall, 100 * ode }' "$simdir/sim.json"
 else
   echo "  sil/run circle failed: $(tail -2 "$tmp/sil.out" | tr '\n' ' ')"
+fi
+
+echo
+echo "== 6. stack: ctrl_tick's worst depth against the stack walkctl prefaults"
+# gcc's frame sizes (-fstack-usage) summed along ctrl_tick's deepest path through the core's call
+# graphs (-fcallgraph-info=su, beside the core's objects); tests/bench/stack_depth.py. libm's
+# functions are outside the sum (named below); tests/sil/test_stack_budget.sh is the check.
+prefault=$(( $(sed -nE 's/^#define WALKCTL_PREFAULT_STACK_BYTES \((.*)\)$/\1/p' firmware/walkctl/walkctl.h | sed -E 's/([0-9]+)[uU]/\1/g') ))
+if python3 tests/bench/stack_depth.py ctrl_tick "$B"/obj/firmware/core/*.ci >"$tmp/stack.txt" 2>&1; then
+  worst=$(sed -n 's/^worst_bytes //p' "$tmp/stack.txt")
+  printf '  ctrl_tick worst stack %d bytes, walkctl prefaults %d bytes: margin %d bytes (%.0fx)\n' \
+    "$worst" "$prefault" $((prefault - worst)) "$(awk -v a="$prefault" -v b="$worst" 'BEGIN { print a / b }')"
+  sed -n 's/^path /  deepest path: /p; s/^external /  not counted (C library): /p' "$tmp/stack.txt"
+else
+  echo "  ctrl_tick's stack cannot be bounded statically:"; sed 's/^/  /' "$tmp/stack.txt"
 fi

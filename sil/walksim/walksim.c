@@ -50,49 +50,17 @@
 #include "sim.h"
 #include "sim_io.h"
 #include "stride_sim_truth.h"
+#include "walksim_opts.h"
+#include "walksim_push.h"
 
 #define MAX_IF_NAME 32u
 
-typedef struct {
-    const char *can_list;
-    int inproc;
-    const char *scenario;
-    const char *steps_file;
-    const char *results;
-    const char *traj;
-    unsigned traj_every;
-    const char *snap;
-    const char *snap_times;
-    const char *lcm_url;
-    unsigned lcm_every;
-    int realtime;
-    double rate_hz;
-    unsigned substeps;
-    unsigned timeout_ms;
-    double idle_s, start_s, max_s;
-    unsigned watchdog_ms;
-    int no_footsep;
-    int drive_pd;
-    int gravity_ff;
-    int no_est;
-    int no_stab, stab;
-    double stab_tc_s, stab_hip_Nm;
-    double kp_scale, kd_scale;
-    const char *push_file;
-    const char *world;
-    int quiet;
-} opts_t;
-
-/* --push: commands for the in-process controller at controller instants (see load_push). */
-#define MAX_PUSH 256u
-typedef struct {
-    double t_s;
-    int stop;                 /* 1: ctrl_walk_stop, 0: ctrl_push_steps of cmd */
-    gait_step_cmd_t cmd;
-} push_t;
+/* --push: commands for the in-process controller at controller instants (walksim_push.h). */
+#define MAX_PUSH WALKSIM_MAX_PUSH
+typedef walksim_push_t push_t;
 
 static struct {
-    opts_t o;
+    walksim_opts_t o;
     const robot_t *robot;
     scenario_t scn;
     sim_config_t cfg;
@@ -122,152 +90,6 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: walksim (--can IF0,IF1,IF2,IF3 | --inproc) (--scenario NAME | --steps FILE)\n"
-            "               [--results FILE.json] [--traj FILE.csv] [--traj-every N]\n"
-            "               [--snap FILE] [--snap-times T1,T2,...] [--lcm URL] [--lcm-every N]\n"
-            "               [--realtime] [--rate HZ] [--substeps N] [--timeout-ms MS]\n"
-            "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
-            "               [--no-footsep] [--drive-pd] [--no-est] [--stab] [--no-stab]\n"
-            "               [--stab-tc S] [--stab-hip NM] [--push FILE] [--world FILE]\n"
-            "               [--quiet] [--help]\n"
-            "  --can LIST      the buses, bus 0 first (SocketCAN; vcan in SIL)\n"
-            "  --inproc        run the controller tick in this process (no sockets)\n"
-            "  --scenario NAME a built-in scenario:");
-    for (const char *const *n = scenario_names(); *n; ++n) fprintf(f, " %s", *n);
-    fprintf(f, "\n"
-               "  --steps FILE    a step file (scenario.h format)\n"
-               "  --results FILE  results as JSON;  --traj FILE  trajectory CSV every N ticks (10)\n"
-               "  --snap FILE     robot snapshots (gnuplot boxes) at the given controller times\n"
-               "  --lcm URL       publish ground truth on STRIDE_SIM_TRUTH every N ticks (1)\n"
-               "  --realtime      pace on CLOCK_MONOTONIC instead of lockstep\n"
-               "  --rate HZ       tick rate (1000); --substeps N physics steps per tick (1)\n"
-               "  --timeout-ms    lockstep wait for a tick's frames (2000)\n"
-               "  --idle-s S      end when nothing arrives for S s (10); --start-s S before the\n"
-               "                  first frame (120); --max-s S simulated seconds at most (600)\n"
-               "  --watchdog-ms   drive watchdog (50);  --no-footsep  skip the foot clearance\n"
-               "  --drive-pd, --gravity-ff, --kp-scale X, --kd-scale X   (--inproc) the\n"
-               "                  controller's PD on the drives, gravity feed-forward (instead of\n"
-               "                  the reference motion's inverse dynamics), gain scales\n"
-               "  --no-est        (--inproc) no state estimate in the controller; with it (the\n"
-               "                  default) the summary and results carry its error against the\n"
-               "                  ground truth (est COM rms/max, vel rms/max, horizontal)\n"
-               "  --stab, --no-stab  (--inproc) the stabiliser (stab.h: the DCM feedback on\n"
-               "                  the ZMP) on / off (default: the controller's, off); --stab-tc S\n"
-               "                  its DCM time constant (0.15), --stab-hip NM its hip strategy's\n"
-               "                  torque cap (0: off)\n"
-               "  --push FILE     (--inproc) operator commands at controller times, one per line:\n"
-               "                  'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop' (T ascending,\n"
-               "                  '#' comments); the controller keeps walking until the stop\n"
-               "  --world FILE    the simulated robot's imperfections, pushes and terrain, one\n"
-               "                  directive a line: seed, push, link, ground, encoder, imu, drive,\n"
-               "                  can, slope, box (sim/sim_worldfile.h); the results JSON names\n"
-               "                  the file and its seed; a bad file is an error (status 2)\n");
-}
-
-static int parse_uint(const char *s, unsigned lo, unsigned hi, unsigned *out)
-{
-    char *end;
-    errno = 0;
-    unsigned long v = strtoul(s, &end, 10);
-    if (errno || end == s || *end || v < lo || v > hi || s[0] == '-') return -EINVAL;
-    *out = (unsigned)v;
-    return 0;
-}
-
-static int parse_double(const char *s, double lo, double hi, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi) return -EINVAL;
-    *out = v;
-    return 0;
-}
-
-static int parse_args(int argc, char **argv, opts_t *o)
-{
-    memset(o, 0, sizeof *o);
-    o->traj_every = 10;
-    o->lcm_every = 1;
-    o->rate_hz = 1000.0;
-    o->substeps = 1;
-    o->timeout_ms = 2000;
-    o->idle_s = 10.0;
-    o->start_s = 120.0;
-    o->max_s = 600.0;
-    o->watchdog_ms = 50;
-    o->kp_scale = o->kd_scale = 1.0;
-    for (int i = 1; i < argc; ++i) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        int err = 0, takes = 1;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            exit(0);
-        } else if (!strcmp(a, "--inproc")) { o->inproc = 1; takes = 0; }
-        else if (!strcmp(a, "--realtime")) { o->realtime = 1; takes = 0; }
-        else if (!strcmp(a, "--no-footsep")) { o->no_footsep = 1; takes = 0; }
-        else if (!strcmp(a, "--drive-pd")) { o->drive_pd = 1; takes = 0; }
-        else if (!strcmp(a, "--gravity-ff")) { o->gravity_ff = 1; takes = 0; }
-        else if (!strcmp(a, "--no-est")) { o->no_est = 1; takes = 0; }
-        else if (!strcmp(a, "--no-stab")) { o->no_stab = 1; takes = 0; }
-        else if (!strcmp(a, "--stab")) { o->stab = 1; takes = 0; }
-        else if (!strcmp(a, "--quiet")) { o->quiet = 1; takes = 0; }
-        else if (!v) err = -EINVAL;
-        else if (!strcmp(a, "--can")) o->can_list = v;
-        else if (!strcmp(a, "--scenario")) o->scenario = v;
-        else if (!strcmp(a, "--steps")) o->steps_file = v;
-        else if (!strcmp(a, "--results")) o->results = v;
-        else if (!strcmp(a, "--traj")) o->traj = v;
-        else if (!strcmp(a, "--traj-every")) err = parse_uint(v, 1, 1000000, &o->traj_every);
-        else if (!strcmp(a, "--snap")) o->snap = v;
-        else if (!strcmp(a, "--snap-times")) o->snap_times = v;
-        else if (!strcmp(a, "--lcm")) o->lcm_url = v;
-        else if (!strcmp(a, "--lcm-every")) err = parse_uint(v, 1, 1000000, &o->lcm_every);
-        else if (!strcmp(a, "--rate")) err = parse_double(v, 50.0, 20000.0, &o->rate_hz);
-        else if (!strcmp(a, "--stab-tc")) err = parse_double(v, 0.01, 10.0, &o->stab_tc_s);
-        else if (!strcmp(a, "--stab-hip")) err = parse_double(v, 0.0, 500.0, &o->stab_hip_Nm);
-        else if (!strcmp(a, "--substeps")) err = parse_uint(v, 1, 100, &o->substeps);
-        else if (!strcmp(a, "--timeout-ms")) err = parse_uint(v, 1, 600000, &o->timeout_ms);
-        else if (!strcmp(a, "--idle-s")) err = parse_double(v, 0.01, 86400.0, &o->idle_s);
-        else if (!strcmp(a, "--start-s")) err = parse_double(v, 0.01, 86400.0, &o->start_s);
-        else if (!strcmp(a, "--max-s")) err = parse_double(v, 0.001, 86400.0, &o->max_s);
-        else if (!strcmp(a, "--kp-scale")) err = parse_double(v, 0.0, 10.0, &o->kp_scale);
-        else if (!strcmp(a, "--kd-scale")) err = parse_double(v, 0.0, 10.0, &o->kd_scale);
-        else if (!strcmp(a, "--watchdog-ms")) err = parse_uint(v, 1, 60000, &o->watchdog_ms);
-        else if (!strcmp(a, "--push")) o->push_file = v;
-        else if (!strcmp(a, "--world")) o->world = v;
-        else {
-            fprintf(stderr, "walksim: unknown option %s (see --help)\n", a);
-            return -EINVAL;
-        }
-        if (err) {
-            fprintf(stderr, "walksim: bad or missing value for %s (see --help)\n", a);
-            return -EINVAL;
-        }
-        i += takes;
-    }
-    if (!o->inproc == !o->can_list) {
-        fprintf(stderr, "walksim: give exactly one of --can LIST and --inproc\n");
-        return -EINVAL;
-    }
-    if (!o->scenario == !o->steps_file) {
-        fprintf(stderr, "walksim: give exactly one of --scenario NAME and --steps FILE\n");
-        return -EINVAL;
-    }
-    if (o->push_file && !o->inproc) {
-        fprintf(stderr, "walksim: --push needs --inproc (over CAN, walkctl --commands takes them)\n");
-        return -EINVAL;
-    }
-    if (o->inproc && o->realtime) {
-        fprintf(stderr, "walksim: --realtime needs --can\n");
-        return -EINVAL;
-    }
-    return 0;
-}
 
 static int load_scenario(void)
 {
@@ -303,50 +125,13 @@ static int load_scenario(void)
     return 0;
 }
 
-/* The --push schedule: 'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop' per line, T finite,
- * >= 0 and not decreasing, at most MAX_PUSH lines; blank lines and '#' comments skipped, one
- * stop at most and nothing after it. The gait checks the step's numbers when it is pushed. */
+/* The --push schedule (walksim_push.h). */
 static int load_push(void)
 {
-    char buf[256];
-    unsigned line = 0;
-    FILE *f = fopen(W.o.push_file, "r");
-    if (!f) {
-        fprintf(stderr, "walksim: cannot open %s: %s\n", W.o.push_file, strerror(errno));
-        return -ENOENT;
-    }
-    while (fgets(buf, sizeof buf, f)) {
-        push_t p;
-        char kind[16], extra[2];
-        int n;
-        line++;
-        memset(&p, 0, sizeof p);
-        if (!strchr(buf, '\n') && !feof(f)) goto bad;
-        char *h = strchr(buf, '#');
-        if (h) *h = '\0';
-        if (sscanf(buf, " %15s", kind) != 1) continue; /* blank */
-        n = sscanf(buf, " %lf %15s %lf %lf %lf %1s", &p.t_s, kind, &p.cmd.length_m, &p.cmd.lateral_m,
-                   &p.cmd.turn_rad, extra);
-        if (n == 2 && !strcmp(kind, "stop")) p.stop = 1;
-        else if (!(n == 5 && !strcmp(kind, "step"))) goto bad;
-        if (!isfinite(p.t_s) || p.t_s < 0.0 || !isfinite(p.cmd.length_m) || !isfinite(p.cmd.lateral_m) ||
-            !isfinite(p.cmd.turn_rad))
-            goto bad;
-        if (W.n_push && (p.t_s < W.push[W.n_push - 1].t_s || W.push[W.n_push - 1].stop)) goto bad;
-        if (W.n_push == MAX_PUSH) {
-            fprintf(stderr, "walksim: %s: more than %u commands\n", W.o.push_file, MAX_PUSH);
-            fclose(f);
-            return -ENOSPC;
-        }
-        W.push[W.n_push++] = p;
-    }
-    fclose(f);
-    return 0;
-bad:
-    fprintf(stderr, "walksim: %s line %u: want 'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop', "
-            "T >= 0 not decreasing, nothing after the stop\n", W.o.push_file, line);
-    fclose(f);
-    return -EINVAL;
+    char msg[512];
+    int err = walksim_push_load(W.o.push_file, W.push, MAX_PUSH, &W.n_push, msg, sizeof msg);
+    if (err) fprintf(stderr, "walksim: %s\n", msg);
+    return err;
 }
 
 /* Hand the controller the commands due by controller time t_s (before its tick at t_s). */
@@ -608,7 +393,11 @@ static int run_can(void)
 
 int main(int argc, char **argv)
 {
-    if (parse_args(argc, argv, &W.o) != 0) return 2;
+    if (walksim_parse_args(argc, argv, &W.o) != 0) return 2;
+    if (W.o.help) {
+        walksim_usage(stdout);
+        return 0;
+    }
     W.robot = robot_table();
     if (load_scenario() != 0) return 2;
     if (W.o.push_file && load_push() != 0) return 2;

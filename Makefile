@@ -211,10 +211,11 @@ FUZZ_TIME ?= 0
 FUZZ_NAMES := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
 FUZZ_BINS := $(addprefix $(B)/fuzz/fuzz_,$(FUZZ_NAMES))
 # What the targets take from outside the core: the world-file parser, walkctl's options (and
-# the telemetry their --lcm-rate check uses), walksim's options and --push parser, the LCM types. An archive: each target links what
+# the telemetry their --lcm-rate check uses), walksim's options and --push parser, log2csv's
+# reader, the LCM types. An archive: each target links what
 # it uses.
 FUZZ_LIB_SRC := $(CORE_SRC) sil/sim/sim_worldfile.c firmware/walkctl/opts.c $(LINUX_SRC) \
-  sil/walksim/walksim_opts.c sil/walksim/walksim_push.c
+  sil/walksim/walksim_opts.c sil/walksim/walksim_push.c sil/log2csv/lcmlog.c
 FUZZ_LIB_OBJ := $(patsubst %.c,$(B)/fuzz/obj/%.o,$(FUZZ_LIB_SRC)) \
   $(patsubst $(B)/lcmgen/c/%.c,$(B)/fuzz/obj/lcmgen/%.o,$(LCM_GEN_C))
 $(B)/fuzz/obj/%.o: %.c
@@ -225,7 +226,7 @@ $(B)/fuzz/obj/lcmgen/%.o: $(B)/lcmgen/c/%.c $(LCM_STAMP)
 	$(FUZZ_CC) -I$(B)/lcmgen/c -std=c99 -w -g -O1 $(FUZZ_SAN) -fsanitize=fuzzer-no-link -c $< -o $@
 $(B)/fuzz/obj/tests/fuzz/%.o: tests/fuzz/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(INC) -Itests/fuzz -Ifirmware/walkctl -Isil/walksim $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+	$(FUZZ_CC) $(INC) -Itests/fuzz -Ifirmware/walkctl -Isil/walksim -Isil/log2csv $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
 $(B)/fuzz/libfuzzed.a: $(FUZZ_LIB_OBJ)
 	rm -f $@ && $(AR) rcs $@ $^
 $(B)/fuzz/fuzz_%: $(B)/fuzz/obj/tests/fuzz/fuzz_%.o $(B)/fuzz/libfuzzed.a

@@ -342,8 +342,7 @@ int lcmlog_encode(const lcmlog_type_t *type, const lcmlog_msg_t *msg, uint8_t *b
 
 void lcmlog_conv_reset(lcmlog_conv_t *c)
 {
-    memset(c->chan, 0, sizeof c->chan);
-    c->n_chans = 0;
+    c->n_chans = 0; /* a channel's entry is written whole when it is added */
     c->n_events = c->n_foreign = c->n_other = 0;
 }
 

@@ -46,7 +46,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     char msg1[256], msg2[256];
     memset(msg1, 0x7f, sizeof msg1);
-    memset(&c1, 0, sizeof c1);
+    c1.out_dir = NULL; /* the options; lcmlog_convert resets the rest */
+    c1.to = NULL;
+    c1.only = NULL;
     c1.list = 1;
     const int rc = lcmlog_convert(&c1, data, size, msg1, sizeof msg1);
     FUZZ_CHECK(rc == 0 || rc == -EINVAL || rc == -ENOSPC);
@@ -65,9 +67,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (c1.n_chans > 0u) {
         static char only[LCMLOG_CHANNEL_MAX + 1u];
         memcpy(only, c1.chan[0].name, sizeof only);
-        memset(&c2, 0, sizeof c2);
+        c2.out_dir = NULL;
         c2.to = devnull;
         c2.only = only;
+        c2.list = 0;
         const int rc2 = lcmlog_convert(&c2, data, size, msg2, sizeof msg2);
         FUZZ_CHECK(c2.n_chans <= 1u && (rc != 0 || (c2.n_events == c1.n_events && c2.n_foreign == c1.n_foreign)));
         FUZZ_CHECK(c2.n_chans == 0u || (strcmp(c2.chan[0].name, only) == 0 && c2.chan[0].out == devnull));

@@ -7,13 +7,16 @@
 #     bench_walk_ticks(): instructions per tick, inclusive, per part (the look-ahead's COM
 #     tracking, inside mbzmp_update, is counted in the tracking lines too); then the plain tick
 #     (3D-LIPM COM and PD only: no legs' compensation, feed-forward, torso feedback or state
-#     estimate).
+#     estimate). Then the worst single tick beside the typical one, per case: a cold start, a
+#     push (a step in the measured joint angles), a re-plan (a command accepted mid-walk), with
+#     the stabiliser off and on (bench_tick --worst: a callgrind dump per tick).
 #  3. walkctl --loopback --clock monotonic (the in-memory bus with in-process stand-in drives:
 #     no CAN needed) for BENCH_SECONDS (default 10) beside cyclictest (rt-tests) with the same
 #     period and SCHED_FIFO priority, both at once; their wake-up latency distributions (p50,
 #     p99, max) and the ratio walkctl / cyclictest.
 #  6. ctrl_tick's worst stack depth (gcc's frame sizes along its deepest call path through the
-#     core, tests/bench/stack_depth.py) beside the stack walkctl prefaults, and the margin.
+#     core, tests/bench/stack_depth.py) beside the stack walkctl prefaults, and the margin; the
+#     stack the ticks touch, measured on a painted stack (bench_tick --stack), beside it.
 # A benchmark, not a test: it prints numbers; it fails only when a program cannot run.
 #
 # usage: tests/bench/bench.sh BUILDDIR
@@ -75,6 +78,26 @@ valgrind --tool=callgrind --toggle-collect=bench_walk_ticks --callgrind-out-file
 callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null
 printf '  %-44s %8s\n' "plain ctrl_tick (3D-LIPM COM, PD only)" "$(per_tick ctrl_tick)"
 echo "  (aim: under 20000 instructions per tick)"
+echo "  worst single tick per case (bench_tick --worst: a callgrind dump per tick; typical: the"
+echo "  median tick of the case; cold: 4 s from ctrl_init; push: every measured joint angle"
+echo "  0.03 rad off for 0.1 s mid-walk, 1.5 s from it; replan: a step command accepted mid-walk,"
+echo "  1.5 s from it, its ctrl_push_steps counted in the first tick)"
+printf '  %-7s %-5s %9s %9s  %s\n' case stab typical worst "worst at"
+for wcase in cold push replan; do
+  for wstab in off on; do
+    rm -rf "$tmp/w" && mkdir "$tmp/w"
+    sopt=(); [ "$wstab" = on ] && sopt=(--stab)
+    if ! valgrind --tool=callgrind --collect-atstart=no --dump-line=no --callgrind-out-file="$tmp/w/cg.out" \
+         "$bench" --worst "$wcase" "${sopt[@]}" >"$tmp/w.log" 2>&1; then
+      echo "bench: bench_tick --worst $wcase ${sopt[*]} failed:"; tail -3 "$tmp/w.log"; exit 1
+    fi
+    # each dump: "desc: Trigger: Client Request: tick K MODE" and "summary: IR"
+    awk '/^desc: Trigger: Client Request: tick / { k = $6; m = $7 } /^summary: / { print $2, k, m }' \
+      "$tmp"/w/cg.out.* | sort -n | awk -v c="$wcase" -v s="$wstab" '
+      { ir[NR] = $1; at = $2; mode = $3 }
+      END { printf "  %-7s %-5s %9d %9d  tick %d (%s, %.3f s), %d ticks\n", c, s, ir[int((NR + 1) / 2)], ir[NR], at, mode, at / 1000, NR }'
+  done
+done
 
 echo
 echo "== 3. wake-up latency: walkctl --clock monotonic beside cyclictest, ${SECS} s, ${RATE} Hz, SCHED_FIFO $PRIO"
@@ -170,6 +193,15 @@ if python3 tests/bench/stack_depth.py ctrl_tick "$B"/obj/firmware/core/*.ci >"$t
   printf '  ctrl_tick worst stack %d bytes, walkctl prefaults %d bytes: margin %d bytes (%.0fx)\n' \
     "$worst" "$prefault" $((prefault - worst)) "$(awk -v a="$prefault" -v b="$worst" 'BEGIN { print a / b }')"
   sed -n 's/^path /  deepest path: /p; s/^external /  not counted (C library): /p' "$tmp/stack.txt"
+  # the same ticks measured: a painted stack, the deepest byte written (bench_tick --stack)
+  if "$bench" --stack >"$tmp/stack_m.txt" 2>&1; then
+    touched=$(sed -n 's/^stack_touched //p' "$tmp/stack_m.txt")
+    printf '  measured: %d bytes touched by a cold start, a walk with the stabiliser, a push and a step\n' "$touched"
+    printf '  command on a painted stack (bench_tick --stack; libm and the stand-in drives included):\n'
+    printf '  %+d bytes against the static sum, margin %d bytes to the prefault\n' $((touched - worst)) $((prefault - touched))
+  else
+    echo "  bench_tick --stack failed: $(head -1 "$tmp/stack_m.txt")"
+  fi
 else
   echo "  ctrl_tick's stack cannot be bounded statically:"; sed 's/^/  /' "$tmp/stack.txt"
 fi

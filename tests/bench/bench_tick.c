@@ -10,6 +10,26 @@
  *   bench_tick --callgrind N                      run N walking ticks inside bench_walk_ticks()
  *                                                 only (for valgrind --tool=callgrind
  *                                                 --toggle-collect=bench_walk_ticks)
+ *   bench_tick --worst CASE [--stab]              the ticks of one case, each alone: under
+ *                                                 callgrind (--collect-atstart=no) a dump per
+ *                                                 tick of ctrl_tick's instructions, labelled
+ *                                                 "tick K MODE" (tests/bench/bench.sh reads the
+ *                                                 dumps). CASE: cold (the first 4 s from
+ *                                                 ctrl_init: enable, stand, the walk's start),
+ *                                                 push (a step of PUSH_DQ_RAD in every measured
+ *                                                 joint angle for PUSH_TICKS ticks mid-walk, and
+ *                                                 the recovery), replan (a step command accepted
+ *                                                 mid-walk, with keep_walking; its tick counts
+ *                                                 ctrl_push_steps too)
+ *   bench_tick --stack                            the stack the ticks touch: after ctrl_init,
+ *                                                 a cold start, a walk with the stabiliser, a
+ *                                                 push and a step command (as --worst), with
+ *                                                 the stand-in drives, on a thread whose stack
+ *                                                 was painted first; prints "stack_touched N"
+ *                                                 (bytes from its top to the deepest byte
+ *                                                 written, less what an empty thread touches:
+ *                                                 libm's frames and the stand-ins' included)
+ *                                                 and "stack_thread_base N" (the empty thread's)
  *
  * The drives are the in-process stand-ins of fakedrv.h: each tick's frames are answered and the
  * replies fed to the next tick, as on the bus, without the bus itself (that is the HAL's cost,
@@ -18,11 +38,14 @@
 #define _GNU_SOURCE
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+
+#include <valgrind/callgrind.h>
 
 #include "ctrl.h"
 #include "fakedrv.h"
@@ -67,9 +90,65 @@ __attribute__((noinline)) void bench_walk_ticks(uint64_t n)
     for (i = 0; i < n; i++) one_tick();
 }
 
+/* --worst: the cases, each a window of ticks measured one by one */
+#define COLD_TICKS 4000u     /* from ctrl_init: 3 s to the walk's start, then 1 s of walking */
+#define CASE_LEAD_TICKS 500u /* walking before a push or a command */
+#define CASE_TICKS 1500u     /* measured from the push or the command */
+#define PUSH_DQ_RAD 0.03     /* the push: every measured joint angle offset by this */
+#define PUSH_TICKS 100u
+static double PUSH_DQ;       /* offset added to the replies' angles while > 0 */
+
+/* The joint whose drive has this motor id on this bus (the robot table has each once). */
+static unsigned joint_of(const robot_t *rb, unsigned bus, uint8_t motor_id)
+{
+    unsigned j;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++)
+        if (rb->joint[j].drive.bus == bus && rb->joint[j].drive.motor_id == motor_id) return j;
+    fprintf(stderr, "bench_tick: a reply from no joint's drive\n");
+    exit(1);
+}
+
+/* Add dq to the angle of every drive reply in RX (decoded, offset, encoded again). */
+static void offset_replies(double dq)
+{
+    const robot_t *rb = robot_table();
+    uint32_t i;
+    for (i = 0; i < NRX; i++) {
+        servo_reply_t r;
+        if (servo_decode_reply(rb, RX[i].bus, &RX[i].f, &r, NULL) != 0) continue; /* the IMU's */
+        r.p_rad += dq;
+        if (servo_encode_reply(&rb->joint[joint_of(rb, RX[i].bus, r.motor_id)].drive, &r, &RX[i].f, NULL) != 0) {
+            fprintf(stderr, "bench_tick: cannot re-encode a reply\n");
+            exit(1);
+        }
+    }
+}
+
+/* One tick alone: ctrl_tick's instructions from a zeroed count to a dump labelled with the
+ * tick and the mode it ran in (no-ops outside callgrind). */
+static void one_tick_dumped(void)
+{
+    char label[64];
+    CALLGRIND_ZERO_STATS;
+    CALLGRIND_TOGGLE_COLLECT;
+    if (ctrl_tick(&C, (double)K * C.cfg.period_s, RX, NRX, TX, STRIDE_MAX_TX_PER_TICK, &NTX) != 0) {
+        fprintf(stderr, "bench_tick: ctrl_tick failed\n");
+        exit(1);
+    }
+    CALLGRIND_TOGGLE_COLLECT;
+    snprintf(label, sizeof label, "tick %llu %s", (unsigned long long)K, ctrl_mode_name(C.mode));
+    CALLGRIND_DUMP_STATS_AT(label);
+    NRX = fakedrv_answer(&D, K, TX, NTX, RX, STRIDE_MAX_RX_PER_TICK);
+    if (PUSH_DQ > 0.0) offset_replies(PUSH_DQ);
+    K++;
+}
+
 static int PLAIN; /* --plain: the 3D-LIPM COM with PD only (no legs' compensation, feed-forward,
                      torso feedback or estimate) */
 static int STAB;  /* --stab: the stabiliser on (ctrl_config_t.use_stab) */
+
+static const char *WORST_CASE; /* --worst CASE */
+static int KEEP_WALKING; /* --worst replan: steps keep coming (ctrl_push_steps) */
 
 static void setup(const char *scenario)
 {
@@ -81,6 +160,7 @@ static void setup(const char *scenario)
     }
     ctrl_default_config(&cfg);
     if (STAB) cfg.use_stab = 1;
+    cfg.keep_walking = KEEP_WALKING;
     if (PLAIN) {
         cfg.zmp_comp = 0;
         cfg.dyn_ff = 0;
@@ -95,6 +175,7 @@ static void setup(const char *scenario)
     fakedrv_init(&D, robot_table(), NULL);
     NRX = 0;
     K = 0;
+    if (WORST_CASE != NULL && strcmp(WORST_CASE, "cold") == 0) return;
     /* into the walk, and one second of it (the pattern is in single and double support) */
     while (C.mode != CTRL_MODE_WALK && K < 100000u) one_tick();
     if (C.mode != CTRL_MODE_WALK) {
@@ -211,6 +292,118 @@ static void part_codec12(uint64_t i)
     }
 }
 
+/* --worst CASE: its window of ticks, each dumped alone. */
+static int run_worst(const char *scenario)
+{
+    uint64_t i;
+    if (strcmp(WORST_CASE, "cold") && strcmp(WORST_CASE, "push") && strcmp(WORST_CASE, "replan")) {
+        fprintf(stderr, "bench_tick: --worst wants cold, push or replan, not %s\n", WORST_CASE);
+        return 2;
+    }
+    KEEP_WALKING = strcmp(WORST_CASE, "replan") == 0;
+    setup(scenario); /* cold: right after ctrl_init; else walking */
+    if (strcmp(WORST_CASE, "cold") == 0) {
+        for (i = 0; i < COLD_TICKS; i++) one_tick_dumped();
+    } else {
+        for (i = 0; i < CASE_LEAD_TICKS; i++) one_tick();
+        if (strcmp(WORST_CASE, "push") == 0) {
+            PUSH_DQ = PUSH_DQ_RAD;
+            for (i = 0; i < CASE_TICKS; i++) {
+                if (i == PUSH_TICKS) PUSH_DQ = 0.0;
+                one_tick_dumped();
+            }
+        } else {
+            const gait_step_cmd_t step = { 0.1, 0.0, 0.1 };
+            int err;
+            CALLGRIND_ZERO_STATS;
+            CALLGRIND_TOGGLE_COLLECT;
+            err = ctrl_push_steps(&C, &step, 1u, NULL);
+            CALLGRIND_TOGGLE_COLLECT; /* its count goes into the next tick's dump */
+            if (err != 0) {
+                fprintf(stderr, "bench_tick: the controller refused the step: %s\n", strerror(-err));
+                return 1;
+            }
+            /* the tick right after the command: counted from before ctrl_push_steps */
+            {
+                char label[64];
+                CALLGRIND_TOGGLE_COLLECT;
+                if (ctrl_tick(&C, (double)K * C.cfg.period_s, RX, NRX, TX, STRIDE_MAX_TX_PER_TICK, &NTX) != 0) return 1;
+                CALLGRIND_TOGGLE_COLLECT;
+                snprintf(label, sizeof label, "tick %llu %s", (unsigned long long)K, ctrl_mode_name(C.mode));
+                CALLGRIND_DUMP_STATS_AT(label);
+                NRX = fakedrv_answer(&D, K, TX, NTX, RX, STRIDE_MAX_RX_PER_TICK);
+                K++;
+            }
+            for (i = 1; i < CASE_TICKS; i++) one_tick_dumped();
+        }
+    }
+    printf("bench_tick: --worst %s%s: ticks to %llu, mode %s, fault %s\n", WORST_CASE, STAB ? " --stab" : "",
+           (unsigned long long)K, ctrl_mode_name(C.mode), ctrl_fault_name(C.fault));
+    return C.fault == CTRL_FAULT_NONE ? 0 : 1;
+}
+
+/* --stack: the ticks on a painted stack of its own. */
+#define STACK_BYTES (256u * 1024u)
+#define STACK_PAINT 0xA5u
+static unsigned char STACK[STACK_BYTES] __attribute__((aligned(64)));
+static int STACK_RC;
+
+static void *stack_ticks(void *arg)
+{
+    const gait_step_cmd_t step = { 0.1, 0.0, 0.1 };
+    uint64_t i;
+    (void)arg;
+    while (C.mode != CTRL_MODE_WALK && K < 100000u) one_tick();
+    for (i = 0; i < CASE_LEAD_TICKS; i++) one_tick();
+    PUSH_DQ = PUSH_DQ_RAD;
+    for (i = 0; i < PUSH_TICKS; i++) one_tick_dumped();
+    PUSH_DQ = 0.0;
+    STACK_RC = ctrl_push_steps(&C, &step, 1u, NULL);
+    for (i = 0; i < CASE_TICKS; i++) one_tick();
+    if (C.fault != CTRL_FAULT_NONE) STACK_RC = -EIO;
+    return NULL;
+}
+
+static void *stack_nothing(void *arg)
+{
+    return arg;
+}
+
+/* Bytes of the painted stack a thread running fn touched (glibc keeps the thread's own block
+ * and TLS at the top of a stack it is given: the empty thread measures those). */
+static int stack_touched(void *(*fn)(void *), size_t *bytes)
+{
+    pthread_attr_t at;
+    pthread_t th;
+    size_t used = 0;
+    memset(STACK, STACK_PAINT, sizeof STACK);
+    if (pthread_attr_init(&at) != 0 || pthread_attr_setstack(&at, STACK, sizeof STACK) != 0 ||
+        pthread_create(&th, &at, fn, NULL) != 0 || pthread_join(th, NULL) != 0) {
+        fprintf(stderr, "bench_tick: cannot run a thread on a stack of its own\n");
+        return -1;
+    }
+    pthread_attr_destroy(&at);
+    while (used < sizeof STACK && STACK[used] == STACK_PAINT) used++;
+    *bytes = sizeof STACK - used;
+    return 0;
+}
+
+static int run_stack(void)
+{
+    size_t base = 0, ticks = 0;
+    KEEP_WALKING = 1;
+    STAB = 1;
+    WORST_CASE = "cold";
+    setup("circle"); /* ctrl_init only (not a tick's: it is start-up) */
+    if (stack_touched(stack_nothing, &base) != 0 || stack_touched(stack_ticks, &ticks) != 0) return 1;
+    if (STACK_RC != 0) {
+        fprintf(stderr, "bench_tick: --stack: the walk failed (%d, fault %s)\n", STACK_RC, ctrl_fault_name(C.fault));
+        return 1;
+    }
+    printf("stack_touched %zu\nstack_thread_base %zu\n", ticks - base, base);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const char *scenario = "circle";
@@ -223,11 +416,16 @@ int main(int argc, char **argv)
         else if (strcmp(argv[a], "--callgrind") == 0 && a + 1 < argc) cg = strtoull(argv[++a], NULL, 10);
         else if (strcmp(argv[a], "--plain") == 0) PLAIN = 1;
         else if (strcmp(argv[a], "--stab") == 0) STAB = 1;
+        else if (strcmp(argv[a], "--worst") == 0 && a + 1 < argc) WORST_CASE = argv[++a];
+        else if (strcmp(argv[a], "--stack") == 0) return run_stack();
         else {
-            fprintf(stderr, "usage: bench_tick [--ticks N] [--scenario NAME] [--callgrind N] [--plain] [--stab]\n");
+            fprintf(stderr, "usage: bench_tick [--ticks N] [--scenario NAME] [--callgrind N] [--plain] [--stab]\n"
+                            "       bench_tick --worst cold|push|replan [--stab] [--scenario NAME]\n"
+                            "       bench_tick --stack\n");
             return 2;
         }
     }
+    if (WORST_CASE != NULL) return run_worst(scenario);
     setup(scenario);
     if (cg > 0) {
         bench_walk_ticks(cg);

@@ -97,16 +97,7 @@ __attribute__((noinline)) void bench_walk_ticks(uint64_t n)
 #define PUSH_DQ_RAD 0.03     /* the push: every measured joint angle offset by this */
 #define PUSH_TICKS 100u
 static double PUSH_DQ;       /* offset added to the replies' angles while > 0 */
-
-/* The joint whose drive has this motor id on this bus (the robot table has each once). */
-static unsigned joint_of(const robot_t *rb, unsigned bus, uint8_t motor_id)
-{
-    unsigned j;
-    for (j = 0; j < STRIDE_NUM_JOINTS; j++)
-        if (rb->joint[j].drive.bus == bus && rb->joint[j].drive.motor_id == motor_id) return j;
-    fprintf(stderr, "bench_tick: a reply from no joint's drive\n");
-    exit(1);
-}
+static uint64_t N_OFFSET;    /* replies offset so far */
 
 /* Add dq to the angle of every drive reply in RX (decoded, offset, encoded again). */
 static void offset_replies(double dq)
@@ -115,9 +106,11 @@ static void offset_replies(double dq)
     uint32_t i;
     for (i = 0; i < NRX; i++) {
         servo_reply_t r;
-        if (servo_decode_reply(rb, RX[i].bus, &RX[i].f, &r, NULL) != 0) continue; /* the IMU's */
+        const int j = servo_decode_reply(rb, RX[i].bus, &RX[i].f, &r, NULL); /* the joint */
+        if (j < 0) continue; /* the IMU's */
         r.p_rad += dq;
-        if (servo_encode_reply(&rb->joint[joint_of(rb, RX[i].bus, r.motor_id)].drive, &r, &RX[i].f, NULL) != 0) {
+        N_OFFSET++;
+        if (servo_encode_reply(&rb->joint[j].drive, &r, &RX[i].f, NULL) != 0) {
             fprintf(stderr, "bench_tick: cannot re-encode a reply\n");
             exit(1);
         }
@@ -337,8 +330,9 @@ static int run_worst(const char *scenario)
             for (i = 1; i < CASE_TICKS; i++) one_tick_dumped();
         }
     }
-    printf("bench_tick: --worst %s%s: ticks to %llu, mode %s, fault %s\n", WORST_CASE, STAB ? " --stab" : "",
-           (unsigned long long)K, ctrl_mode_name(C.mode), ctrl_fault_name(C.fault));
+    printf("bench_tick: --worst %s%s: ticks to %llu, %llu replies offset, mode %s, fault %s, estimate %s\n",
+           WORST_CASE, STAB ? " --stab" : "", (unsigned long long)K, (unsigned long long)N_OFFSET,
+           ctrl_mode_name(C.mode), ctrl_fault_name(C.fault), C.est.valid ? "valid" : "not valid");
     return C.fault == CTRL_FAULT_NONE ? 0 : 1;
 }
 

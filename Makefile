@@ -6,7 +6,7 @@
 #   make deps       install the Debian 12 packages the project needs (no-op when present)
 #   make plots      draw the pattern generator's pictures (PNG, gnuplot)
 #   make demo-plan  the circle through walkplan, its pictures, and where they are
-#   make bench      benchmarks (cost per tick, latency, real-time factors)
+#   make bench      benchmarks (cost per tick, typical and worst; latency, real-time factors, stack)
 #   make robustness the robustness benchmark: pushes, model error, imperfections, gaits (README)
 #   make cross-mcu  the portable core for a Cortex-M4F (arm-none-eabi), with its sizes
 #   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board

@@ -6,7 +6,9 @@
 # tests/bench/stack_depth.py). A call through a function pointer, recursion or an unbounded
 # frame fails the test: a static sum could not bound the stack. The C library's functions
 # (libm) are outside the sum; a margin of at least STACK_MARGIN_BYTES (default 16384) beyond the
-# depth is asked for them and for walkctl's own loop frames. Cost: well under a second.
+# depth is asked for them and for walkctl's own loop frames. The ticks' stack is also measured
+# (bench_tick --stack, a painted stack): it must not exceed the static sum by more than libm's
+# share. Cost: about a second.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 B=${BUILDDIR:-build}
@@ -35,6 +37,19 @@ if [ $rc -ne 0 ] || [ -z "$worst" ]; then
   exit 0
 fi
 pass "ctrl_tick's call graph is static: no recursion, no call through a pointer, bounded frames ($(printf '%s\n' "$out" | sed -n 's/^path //p'))"
+# the same ticks measured (bench_tick --stack: a painted stack, the deepest byte written): the
+# static sum must not miss more than libm's and the stand-in drives' frames (LIBM_BYTES)
+LIBM=${LIBM_BYTES:-2048}
+if [ -x "$B/bench/bench_tick" ] && m=$("$B/bench/bench_tick" --stack 2>&1); then
+  touched=$(printf '%s\n' "$m" | sed -n 's/^stack_touched //p')
+  if [ -n "$touched" ] && [ "$touched" -le $((worst + LIBM)) ]; then
+    pass "the ticks touch $touched bytes of stack, measured (the static sum $worst + $LIBM for libm and the stand-in drives)"
+  else
+    fail "the ticks touch ${touched:-?} bytes of stack, measured, wanted at most the static sum $worst + $LIBM"
+  fi
+else
+  fail "bench_tick --stack did not run ($B/bench/bench_tick: make all): ${m:-not built}"
+fi
 if [ $((worst + MARGIN)) -le "$prefault" ]; then
   pass "ctrl_tick's worst depth $worst bytes + margin $MARGIN within the $prefault bytes walkctl prefaults ($((prefault - worst)) to spare)"
 else

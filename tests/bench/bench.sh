@@ -81,8 +81,9 @@ echo "  (aim: under 20000 instructions per tick)"
 echo "  worst single tick per case (bench_tick --worst: a callgrind dump per tick; typical: the"
 echo "  median tick of the case; cold: 4 s from ctrl_init; push: every measured joint angle"
 echo "  0.03 rad off for 0.1 s mid-walk, 1.5 s from it; replan: a step command accepted mid-walk,"
-echo "  1.5 s from it, its ctrl_push_steps counted in the first tick)"
-printf '  %-7s %-5s %9s %9s  %s\n' case stab typical worst "worst at"
+echo "  1.5 s from it, its ctrl_push_steps counted in the first tick; first 0.1s: the worst of the"
+echo "  case's first 100 ticks)"
+printf '  %-7s %-5s %9s %9s %11s  %s\n' case stab typical worst "first 0.1s" "worst at"
 for wcase in cold push replan; do
   for wstab in off on; do
     rm -rf "$tmp/w" && mkdir "$tmp/w"
@@ -91,11 +92,14 @@ for wcase in cold push replan; do
          "$bench" --worst "$wcase" "${sopt[@]}" >"$tmp/w.log" 2>&1; then
       echo "bench: bench_tick --worst $wcase ${sopt[*]} failed:"; tail -3 "$tmp/w.log"; exit 1
     fi
-    # each dump: "desc: Trigger: Client Request: tick K MODE" and "summary: IR"
+    # each dump: "desc: Trigger: Client Request: tick K MODE" and "summary: IR"; "first 0.1s":
+    # the worst of the case's first 100 ticks (after ctrl_init, the push, the command)
     awk '/^desc: Trigger: Client Request: tick / { k = $6; m = $7 } /^summary: / { print $2, k, m }' \
-      "$tmp"/w/cg.out.* | sort -n | awk -v c="$wcase" -v s="$wstab" '
+      "$tmp"/w/cg.out.* >"$tmp/w.txt"
+    first=$(sort -n -k2 "$tmp/w.txt" | head -n 100 | sort -n | tail -n 1 | cut -d' ' -f1)
+    sort -n "$tmp/w.txt" | awk -v c="$wcase" -v s="$wstab" -v f="$first" '
       { ir[NR] = $1; at = $2; mode = $3 }
-      END { printf "  %-7s %-5s %9d %9d  tick %d (%s, %.3f s), %d ticks\n", c, s, ir[int((NR + 1) / 2)], ir[NR], at, mode, at / 1000, NR }'
+      END { printf "  %-7s %-5s %9d %9d %11d  tick %d (%s, %.3f s), %d ticks\n", c, s, ir[int((NR + 1) / 2)], ir[NR], f, at, mode, at / 1000, NR }'
   done
 done
 

@@ -356,7 +356,7 @@ unit: $(UNIT_TESTS)
 
 # Benchmarks (not timed tests): cost per tick in ns and in callgrind instructions, and walkctl's
 # monotonic loop (--loopback: in-process stand-in drives) beside cyclictest. tests/bench/bench.sh.
-bench: $(BENCHES) $(B)/walkctl
+bench: $(BENCHES) $(B)/walkctl cross-mcu
 	tests/bench/bench.sh $(B)
 
 # The core must not reference the heap, nor include an OS header.
@@ -460,7 +460,8 @@ deps-check:
 
 # ---- Cortex-M4F build of the core ----------------------------------------------------------
 MCU_CC := arm-none-eabi-gcc
-MCU_FLAGS := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -ffunction-sections -fdata-sections
+MCU_FLAGS := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -ffunction-sections -fdata-sections \
+  $(CORE_STACK_FLAGS)
 cross-mcu:
 	@mkdir -p $(B)/mcu
 	@for f in $(CORE_SRC); do \

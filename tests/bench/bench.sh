@@ -16,7 +16,8 @@
 #     p99, max) and the ratio walkctl / cyclictest.
 #  6. ctrl_tick's worst stack depth (gcc's frame sizes along its deepest call path through the
 #     core, tests/bench/stack_depth.py) beside the stack walkctl prefaults, and the margin; the
-#     stack the ticks touch, measured on a painted stack (bench_tick --stack), beside it.
+#     stack the ticks touch, measured on a painted stack (bench_tick --stack), beside it; the
+#     same static sum for the Cortex-M4F build of the core (make cross-mcu).
 # A benchmark, not a test: it prints numbers; it fails only when a program cannot run.
 #
 # usage: tests/bench/bench.sh BUILDDIR
@@ -197,6 +198,14 @@ if python3 tests/bench/stack_depth.py ctrl_tick "$B"/obj/firmware/core/*.ci >"$t
   printf '  ctrl_tick worst stack %d bytes, walkctl prefaults %d bytes: margin %d bytes (%.0fx)\n' \
     "$worst" "$prefault" $((prefault - worst)) "$(awk -v a="$prefault" -v b="$worst" 'BEGIN { print a / b }')"
   sed -n 's/^path /  deepest path: /p; s/^external /  not counted (C library): /p' "$tmp/stack.txt"
+  # the Cortex-M4F build of the core (make cross-mcu, its call graphs beside its objects)
+  if ls "$B"/mcu/*.ci >/dev/null 2>&1 && python3 tests/bench/stack_depth.py ctrl_tick "$B"/mcu/*.ci >"$tmp/stack_mcu.txt" 2>&1; then
+    printf '  Cortex-M4F (arm-none-eabi-gcc -Os, make cross-mcu): ctrl_tick worst stack %d bytes\n' \
+      "$(sed -n 's/^worst_bytes //p' "$tmp/stack_mcu.txt")"
+    sed -n 's/^path /    deepest path: /p' "$tmp/stack_mcu.txt"
+  else
+    echo "  Cortex-M4F: no call graphs in $B/mcu (make cross-mcu)"
+  fi
   # the same ticks measured: a painted stack, the deepest byte written (bench_tick --stack)
   if "$bench" --stack >"$tmp/stack_m.txt" 2>&1; then
     touched=$(sed -n 's/^stack_touched //p' "$tmp/stack_m.txt")

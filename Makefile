@@ -6,7 +6,7 @@
 #   make deps       install the Debian 12 packages the project needs (no-op when present)
 #   make plots      draw the pattern generator's pictures (PNG, gnuplot)
 #   make demo-plan  the circle through walkplan, its pictures, and where they are
-#   make bench      benchmarks (cost per tick, latency, real-time factors)
+#   make bench      benchmarks (cost per tick, typical and worst; latency, real-time factors, stack)
 #   make robustness the robustness benchmark: pushes, model error, imperfections, gaits (README)
 #   make cross-mcu  the portable core for a Cortex-M4F (arm-none-eabi), with its sizes
 #   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board
@@ -147,9 +147,13 @@ CC_FLAGS_SIL = $(call inc,$(1)) $(ODE_CFLAGS) $(WARN) $(CFLAGS) $(DEPFLAGS)
 CC_FLAGS_GEN = -I$(B)/lcmgen/c $(WARN_GEN) $(CFLAGS)
 cc_flags = $(if $(filter $(B)/lcmgen/%,$(1)),$(CC_FLAGS_GEN),$(if $(filter sil/%,$(1)),$(CC_FLAGS_SIL),$(CC_FLAGS)))
 
+# The core's objects also get their frame sizes (-fstack-usage: NAME.su) and call graphs
+# (-fcallgraph-info=su: NAME.ci) beside them, for ctrl_tick's worst stack depth
+# (tests/bench/stack_depth.py; make bench, tests/sil/test_stack_budget.sh). Code is unchanged.
+CORE_STACK_FLAGS := -fstack-usage -fcallgraph-info=su
 $(B)/obj/firmware/core/%.o: firmware/core/%.c
 	@mkdir -p $(@D)
-	$(CC) $(call cc_flags,$<) -c $< -o $@
+	$(CC) $(call cc_flags,$<) $(CORE_STACK_FLAGS) -c $< -o $@
 
 $(B)/obj/sil/%.o: sil/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
@@ -245,9 +249,11 @@ FUZZ_TIME ?= 0
 FUZZ_NAMES := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
 FUZZ_BINS := $(addprefix $(B)/fuzz/fuzz_,$(FUZZ_NAMES))
 # What the targets take from outside the core: the world-file parser, walkctl's options (and
-# the telemetry their --lcm-rate check uses), the LCM types. An archive: each target links what
+# the telemetry their --lcm-rate check uses), walksim's options and --push parser, log2csv's
+# reader, the LCM types. An archive: each target links what
 # it uses.
-FUZZ_LIB_SRC := $(CORE_SRC) sil/sim/sim_worldfile.c firmware/walkctl/opts.c $(LINUX_SRC) $(UTIL_SRC)
+FUZZ_LIB_SRC := $(CORE_SRC) sil/sim/sim_worldfile.c firmware/walkctl/opts.c $(LINUX_SRC) $(UTIL_SRC) \
+  sil/walksim/walksim_opts.c sil/walksim/walksim_push.c sil/log2csv/lcmlog.c
 FUZZ_LIB_OBJ := $(patsubst %.c,$(B)/fuzz/obj/%.o,$(FUZZ_LIB_SRC)) \
   $(patsubst $(B)/lcmgen/c/%.c,$(B)/fuzz/obj/lcmgen/%.o,$(LCM_GEN_C))
 $(B)/fuzz/obj/%.o: %.c
@@ -258,7 +264,7 @@ $(B)/fuzz/obj/lcmgen/%.o: $(B)/lcmgen/c/%.c $(LCM_STAMP)
 	$(FUZZ_CC) -I$(B)/lcmgen/c -std=c99 -w -g -O1 $(FUZZ_SAN) -fsanitize=fuzzer-no-link -c $< -o $@
 $(B)/fuzz/obj/tests/fuzz/%.o: tests/fuzz/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(INC_SIL) -Itests/fuzz -Ifirmware/walkctl $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+	$(FUZZ_CC) $(INC_SIL) -Itests/fuzz -Ifirmware/walkctl -Isil/walksim -Isil/log2csv $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
 $(B)/fuzz/libfuzzed.a: $(FUZZ_LIB_OBJ)
 	rm -f $@ && $(AR) rcs $@ $^
 $(B)/fuzz/fuzz_%: $(B)/fuzz/obj/tests/fuzz/fuzz_%.o $(B)/fuzz/libfuzzed.a
@@ -447,7 +453,7 @@ unit: $(UNIT_TESTS)
 
 # Benchmarks (not timed tests): cost per tick in ns and in callgrind instructions, and walkctl's
 # monotonic loop (--loopback: in-process stand-in drives) beside cyclictest. tests/bench/bench.sh.
-bench: $(BENCHES) $(B)/walkctl
+bench: $(BENCHES) $(B)/walkctl cross-mcu
 	tests/bench/bench.sh $(B)
 
 # The core must not reference the heap, nor include an OS header, nor a quoted header from
@@ -573,7 +579,8 @@ deps-check:
 
 # ---- Cortex-M4F build of the core ----------------------------------------------------------
 MCU_CC := arm-none-eabi-gcc
-MCU_FLAGS := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -ffunction-sections -fdata-sections
+MCU_FLAGS := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -ffunction-sections -fdata-sections \
+  $(CORE_STACK_FLAGS)
 cross-mcu:
 	@mkdir -p $(B)/mcu
 	@for f in $(CORE_SRC); do \

@@ -190,7 +190,7 @@ static int enter_real_time(walkctl_run_t *w)
     memset(&rc, 0, sizeof rc);
     rc.prio = w->opt.prio;
     rc.cpu = w->opt.cpu;
-    rc.prefault_stack_bytes = 256u * 1024u;
+    rc.prefault_stack_bytes = WALKCTL_PREFAULT_STACK_BYTES;
     if (rt_setup(&rc, &rs) != 0) {
         fprintf(stderr, "walkctl: bad real-time configuration\n");
         return 2;

@@ -7,11 +7,17 @@
 #     bench_walk_ticks(): instructions per tick, inclusive, per part (the look-ahead's COM
 #     tracking, inside mbzmp_update, is counted in the tracking lines too); then the plain tick
 #     (3D-LIPM COM and PD only: no legs' compensation, feed-forward, torso feedback or state
-#     estimate).
+#     estimate). Then the worst single tick beside the typical one, per case: a cold start, a
+#     push (a step in the measured joint angles), a re-plan (a command accepted mid-walk), with
+#     the stabiliser off and on (bench_tick --worst: a callgrind dump per tick).
 #  3. walkctl --loopback --clock monotonic (the in-memory bus with in-process stand-in drives:
 #     no CAN needed) for BENCH_SECONDS (default 10) beside cyclictest (rt-tests) with the same
 #     period and SCHED_FIFO priority, both at once; their wake-up latency distributions (p50,
 #     p99, max) and the ratio walkctl / cyclictest.
+#  6. ctrl_tick's worst stack depth (gcc's frame sizes along its deepest call path through the
+#     core, tests/bench/stack_depth.py) beside the stack walkctl prefaults, and the margin; the
+#     stack the ticks touch, measured on a painted stack (bench_tick --stack), beside it; the
+#     same static sum for the Cortex-M4F build of the core (make cross-mcu).
 # A benchmark, not a test: it prints numbers; it fails only when a program cannot run.
 # While the long parts run (2, 5) their progress goes to stderr (sil/progress.sh: one line
 # rewritten in place on a terminal, a line every 5 s otherwise; STRIDE_PROGRESS=off for none).
@@ -85,6 +91,30 @@ progress_run "bench: callgrind, $CG_TICKS plain ticks (3 of 3)" \
 callgrind_annotate --inclusive=yes "$tmp/cg.out" >"$tmp/cg.txt" 2>/dev/null
 printf '  %-44s %8s\n' "plain ctrl_tick (3D-LIPM COM, PD only)" "$(per_tick ctrl_tick)"
 echo "  (aim: under 20000 instructions per tick)"
+echo "  worst single tick per case (bench_tick --worst: a callgrind dump per tick; typical: the"
+echo "  median tick of the case; cold: 4 s from ctrl_init; push: every measured joint angle"
+echo "  0.03 rad off for 0.1 s mid-walk, 1.5 s from it; replan: a step command accepted mid-walk,"
+echo "  1.5 s from it, its ctrl_push_steps counted in the first tick; first 0.1s: the worst of the"
+echo "  case's first 100 ticks)"
+printf '  %-7s %-5s %9s %9s %11s  %s\n' case stab typical worst "first 0.1s" "worst at"
+for wcase in cold push replan; do
+  for wstab in off on; do
+    rm -rf "$tmp/w" && mkdir "$tmp/w"
+    sopt=(); [ "$wstab" = on ] && sopt=(--stab)
+    if ! valgrind --tool=callgrind --collect-atstart=no --dump-line=no --callgrind-out-file="$tmp/w/cg.out" \
+         "$bench" --worst "$wcase" "${sopt[@]}" >"$tmp/w.log" 2>&1; then
+      echo "bench: bench_tick --worst $wcase ${sopt[*]} failed:"; tail -3 "$tmp/w.log"; exit 1
+    fi
+    # each dump: "desc: Trigger: Client Request: tick K MODE" and "summary: IR"; "first 0.1s":
+    # the worst of the case's first 100 ticks (after ctrl_init, the push, the command)
+    awk '/^desc: Trigger: Client Request: tick / { k = $6; m = $7 } /^summary: / { print $2, k, m }' \
+      "$tmp"/w/cg.out.* >"$tmp/w.txt"
+    first=$(sort -n -k2 "$tmp/w.txt" | head -n 100 | sort -n | tail -n 1 | cut -d' ' -f1)
+    sort -n "$tmp/w.txt" | awk -v c="$wcase" -v s="$wstab" -v f="$first" '
+      { ir[NR] = $1; at = $2; mode = $3 }
+      END { printf "  %-7s %-5s %9d %9d %11d  tick %d (%s, %.3f s), %d ticks\n", c, s, ir[int((NR + 1) / 2)], ir[NR], f, at, mode, at / 1000, NR }'
+  done
+done
 
 echo
 echo "== 3. wake-up latency: walkctl --clock monotonic beside cyclictest, ${SECS} s, ${RATE} Hz, SCHED_FIFO $PRIO"
@@ -166,4 +196,36 @@ if BUILDDIR=$B sil/run circle --results "$simdir" >"$tmp/sil.out" 2>&1; then
             env, sim, wall, sim / wall, 100 * ode }'
 else
   echo "  sil/run circle failed: $(tail -2 "$tmp/sil.out" | tr '\n' ' ')"
+fi
+
+echo
+echo "== 6. stack: ctrl_tick's worst depth against the stack walkctl prefaults"
+# gcc's frame sizes (-fstack-usage) summed along ctrl_tick's deepest path through the core's call
+# graphs (-fcallgraph-info=su, beside the core's objects); tests/bench/stack_depth.py. libm's
+# functions are outside the sum (named below); tests/sil/test_stack_budget.sh is the check.
+prefault=$(( $(sed -nE 's/^#define WALKCTL_PREFAULT_STACK_BYTES \((.*)\)$/\1/p' firmware/walkctl/walkctl.h | sed -E 's/([0-9]+)[uU]/\1/g') ))
+if python3 tests/bench/stack_depth.py ctrl_tick "$B"/obj/firmware/core/*.ci >"$tmp/stack.txt" 2>&1; then
+  worst=$(sed -n 's/^worst_bytes //p' "$tmp/stack.txt")
+  printf '  ctrl_tick worst stack %d bytes, walkctl prefaults %d bytes: margin %d bytes (%.0fx)\n' \
+    "$worst" "$prefault" $((prefault - worst)) "$(awk -v a="$prefault" -v b="$worst" 'BEGIN { print a / b }')"
+  sed -n 's/^path /  deepest path: /p; s/^external /  not counted (C library): /p' "$tmp/stack.txt"
+  # the Cortex-M4F build of the core (make cross-mcu, its call graphs beside its objects)
+  if ls "$B"/mcu/*.ci >/dev/null 2>&1 && python3 tests/bench/stack_depth.py ctrl_tick "$B"/mcu/*.ci >"$tmp/stack_mcu.txt" 2>&1; then
+    printf '  Cortex-M4F (arm-none-eabi-gcc -Os, make cross-mcu): ctrl_tick worst stack %d bytes\n' \
+      "$(sed -n 's/^worst_bytes //p' "$tmp/stack_mcu.txt")"
+    sed -n 's/^path /    deepest path: /p' "$tmp/stack_mcu.txt"
+  else
+    echo "  Cortex-M4F: no call graphs in $B/mcu (make cross-mcu)"
+  fi
+  # the same ticks measured: a painted stack, the deepest byte written (bench_tick --stack)
+  if "$bench" --stack >"$tmp/stack_m.txt" 2>&1; then
+    touched=$(sed -n 's/^stack_touched //p' "$tmp/stack_m.txt")
+    printf '  measured: %d bytes touched by a cold start, a walk with the stabiliser, a push and a step\n' "$touched"
+    printf '  command on a painted stack (bench_tick --stack; libm and the stand-in drives included):\n'
+    printf '  %+d bytes against the static sum, margin %d bytes to the prefault\n' $((touched - worst)) $((prefault - touched))
+  else
+    echo "  bench_tick --stack failed: $(head -1 "$tmp/stack_m.txt")"
+  fi
+else
+  echo "  ctrl_tick's stack cannot be bounded statically:"; sed 's/^/  /' "$tmp/stack.txt"
 fi

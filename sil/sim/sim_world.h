@@ -135,7 +135,7 @@ typedef struct {
 /* The standing target of the pelvis: upright at heading yaw and height pelvis_z_m, feet flat with
  * their sole centres at sole_m, and the whole-body centre of mass over com_xy. Solved with the
  * simulator's own leg inverse kinematics and link forward kinematics (independent of the
- * firmware's kin.c) by fixed-point iteration. -ERANGE when a foot is out of reach. */
+ * firmware's kinematics, kin.h) by fixed-point iteration. -ERANGE when a foot is out of reach. */
 int sim_world_stand_target(const robot_t *r, double sole_m[STRIDE_NUM_LEGS][3], double yaw_rad,
                            const double com_xy[2], double pelvis_z_m, double pelvis_out[3]);
 

@@ -15,6 +15,7 @@
 #   make compile_commands.json   every compile command, for editors and clang tools (clangd)
 #   make clean      remove $(BUILDDIR) (only it: build/ stays when BUILDDIR points elsewhere)
 #   make fuzz       every fuzz target under libFuzzer, 10 million runs each (tests/fuzz/README.md)
+#   make soak       a 30-minute in-process walk on random operator commands (SOAK_SEED=, SOAK_MIN=)
 #
 # Sources are found by folder: firmware/core (the portable core), hal (CAN and time backends),
 # firmware/linux (walkctl's Linux parts), sil/sim (the simulator), one folder per program.
@@ -98,6 +99,7 @@ ifeq ($(VCAN_TESTS),)
 SIL_TESTS   := $(filter-out tests/sil/test_vcan_suites.sh,$(SIL_TESTS))
 endif
 BENCHES     := $(patsubst tests/bench/%.c,$(B)/bench/%,$(wildcard tests/bench/bench_*.c))
+SOAK        := $(B)/tests/soak
 
 PROGRAMS := $(B)/walkplan
 ifeq ($(CROSS_COMPILE),)
@@ -108,7 +110,7 @@ PROGRAMS += $(B)/walkctl
 endif
 
 .PHONY: all test fresh-test demo deps deps-check plots bench robustness cross-mcu cross-aarch64 sanitize analyze clean check-core-heap spy unit unit-build
-all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(VCAN_TESTS) $(BENCHES))
+all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(VCAN_TESTS) $(BENCHES) $(SOAK))
 
 # ---- compile -------------------------------------------------------------------------------
 # The flags of each compile rule, also written into compile_commands.json (cc_flags: a source's).
@@ -334,6 +336,18 @@ $(VCAN_TESTS): $(B)/tests/vcan/%: $(B)/obj/tests/vcan/%.o $(LINUX_LIB) $(CORE_LI
 
 $(BENCHES): $(B)/bench/%: $(B)/obj/tests/bench/%.o $(SIM_LINK_LIBS)
 	$(call link,$(SIM_SYS_LIBS))
+
+# make soak: the in-process robot walks SOAK_MIN minutes of controller time on random valid and
+# hostile operator commands with typical imperfections, then checks falls, faults, memory and
+# every counter (tests/soak/soak.c). SOAK_SEED replays a run; make test runs a 2-minute one
+# (tests/sil/test_soak.sh).
+SOAK_SEED ?= 1
+SOAK_MIN ?= 30
+.PHONY: soak
+$(SOAK): $(B)/obj/tests/soak/soak.o $(SIM_LINK_LIBS)
+	$(call link,$(SIM_SYS_LIBS))
+soak: $(SOAK)
+	$(SOAK) --seed $(SOAK_SEED) --minutes $(SOAK_MIN) --world tests/soak/typical.world
 
 # ---- the SIL VM: Debian's kernel + a busybox initramfs with vcan and 9p (sil/run boots it when
 # the host kernel has no CAN). VM_KERNEL: the newest installed Debian kernel; its modules must be

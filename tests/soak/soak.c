@@ -1,7 +1,7 @@
 /* soak — a long walk of the simulated robot in process, driven by random operator commands.
  *
  *   soak [--seed N] [--minutes M] [--world FILE] [--scale F] [--log FILE] [--push-out FILE]
- *        [--rss-kb K] [--quiet]
+ *        [--rss-kb K] [--stab] [--quiet]
  *
  * The controller tick (ctrl.h) and the ODE robot run in one process (sim_inproc_run, the frames
  * walkctl and walksim exchange over vcan, through in-memory buses), the robot with the world
@@ -36,10 +36,11 @@
  *
  * At the end it checks, one PASS: or FAIL: line each (as tests/run counts them):
  *   no fall: no body but the feet touched the ground, the torso's tilt under the robot table's
- *     limit, no NaN, the pelvis above 80% of its standing height;
+ *     limit, no NaN, the pelvis above 80% of its standing height; the feet never touched each
+ *     other (the simulator's exact foot clearance);
  *   no latched fault, every drive out of motor mode after the final stop;
  *   resident memory (VmRSS of /proc/self/status) at the walk's start, middle and end: the
- *     growth under --rss-kb (default 1024 kB);
+ *     growth under --rss-kb (default 256 kB);
  *   commands: sent = accepted + rejected, per reason as predicted, the jumps counted; accepted
  *     = applied + refused by the controller;
  *   steps: every step the controller queued was walked (taken from its queue, none left),
@@ -92,6 +93,7 @@ typedef struct {
     const char *push_out;
     double rss_kb;
     double scale;
+    int stab;
     int quiet;
 } soak_opts_t;
 
@@ -143,7 +145,7 @@ static struct {
     FILE *log;
     FILE *push_out;            /* the steps the controller took, as walksim --push lines */
     /* the run's timeline */
-    double t_walk_s, t_stop_s, t_mid_s;
+    double t_walk_s, t_stop_s, t_rss_s, t_mid_s; /* walk, stop; memory at the start, middle */
     double next_t_s;
     int stop_sent;             /* the final stop was accepted */
     unsigned stop_tries;
@@ -180,15 +182,18 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: soak [--seed N] [--minutes M] [--world FILE] [--scale F] [--log FILE]\n"
-            "            [--push-out FILE] [--rss-kb K] [--quiet] [--help]\n"
+            "            [--push-out FILE] [--rss-kb K] [--stab] [--quiet] [--help]\n"
             "  --seed N     the random commands and the world's draws (default 1)\n"
             "  --minutes M  controller time walked before the final stop (default 30)\n"
             "  --world FILE the robot's imperfections (sil/sim/sim_worldfile.h; default none)\n"
-            "  --log FILE   every command: time, seq, what was made, verdict, the controller's\n"
+            "  --log FILE   every command: time, seq, what was made, the validator's verdict,\n"
+            "               what the controller did with it\n"
             "  --push-out FILE  the steps the controller took and the stop, as walksim --push\n"
-            "               lines (walksim --inproc --steps EMPTY --push FILE walks them again)\n"
+            "               lines (walksim --inproc --steps EMPTY --push FILE walks them again,\n"
+            "               up to 256 of them: the first 2 minutes or so)\n"
             "  --scale F    valid commands use this fraction of each gait limit (0..1, default 0.6)\n"
-            "  --rss-kb K   allowed growth of the resident memory, start to end (default 1024)\n"
+            "  --rss-kb K   allowed growth of the resident memory, start to end (default 256)\n"
+            "  --stab       the controller's stabiliser on (ctrl.h use_stab; default off)\n"
             "  --quiet      no progress lines\n");
 }
 
@@ -197,7 +202,7 @@ static int parse_args(int argc, char **argv, soak_opts_t *o)
     memset(o, 0, sizeof *o);
     o->seed = 1;
     o->minutes = 30.0;
-    o->rss_kb = 1024.0;
+    o->rss_kb = 256.0;
     o->scale = SOAK_DEFAULT_SCALE;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -207,6 +212,9 @@ static int parse_args(int argc, char **argv, soak_opts_t *o)
             exit(0);
         } else if (!strcmp(a, "--quiet")) {
             o->quiet = 1;
+            continue;
+        } else if (!strcmp(a, "--stab")) {
+            o->stab = 1;
             continue;
         }
         if (!v) {
@@ -578,7 +586,7 @@ static void on_step(void *user, const sim_t *s)
         S.pend_sim += hal_membus_pending(&S.ip.sim_ep[b]);
     }
 
-    if (!S.rss_taken && t >= S.t_walk_s + 10.0) {
+    if (!S.rss_taken && t >= S.t_rss_s) {
         S.rss_kb[0] = rss_kb();
         S.rss_taken = 1;
     } else if (S.rss_taken == 1 && t >= S.t_mid_s) {
@@ -801,6 +809,7 @@ int main(int argc, char **argv)
 
     ctrl_default_config(&S.ccfg);
     S.ccfg.keep_walking = 1;
+    S.ccfg.use_stab = S.o.stab;
     sim_default_config(&S.scfg);
     S.scfg.wf = &S.wf;
     S.ccfg.period_s = S.scfg.period_s;
@@ -820,7 +829,9 @@ int main(int argc, char **argv)
     sim_rng_seed(&S.rng, S.o.seed, SOAK_RNG_STREAM);
     S.t_walk_s = S.scn.t_walk_s;
     S.t_stop_s = S.t_walk_s + 60.0 * S.o.minutes;
-    S.t_mid_s = 0.5 * (S.t_walk_s + 10.0 + S.t_stop_s);
+    /* the start's memory once the walk is under way: 10 s in, or a fifth of a shorter walk */
+    S.t_rss_s = S.t_walk_s + fmin(10.0, 0.2 * (S.t_stop_s - S.t_walk_s));
+    S.t_mid_s = 0.5 * (S.t_rss_s + S.t_stop_s);
     S.next_t_s = S.t_walk_s - 0.5; /* the first commands come before the walk: refused, not started */
     S.flood_t_s[0] = S.t_walk_s + 0.25 * (S.t_stop_s - S.t_walk_s);
     S.flood_t_s[1] = S.flood_t_s[0] + 0.3;
@@ -830,6 +841,9 @@ int main(int argc, char **argv)
     S.t_rest_s = S.t_damp_s = -1.0;
     S.next_progress_s = 60.0;
 
+    /* the first reading allocates what reading /proc takes (its FILE, the C library's scanf
+     * state): before the start's, so that it is not counted as growth */
+    (void)rss_kb();
     double max_s = S.t_stop_s + 60.0;
     err = sim_inproc_run(&S.ip, &S.sim, &S.ctrl, max_s, on_step, NULL);
     S.rss_kb[2] = rss_kb();
@@ -860,6 +874,9 @@ int main(int argc, char **argv)
           "steps), damping at %.1f s, every drive out of motor mode: %s",
           ctrl_fault_name(S.ctrl.fault), S.t_stop_s, S.stop_tries, S.t_rest_s, S.t_damp_s,
           sim_all_exited(&S.sim) ? "yes" : "no");
+    check(m->foot_collisions == 0 && m->foot_sep_min_m > 0.0,
+          "the feet never touched each other: closest %.4f m, %" PRIu64 " ticks in contact", m->foot_sep_min_m,
+          m->foot_collisions);
     long growth = S.rss_kb[2] - S.rss_kb[0];
     check(S.rss_kb[0] > 0 && S.rss_kb[1] > 0 && S.rss_kb[2] > 0 && (double)growth <= S.o.rss_kb &&
               (double)(S.rss_kb[2] - S.rss_kb[1]) <= S.o.rss_kb,

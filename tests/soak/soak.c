@@ -44,7 +44,8 @@
  *   commands: sent = accepted + rejected, per reason as predicted, the jumps counted; accepted
  *     = applied + refused by the controller;
  *   steps: every step the controller queued was walked (taken from its queue, none left),
- *     the pattern's steps = those + steps in place + the closing step;
+ *     the pattern's steps = those + steps in place + the closing step, and the simulated robot
+ *     took as many (a sole down again after a swing);
  *   frames, both ways: made = handed over + lost to the CAN faults (dropped, bus-off, still
  *     delayed) and the buses' counters (sent, received, dropped, pending); the controller's
  *     receive counters add up, it counted every corrupted frame as garbage and every error
@@ -81,6 +82,7 @@
 #define SOAK_BURST 5.0
 #define SOAK_MSG_MAX 1024
 #define SOAK_PI 3.14159265358979323846
+#define SOAK_SWING_TICKS 100u  /* a sole off the ground this long (0.1 s) took a step */
 /* The fraction of each gait limit the valid commands use: what the controller walks today
  * (random steps at the full limits fall within seconds, on the perfect robot too). */
 #define SOAK_DEFAULT_SCALE 0.6
@@ -168,6 +170,8 @@ static struct {
     uint32_t max_queue;
     uint32_t last_step_index;  /* the pattern's steps completed, at the last WALK/STOP tick */
     double t_rest_s, t_damp_s; /* the controller entered STOP, DAMPING (< 0: not yet) */
+    uint32_t air_ticks[STRIDE_NUM_LEGS]; /* ticks each sole has been off the ground */
+    uint64_t touchdowns;       /* a sole back on the ground after SOAK_SWING_TICKS or more */
     /* memory */
     long rss_kb[3];
     int rss_taken;
@@ -578,6 +582,15 @@ static void on_step(void *user, const sim_t *s)
     else S.steps_popped += S.queue_after - q;
     if (c->pattern_valid && (c->mode == CTRL_MODE_WALK || c->mode == CTRL_MODE_STOP))
         S.last_step_index = c->pattern.step_index;
+    /* the robot's own steps: a sole that was off the ground for a swing and is down again */
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        if (s->truth.foot_contact[l] > 0) {
+            if (S.air_ticks[l] >= SOAK_SWING_TICKS) S.touchdowns++;
+            S.air_ticks[l] = 0;
+        } else if (S.air_ticks[l] < UINT32_MAX) {
+            S.air_ticks[l]++;
+        }
+    }
     if (c->mode == CTRL_MODE_STOP && S.t_rest_s < 0.0) S.t_rest_s = c->t_mode_s;
     if (c->mode == CTRL_MODE_DAMPING && S.t_damp_s < 0.0) S.t_damp_s = c->t_mode_s;
     S.pend_ctl = S.pend_sim = 0;
@@ -767,6 +780,10 @@ static void check_steps(void)
     check(in_place >= 0 && (double)in_place < 0.02 * (double)S.last_step_index + 10.0,
           "the pattern walked %u steps: %" PRIu64 " commanded + %ld in place + 1 closing", S.last_step_index,
           S.steps_popped, in_place);
+    check(S.touchdowns == S.last_step_index,
+          "the robot took them: %" PRIu64 " touchdowns in the simulator (a sole down again after 0.1 s or "
+          "more in the air)",
+          S.touchdowns);
 }
 
 int main(int argc, char **argv)

@@ -45,7 +45,7 @@
  *     = applied + refused by the controller;
  *   steps: every step the controller queued was walked (taken from its queue, none left),
  *     the pattern's steps = those + steps in place + the closing step, and the simulated robot
- *     took as many (a sole down again after a swing);
+ *     took as many (a sole down again after half a single support or more in the air);
  *   frames, both ways: made = handed over + lost to the CAN faults (dropped, bus-off, still
  *     delayed) and the buses' counters (sent, received, dropped, pending); the controller's
  *     receive counters add up, it counted every corrupted frame as garbage and every error
@@ -54,7 +54,6 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
-#include <float.h>
 #include <inttypes.h>
 #include <math.h>
 #include <stdarg.h>
@@ -82,7 +81,6 @@
 #define SOAK_BURST 5.0
 #define SOAK_MSG_MAX 1024
 #define SOAK_PI 3.14159265358979323846
-#define SOAK_SWING_TICKS 100u  /* a sole off the ground this long (0.1 s) took a step */
 /* The fraction of each gait limit the valid commands use: what the controller walks today
  * (random steps at the full limits fall within seconds, on the perfect robot too). */
 #define SOAK_DEFAULT_SCALE 0.6
@@ -171,7 +169,9 @@ static struct {
     uint32_t last_step_index;  /* the pattern's steps completed, at the last WALK/STOP tick */
     double t_rest_s, t_damp_s; /* the controller entered STOP, DAMPING (< 0: not yet) */
     uint32_t air_ticks[STRIDE_NUM_LEGS]; /* ticks each sole has been off the ground */
-    uint64_t touchdowns;       /* a sole back on the ground after SOAK_SWING_TICKS or more */
+    uint32_t swing_ticks;      /* half a single support: a sole in the air this long took a step */
+    uint64_t touchdowns;       /* a sole back on the ground after swing_ticks or more */
+    uint64_t short_spells;     /* back after 20 ticks .. swing_ticks: a foot lifted, not a step */
     /* memory */
     long rss_kb[3];
     int rss_taken;
@@ -585,7 +585,8 @@ static void on_step(void *user, const sim_t *s)
     /* the robot's own steps: a sole that was off the ground for a swing and is down again */
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
         if (s->truth.foot_contact[l] > 0) {
-            if (S.air_ticks[l] >= SOAK_SWING_TICKS) S.touchdowns++;
+            if (S.air_ticks[l] >= S.swing_ticks) S.touchdowns++;
+            else if (S.air_ticks[l] >= 20u) S.short_spells++;
             S.air_ticks[l] = 0;
         } else if (S.air_ticks[l] < UINT32_MAX) {
             S.air_ticks[l]++;
@@ -781,9 +782,9 @@ static void check_steps(void)
           "the pattern walked %u steps: %" PRIu64 " commanded + %ld in place + 1 closing", S.last_step_index,
           S.steps_popped, in_place);
     check(S.touchdowns == S.last_step_index,
-          "the robot took them: %" PRIu64 " touchdowns in the simulator (a sole down again after 0.1 s or "
-          "more in the air)",
-          S.touchdowns);
+          "the robot took them: %" PRIu64 " touchdowns in the simulator (a sole down again after %.2f s or "
+          "more in the air; %" PRIu64 " shorter spells of a sole off the ground, 0.02 s or more)",
+          S.touchdowns, (double)S.swing_ticks * S.scfg.period_s, S.short_spells);
 }
 
 int main(int argc, char **argv)
@@ -856,6 +857,7 @@ int main(int argc, char **argv)
     S.flood_t_s[3] = S.flood_t_s[2] + 0.3;
     S.after_stop_left = 3;
     S.t_rest_s = S.t_damp_s = -1.0;
+    S.swing_ticks = (uint32_t)(0.5 * S.scn.gait.t_single_s / S.scfg.period_s);
     S.next_progress_s = 60.0;
 
     /* the first reading allocates what reading /proc takes (its FILE, the C library's scanf

@@ -20,7 +20,8 @@
 #  - the same seed twice gives the same commands and verdicts, line for line (--log); another
 #    seed other ones;
 #  - a bad option or world file: exit status 2, nothing run.
-# About 15 s of CPU (the 2-minute walk about 10 s of it); on a busy 2-core machine 30-40 s wall.
+# About 12 s of CPU, the 2-minute walk 7 s of it: 12 s wall on a quiet 2-core machine, up to a
+# minute on a busy one. (make soak's 30 minutes: about 90 s of CPU.)
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 S=${BUILDDIR:-build}/tests/soak

@@ -485,7 +485,7 @@ cross-mcu:
 # we compile, with the exact command of its rule above; rewritten on every call (it is cheap).
 CDB_SRC := $(CORE_SRC) $(HAL_SRC) $(LINUX_SRC) $(SIM_SRC) \
   $(wildcard $(addsuffix /*.c,firmware/walkplan firmware/walkctl sil/walksim sil/log2csv sil/lcmpub)) \
-  $(wildcard tests/unit/test_*.c tests/integ/test_*.c tests/vcan/test_*.c tests/bench/bench_*.c)
+  $(wildcard tests/unit/test_*.c tests/integ/test_*.c tests/vcan/test_*.c tests/bench/bench_*.c tests/soak/*.c)
 json_str = "$(subst ",\",$(subst \,\\,$(1)))"
 cdb_obj = $(if $(filter $(B)/lcmgen/%,$(1)),$(patsubst $(B)/lcmgen/c/%.c,$(B)/obj/lcmgen/%.o,$(1)),$(call obj,$(1)))
 cdb_entry = {"directory": $(call json_str,$(CURDIR)), "file": $(call json_str,$(1)), "output": $(call json_str,$(call cdb_obj,$(1))), "command": $(call json_str,$(CC) $(call cc_flags,$(1)) -c $(1) -o $(call cdb_obj,$(1)))}

@@ -74,7 +74,7 @@
 #include "stride_command.h"
 #include "tlm.h"
 
-#define SOAK_RNG_STREAM 300u   /* the command stream (the simulator's use 0..255) */
+#define SOAK_RNG_STREAM 1000u  /* the command stream (the simulator uses 100..302: sim_sensor.h, sim_canfault.c) */
 #define SOAK_LOW_QUEUE 2u      /* fewer queued steps than this: a valid command at once */
 #define SOAK_HIGH_QUEUE 8u     /* valid commands now and then up to this many queued */
 #define SOAK_RATE_PER_S 20.0   /* walkctl's command rate limit (firmware/walkctl/main.c) */

@@ -23,7 +23,7 @@
  *     |turn| <= 0.4 rad): what the controller walks today. At the full limits random steps
  *     fall within seconds, on the perfect robot too (six steps of 0.3 m straight back; 0.3 m
  *     forward then 0.15 m back; 0.3 m forward with the full lateral step and turn). At 0.6
- *     seeds 1..5 walk the 30 minutes with the typical world (max tilt 1.4 to 2.9 deg), but not
+ *     seeds 1..5 walk the 30 minutes with the typical world (max tilt 1.4 to 3.4 deg), but not
  *     every walk does: one of the generator's runs while it was written fell after 687 s
  *     (tilt; its last 21 steps walk from standing);
  *   hostile: a step or velocity past a limit (up to 1e308), NaN and infinities, step counts

@@ -15,6 +15,7 @@
 #   make compile_commands.json   every compile command, for editors and clang tools (clangd)
 #   make clean      remove $(BUILDDIR) (only it: build/ stays when BUILDDIR points elsewhere)
 #   make fuzz       every fuzz target under libFuzzer, 10 million runs each (tests/fuzz/README.md)
+#   make soak       a 30-minute in-process walk on random operator commands (SOAK_SEED=, SOAK_MIN=)
 #
 # Sources are found by folder: firmware/core (the portable core), hal (the CAN and time
 # contracts; their backends in hal/linux and hal/mem), firmware/linux (walkctl's Linux parts),
@@ -128,6 +129,7 @@ ifeq ($(VCAN_TESTS),)
 SIL_TESTS   := $(filter-out tests/sil/test_vcan_suites.sh,$(SIL_TESTS))
 endif
 BENCHES     := $(patsubst tests/bench/%.c,$(B)/bench/%,$(wildcard tests/bench/bench_*.c))
+SOAK        := $(B)/tests/soak
 
 PROGRAMS := $(B)/walkplan
 ifeq ($(CROSS_COMPILE),)
@@ -138,7 +140,7 @@ PROGRAMS += $(B)/walkctl
 endif
 
 .PHONY: all test fresh-test demo deps deps-check plots bench robustness cross-mcu cross-aarch64 sanitize analyze clean check-core-heap spy unit unit-build
-all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(VCAN_TESTS) $(BENCHES))
+all: $(PROGRAMS) $(HOST_ALL) $(UNIT_TESTS) $(if $(CROSS_COMPILE),,$(INTEG_TESTS) $(VCAN_TESTS) $(BENCHES) $(SOAK))
 
 # ---- compile -------------------------------------------------------------------------------
 # The flags of each compile rule, also written into compile_commands.json (cc_flags: a source's).
@@ -438,6 +440,18 @@ $(VCAN_TESTS): $(B)/tests/vcan/%: $(B)/obj/tests/vcan/%.o $(LINUX_LIB) $(CORE_LI
 $(BENCHES): $(B)/bench/%: $(B)/obj/tests/bench/%.o $(TEST_SUPPORT_LIB) $(SIM_LINK_LIBS)
 	$(call link,$(SIM_SYS_LIBS))
 
+# make soak: the in-process robot walks SOAK_MIN minutes of controller time on random valid and
+# hostile operator commands with typical imperfections, then checks falls, faults, memory and
+# every counter (tests/soak/soak.c). SOAK_SEED replays a run; make test runs a 2-minute one
+# (tests/sil/test_soak.sh).
+SOAK_SEED ?= 1
+SOAK_MIN ?= 30
+.PHONY: soak
+$(SOAK): $(B)/obj/tests/soak/soak.o $(SIM_LINK_LIBS)
+	$(call link,$(SIM_SYS_LIBS))
+soak: $(SOAK)
+	$(SOAK) --seed $(SOAK_SEED) --minutes $(SOAK_MIN) --world tests/soak/typical.world
+
 # ---- the SIL VM: Debian's kernel + a busybox initramfs with vcan and 9p (sil/run boots it when
 # the host kernel has no CAN). VM_KERNEL: the newest installed Debian kernel; its modules must be
 # in /lib/modules/<version>. sil/vm/build.sh writes $(B)/vm/vm.env (kernel path) beside the image.
@@ -597,7 +611,7 @@ cross-mcu:
 # we compile, with the exact command of its rule above; rewritten on every call (it is cheap).
 CDB_SRC := $(CORE_SRC) $(HAL_SRC) $(LINUX_SRC) $(SIM_SRC) $(UTIL_SRC) \
   $(wildcard $(addsuffix /*.c,firmware/walkplan firmware/walkctl sil/walksim sil/log2csv sil/lcmpub)) \
-  $(wildcard tests/unit/test_*.c tests/integ/test_*.c tests/vcan/test_*.c tests/bench/bench_*.c) $(TEST_SUPPORT_SRC)
+  $(wildcard tests/unit/test_*.c tests/integ/test_*.c tests/vcan/test_*.c tests/bench/bench_*.c tests/soak/*.c) $(TEST_SUPPORT_SRC)
 json_str = "$(subst ",\",$(subst \,\\,$(1)))"
 cdb_obj = $(if $(filter $(B)/lcmgen/%,$(1)),$(patsubst $(B)/lcmgen/c/%.c,$(B)/obj/lcmgen/%.o,$(1)),$(call obj,$(1)))
 cdb_entry = {"directory": $(call json_str,$(CURDIR)), "file": $(call json_str,$(1)), "output": $(call json_str,$(call cdb_obj,$(1))), "command": $(call json_str,$(CC) $(call cc_flags,$(1)) -c $(1) -o $(call cdb_obj,$(1)))}

@@ -39,7 +39,7 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->torso_k = 5000.0;
     cfg->use_imu = 1;
     cfg->imu_stale_ticks = 25u;
-    cfg->stale_ticks = 3u;
+    cfg->stale_ticks = 5u;
     cfg->limit_margin_rad = 0.05;
     cfg->t_damp_s = 0.5;
     cfg->t_exit_s = 0.2;

@@ -138,7 +138,8 @@ typedef struct {
                                   (counted from the last one, or from the start of STAND if none
                                   came yet) latches CTRL_FAULT_IMU_STALE; >= 1, default 25 (six
                                   of the robot table's 4-tick IMU periods at 1 kHz) */
-    uint32_t stale_ticks;      /* missing replies in a row that latch damping, >= 1 */
+    uint32_t stale_ticks;      /* missing replies in a row that latch damping, >= 1; default 5
+                                  (1% frame loss both ways: 5 in a row about once in 7 h) */
     double limit_margin_rad;   /* slack beyond the joint limits before it is a fault, >= 0 */
     double t_damp_s;           /* damping hold before exit, >= 0 */
     double t_exit_s;           /* budget for every drive to confirm exit, > 0 */
@@ -245,7 +246,7 @@ typedef struct {
 } ctrl_t;
 
 /* Defaults: 1 kHz, gains x1, firmware PD, inverse-dynamics feed-forward (dyn_ff), the legs'
- * compensation on (zmp_comp), torso_k 5000 Nm/rad, IMU on (25 ticks to stale), 3 stale ticks,
+ * compensation on (zmp_comp), torso_k 5000 Nm/rad, IMU on (25 ticks to stale), 5 stale ticks,
  * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget, the scenario's steps only
  * (keep_walking 0), the state estimate on, the stabiliser off. Never fails. */
 void ctrl_default_config(ctrl_config_t *cfg);

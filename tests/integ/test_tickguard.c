@@ -16,7 +16,7 @@
 #include "servo.h"
 #include "tickguard.h"
 
-#define LIMIT 3u /* walkctl's: the controller's default stale_ticks */
+#define LIMIT 5u /* walkctl's: the controller's default stale_ticks */
 
 static ctrl_t C;
 static fakedrv_t D;

@@ -2,21 +2,21 @@
 # tests/sil/test_sil_faults.sh — CAN faults and dead drives on the simulated robot, in process
 # (walksim --inproc --world FILE: the controller tick and the ODE robot in one process, the
 # frames of both directions through the world file's CAN faults, sim_canfault.h). What the
-# controller does follows from firmware/core/ctrl.c: a joint whose reply is missing 3 ticks in a
+# controller does follows from firmware/core/ctrl.c: a joint whose reply is missing 5 ticks in a
 # row latches damping (stale-reply), an error frame reporting bus-off latches it at once
 # (bus-off), other error frames and undecodable frames are counted and ignored.
 #  1. 1% of the frames dropped on every bus, both ways (seed 1): the straight walk is walked
 #     through, no fault. A joint misses its reply when its command or its reply is lost
-#     (p = 1 - 0.99^2 = 2%), so 3 in a row is 0.02^3 = 8e-6 per joint-tick: over the 132000
-#     joint-ticks of the walk about 1 latch is expected; seed 1 has none (seeds 2, 5, 6, 8 of
-#     1..9 do latch stale-reply).
+#     (p = 1 - 0.99^2 = 2%), so 5 in a row is 0.02^5 = 3e-9 per joint-tick: over the 132000
+#     joint-ticks of the walk 4e-4 latches are expected (seeds 1..9 all walk through; with the
+#     former 3 ticks, 0.02^3 = 8e-6, about 1 latch was expected and seeds 2, 5, 6, 8 latched).
 #  2. the same seed twice: the same results, key for key (wall times aside).
 #  3. corrupted frames (0.1% of every bus, both ways) and error-warning frames (1% of the ticks):
 #     every corrupted frame to the controller is counted by its decoder (rx_garbage), every
 #     corrupted command by the drives (frames_bad), every error frame by the controller; no
 #     fault, and the walk ends within 5 mm of the fault-free one.
-#  4. l_knee's drive silent from 5.0 s (mid-walk): stale-reply on joint 3 exactly 3 ticks later
-#     (its last reply is to tick 4999: missing at ticks 5001, 5002, 5003), the robot damped and
+#  4. l_knee's drive silent from 5.0 s (mid-walk): stale-reply on joint 3 exactly 5 ticks later
+#     (its last reply is to tick 4999: missing at ticks 5001 .. 5005), the robot damped and
 #     its drives switched off with no body but the feet touching the ground.
 #  5. bus 1 bus-off from 5.0 s for 0.2 s: bus-off on bus 1 latched 1 tick later (the error frame
 #     reaches the controller's next tick), no body touches.
@@ -95,11 +95,11 @@ rc=$?
 f=$(val "$dir/silent.json" ctrl_fault); fj=$(val "$dir/silent.json" ctrl_fault_joint); ft=$(val "$dir/silent.json" ctrl_fault_t_s)
 lat=$(awk -v t="$ft" 'BEGIN { printf "%.0f", (t - 5.0) / 0.001 }')
 bt=$(val "$dir/silent.json" body_touch_ticks)
-if [ $rc -eq 0 ] && [ "$f" = stale-reply ] && [ "$fj" = 3 ] && [ "$lat" = 3 ] && [ "$bt" = 0 ] &&
+if [ $rc -eq 0 ] && [ "$f" = stale-reply ] && [ "$fj" = 3 ] && [ "$lat" = 5 ] && [ "$bt" = 0 ] &&
    [ "$(val "$dir/silent.json" all_exited)" = 1 ] && [ "$(val "$dir/silent.json" damping_t_s)" = "$ft" ]; then
   pass "sil-faults: l_knee silent from 5.0 s: stale-reply on joint $fj at $ft s ($lat ticks), damping sent then, drives off, no body touched the ground (body_touch_ticks $bt, pelvis min $(val "$dir/silent.json" pelvis_z_min_m) m)"
 else
-  fail "sil-faults: silent drive" "exit $rc, fault '$f' joint '$fj' at '$ft' s ($lat ticks, want stale-reply on 3 after 3), body touches '$bt' (first $(val "$dir/silent.json" first_touch_body)), all exited $(val "$dir/silent.json" all_exited)"
+  fail "sil-faults: silent drive" "exit $rc, fault '$f' joint '$fj' at '$ft' s ($lat ticks, want stale-reply on 3 after 5), body touches '$bt' (first $(val "$dir/silent.json" first_touch_body)), all exited $(val "$dir/silent.json" all_exited)"
 fi
 
 # 5. bus-off

@@ -6,7 +6,7 @@
  * What it proves: a full enable -> stand -> walk -> stop -> damping -> exit sequence gives the
  * expected frames (enter to every drive, commands with kp = kd = 0 and torques within the joint
  * limits, exit frames at the end, then nothing); a drive that stops answering latches damping
- * within 3 ticks; garbage frames are ignored and counted; a bus-off error frame latches
+ * within stale_ticks (5); garbage frames are ignored and counted; a bus-off error frame latches
  * damping; a joint past its limit and a torso tilt past its limit latch damping; an enable
  * that a drive never answers times out; a stop request goes through damping and exit; with
  * --drive-pd the gains go on the wire; nothing the controller produces is ever NaN.
@@ -489,7 +489,7 @@ START_TEST(walk_references_reproduce_the_pattern)
 }
 END_TEST
 
-START_TEST(silent_drive_latches_damping_within_3_ticks)
+START_TEST(silent_drive_latches_damping_within_stale_ticks)
 {
     unsigned j;
     uint64_t n;
@@ -503,9 +503,12 @@ START_TEST(silent_drive_latches_damping_within_3_ticks)
         ck_assert_int_eq(rig_tick(), 0);
         n++;
     }
-    /* the reply to tick k is missed at k+1, k+2, k+3: damping at the third missing one */
+    /* the reply to tick k is missed at k+1 .. k+5: damping at the fifth missing one (the
+     * default stale_ticks) */
+    ck_assert_uint_eq(R.cfg.stale_ticks, 5u);
     ck_assert_int_eq(R.c.mode, CTRL_MODE_DAMPING);
-    ck_assert_uint_le(n, 4);
+    ck_assert_uint_le(n, R.cfg.stale_ticks + 1u);
+    ck_assert_uint_ge(n, R.cfg.stale_ticks);
     ck_assert_int_eq(R.c.fault, CTRL_FAULT_STALE_REPLY);
     ck_assert_int_eq(R.c.fault_joint, 4);
     /* damping frames: kp 0, kd = the table's damping kd, torque 0, on every joint */
@@ -1012,7 +1015,7 @@ static Suite *ctrl_suite(void)
     tcase_add_test(tc, stand_scenario_holds_then_exits);
     tcase_add_test(tc, scenario_pauses_are_in_the_pattern);
     tcase_add_test(tc, walk_references_reproduce_the_pattern);
-    tcase_add_test(tc, silent_drive_latches_damping_within_3_ticks);
+    tcase_add_test(tc, silent_drive_latches_damping_within_stale_ticks);
     tcase_add_test(tc, garbage_is_ignored_and_counted);
     tcase_add_test(tc, bus_off_latches_damping);
     tcase_add_test(tc, other_error_frames_are_counted_only);

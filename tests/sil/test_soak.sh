@@ -10,10 +10,9 @@
 # |lateral| <= 0.024 m, |turn| <= 0.24 rad per step). That is what the controller walks
 # today: random steps across the full limits fall within seconds, on the perfect robot too
 # (e.g. six steps of -0.3 m straight back; 0.3 m forward then 0.15 m back; 0.3 m with the full
-# lateral and turn). The CAN loss: 0.02% dropped and 0.02% corrupted frames on every bus, both
-# ways, because a joint whose reply is missing 3 ticks in a row latches damping by design:
-# over the 2.2e7 joint-ticks of 30 minutes the expected latches are 2.2e7 (2 (drop + corrupt))^3,
-# 0.01 here, 1.4 at 0.1% + 0.1%; at 1% drop the soak latches within 0.3 to 16 s (seeds 1..6).
+# lateral and turn). The CAN loss: 0.1% dropped and 0.1% corrupted frames on every bus, both
+# ways; a joint whose reply is missing 5 ticks in a row latches damping by design: over the
+# 2.2e7 joint-ticks of 30 minutes the expected latches are 2.2e7 (2 (drop + corrupt))^5, 2e-5.
 # Then, that the soak can fail and replays:
 #  - a 40 N s push on the torso (the world file plus one push line) is a fall the soak reports:
 #    exit status 1, its "no fall" and "no latched fault" checks failing;

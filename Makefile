@@ -596,7 +596,7 @@ MCU_CC := arm-none-eabi-gcc
 MCU_FLAGS := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -ffunction-sections -fdata-sections \
   $(CORE_STACK_FLAGS)
 cross-mcu:
-	@mkdir -p $(B)/mcu
+	@mkdir -p $(B)/mcu && rm -f $(B)/mcu/*.o $(B)/mcu/*.su $(B)/mcu/*.ci
 	@for f in $(CORE_SRC); do \
 	  echo "  MCU $$f"; \
 	  $(MCU_CC) $(INC_CORE) $(WARN) $(MCU_FLAGS) -c $$f -o $(B)/mcu/$$(basename $$f .c).o || exit 1; \

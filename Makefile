@@ -315,9 +315,9 @@ sanitize:
 	  echo "=== walksim --inproc --scenario straight --world $(SAN_WORLD) (sanitised)"; \
 	  $(SAN_ENV) $(SAN_B)/walksim --inproc --scenario straight --world $(SAN_WORLD) --quiet || \
 	    echo "sanitize: FAILED: the straight walk with $(SAN_WORLD)"; \
-	  echo "=== walkctl --loopback --scenario straight --duration 2 --lcm memq:// --commands (sanitised)"; \
+	  echo "=== walkctl --loopback --scenario straight --duration 2 --lcm memq:// --commands --insecure-commands (sanitised)"; \
 	  $(SAN_ENV) $(SAN_B)/walkctl --loopback --scenario straight --duration 2 --prio 0 --quiet \
-	    --lcm memq:// --commands || echo "sanitize: FAILED: walkctl on its loopback"; } 2>&1 | tee $(SAN_LOG); \
+	    --lcm memq:// --commands --insecure-commands || echo "sanitize: FAILED: walkctl on its loopback"; } 2>&1 | tee $(SAN_LOG); \
 	n=$$(grep -cE '$(SAN_REPORT_RE)' $(SAN_LOG)); \
 	if [ "$$n" -ne 0 ]; then grep -E '$(SAN_REPORT_RE)' $(SAN_LOG) >&2; \
 	  echo "sanitize: FAIL: $$n sanitiser reports (above; all of it in $(SAN_LOG))" >&2; exit 1; fi; \

@@ -664,7 +664,7 @@ static void check_frames(void)
     const sim_metrics_t *m = &S.sim.m;
     const ctrl_counters_t *n = &S.ctrl.cnt;
     hal_can_stats_t cs[STRIDE_MAX_BUSES], ss[STRIDE_MAX_BUSES];
-    uint64_t ctl_tx = 0, ctl_rx = 0, ctl_err = 0, ctl_drop = 0, sim_tx = 0, sim_rx = 0, sim_drop = 0;
+    uint64_t ctl_tx = 0, ctl_rx = 0, ctl_err = 0, ctl_drop = 0, sim_tx = 0, sim_rx_n = 0, sim_drop = 0;
     uint64_t lost_to_sim = 0, lost_to_ctl = 0, held_to_sim = 0, held_to_ctl = 0, corrupt_to_ctl = 0,
              corrupt_to_sim = 0, err_made = 0;
     for (unsigned b = 0; b < STRIDE_MAX_BUSES; ++b) {
@@ -675,7 +675,7 @@ static void check_frames(void)
         ctl_err += cs[b].err_frames;
         ctl_drop += cs[b].rx_dropped;
         sim_tx += ss[b].tx_frames;
-        sim_rx += ss[b].rx_frames;
+        sim_rx_n += ss[b].rx_frames;
         sim_drop += ss[b].rx_dropped;
         const sim_cf_lane_t *ts = &S.sim.canf.lane[SIM_CF_TO_SIM][b], *tc = &S.sim.canf.lane[SIM_CF_TO_CTRL][b];
         lost_to_sim += ts->c.dropped + ts->c.busoff_lost + ts->c.ring_full;
@@ -690,7 +690,7 @@ static void check_frames(void)
            " corrupted, %" PRIu64 " on the buses, %" PRIu64 " received; to the controller: %" PRIu64
            " made, %" PRIu64 " lost, %" PRIu64 " corrupted, %" PRIu64 " error frames, %" PRIu64
            " received\n",
-           n->tx_frames, lost_to_sim, corrupt_to_sim, ctl_tx, sim_rx, m->frames_tx, lost_to_ctl, corrupt_to_ctl,
+           n->tx_frames, lost_to_sim, corrupt_to_sim, ctl_tx, sim_rx_n, m->frames_tx, lost_to_ctl, corrupt_to_ctl,
            err_made, n->rx_frames);
     /* controller -> simulator */
     uint64_t passed_to_sim = ctl_tx + S.ip.ctl_tx_failed;
@@ -698,10 +698,10 @@ static void check_frames(void)
           "frames to the simulator: the controller's %" PRIu64 " = %" PRIu64 " sent on the buses + %" PRIu64
           " refused + %" PRIu64 " lost to faults + %" PRIu64 " still delayed",
           n->tx_frames, ctl_tx, S.ip.ctl_tx_failed, lost_to_sim, held_to_sim);
-    check(ctl_tx == sim_rx + sim_drop + S.pend_sim && sim_rx == m->frames_rx,
+    check(ctl_tx == sim_rx_n + sim_drop + S.pend_sim && sim_rx_n == m->frames_rx,
           "buses to the simulator: %" PRIu64 " sent = %" PRIu64 " received + %" PRIu64 " dropped + %" PRIu64
           " pending; the simulator counted %" PRIu64 " received",
-          ctl_tx, sim_rx, sim_drop, S.pend_sim, m->frames_rx);
+          ctl_tx, sim_rx_n, sim_drop, S.pend_sim, m->frames_rx);
     check(m->frames_bad == corrupt_to_sim && m->frames_foreign == 0 && m->frames_early_dropped == 0,
           "the drives refused every corrupted command: %" PRIu64 " bad frames, %" PRIu64 " corrupted; %" PRIu64
           " foreign, %" PRIu64 " early dropped",

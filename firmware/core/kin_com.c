@@ -42,17 +42,10 @@ static void body_com_core(const robot_t *rb, const kin_pose_t *pelvis,
 int kin_body_com(const robot_t *rb, const kin_pose_t *pelvis,
                  const double q_rad[STRIDE_NUM_JOINTS], double com_m[3])
 {
-    if (rb == NULL || pelvis == NULL || q_rad == NULL || com_m == NULL || !kin_pose_valid(pelvis)) {
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
+    if (com_m == NULL || kin_legs_fk(rb, pelvis, q_rad, fr) != 0) {
         return -EINVAL;
     }
-    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
-        if (!isfinite(q_rad[j])) {
-            return -EINVAL;
-        }
-    }
-    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
-    kin_fk_q(rb, ROBOT_LEFT, pelvis, &q_rad[0], &fr[0]);
-    kin_fk_q(rb, ROBOT_RIGHT, pelvis, &q_rad[STRIDE_JOINTS_PER_LEG], &fr[1]);
     body_com_core(rb, pelvis, fr, com_m);
     return 0;
 }

@@ -67,19 +67,12 @@ int kin_gravity_torques(const robot_t *rb, const kin_pose_t *pelvis,
                         const double zmp_m[2], const double com_acc_mps2[3],
                         double tau_Nm[STRIDE_NUM_JOINTS])
 {
-    if (rb == NULL || pelvis == NULL || q_rad == NULL || zmp_m == NULL || tau_Nm == NULL ||
-        support > 2u || !kin_pose_valid(pelvis) || !isfinite(zmp_m[0]) || !isfinite(zmp_m[1]) ||
-        (com_acc_mps2 != NULL && !finite3(com_acc_mps2))) {
+    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
+    if (zmp_m == NULL || tau_Nm == NULL || support > 2u || !isfinite(zmp_m[0]) ||
+        !isfinite(zmp_m[1]) || (com_acc_mps2 != NULL && !finite3(com_acc_mps2)) ||
+        kin_legs_fk(rb, pelvis, q_rad, fr) != 0) {
         return -EINVAL;
     }
-    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
-        if (!isfinite(q_rad[j])) {
-            return -EINVAL;
-        }
-    }
-    kin_leg_frames_t fr[STRIDE_NUM_LEGS];
-    kin_fk_q(rb, ROBOT_LEFT, pelvis, &q_rad[0], &fr[0]);
-    kin_fk_q(rb, ROBOT_RIGHT, pelvis, &q_rad[STRIDE_JOINTS_PER_LEG], &fr[1]);
 
     double f_tot[3], share[STRIDE_NUM_LEGS], point[STRIDE_NUM_LEGS][3];
     ground_force(rb, fr, support, zmp_m, com_acc_mps2, f_tot, share, point);

@@ -82,7 +82,7 @@
 /* Drive profile: motor id, bus, torque range. */
 #define DRIVE(id, bus, tmax) \
     { (id), (bus), (id), 0x100u + (id), -12.5, 12.5, -30.0, 30.0, 0.0, 4000.0, 0.0, 50.0, \
-      -(tmax), (tmax) }
+      -(tmax), (tmax), 1, 1.0, 0.0 }
 
 #define AX_X { 1.0, 0.0, 0.0 }
 #define AX_Y { 0.0, 1.0, 0.0 }

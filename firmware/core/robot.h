@@ -57,6 +57,14 @@ typedef struct {
     double kp_min, kp_max; /* Nm/rad */
     double kd_min, kd_max; /* Nm s/rad */
     double t_min_Nm, t_max_Nm;
+    /* Calibration between the drive's shaft and the joint (the ranges above are the drive's):
+     *   q_joint = zero_offset_rad + direction * p_drive / gear_ratio
+     *   qd_joint = direction * v_drive / gear_ratio,  tau_joint = direction * gear_ratio * tau_drive
+     * direction +1 or -1, gear_ratio > 0 (drive turns per joint turn), zero_offset_rad the joint
+     * angle at the drive's zero. The paper's robot: 1, 1, 0 (drive and joint are one). */
+    int8_t direction;
+    double gear_ratio;
+    double zero_offset_rad;
 } robot_drive_t;
 
 /* One joint: axis, limits, default gains and its drive. */

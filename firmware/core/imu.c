@@ -147,7 +147,6 @@ static int count(imu_rx_stats_t *st, int ret)
         switch (ret) {
         case IMU_FRAME_QUAT: st->quat_ok++; break;
         case IMU_FRAME_RATE: st->rate_ok++; break;
-        case -EIO:
         case -EPROTO: st->not_data++; break;
         case -EINVAL: st->bad_len++; break;
         case -ERANGE: st->bad_norm++; break;

@@ -46,7 +46,7 @@ typedef enum {
 typedef struct {
     uint32_t quat_ok;
     uint32_t rate_ok;
-    uint32_t not_data;  /* error, RTR or 29-bit frame on an IMU id        -> -EPROTO / -EIO */
+    uint32_t not_data;  /* RTR or 29-bit frame on an IMU id               -> -EPROTO */
     uint32_t bad_len;   /* wrong length                                  -> -EINVAL */
     uint32_t bad_norm;  /* quaternion norm off 1 by more than the tolerance -> -ERANGE */
     uint32_t wrong_bus; /* an IMU id on another bus than the table's      -> -EXDEV */
@@ -72,7 +72,8 @@ int imu_decode_rate(uint16_t id, const hal_can_frame_t *f, double w_rad_s[3]);
 
 /* Controller side: decode any frame that arrived on bus `bus` against the table's IMU.
  * Returns IMU_FRAME_QUAT (with *q filled) or IMU_FRAME_RATE (with w_rad_s filled); -ENOENT
- * when the frame's id is neither IMU id (not counted: it is some other frame); -EXDEV when it
+ * when the frame's id is neither IMU id, or it is an error frame (neither is counted: some other
+ * frame, and error frames are the bus's to count, not the IMU's); -EXDEV when it
  * came on the wrong bus; else the error of the decoder above. Counted in *st (may be NULL). */
 int imu_decode(const robot_imu_t *imu, unsigned bus, const hal_can_frame_t *f, imu_quat_t *q,
                double w_rad_s[3], imu_rx_stats_t *st);

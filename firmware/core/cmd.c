@@ -50,6 +50,7 @@ const char *cmd_reason_str(cmd_reason_t r)
     case CMD_R_UNSIGNED: return "unsigned: no MAC";
     case CMD_R_KEY: return "signed with another key";
     case CMD_R_MAC: return "MAC mismatch: forged or modified";
+    case CMD_R_EXPIRED: return "signed before this run or ahead of the clock";
     case CMD_R_NUM: break;
     }
     return "unknown";

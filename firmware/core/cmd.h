@@ -46,8 +46,8 @@ typedef enum {
 } cmd_kind_t;
 
 /* Why a command was refused. Index of cmd_validator_t.n_by_reason; at most 16 (the size of
- * command_status.n_by_reason). The receiver decides MALFORMED and the three of the MAC check
- * (firmware/linux/tlm_auth.h) before cmd_validate() and counts them with cmd_count_refused(). */
+ * command_status.n_by_reason). The receiver decides MALFORMED and the four of the signature
+ * check (firmware/linux/tlm_auth.h: no MAC, another key, a bad MAC, a date outside the run) before cmd_validate() and counts them with cmd_count_refused(). */
 typedef enum {
     CMD_R_OK = 0,
     CMD_R_MALFORMED = 1, /* could not be decoded at all (counted by the receiver) */
@@ -62,7 +62,8 @@ typedef enum {
     CMD_R_UNSIGNED = 10, /* no MAC, and the receiver wants one */
     CMD_R_KEY = 11,      /* signed with another key (its key id is not the receiver's) */
     CMD_R_MAC = 12,      /* the MAC does not match: forged, or modified after signing */
-    CMD_R_NUM = 13
+    CMD_R_EXPIRED = 13,  /* signed, but dated before this run began or ahead of the clock */
+    CMD_R_NUM = 14
 } cmd_reason_t;
 STRIDE_STATIC_ASSERT(CMD_R_NUM <= 16, cmd_reasons_fit_command_status);
 

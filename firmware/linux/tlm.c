@@ -51,6 +51,7 @@ void tlm_default_config(tlm_config_t *c, double loop_rate_hz)
     c->rate_hz[TLM_CH_SIM_TIMING] = 10.0;
     c->rate_hz[TLM_CH_SIM_EVENT] = loop_rate_hz;
     c->commands = 0;
+    c->clock_skew_s = TLM_CLOCK_SKEW_DEFAULT_S;
 }
 
 static int name_is(const char *a, size_t n, const char *b)
@@ -153,12 +154,15 @@ int tlm_open(tlm_t *t, const tlm_config_t *cfg)
     }
     if (cfg->commands && !valid_limits(&cfg->cmd_limits))
         return -EINVAL;
+    if (cfg->auth && !(cfg->clock_skew_s >= 0.0 && cfg->clock_skew_s <= 600.0))
+        return -EINVAL;
     if (cfg->commands && tlm_cmd_policy(cfg->url, cfg->auth, 1) != 0)
         return -EPERM;
 
     memset(t, 0, sizeof *t);
     t->cfg = *cfg;
     memcpy(t->every, every, sizeof every);
+    t->start_utime_us = tlm_utime_now();
     if (tlm_ring_init(&t->ring, t->ring_mem, TLM_RING_SLOTS, TLM_SLOT_BYTES) != 0 ||
         tlm_ring_init(&t->cmd_ring, t->cmd_mem, TLM_CMD_SLOTS, TLM_CMD_SLOT_BYTES) != 0)
         return -EINVAL;
@@ -308,6 +312,7 @@ void tlm_get_stats(const tlm_t *t, tlm_stats_t *out)
     out->cmd_unsigned = __atomic_load_n(&t->cmd_auth[0], __ATOMIC_RELAXED);
     out->cmd_other_key = __atomic_load_n(&t->cmd_auth[1], __ATOMIC_RELAXED);
     out->cmd_bad_mac = __atomic_load_n(&t->cmd_auth[2], __ATOMIC_RELAXED);
+    out->cmd_expired = __atomic_load_n(&t->cmd_auth[3], __ATOMIC_RELAXED);
 }
 
 void *tlm_lcm(tlm_t *t)
@@ -412,13 +417,17 @@ static void on_command(const lcm_recv_buf_t *rbuf, const char *channel, void *us
         answer(t, -1, -1, &vd);
         return;
     }
-    /* The MAC before anything else looks at the command: a refusal moves only the counters. */
+    /* The MAC and its date before anything else looks at the command: a refusal moves only the
+     * counters. */
     if (t->cfg.auth) {
         cmd_reason_t r = tlm_cmd_verify(&t->cfg.key, &m);
+        if (r == CMD_R_OK)
+            r = tlm_cmd_fresh(m.utime, t->start_utime_us, tlm_utime_now(),
+                              (int64_t)(t->cfg.clock_skew_s * 1e6));
         if (r != CMD_R_OK) {
             (void)cmd_count_refused(&t->validator, r);
-            __atomic_add_fetch(&t->cmd_auth[r == CMD_R_UNSIGNED ? 0 : r == CMD_R_KEY ? 1 : 2], 1u,
-                               __ATOMIC_RELAXED);
+            __atomic_add_fetch(&t->cmd_auth[r == CMD_R_UNSIGNED ? 0 : r == CMD_R_KEY ? 1
+                                            : r == CMD_R_MAC ? 2 : 3], 1u, __ATOMIC_RELAXED);
             __atomic_add_fetch(&t->cmd_rejected, 1u, __ATOMIC_RELAXED);
             vd.reason = r;
             vd.err = tlm_auth_errno(r);

@@ -81,6 +81,8 @@ typedef struct {
     int commands;                  /* 1: listen on STRIDE_CMD (walkctl --commands) */
     int auth;                      /* 1: every command must carry a MAC made with key */
     tlm_key_t key;                 /* with auth (tlm_key_load()); tlm_open() copies it */
+    double clock_skew_s;           /* with auth: the date rule's allowance (tlm_auth.h: Dates),
+                                      0..600 s; tlm_default_config: TLM_CLOCK_SKEW_DEFAULT_S */
     cmd_limits_t cmd_limits;       /* the envelope and rate limit for commands */
     int loop_cpu;                  /* >= 0: the CPU the real-time loop is pinned to; the
                                       telemetry threads then run on every other online CPU
@@ -101,6 +103,7 @@ typedef struct {
     uint64_t cmd_unsigned;   /* refused by the MAC check: no MAC (CMD_R_UNSIGNED) */
     uint64_t cmd_other_key;  /* another key id (CMD_R_KEY) */
     uint64_t cmd_bad_mac;    /* the MAC does not match (CMD_R_MAC) */
+    uint64_t cmd_expired;    /* a good MAC, dated outside this run (CMD_R_EXPIRED) */
 } tlm_stats_t;
 
 /* The telemetry context. Large (about 2 MB of ring): declare it static. Fields are private. */
@@ -120,7 +123,8 @@ typedef struct {
     void *subscription;
     uint64_t encode_errors, published, publish_errors; /* atomic */
     uint64_t cmd_received, cmd_accepted, cmd_rejected, cmd_ring_full; /* atomic */
-    uint64_t cmd_auth[3];            /* atomic: unsigned, other key, bad MAC */
+    uint64_t cmd_auth[4];            /* atomic: unsigned, other key, bad MAC, expired */
+    int64_t start_utime_us;          /* tlm_open()'s wall clock: the date rule's start */
 } tlm_t;
 
 /* Defaults for a loop at loop_rate_hz: joint states every tick, walk state 100 Hz, timing and

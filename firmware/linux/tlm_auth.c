@@ -211,12 +211,25 @@ cmd_reason_t tlm_cmd_verify(const tlm_key_t *k, const stride_command *m)
     return CMD_R_OK;
 }
 
+cmd_reason_t tlm_cmd_fresh(int64_t utime_us, int64_t start_us, int64_t now_us, int64_t skew_us)
+{
+    if (skew_us < 0)
+        skew_us = 0;
+    /* The bounds without overflow: utime_us is the sender's, any int64. */
+    if (start_us < INT64_MIN + skew_us || now_us > INT64_MAX - skew_us)
+        return CMD_R_EXPIRED;
+    if (utime_us < start_us - skew_us || utime_us > now_us + skew_us)
+        return CMD_R_EXPIRED;
+    return CMD_R_OK;
+}
+
 int tlm_auth_errno(cmd_reason_t r)
 {
     switch (r) {
     case CMD_R_UNSIGNED: return -EACCES;
     case CMD_R_KEY: return -ENOKEY;
     case CMD_R_MAC: return -EBADMSG;
+    case CMD_R_EXPIRED: return -ETIME;
     case CMD_R_OK:
     case CMD_R_MALFORMED:
     case CMD_R_KIND:

@@ -4,9 +4,18 @@
  * A sender that holds the robot's key signs every command:
  *   mac = HMAC-SHA256(key, E)
  * where E is the LCM encoding of the command (its type fingerprint first) with mac[] all zero
- * and key_id, mac_len as sent. E holds every field, the sequence number included, so a command
- * modified on the way (any byte) fails the MAC, and an old command sent again unmodified passes
- * it but fails the validator's sequence rule (cmd.h: CMD_R_REPLAY, CMD_R_STALE).
+ * and key_id, mac_len as sent. E holds every field, the sequence number and the sender's clock
+ * (utime) included, so a command modified on the way (any byte) fails the MAC, and an old
+ * command sent again unmodified passes it but fails the validator's sequence rule (cmd.h:
+ * CMD_R_REPLAY, CMD_R_STALE) within a run, and the date rule across runs:
+ *
+ * Dates. The sequence rule starts afresh when walkctl starts (nothing is accepted yet), so a
+ * signed command recorded in an earlier run would pass it. A signed command's utime must
+ * therefore lie between walkctl's start and its clock now, each widened by the clock skew
+ * allowed between sender and robot (walkctl --max-clock-skew, default TLM_CLOCK_SKEW_DEFAULT_S);
+ * anything else is CMD_R_EXPIRED. What is left open: a command recorded within that skew before
+ * a restart can be replayed once after it, and sender and robot clocks must agree to within the
+ * skew (on one machine they do; across machines, NTP or PTP).
  *
  * The key id is the first 8 bytes (big-endian) of HMAC-SHA256(key, "stride command key id"): it
  * names the key without giving it away, so a command signed with another robot's key is told
@@ -33,6 +42,7 @@
 #define TLM_KEY_BYTES 32u
 #define TLM_MAC_BYTES 32u /* == STRIDE_COMMAND_MAC_BYTES and the size of command.mac */
 #define TLM_KEY_HEX 64u   /* hex digits in a key file */
+#define TLM_CLOCK_SKEW_DEFAULT_S 2.0 /* sender against robot clock, either way (see Dates) */
 
 typedef struct {
     uint8_t key[TLM_KEY_BYTES];
@@ -61,8 +71,13 @@ int tlm_cmd_sign(const tlm_key_t *k, stride_command *m);
  * is not k's), or CMD_R_MAC (mac_len neither 0 nor TLM_MAC_BYTES, or the MAC does not match). */
 cmd_reason_t tlm_cmd_verify(const tlm_key_t *k, const stride_command *m);
 
+/* The date rule (see Dates): CMD_R_OK when start_us - skew_us <= utime_us <= now_us + skew_us,
+ * else CMD_R_EXPIRED (also when a bound does not fit int64). All in microseconds of the same
+ * clock (tlm_utime_now(): the wall clock); a negative skew counts as 0. */
+cmd_reason_t tlm_cmd_fresh(int64_t utime_us, int64_t start_us, int64_t now_us, int64_t skew_us);
+
 /* The negative errno a status answer carries for a MAC check refusal: -EACCES unsigned,
- * -ENOKEY another key, -EBADMSG bad MAC; 0 for anything else. */
+ * -ENOKEY another key, -EBADMSG bad MAC, -ETIME dated outside the run; 0 for anything else. */
 int tlm_auth_errno(cmd_reason_t r);
 
 /* 1 when nothing published on url can leave this machine: "memq://", or "udpm://" with ttl=0

@@ -132,6 +132,7 @@ static int telemetry_open(walkctl_run_t *w)
             return 2;
         }
         tc.auth = 1;
+        tc.clock_skew_s = w->opt.clock_skew_s;
     }
     for (b = 0; b < STRIDE_MAX_BUSES; b++) w->tlm_load[b] = b < w->load.n_buses ? w->load.bus[b].load : 0.0;
     tlm_walkctl_init(&w->tlmw);
@@ -175,8 +176,9 @@ static void telemetry_close(walkctl_run_t *w, FILE *out)
                 (unsigned long long)w->tlmw.cmd_refused);
     if (w->opt.commands && w->opt.key_file)
         fprintf(out, "walkctl: commands refused by the MAC check: %llu unsigned, %llu another "
-                "key, %llu bad MAC\n", (unsigned long long)st.cmd_unsigned,
-                (unsigned long long)st.cmd_other_key, (unsigned long long)st.cmd_bad_mac);
+                "key, %llu bad MAC, %llu dated outside this run\n",
+                (unsigned long long)st.cmd_unsigned, (unsigned long long)st.cmd_other_key,
+                (unsigned long long)st.cmd_bad_mac, (unsigned long long)st.cmd_expired);
 }
 
 /* ---- main --------------------------------------------------------------------------------- */

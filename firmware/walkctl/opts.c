@@ -50,6 +50,9 @@ void walkctl_usage(FILE *out)
 "                      needs --key FILE or --insecure-commands\n"
 "  --key FILE          take only commands signed with this key (HMAC-SHA256; FILE: 64 hex\n"
 "                      digits on one line, mode 600); the rest are refused and counted\n"
+"  --max-clock-skew S  with --key: a signed command must be dated (its utime) between walkctl's\n"
+"                      start and now, each widened by S seconds (0..600, default 2): a\n"
+"                      command recorded in an earlier run is refused\n"
 "  --insecure-commands take unsigned commands: anyone who reaches the LCM group can walk\n"
 "                      the robot. Refused on a URL whose ttl lets packets leave the machine\n"
 "  --quiet             print only warnings and the summary\n"
@@ -91,10 +94,13 @@ static int check_command_auth(const walkctl_opts_t *o)
     if (!o->commands) {
         if (o->key_file) return bad_option("--key goes with --commands", NULL);
         if (o->insecure_commands) return bad_option("--insecure-commands goes with --commands", NULL);
+        if (o->clock_skew_set) return bad_option("--max-clock-skew goes with --commands --key", NULL);
         return 0;
     }
     if (o->key_file && o->insecure_commands)
         return bad_option("give --key or --insecure-commands, not both", NULL);
+    if (o->clock_skew_set && !o->key_file)
+        return bad_option("--max-clock-skew goes with --key (unsigned commands carry no date)", NULL);
     switch (tlm_cmd_policy(o->lcm_url, o->key_file != NULL, o->insecure_commands)) {
     case 0: return 0;
     case -ENOKEY:
@@ -110,7 +116,7 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
 {
     enum { O_CAN = 256, O_LOOPBACK, O_CLOCK, O_SCENARIO, O_STEPS, O_RESULTS, O_RATE, O_BITRATE,
            O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_FF, O_NO_ZMP_COMP, O_TORSO_K, O_NO_IMU, O_NO_EST, O_STAB, O_NO_STAB, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
-           O_COMMANDS, O_KEY, O_INSECURE_COMMANDS, O_QUIET, O_HELP };
+           O_COMMANDS, O_KEY, O_INSECURE_COMMANDS, O_MAX_CLOCK_SKEW, O_QUIET, O_HELP };
     static const struct option longopts[] = {
         { "can", required_argument, NULL, O_CAN },
         { "loopback", no_argument, NULL, O_LOOPBACK },
@@ -139,6 +145,7 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
         { "commands", no_argument, NULL, O_COMMANDS },
         { "key", required_argument, NULL, O_KEY },
         { "insecure-commands", no_argument, NULL, O_INSECURE_COMMANDS },
+        { "max-clock-skew", required_argument, NULL, O_MAX_CLOCK_SKEW },
         { "quiet", no_argument, NULL, O_QUIET },
         { "help", no_argument, NULL, O_HELP },
         { NULL, 0, NULL, 0 },
@@ -154,6 +161,7 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
     o->kp_scale = 1.0;
     o->kd_scale = 1.0;
     o->sync_timeout_ms = 5000;
+    o->clock_skew_s = TLM_CLOCK_SKEW_DEFAULT_S;
     o->scenario = NULL;
 
     opterr = 0;
@@ -232,6 +240,11 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
             o->key_file = optarg;
             break;
         case O_INSECURE_COMMANDS: o->insecure_commands = 1; break;
+        case O_MAX_CLOCK_SKEW:
+            if (parse_double(optarg, 0.0, 600.0, &o->clock_skew_s))
+                return bad_option("--max-clock-skew must be 0..600 s", optarg);
+            o->clock_skew_set = 1;
+            break;
         case O_QUIET: o->quiet = 1; break;
         case O_HELP: o->help = 1; return 0;
         default:

@@ -44,6 +44,8 @@ typedef struct {
     int commands;
     const char *key_file;    /* --key: commands must be signed with this key (tlm_auth.h) */
     int insecure_commands;   /* --insecure-commands: unsigned commands, on a ttl=0 URL only */
+    double clock_skew_s;     /* --max-clock-skew: signed commands' date allowance (tlm_auth.h) */
+    int clock_skew_set;
     int quiet;
     int help;
 } walkctl_opts_t;

@@ -2,7 +2,7 @@
  *
  *   build/lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]
  *   build/lcmpub [--url URL] --commands FILE [--key KEYFILE [--flip-byte N]] [--gap-ms MS]
- *                [--answers LOG [--wait-s S]]
+ *                [--date-offset S] [--answers LOG [--wait-s S]]
  *
  * --commands: publish one stride.command on STRIDE_CMD per line of FILE, MS milliseconds apart
  * (default 10; 0 = as fast as possible), then exit. A line is
@@ -15,6 +15,9 @@
  * --flip-byte N: after signing, flip the lowest bit of byte N of each encoded message (0 is the
  * first byte of the type fingerprint; the sequence number's last byte is 23): a message
  * modified on the way.
+ * Each command is dated (utime) by this machine's wall clock when it is sent, plus S seconds
+ * with --date-offset S (|S| <= 1e6; a negative S is a command recorded S seconds ago: walkctl
+ * --key refuses one dated before its start, tlm_auth.h: Dates).
  * --answers LOG: listen on STRIDE_CMD_STATUS from before the first command, write every answer
  * that arrives into the LCM event log LOG (as lcm-logger would, but this listener drains its
  * queue between sends, so a burst's answers are not dropped on a busy machine), and after the
@@ -65,6 +68,7 @@
 #include "stride_loop_timing.h"
 #include "stride_sim_truth.h"
 #include "stride_walk_state.h"
+#include "tlm.h"
 #include "tlm_auth.h"
 
 typedef struct {
@@ -262,7 +266,7 @@ static void drain(lcm_t *lcm, int timeout_ms)
 
 /* --commands: one command per line. Returns 0, 1 (LCM failed) or 2 (bad file). */
 static int send_commands(lcm_t *lcm, const char *path, double gap_ms, answers_t *ans, double wait_s,
-                         const tlm_key_t *key, long flip)
+                         const tlm_key_t *key, long flip, int64_t date_offset_us)
 {
     FILE *f = fopen(path, "r");
     if (f == NULL) {
@@ -299,7 +303,7 @@ static int send_commands(lcm_t *lcm, const char *path, double gap_ms, answers_t 
         }
         stride_command c;
         memset(&c, 0, sizeof c);
-        c.utime = 0;
+        c.utime = tlm_utime_now() + date_offset_us;
         c.seq = isfinite(v[0]) ? (int64_t)v[0] : 0;
         c.kind = (int8_t)(isfinite(v[1]) && fabs(v[1]) < 128 ? v[1] : 0);
         c.n_steps = (int8_t)(isfinite(v[2]) && fabs(v[2]) < 128 ? v[2] : 0);
@@ -366,13 +370,13 @@ static int send_commands(lcm_t *lcm, const char *path, double gap_ms, answers_t 
 int main(int argc, char **argv)
 {
     const char *url = NULL, *log_path = NULL, *cmd_path = NULL, *ans_path = NULL, *key_path = NULL;
-    double count = 100, rate = 50, gap_ms = 10, wait_s = 5;
+    double count = 100, rate = 50, gap_ms = 10, wait_s = 5, date_offset_s = 0;
     long flip = -1;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help")) {
             printf("usage: lcmpub [--url URL] [--log FILE] [--count N] [--rate HZ]\n"
                    "       lcmpub [--url URL] --commands FILE [--key KEYFILE [--flip-byte N]] [--gap-ms MS]\n"
-                   "              [--answers LOG [--wait-s S]]\n"
+                   "              [--date-offset S] [--answers LOG [--wait-s S]]\n"
                    "  every stride LCM type with known values (see sil/lcmpub/lcmpub.c)\n");
             return 0;
         } else if (!strcmp(argv[i], "--url") && i + 1 < argc) {
@@ -391,6 +395,11 @@ int main(int argc, char **argv)
         } else if (!strcmp(argv[i], "--flip-byte") && i + 1 < argc) {
             if (parse_long(argv[++i], 0, 4096, &flip)) {
                 fprintf(stderr, "lcmpub: bad --flip-byte '%s'\n", argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(argv[i], "--date-offset") && i + 1 < argc) {
+            if (parse_double(argv[++i], -1e6, 1e6, &date_offset_s)) {
+                fprintf(stderr, "lcmpub: bad --date-offset '%s'\n", argv[i]);
                 return 2;
             }
         } else if (!strcmp(argv[i], "--answers") && i + 1 < argc) {
@@ -460,7 +469,8 @@ int main(int argc, char **argv)
             }
         }
         int r = send_commands(lcm, cmd_path, gap_ms, ans_path ? &ans : NULL, wait_s,
-                              key_path ? &key : NULL, (long)flip);
+                              key_path ? &key : NULL, (long)flip,
+                              (int64_t)(date_offset_s * 1e6));
         tlm_key_wipe(&key);
         if (ans.log != NULL) lcm_eventlog_destroy(ans.log);
         lcm_destroy(lcm);

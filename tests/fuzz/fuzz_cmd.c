@@ -8,7 +8,9 @@
  * advances controller time by code * 4 ms for code 0..250; 251 steps back 1 s, 252 makes it NaN,
  * 253 +infinity, 254 and 255 jump 100 s. Flags bit 0: sign the decoded message with the key
  * first (what a sender holding the key does; a fuzzer cannot forge a MAC, so without this the
- * validator would see nothing).
+ * validator would see nothing); bit 1, with bit 0: date it (utime) by the target's wall clock
+ * first, as a sender whose clock agrees does. The wall clock starts at FUZZ_START_US (the
+ * run's start for the date rule) and moves 1 ms a record.
  *
  * Checked beyond "no crash":
  *   - a message that does not decode to exactly its length is counted malformed, nothing else;
@@ -16,6 +18,8 @@
  *   - the MAC check: a signed message passes; mac_len 0 is CMD_R_UNSIGNED, a key id not ours
  *     CMD_R_KEY, anything else that fails CMD_R_MAC; a refusal moves only n_seen, n_rejected and
  *     its reason's counter; a message that passes carries exactly the MAC our key makes for it;
+ *   - the date rule (tlm_cmd_fresh, 2 s skew): a signed message dated outside the run is
+ *     CMD_R_EXPIRED, counted like the MAC refusals; one dated by the clock passes it;
  *   - a refused command leaves the validator byte-identical but for n_seen, n_rejected and its
  *     reason's counter (each +1), and *out untouched; the errno is the reason's;
  *   - an accepted command moves n_seen, n_accepted, last_seq = seq, t_last_s = t; tokens stay in
@@ -32,6 +36,9 @@
 #include "stride_command.h"
 #include "tlm.h"
 #include "tlm_auth.h"
+
+#define FUZZ_START_US 1700000000000000LL
+#define FUZZ_SKEW_US 2000000LL
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -51,6 +58,7 @@ static int expected_err(cmd_reason_t r)
     case CMD_R_UNSIGNED: /* the MAC check's, not the validator's */
     case CMD_R_KEY:
     case CMD_R_MAC:
+    case CMD_R_EXPIRED:
     case CMD_R_NUM: return 1; /* never a refusal's reason */
     }
     return 1;
@@ -65,7 +73,7 @@ static void check_step(const cmd_limits_t *lim, const gait_step_cmd_t *s)
 }
 
 static void one(cmd_validator_t *v, const cmd_limits_t *lim, const tlm_key_t *key, int sign,
-                const uint8_t *msg, int n, double t_s)
+                int date, const uint8_t *msg, int n, double t_s, int64_t now_us)
 {
     stride_command m;
     memset(&m, 0, sizeof m);
@@ -84,14 +92,23 @@ static void one(cmd_validator_t *v, const cmd_limits_t *lim, const tlm_key_t *ke
     FUZZ_CHECK(memcmp(back, msg, (size_t)n) == 0);
 
     if (sign) {
+        if (date)
+            m.utime = now_us;
         FUZZ_CHECK(tlm_cmd_sign(key, &m) == 0);
         FUZZ_CHECK(tlm_cmd_verify(key, &m) == CMD_R_OK);
     }
-    const cmd_reason_t ar = tlm_cmd_verify(key, &m); /* as walkctl's command thread does */
+    /* as walkctl's command thread does: the MAC, then its date */
+    const cmd_reason_t mr = tlm_cmd_verify(key, &m);
+    const cmd_reason_t ar =
+        mr != CMD_R_OK ? mr : tlm_cmd_fresh(m.utime, FUZZ_START_US, now_us, FUZZ_SKEW_US);
+    FUZZ_CHECK(!(sign && date) || ar == CMD_R_OK);
+    if (ar == CMD_R_EXPIRED)
+        FUZZ_CHECK(m.utime < FUZZ_START_US - FUZZ_SKEW_US || m.utime > now_us + FUZZ_SKEW_US);
     if (ar != CMD_R_OK) {
         FUZZ_CHECK((ar == CMD_R_UNSIGNED) == (m.mac_len == 0));
         FUZZ_CHECK(ar != CMD_R_KEY || m.key_id != key->key_id);
-        FUZZ_CHECK(ar == CMD_R_UNSIGNED || ar == CMD_R_KEY || ar == CMD_R_MAC);
+        FUZZ_CHECK(ar == CMD_R_UNSIGNED || ar == CMD_R_KEY || ar == CMD_R_MAC ||
+                   ar == CMD_R_EXPIRED);
         cmd_validator_t want = *v;
         want.n_seen++;
         want.n_rejected++;
@@ -166,9 +183,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     double t_s = 10.0;
     cmd_validator_init(&v, &lim, t_s);
     size_t i = 0;
+    int64_t now_us = FUZZ_START_US;
     while (i + 4u <= size) {
         const uint8_t code = data[i];
         const int sign = (data[i + 1u] & 1u) != 0u;
+        const int date = (data[i + 1u] & 2u) != 0u;
         const size_t n = (size_t)data[i + 2u] | (size_t)data[i + 3u] << 8;
         i += 4u;
         if (code <= 250u) {
@@ -183,7 +202,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             t_s = (isfinite(t_s) ? t_s : 10.0) + 100.0;
         }
         const size_t take = n < size - i ? n : size - i;
-        one(&v, &lim, &key, sign, data + i, (int)take, t_s);
+        one(&v, &lim, &key, sign, date, data + i, (int)take, t_s, now_us);
+        now_us += 1000;
         i += take;
     }
     return 0;

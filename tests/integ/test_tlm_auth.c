@@ -336,6 +336,7 @@ static stride_command steps(int64_t seq, double len)
 {
     stride_command c;
     memset(&c, 0, sizeof c);
+    c.utime = tlm_utime_now(); /* dated now, as a sender whose clock agrees */
     c.seq = seq;
     c.kind = 1;
     c.n_steps = 1;
@@ -488,6 +489,77 @@ START_TEST(insecure_takes_unsigned)
 }
 END_TEST
 
+/* The date rule on its own: the bounds, each side of them, and bounds that overflow. */
+START_TEST(date_rule_bounds)
+{
+    const int64_t start = 1800000000000000LL, now = start + 60000000LL, skew = 2000000LL;
+    ck_assert_int_eq(tlm_cmd_fresh(start, start, now, skew), CMD_R_OK);
+    ck_assert_int_eq(tlm_cmd_fresh(start - skew, start, now, skew), CMD_R_OK);
+    ck_assert_int_eq(tlm_cmd_fresh(start - skew - 1, start, now, skew), CMD_R_EXPIRED);
+    ck_assert_int_eq(tlm_cmd_fresh(now + skew, start, now, skew), CMD_R_OK);
+    ck_assert_int_eq(tlm_cmd_fresh(now + skew + 1, start, now, skew), CMD_R_EXPIRED);
+    ck_assert_int_eq(tlm_cmd_fresh(0, start, now, skew), CMD_R_EXPIRED);
+    ck_assert_int_eq(tlm_cmd_fresh(INT64_MIN, start, now, skew), CMD_R_EXPIRED);
+    ck_assert_int_eq(tlm_cmd_fresh(INT64_MAX, start, now, skew), CMD_R_EXPIRED);
+    ck_assert_int_eq(tlm_cmd_fresh(start - 1, start, now, -5), CMD_R_EXPIRED); /* skew < 0: 0 */
+    ck_assert_int_eq(tlm_cmd_fresh(start, start, now, -5), CMD_R_OK);
+    ck_assert_int_eq(tlm_cmd_fresh(0, INT64_MIN + 1, 0, skew), CMD_R_EXPIRED);
+    ck_assert_int_eq(tlm_cmd_fresh(0, 0, INT64_MAX - 1, skew), CMD_R_EXPIRED);
+    ck_assert_int_eq(tlm_auth_errno(CMD_R_EXPIRED), -ETIME);
+}
+END_TEST
+
+/* A signed command recorded before this run (a replay after a restart: its sequence number is
+ * new to the fresh validator) and one dated ahead of the clock are refused by their date, with
+ * a good MAC, and change nothing but the counters; one dated now is taken. */
+START_TEST(dates_outside_the_run_are_refused)
+{
+    open_tlm(1);
+    lcm_t *lcm = tlm_lcm(&tlm);
+    stride_command_status_subscription_t *sub =
+        stride_command_status_subscribe(lcm, "STRIDE_CMD_STATUS", on_status, NULL);
+    ck_assert_ptr_nonnull(sub);
+    ck_assert_int_eq(tlm_start(&tlm), 0);
+    tlm_set_time(&tlm, 2.0);
+    tlm_key_t k = key_of(key_hex);
+    stride_command old = steps(5, 0.1), ahead = steps(6, 0.1), good = steps(7, 0.2);
+    old.utime -= 10000000LL;  /* 10 s before this run: a recording */
+    ahead.utime += 10000000LL; /* 10 s ahead */
+    ck_assert_int_eq(tlm_cmd_sign(&k, &old), 0);
+    ck_assert_int_eq(tlm_cmd_sign(&k, &ahead), 0);
+    ck_assert_int_eq(tlm_cmd_sign(&k, &good), 0);
+    send_raw(lcm, &old, -1);
+    ck_assert_int_eq(wait_status(1), 1);
+    send_raw(lcm, &ahead, -1);
+    ck_assert_int_eq(wait_status(2), 2);
+    send_raw(lcm, &good, -1);
+    ck_assert_int_eq(wait_status(3), 3);
+    pthread_mutex_lock(&mu);
+    static const int want_code[3] = {CMD_R_EXPIRED, CMD_R_EXPIRED, CMD_R_OK};
+    for (int i = 0; i < 3; i++) {
+        ck_assert_msg(statuses[i].reason_code == want_code[i], "answer %d: reason %d, want %d", i,
+                      statuses[i].reason_code, want_code[i]);
+        ck_assert_int_eq(statuses[i].reason, i < 2 ? -ETIME : 0);
+        ck_assert_str_eq(statuses[i].reason_text, cmd_reason_str((cmd_reason_t)want_code[i]));
+    }
+    ck_assert_int_eq(statuses[1].last_seq, 0); /* the refusals moved nothing accepted */
+    ck_assert_int_eq(statuses[2].n_by_reason[CMD_R_EXPIRED], 2);
+    ck_assert_int_eq(statuses[2].last_seq, 7);
+    pthread_mutex_unlock(&mu);
+    cmd_t got;
+    ck_assert_int_eq(tlm_cmd_poll(&tlm, &got), 1);
+    ck_assert_int_eq(got.seq, 7);
+    ck_assert_int_eq(tlm_cmd_poll(&tlm, &got), 0);
+    tlm_stats_t s;
+    tlm_get_stats(&tlm, &s);
+    ck_assert_uint_eq(s.cmd_expired, 2);
+    ck_assert_uint_eq(s.cmd_bad_mac, 0);
+    ck_assert_uint_eq(s.cmd_accepted, 1);
+    stride_command_status_unsubscribe(lcm, sub);
+    tlm_close(&tlm);
+}
+END_TEST
+
 static Suite *auth_suite(void)
 {
     Suite *s = suite_create("tlm_auth");
@@ -499,11 +571,13 @@ static Suite *auth_suite(void)
     tcase_add_test(tc, sign_matches_golden_and_verifies);
     tcase_add_test(tc, every_flipped_bit_is_refused);
     tcase_add_test(tc, url_local_and_policy);
+    tcase_add_test(tc, date_rule_bounds);
     suite_add_tcase(s, tc);
     tc = tcase_create("command thread");
     tcase_set_timeout(tc, 30);
     tcase_add_test(tc, refusals_each_with_its_reason);
     tcase_add_test(tc, insecure_takes_unsigned);
+    tcase_add_test(tc, dates_outside_the_run_are_refused);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -4,13 +4,16 @@
 # --commands, everything recorded by lcm-logger and read back with build/log2csv. walkctl takes
 # only commands signed with a key made here (--key); lcmpub signs with it.
 #  0. walkctl refuses to start: --commands without a key, unsigned commands on a ttl=1 URL, a
-#     key file that group or others may read, a key file of the wrong length;
+#     clock skew without a key or beyond 600 s, a key file that group or others may read, a key
+#     file of the wrong length;
 #  1. a scripted sequence: good steps, NaN, out of the envelope, replay, stale, velocity,
 #     unknown kind, bad count: each answered on STRIDE_CMD_STATUS with the expected reason;
 #  2. a flood of 20 good commands at once: the rate limit (5 burst, 20/s) refuses some;
 #  2a. the MAC check: an unsigned command, one signed with another key, one modified on the way
 #     (its sequence number's last byte), and a signed command sent twice: refused as unsigned,
 #     another key, bad MAC and replay, each counted with its reason; the first of the pair taken;
+#     a signed command dated 10 s before walkctl started (a recording replayed after a restart)
+#     and one dated 10 s ahead: refused by their date (13);
 #  3. 1000 hostile commands (NaN/inf/huge numbers, bad kinds and counts, stale sequence numbers):
 #     every one refused and answered, none reaches the controller;
 #  4. stop: the walk ends, walkctl finishes normally; its counters agree with what was sent;
@@ -52,6 +55,8 @@ refuse() { # what, wanted text, walkctl options...
 refuse "commands without a key" "needs --key FILE" --commands
 refuse "unsigned commands on a ttl=1 URL" "can leave the machine" --commands --insecure-commands \
   --lcm 'udpm://239.255.76.67:7667?ttl=1'
+refuse "a clock skew without a key" "goes with --key" --commands --insecure-commands --max-clock-skew 5
+refuse "a clock skew beyond 600 s" "must be 0..600" --commands --key "$key" --max-clock-skew 601
 cp "$key" "$tmp/shared.key"; chmod 640 "$tmp/shared.key"
 refuse "a key file group may read" "chmod 600" --commands --key "$tmp/shared.key"
 (umask 077; echo 0011 >"$tmp/short.key")
@@ -93,6 +98,8 @@ echo "30 1 1 0.1 0 0 0 0 0" >"$tmp/a30.txt"
 echo "31 1 1 0.1 0 0 0 0 0" >"$tmp/a31.txt"
 echo "32 1 1 0.1 0 0 0 0 0" >"$tmp/a32.txt"   # byte 23 flipped: read as seq 33
 printf '34 1 1 0.1 0 0 0 0 0\n34 1 1 0.1 0 0 0 0 0\n' >"$tmp/a34.txt"
+echo "35 1 1 0.1 0 0 0 0 0" >"$tmp/a35.txt"
+echo "36 1 1 0.1 0 0 0 0 0" >"$tmp/a36.txt"
 send() { inns "$B/lcmpub" --url "$URL" "$@" >/dev/null; }
 send --commands "$tmp/seq.txt" --key "$key" --gap-ms 50 || fail "sending" "sequence"
 send --commands "$tmp/flood.txt" --key "$key" --gap-ms 1 || fail "sending" "flood"
@@ -101,6 +108,8 @@ send --commands "$tmp/a30.txt" || fail "sending" "unsigned"
 send --commands "$tmp/a31.txt" --key "$other" || fail "sending" "another key"
 send --commands "$tmp/a32.txt" --key "$key" --flip-byte 23 || fail "sending" "modified"
 send --commands "$tmp/a34.txt" --key "$key" --gap-ms 50 || fail "sending" "twice"
+send --commands "$tmp/a35.txt" --key "$key" --date-offset -10 || fail "sending" "recorded"
+send --commands "$tmp/a36.txt" --key "$key" --date-offset 10 || fail "sending" "ahead"
 sleep 0.2
 send --commands "$tmp/hostile.txt" --key "$key" --gap-ms 2 || fail "sending" "hostile"
 sleep 0.5
@@ -136,15 +145,15 @@ n_fl=$(echo "$rows" | awk -F, '$1 >= 10 && $1 <= 29' | wc -l)
   || fail "a flood of 20 is rate limited" "$n_ok accepted, $n_rate rate-limited of $n_fl logged"
 
 # 2a. the MAC check: unsigned (10), another key (11), modified (12, answered with the seq it read),
-#     the same signed command twice: taken (0), then a replay (7)
-want="30:10:0 31:11:0 33:12:0 34:0:1 34:7:0"
-got=$(echo "$rows" | awk -F, '$1 >= 30 && $1 <= 34 { printf "%s%s:%s:%s", n++ ? " " : "", $1, $2, $3 }')
-[ "$got" = "$want" ] && pass "the MAC check refuses unsigned, another key, a modified byte; a replay is refused ($got)" \
+#     the same signed command twice: taken (0), then a replay (7); dated before the run, ahead (13)
+want="30:10:0 31:11:0 33:12:0 34:0:1 34:7:0 35:13:0 36:13:0"
+got=$(echo "$rows" | awk -F, '$1 >= 30 && $1 <= 36 { printf "%s%s:%s:%s", n++ ? " " : "", $1, $2, $3 }')
+[ "$got" = "$want" ] && pass "the MAC check refuses unsigned, another key, a modified byte, a date outside the run; a replay is refused ($got)" \
   || fail "the MAC check" "seq:reason:accepted '$got', want '$want'"
 nbr=$(awk -F, 'NR == 1 { for (k = 1; k <= NF; k++) c[$k] = k; next }
-  $c["seq"] == 34 && $c["reason_code"] == 7 { print $c["n_by_reason_10"], $c["n_by_reason_11"], $c["n_by_reason_12"] }' "$st")
-[ "$nbr" = "1 1 1" ] && pass "each MAC refusal counted with its own reason (n_by_reason 10..12: $nbr)" \
-  || fail "each MAC refusal counted with its own reason" "n_by_reason 10..12 '$nbr', want '1 1 1'"
+  $c["seq"] == 36 { print $c["n_by_reason_10"], $c["n_by_reason_11"], $c["n_by_reason_12"], $c["n_by_reason_13"] }' "$st")
+[ "$nbr" = "1 1 1 2" ] && pass "each MAC refusal counted with its own reason (n_by_reason 10..13: $nbr)" \
+  || fail "each MAC refusal counted with its own reason" "n_by_reason 10..13 '$nbr', want '1 1 1 2'"
 
 # 3. the hostile thousand (seq 4..8 stale, 100000.. malformed): UDP may lose a few on a busy
 #    machine (walkctl counts what arrived); of those that arrived none was accepted: every
@@ -168,15 +177,15 @@ fi
 sum=$(grep -E '^walkctl: commands:' "$tmp/ctl1.out")
 acc_want=$((2 + n_ok + 1 + 1))
 recv=$(echo "$sum" | sed -nE 's/.*: ([0-9]+) received.*/\1/p')
-if [ $rc -eq 0 ] && grep -q 'ended in done' "$tmp/ctl1.out" && [ "${recv:-0}" -ge 930 ] && [ "$recv" -le 1034 ] &&
+if [ $rc -eq 0 ] && grep -q 'ended in done' "$tmp/ctl1.out" && [ "${recv:-0}" -ge 930 ] && [ "$recv" -le 1036 ] &&
    [ "$stop_row" = "200000,0,1,$acc_want,$((recv - acc_want))" ] &&
    echo "$sum" | grep -q "$recv received, $acc_want accepted, $((recv - acc_want)) rejected, $acc_want applied"; then
-  pass "stop ends the walk; $recv of 1034 received, $acc_want accepted and applied, $((recv - acc_want)) refused"
+  pass "stop ends the walk; $recv of 1036 received, $acc_want accepted and applied, $((recv - acc_want)) refused"
 else
   fail "stop ends the walk" "rc $rc, stop status '$stop_row', '$sum' (want $acc_want accepted); $(grep 'ended in' "$tmp/ctl1.out")"
 fi
-grep -q 'MAC check: 1 unsigned, 1 another key, 1 bad MAC' "$tmp/ctl1.out" \
-  && pass "walkctl's summary counts the MAC refusals (1 unsigned, 1 another key, 1 bad MAC)" \
+grep -q 'MAC check: 1 unsigned, 1 another key, 1 bad MAC, 2 dated outside this run' "$tmp/ctl1.out" \
+  && pass "walkctl's summary counts the MAC refusals (1 unsigned, 1 another key, 1 bad MAC, 2 dated outside this run)" \
   || fail "walkctl's summary counts the MAC refusals" "'$(grep 'MAC check' "$tmp/ctl1.out")'"
 ev=$tmp/csv1/STRIDE_EVENT.csv
 n_applied=$(grep -c 'applied"' "$ev" 2>/dev/null)

@@ -158,7 +158,7 @@ else
 fi
 mac=$(grep -E '^walkctl: commands refused by the MAC check:' "$out/walkctl.log")
 if grep -q 'listening for commands on STRIDE_CMD (signed with the --key only)' "$out/walkctl.log" &&
-   echo "$mac" | grep -q ': 0 unsigned, 0 another key, 0 bad MAC'; then
+   echo "$mac" | grep -q ': 0 unsigned, 0 another key, 0 bad MAC, 0 dated outside this run'; then
   pass "the walk was driven by signed commands: walkctl took signed ones only and refused none by the MAC"
 else
   fail "signed commands" "'$(grep -m1 'listening for commands' "$out/walkctl.log")', '$mac'"

@@ -1,6 +1,7 @@
 # stride — the one GNU Makefile.
 #
 #   make            build everything into $(BUILDDIR) (default build/)
+#   make ROBOT=path/to/robot.urdf DRIVES=path/to/drives.txt   ... for that robot (README)
 #   make test       install packages if missing, build, run every test (unit, SIL, cross)
 #   make demo       install packages if missing, walk the circle, draw the pictures
 #   make deps       install the Debian 12 packages the project needs (no-op when present)
@@ -88,6 +89,28 @@ LCM_LIBS := -L$(LCM_SYSROOT)/usr/lib/$(CROSS_TRIPLET) \
 override CFLAGS += -isystem $(LCM_SYSROOT)/usr/include
 endif
 
+# ---- the robot -----------------------------------------------------------------------------
+# The robot table (robot.h) is generated from the robot's URDF and its drive map by the host tool
+# robotgen (firmware/robotgen, libxml2; firmware/DESIGN.md section 2) into $(ROBOT_TABLE), which
+# is compiled into the core like its other sources. $(ROBOT_CFG) holds the two paths: it is
+# rewritten when they change, so another ROBOT or DRIVES regenerates the table.
+ROBOT ?= firmware/robots/paper/robot.urdf
+DRIVES ?= firmware/robots/paper/drives.txt
+ROBOT_TABLE := $(B)/gen/robot_table.c
+ROBOT_CFG := $(B)/gen/robot.cfg
+ROBOTGEN := $(B)/host/robotgen
+ROBOTGEN_SRC := $(wildcard firmware/robotgen/*.c)
+# robotgen runs on the build machine, also in a cross build: the host's compiler and libxml2.
+HOST_CC ?= $(if $(CROSS_COMPILE),gcc,$(CC))
+HOST_CFLAGS ?= -O2 -g
+XML_CFLAGS := $(patsubst -I%,-isystem %,$(shell pkg-config --cflags libxml-2.0 2>/dev/null || echo -I/usr/include/libxml2))
+XML_LIBS := $(shell pkg-config --libs libxml-2.0 2>/dev/null || echo -lxml2)
+ROBOT_CFG_NOW := $(abspath $(ROBOT)) $(abspath $(DRIVES))
+ifneq ($(filter-out clean,$(or $(MAKECMDGOALS),all)),)
+$(shell mkdir -p $(B)/gen && { [ "$$(cat $(ROBOT_CFG) 2>/dev/null)" = "$(ROBOT_CFG_NOW)" ] || \
+  echo "$(ROBOT_CFG_NOW)" > $(ROBOT_CFG); })
+endif
+
 # ---- sources -------------------------------------------------------------------------------
 CORE_SRC  := $(wildcard firmware/core/*.c)
 HAL_SRC   := $(wildcard hal/*.c hal/linux/*.c hal/mem/*.c)
@@ -157,6 +180,23 @@ $(B)/obj/firmware/core/%.o: firmware/core/%.c
 	@mkdir -p $(@D)
 	$(CC) $(call cc_flags,$<) $(CORE_STACK_FLAGS) -c $< -o $@
 
+# the generated robot table: a core source
+$(B)/obj/gen/robot_table.o: $(ROBOT_TABLE)
+	@mkdir -p $(@D)
+	$(CC) $(INC_CORE) $(WARN) $(CFLAGS) $(DEPFLAGS) $(CORE_STACK_FLAGS) -c $< -o $@
+
+$(ROBOT_TABLE): $(ROBOTGEN) $(ROBOT) $(DRIVES) $(ROBOT_CFG)
+	@mkdir -p $(@D)
+	$(ROBOTGEN) --robot $(ROBOT) --drives $(DRIVES) -o $@
+
+# robotgen: its sources and the core's bus load model (busload.c), built for the host
+$(B)/obj/host/%.o: %.c
+	@mkdir -p $(@D)
+	$(HOST_CC) $(INC_CORE) $(XML_CFLAGS) $(WARN) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(ROBOTGEN): $(patsubst %.c,$(B)/obj/host/%.o,$(ROBOTGEN_SRC) firmware/core/busload.c)
+	@mkdir -p $(@D)
+	$(HOST_CC) $(HOST_CFLAGS) -o $@ $^ $(XML_LIBS) -lm
+
 $(B)/obj/sil/%.o: sil/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(call cc_flags,$<) -c $< -o $@
@@ -169,7 +209,7 @@ $(B)/obj/lcmgen/%.o: $(B)/lcmgen/c/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(CC_FLAGS_GEN) -c $< -o $@
 
-$(CORE_LIB): $(call obj,$(CORE_SRC))
+$(CORE_LIB): $(call obj,$(CORE_SRC)) $(B)/obj/gen/robot_table.o
 $(HAL_LIB): $(call obj,$(HAL_SRC))
 $(LINUX_LIB): $(call obj,$(LINUX_SRC))
 $(SIM_LIB): $(call obj,$(SIM_SRC))
@@ -254,7 +294,7 @@ FUZZ_BINS := $(addprefix $(B)/fuzz/fuzz_,$(FUZZ_NAMES))
 # the telemetry their --lcm-rate check uses), walksim's options and --push parser, log2csv's
 # reader, the LCM types. An archive: each target links what
 # it uses.
-FUZZ_LIB_SRC := $(CORE_SRC) sil/sim/sim_worldfile.c firmware/walkctl/opts.c $(LINUX_SRC) $(UTIL_SRC) \
+FUZZ_LIB_SRC := $(CORE_SRC) $(ROBOT_TABLE) sil/sim/sim_worldfile.c firmware/walkctl/opts.c $(LINUX_SRC) $(UTIL_SRC) \
   sil/walksim/walksim_opts.c sil/walksim/walksim_push.c sil/log2csv/lcmlog.c
 FUZZ_LIB_OBJ := $(patsubst %.c,$(B)/fuzz/obj/%.o,$(FUZZ_LIB_SRC)) \
   $(patsubst $(B)/lcmgen/c/%.c,$(B)/fuzz/obj/lcmgen/%.o,$(LCM_GEN_C))
@@ -535,14 +575,14 @@ fresh-test:
 # runtimes (make sanitize) come with build-essential (gcc-12 depends on them).
 # `file` and python3 are used by the script tests; openjdk-17-jre (not only the
 # headless JDK) has the AWT's X11 library lcm-spy's window needs; libsodium-dev (signed
-# commands) recommends nothing. CI proves the list in a bare
-# Debian 12 root (make fresh-test).
+# commands) and libxml2-dev (robotgen reads the URDF with it) recommend nothing. CI proves the list
+# in a bare Debian 12 root (make fresh-test).
 DEB_PKGS := build-essential pkg-config check libode-dev libccd-dev liblcm-dev liblcm-bin \
   liblcm-java libjchart2d-java openjdk-17-jdk-headless openjdk-17-jre gnuplot-nox xvfb xauth \
   imagemagick can-utils iproute2 rt-tests valgrind file python3 qemu-system-x86 qemu-user \
   busybox-static \
   cpio kmod linux-image-amd64 gcc-arm-none-eabi libnewlib-arm-none-eabi gcc-aarch64-linux-gnu \
-  libc6-dev-arm64-cross parallel clang libclang-rt-14-dev libsodium-dev cppcheck
+  libc6-dev-arm64-cross parallel clang libclang-rt-14-dev libsodium-dev cppcheck libxml2-dev
 DEB_PKGS_ARM64 := check:arm64 libsubunit-dev:arm64
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 deps:
@@ -561,7 +601,7 @@ deps:
 # once rather than found by a failing compile or test. (lcm is checked by its header: its .pc
 # wants glib's, which liblcm-dev does not bring; the link falls back to -llcm.)
 DEPS_USED := cmd:gcc:build-essential cmd:pkg-config:pkg-config pc:check:check pc:ode:libode-dev \
-  pc:ccd:libccd-dev pc:libsodium:libsodium-dev file:/usr/include/lcm/lcm.h:liblcm-dev cmd:lcm-gen:liblcm-bin cmd:lcm-logger:liblcm-bin \
+  pc:ccd:libccd-dev pc:libsodium:libsodium-dev pc:libxml-2.0:libxml2-dev file:/usr/include/lcm/lcm.h:liblcm-dev cmd:lcm-gen:liblcm-bin cmd:lcm-logger:liblcm-bin \
   file:/usr/share/java/lcm.jar:liblcm-java file:/usr/share/java/jchart2d.jar:libjchart2d-java \
   cmd:javac:openjdk-17-jdk-headless \
   file:/usr/lib/jvm/java-17-openjdk-amd64/lib/libawt_xawt.so:openjdk-17-jre \
@@ -595,9 +635,9 @@ deps-check:
 MCU_CC := arm-none-eabi-gcc
 MCU_FLAGS := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -ffunction-sections -fdata-sections \
   $(CORE_STACK_FLAGS)
-cross-mcu:
+cross-mcu: $(ROBOT_TABLE)
 	@mkdir -p $(B)/mcu && rm -f $(B)/mcu/*.o $(B)/mcu/*.su $(B)/mcu/*.ci
-	@for f in $(CORE_SRC); do \
+	@for f in $(CORE_SRC) $(ROBOT_TABLE); do \
 	  echo "  MCU $$f"; \
 	  $(MCU_CC) $(INC_CORE) $(WARN) $(MCU_FLAGS) -c $$f -o $(B)/mcu/$$(basename $$f .c).o || exit 1; \
 	done

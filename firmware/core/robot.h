@@ -1,8 +1,10 @@
 /* stride — the robot table: the one source of every number about the robot.
  *
- * The 12-DOF biped of Kajita et al. 2002 (Table 1, Figure 8). Firmware (kinematics, PD, drive
- * protocol, bus layout) and the simulator (ODE bodies, joints, simulated drives) both read this
- * table; neither keeps a second copy of any number in it.
+ * Firmware (kinematics, PD, drive protocol, bus layout) and the simulator (ODE bodies, joints,
+ * simulated drives) both read this table; neither keeps a second copy of any number in it. The
+ * table is generated at build time by robotgen (firmware/robotgen) from the robot's URDF and its
+ * drive map (make ROBOT=... DRIVES=...; default the 12-DOF biped of Kajita et al. 2002, Table 1,
+ * Figure 8: firmware/robots/paper), which checks everything below (firmware/DESIGN.md section 2).
  *
  * Kinematic model (zero pose: all joint angles 0, legs straight down, feet flat):
  *  - The pelvis frame has its origin midway between the two hip joints, x forward, y left, z up.

@@ -2,8 +2,8 @@
  * table stands in its walking posture under joint PD on the true joint state.
  *
  * Golden values come from the table's own documented numbers (56 kg, pelvis 0.66 m, COM
- * 0.542 m worked out by hand in robot.c) and from physics (weight = m g), not from the
- * simulator's formulas. */
+ * 0.542 m worked out by hand in firmware/robots/paper/drives.txt) and from physics (weight =
+ * m g), not from the simulator's formulas. */
 #include <errno.h>
 #include <math.h>
 #include <string.h>
@@ -78,8 +78,9 @@ START_TEST(test_initial_pose_is_walking_posture)
     ck_assert_double_eq_tol(t.pelvis_m[2], 0.66, 1e-9);
     ck_assert_double_eq_tol(t.pelvis_yaw_rad, 0.5, 1e-9);
     ck_assert_double_eq_tol(t.tilt_rad, 0.0, 1e-9);
-    /* robot.c: (2 x 6.0425 + 20 x 0.9135) / 56 = 0.54205 m. Rolling the leg plane leaves the
-     * link heights as they were: a point s along thigh or shank is s cos(a) cos(phi) below
+    /* firmware/robots/paper/drives.txt: (2 x 6.0425 + 20 x 0.9135) / 56 = 0.54205 m. Rolling
+     * the leg plane leaves the link heights as they were: a point s along thigh or shank is
+     * s cos(a) cos(phi) below
      * its joint, and cos(a) cos(phi) = (d / 0.6) (h / d) = h / 0.6, as with the ankle under
      * the hip; the roll stage and ankle cross have their COMs on their joints. */
     ck_assert_double_eq_tol(t.com_m[2], 0.54205, 2e-5);

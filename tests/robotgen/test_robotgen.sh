@@ -3,8 +3,8 @@
 # (firmware/robots/paper) gives a table equal field for field to the hand-typed one it replaced
 # (tests/robotgen/paper_ref.c, compared by table_cmp.c); and a URDF or drive map with each kind of
 # defect is refused with exit status 2, a message naming the joint, link or drive and the
-# reason, and nothing written (an earlier table is left as it was). About 2 s of CPU (one python3 makes the defective
-# copies, one gcc the comparison).
+# reason, and nothing written (an earlier table is left as it was). About 2 s of CPU (one
+# python3 makes the defective copies, one gcc the comparison).
 # Prints PASS: / FAIL: lines for tests/run.
 set -u
 cd "$(dirname "$0")/../.." || exit 1

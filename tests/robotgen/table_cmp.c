@@ -2,7 +2,9 @@
  * (paper_ref.c). tests/robotgen/test_robotgen.sh compiles it with a table robotgen wrote.
  *
  * Doubles are compared bit for bit (the generator prints them so that they read back exactly),
- * integers and names exactly. Prints "FIELD: generated X, wanted Y" for each difference and
+ * integers and names exactly; but the walking posture (stand_*, max_hip_ankle_m), which robotgen
+ * may compute from the geometry rather than copy, within POSTURE_TOL (a tenth of a millimetre,
+ * or of a milliradian: the hand-typed COM height is the paper's rounded 0.542 m). Prints "FIELD: generated X, wanted Y" for each difference and
  * "fields: N compared, M differ"; exit status 0 when none differ, 1 otherwise. */
 #include <stdint.h>
 #include <stdio.h>
@@ -12,7 +14,18 @@
 
 const robot_t *paper_ref_table(void);
 
+#define POSTURE_TOL 1e-4
+
 static unsigned n_cmp, n_bad;
+
+static void ct(const char *field, double got, double want)
+{
+    n_cmp++;
+    if (!(got - want <= POSTURE_TOL && want - got <= POSTURE_TOL)) {
+        n_bad++;
+        printf("%s: generated %.17g, wanted %.17g within %g\n", field, got, want, POSTURE_TOL);
+    }
+}
 
 static void cd(const char *field, int i, double got, double want)
 {
@@ -108,11 +121,11 @@ int main(void)
     cu("imu.rate_bus", 0, g->imu.rate_bus, w->imu.rate_bus);
     cu("imu.rate_id", 0, g->imu.rate_id, w->imu.rate_id);
     cu("imu.period_ticks", 0, (long)g->imu.period_ticks, (long)w->imu.period_ticks);
-    cd("stand_pelvis_z_m", 0, g->stand_pelvis_z_m, w->stand_pelvis_z_m);
-    cd("stand_com_z_m", 0, g->stand_com_z_m, w->stand_com_z_m);
-    cd("stand_foot_y_m", 0, g->stand_foot_y_m, w->stand_foot_y_m);
-    cd("stand_knee_rad", 0, g->stand_knee_rad, w->stand_knee_rad);
-    cd("max_hip_ankle_m", 0, g->max_hip_ankle_m, w->max_hip_ankle_m);
+    ct("stand_pelvis_z_m", g->stand_pelvis_z_m, w->stand_pelvis_z_m);
+    ct("stand_com_z_m", g->stand_com_z_m, w->stand_com_z_m);
+    ct("stand_foot_y_m", g->stand_foot_y_m, w->stand_foot_y_m);
+    ct("stand_knee_rad", g->stand_knee_rad, w->stand_knee_rad);
+    ct("max_hip_ankle_m", g->max_hip_ankle_m, w->max_hip_ankle_m);
     cd("tilt_limit_rad", 0, g->tilt_limit_rad, w->tilt_limit_rad);
     cd("damping_kd_Nms_per_rad", 0, g->damping_kd_Nms_per_rad, w->damping_kd_Nms_per_rad);
     cd("total_mass_kg", 0, g->total_mass_kg, w->total_mass_kg);

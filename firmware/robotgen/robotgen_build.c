@@ -1,7 +1,10 @@
 /* stride — robotgen: what the controller needs of the robot, checked, and the table filled
  * (contract in robotgen.h; the rules are listed in firmware/DESIGN.md section 2).
  *
- * The URDF is one tree of links and revolute joints. Its root link is the body (pelvis frame:
+ * The URDF is one tree of links and revolute joints. Fixed joints are taken only where they carry
+ * a massless frame (a link without <inertial>, or of mass 0, and nothing below it: a sensor's or
+ * a tool's frame), which is left out; and a massless root link fixed to the body (a CAD
+ * exporter's "base_link") is skipped. Its root link is the body (pelvis frame:
  * x forward, y left, z up, origin midway between the hips). Two chains of six joints hang from
  * it, in the order hip yaw (axis z), hip roll (x), hip pitch (y), knee (y), ankle pitch (y),
  * ankle roll (x); the chain whose hip is at y > 0 is the left leg (table joints 0..5), the other
@@ -59,14 +62,16 @@ typedef struct {
     const char *path;
     int chain[STRIDE_NUM_LEGS][STRIDE_JOINTS_PER_LEG]; /* joint indices, left leg first */
     int foot[STRIDE_NUM_LEGS];                         /* foot link indices */
+    int skip[RG_MAX_JOINTS];                           /* fixed joints to massless frames */
 } tree_t;
 
-/* The joints whose parent is link li: their count, the first two in *a, *b. */
-static unsigned child_joints(const rg_urdf_t *u, int li, int *a, int *b)
+/* The joints whose parent is link li, but skipped ones: their count, the first two in *a, *b. */
+static unsigned child_joints(const tree_t *t, int li, int *a, int *b)
 {
+    const rg_urdf_t *u = t->u;
     unsigned n = 0;
     for (unsigned j = 0; j < u->n_joints; j++) {
-        if (u->joint[j].parent != li) continue;
+        if (u->joint[j].parent != li || t->skip[j]) continue;
         if (n == 0u) *a = (int)j;
         else if (n == 1u) *b = (int)j;
         n++;
@@ -74,14 +79,51 @@ static unsigned child_joints(const rg_urdf_t *u, int li, int *a, int *b)
     return n;
 }
 
+static int massless(const rg_link_t *l)
+{
+    return !l->has_inertial || fabs(l->mass_kg) <= 0.0;
+}
+
+/* The number of joints (skipped ones included) whose parent is link li. */
+static unsigned all_child_joints(const rg_urdf_t *u, int li)
+{
+    unsigned n = 0;
+    for (unsigned j = 0; j < u->n_joints; j++) n += u->joint[j].parent == li;
+    return n;
+}
+
+static int has_parent(const rg_urdf_t *u, int li)
+{
+    for (unsigned j = 0; j < u->n_joints; j++) {
+        if (u->joint[j].child == li) return 1;
+    }
+    return 0;
+}
+
 static int find_tree(tree_t *t, int *root_out)
 {
     const rg_urdf_t *u = t->u;
+    int base = -1; /* a fixed joint from a massless root to the body */
     for (unsigned j = 0; j < u->n_joints; j++) {
-        if (strcmp(u->joint[j].type, "revolute") != 0) {
+        const rg_joint_t *jt = &u->joint[j];
+        if (strcmp(jt->type, "fixed") == 0) {
+            const rg_link_t *c = &u->link[jt->child], *p = &u->link[jt->parent];
+            if (massless(c) && all_child_joints(u, jt->child) == 0u) {
+                t->skip[j] = 1; /* a massless frame: left out */
+                continue;
+            }
+            if (massless(p) && !has_parent(u, jt->parent) && all_child_joints(u, jt->parent) == 1u) {
+                base = (int)j;
+                continue;
+            }
+            return rg_error(t->path, "joint %s: fixed, carrying link %s%s: merge it into its "
+                            "parent's <inertial> (the table has one rigid body per joint; only "
+                            "massless frames may hang from fixed joints)", jt->name, c->name,
+                            all_child_joints(u, jt->child) ? " and links below it" : " with a mass");
+        }
+        if (strcmp(jt->type, "revolute") != 0) {
             return rg_error(t->path, "joint %s: type %s: the table holds the 12 revolute leg joints "
-                            "only (merge fixed links into their parent, lock other joints)",
-                            u->joint[j].name, u->joint[j].type);
+                            "only (lock other joints, or make them fixed)", jt->name, jt->type);
         }
     }
     int root = -1;
@@ -103,8 +145,9 @@ static int find_tree(tree_t *t, int *root_out)
         root = (int)l;
     }
     if (root < 0) return rg_error(t->path, "no root link (the joints form a loop)");
+    if (base >= 0) root = u->joint[base].child; /* the massless root's only child is the body */
     int hip[2] = { -1, -1 };
-    unsigned nh = child_joints(u, root, &hip[0], &hip[1]);
+    unsigned nh = child_joints(t, root, &hip[0], &hip[1]);
     if (nh != 2u) {
         return rg_error(t->path, "root link %s carries %u joints, wants 2 (the two hip yaw joints)",
                         u->link[root].name, nh);
@@ -133,7 +176,7 @@ static int find_tree(tree_t *t, int *root_out)
             k++;
             int a = -1, b = -1;
             int child = u->joint[j].child;
-            unsigned n = child_joints(u, child, &a, &b);
+            unsigned n = child_joints(t, child, &a, &b);
             if (n > 1u) {
                 return rg_error(t->path, "link %s carries joints %s and %s: a leg is one chain "
                                 "of 6 joints", u->link[child].name, u->joint[a].name,

@@ -64,7 +64,22 @@ edits = {
     "dupid.txt": re.sub(r"(drive l_knee .*?motor )4 ", r"\g<1>5 ", drv),
     "nodrive.txt": re.sub(r"drive l_knee .*?gains 2000 40\n", "", drv, flags=S),
     "badnum.txt": drv.replace("tilt_limit_rad 0.35", "tilt_limit_rad 0.3x5"),
+    "prismatic.urdf": urdf.replace('name="l_knee" type="revolute"', 'name="l_knee" type="prismatic"'),
 }
+# massless frames on fixed joints, as CAD exporters write them: a root base_link fixed to the
+# body, an IMU frame on the body, a toe frame on a foot (accepted, left out of the table); and a
+# fixed joint carrying a mass (refused)
+frames = ('<link name="base_link"/>\n  <joint name="base_to_body" type="fixed">'
+          '<parent link="base_link"/><child link="body"/><origin xyz="0 0 0.66"/></joint>\n'
+          '  <link name="imu_link"/>\n  <joint name="imu_joint" type="fixed"><parent link="body"/>'
+          '<child link="imu_link"/><origin xyz="0 0 0.3"/></joint>\n'
+          '  <link name="l_toe"><visual><geometry><box size="0.01 0.01 0.01"/></geometry></visual></link>\n'
+          '  <joint name="l_toe_joint" type="fixed"><parent link="l_foot"/><child link="l_toe"/>'
+          '<origin xyz="0.1 0 -0.11"/></joint>\n</robot>')
+edits["frames.urdf"] = urdf.replace("</robot>", frames)
+edits["fixedmass.urdf"] = edits["frames.urdf"].replace('<link name="imu_link"/>',
+    '<link name="imu_link"><inertial><mass value="0.1"/>'
+    '<inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>')
 for name, text in edits.items():
     if text == (drv if name.endswith(".txt") else urdf):
         sys.exit("the edit for " + name + " changed nothing")
@@ -90,6 +105,17 @@ refused() {
   if [ "$(wc -l <"$tmp/err")" -ne 1 ]; then fail "$name" "more than one line: $msg"; return; fi
   pass "$name refused: $msg"
 }
+
+# massless frames on fixed joints change nothing in the table
+if "$RG" --robot "$tmp/frames.urdf" --drives "$DRV" -o "$tmp/frames.c" 2>"$tmp/frames.err"; then
+  if cmp -s <(tail -n +5 "$tmp/good.c") <(tail -n +5 "$tmp/frames.c"); then
+    pass "a massless base_link, IMU and toe frame on fixed joints: the same table"
+  else
+    fail "massless frames on fixed joints" "the table differs: $(diff <(tail -n +5 "$tmp/good.c") <(tail -n +5 "$tmp/frames.c") | head -4)"
+  fi
+else
+  fail "massless frames on fixed joints" "refused: $(cat "$tmp/frames.err")"
+fi
 
 refused "missing joint" \
   "$tmp/nojoint.urdf" \
@@ -133,3 +159,6 @@ refused "joint without a drive" "$URDF" \
 refused "drive map record with a bad number" "$URDF" \
   "$tmp/badnum.txt" \
   "safety tilt_limit_rad: '0.3x5' is not a number"
+refused "a fixed joint carrying a mass" "$tmp/fixedmass.urdf" "$DRV" \
+  "joint imu_joint: fixed, carrying link imu_link with a mass" "merge it into its parent's <inertial>"
+refused "a prismatic joint" "$tmp/prismatic.urdf" "$DRV" "joint l_knee: type prismatic"

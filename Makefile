@@ -188,6 +188,9 @@ $(B)/obj/gen/robot_table.o: $(ROBOT_TABLE)
 $(ROBOT_TABLE): $(ROBOTGEN) $(ROBOT) $(DRIVES) $(ROBOT_CFG)
 	@mkdir -p $(@D)
 	$(ROBOTGEN) --robot $(ROBOT) --drives $(DRIVES) -o $@
+# a ROBOT or DRIVES that does not exist: said plainly (an existing one is a source, up to date)
+$(sort $(ROBOT) $(DRIVES)):
+	@echo "make: ROBOT=$(ROBOT) DRIVES=$(DRIVES): $@ does not exist" >&2; exit 2
 
 # robotgen: its sources and the core's bus load model (busload.c), built for the host
 $(B)/obj/host/%.o: %.c

@@ -3,7 +3,8 @@
 # (firmware/robots/paper) gives a table equal field for field to the hand-typed one it replaced
 # (tests/robotgen/paper_ref.c, compared by table_cmp.c); and a URDF or drive map with each kind of
 # defect is refused with exit status 2, a message naming the joint, link or drive and the
-# reason, and nothing written (an earlier table is left as it was). About 2 s of CPU (one
+# reason, and nothing written (an earlier table is left as it was); massless frames on fixed
+# joints leave the table as it is. About 2 s of CPU (one
 # python3 makes the defective copies, one gcc the comparison).
 # Prints PASS: / FAIL: lines for tests/run.
 set -u
@@ -64,6 +65,10 @@ edits = {
     "dupid.txt": re.sub(r"(drive l_knee .*?motor )4 ", r"\g<1>5 ", drv),
     "nodrive.txt": re.sub(r"drive l_knee .*?gains 2000 40\n", "", drv, flags=S),
     "badnum.txt": drv.replace("tilt_limit_rad 0.35", "tilt_limit_rad 0.3x5"),
+    "gear.txt": re.sub(r"(drive l_knee .*?gear )1 ", r"\g<1>10 ", drv, flags=S),
+    "imuclash.txt": drv.replace("quat_id 0x0A1", "quat_id 0x104"),
+    "unknownkey.txt": re.sub(r"(drive l_hip_yaw .*?)gear 1 ", r"\g<1>gearing 1 ", drv, flags=S),
+    "nokey.txt": re.sub(r"(drive r_ankle_roll .*?)zero 0 ", r"\g<1>", drv, flags=S),
     "prismatic.urdf": urdf.replace('name="l_knee" type="revolute"', 'name="l_knee" type="prismatic"'),
 }
 # massless frames on fixed joints, as CAD exporters write them: a root base_link fixed to the
@@ -162,3 +167,10 @@ refused "drive map record with a bad number" "$URDF" \
 refused "a fixed joint carrying a mass" "$tmp/fixedmass.urdf" "$DRV" \
   "joint imu_joint: fixed, carrying link imu_link with a mass" "merge it into its parent's <inertial>"
 refused "a prismatic joint" "$tmp/prismatic.urdf" "$DRV" "joint l_knee: type prismatic"
+refused "a joint range the drive cannot encode" "$URDF" "$tmp/gear.txt" \
+  "drive l_knee: the joint's limits 0..2.2 rad are 0..22 rad at the drive, outside its p range"
+refused "an IMU id on a drive's" "$URDF" "$tmp/imuclash.txt" \
+  "drive l_knee and the IMU: both use id 0x104 on bus 1"
+refused "an unknown key in the drive map" "$URDF" "$tmp/unknownkey.txt" \
+  "drive l_hip_yaw: unknown key 'gearing'"
+refused "a drive without its zero" "$URDF" "$tmp/nokey.txt" "drive r_ankle_roll: no zero"

@@ -110,6 +110,8 @@ ifneq ($(filter-out clean,$(or $(MAKECMDGOALS),all)),)
 $(shell mkdir -p $(B)/gen && { [ "$$(cat $(ROBOT_CFG) 2>/dev/null)" = "$(ROBOT_CFG_NOW)" ] || \
   echo "$(ROBOT_CFG_NOW)" > $(ROBOT_CFG); })
 endif
+$(ROBOT_CFG):
+	@mkdir -p $(@D) && echo "$(ROBOT_CFG_NOW)" > $@
 
 # ---- sources -------------------------------------------------------------------------------
 CORE_SRC  := $(wildcard firmware/core/*.c)

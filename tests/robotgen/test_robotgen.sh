@@ -5,7 +5,7 @@
 # defect is refused with exit status 2, a message naming the joint, link or drive and the
 # reason, and nothing written (an earlier table is left as it was); massless frames on fixed
 # joints leave the table as it is. About 2 s of CPU (one python3 makes the defective copies,
-# one gcc the comparison, robotgen runs 25 times).
+# one gcc the comparison, robotgen runs 25 times; 3 s of CPU on a loaded machine).
 # Prints PASS: / FAIL: lines for tests/run.
 set -u
 cd "$(dirname "$0")/../.." || exit 1

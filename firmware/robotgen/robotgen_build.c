@@ -195,6 +195,22 @@ static int find_tree(tree_t *t, int *root_out)
                             k > STRIDE_JOINTS_PER_LEG ? ", ..." : "");
         }
     }
+    /* every link is the body, a leg link or a frame: none hangs apart (a loop of joints) */
+    for (unsigned l = 0; l < u->n_links; l++) {
+        int used = (int)l == root || (base >= 0 && u->joint[base].parent == (int)l);
+        for (unsigned j = 0; j < u->n_joints && !used; j++) {
+            used = u->joint[j].child == (int)l && t->skip[j] && u->joint[j].parent != (int)l;
+        }
+        for (unsigned leg = 0; leg < STRIDE_NUM_LEGS && !used; leg++) {
+            for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG && !used; k++) {
+                used = u->joint[t->chain[leg][k]].child == (int)l;
+            }
+        }
+        if (!used) {
+            return rg_error(t->path, "link %s: not connected to the root link %s (a loop of joints?)",
+                            u->link[l].name, u->link[root].name);
+        }
+    }
     *root_out = root;
     return 0;
 }
@@ -435,7 +451,7 @@ static int check_busload(const rg_drives_t *d, const char *dpath, const robot_t 
     if (err == 0) return 0;
     for (uint32_t b = 0; b < res.n_buses; b++) {
         if (res.bus[b].ok) continue;
-        char msg[BUSLOAD_MSG_MAX], joints[STRIDE_NUM_JOINTS * RG_NAME_MAX] = "";
+        char msg[BUSLOAD_MSG_MAX], joints[STRIDE_NUM_JOINTS * (RG_NAME_MAX + 2u)] = "";
         busload_message(&res, b, msg, sizeof msg);
         for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
             if (r->joint[j].drive.bus != b) continue;

@@ -5,7 +5,7 @@
 # defect is refused with exit status 2, a message naming the joint, link or drive and the
 # reason, and nothing written (an earlier table is left as it was); massless frames on fixed
 # joints leave the table as it is. About 2 s of CPU (one python3 makes the defective copies,
-# one gcc the comparison, robotgen runs 25 times; 3 s of CPU on a loaded machine).
+# one gcc the comparison, robotgen runs 26 times; 3 s of CPU on a loaded machine).
 # Prints PASS: / FAIL: lines for tests/run.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
@@ -82,6 +82,11 @@ frames = ('<link name="base_link"/>\n  <joint name="base_to_body" type="fixed">'
           '  <joint name="l_toe_joint" type="fixed"><parent link="l_foot"/><child link="l_toe"/>'
           '<origin xyz="0.1 0 -0.11"/></joint>\n</robot>')
 edits["frames.urdf"] = urdf.replace("</robot>", frames)
+# two links joined in a loop, apart from the tree
+edits["loop.urdf"] = urdf.replace("</robot>", '<link name="ring_a"/><link name="ring_b"/>'
+    '<joint name="ring_ab" type="revolute"><parent link="ring_a"/><child link="ring_b"/></joint>'
+    '<joint name="ring_ba" type="revolute"><parent link="ring_b"/><child link="ring_a"/></joint>'
+    '</robot>')
 edits["fixedmass.urdf"] = edits["frames.urdf"].replace('<link name="imu_link"/>',
     '<link name="imu_link"><inertial><mass value="0.1"/>'
     '<inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>')
@@ -174,3 +179,5 @@ refused "an IMU id on a drive's" "$URDF" "$tmp/imuclash.txt" \
 refused "an unknown key in the drive map" "$URDF" "$tmp/unknownkey.txt" \
   "drive l_hip_yaw: unknown key 'gearing'"
 refused "a drive without its zero" "$URDF" "$tmp/nokey.txt" "drive r_ankle_roll: no zero"
+refused "links in a loop apart from the tree" "$tmp/loop.urdf" "$DRV" \
+  "link ring_a: not connected to the root link body"

@@ -69,6 +69,7 @@
 
 #include "geom2.h"
 #include "lipm.h"
+#include "posture.h"
 #include "robot.h"
 
 enum { GAIT_PH_REST = 0, GAIT_PH_START = 1, GAIT_PH_SINGLE = 2, GAIT_PH_DOUBLE = 3, GAIT_PH_STOP = 4 };
@@ -101,8 +102,9 @@ void gait_default_params(gait_params_t *p)
     p->weight_a = 10.0;
     p->weight_b = 1.0;
     p->foot_sep_m = 2.0 * r->stand_foot_y_m;
-    p->lift_m = 0.04;
-    p->max_length_m = 0.3;
+    /* scaled by the leg (posture.h): the paper's 0.04 m apex and 0.3 m steps of its 0.6 m leg */
+    p->lift_m = posture_lift_m(r);
+    p->max_length_m = posture_max_step_m(r);
     /* Body travel per step sideways: the feet alternately come closer by this much. */
     p->max_lateral_m = 0.5 * (p->foot_sep_m - r->foot_width_m);
     if (p->max_lateral_m < 0.0) p->max_lateral_m = 0.0;

@@ -160,7 +160,8 @@ typedef struct {
 } gait_t;
 
 /* Defaults: the paper's gait (T_s 0.4 s, T_dbl 0.1 s), z_c and foot separation for the robot
- * table's walking posture. Never fails. */
+ * table's walking posture, the step limit and the swing apex scaled by its leg (posture.h:
+ * 0.3 m and 0.04 m for the paper's 0.6 m leg). Never fails. */
 void gait_default_params(gait_params_t *p);
 
 /* Start at rest at (x, y) facing yaw, both feet down foot_sep_m apart, COM between them at z_c,

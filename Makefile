@@ -189,11 +189,13 @@ $(ROBOT_TABLE): $(ROBOTGEN) $(ROBOT) $(DRIVES) $(ROBOT_CFG)
 	@mkdir -p $(@D)
 	$(ROBOTGEN) --robot $(ROBOT) --drives $(DRIVES) -o $@
 
-# robotgen: its sources and the core's bus load model (busload.c), built for the host
+# robotgen: its sources, the core's bus load model (busload.c) and the walking posture from the
+# geometry (posture.c and the forward kinematics it uses), built for the host
 $(B)/obj/host/%.o: %.c
 	@mkdir -p $(@D)
 	$(HOST_CC) $(INC_CORE) $(XML_CFLAGS) $(WARN) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
-$(ROBOTGEN): $(patsubst %.c,$(B)/obj/host/%.o,$(ROBOTGEN_SRC) firmware/core/busload.c)
+$(ROBOTGEN): $(patsubst %.c,$(B)/obj/host/%.o,$(ROBOTGEN_SRC) firmware/core/busload.c \
+  $(addprefix firmware/core/,posture.c kin_com.c kin_fk.c kin_vec.c))
 	@mkdir -p $(@D)
 	$(HOST_CC) $(HOST_CFLAGS) -o $@ $^ $(XML_LIBS) -lm
 

@@ -49,9 +49,11 @@ int posture_from_geometry(const robot_t *rb, posture_t *out)
     p.max_hip_ankle_m = POSTURE_REACH_RATIO * leg;
     p.foot_y_m = 0.5 * (rb->foot_width_m + rb->foot_length_m * sin(POSTURE_TURN_RAD) +
                         POSTURE_FOOT_GAP_M);
+    /* whole millimetres: the feet's up (never less clearance), the pelvis height's to the nearest */
+    p.foot_y_m = ceil(p.foot_y_m * 1000.0 - 1e-6) / 1000.0;
     if (p.foot_y_m < hip_y) p.foot_y_m = hip_y;
-    const double h = POSTURE_HEIGHT_RATIO * leg;
-    p.pelvis_z_m = h + rb->ankle_to_sole_m;
+    p.pelvis_z_m = round((POSTURE_HEIGHT_RATIO * leg + rb->ankle_to_sole_m) * 1000.0) / 1000.0;
+    const double h = p.pelvis_z_m - rb->ankle_to_sole_m;
 
     /* the left ankle's lateral offset from the left hip (the sole centre is sole_offset_m from
      * the point under the ankle) */

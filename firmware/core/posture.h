@@ -17,6 +17,9 @@
  *    longest step the gait takes, POSTURE_STEP_RATIO of the leg (paper 0.3 m), reaches at
  *    constant pelvis height with the foot half a step ahead and the sole's lateral offset,
  *    sqrt(h^2 + (s/2)^2 + dy^2) = 0.571 m, inside the reach (0.595 m).
+ *  - Both rounded to whole millimetres, dimensions to set on the robot with a rule: foot_y up (the
+ *    clearance only grows), the pelvis height to the nearest; the angles and the COM follow from
+ *    the rounded numbers.
  *  - Angles: each leg rolled at the hip by atan(dy / h) toward its foot and back at the ankle
  *    (dy the ankle's lateral offset from the hip), knee and pitches from the triangle of thigh,
  *    shank and the hip-ankle distance sqrt(h^2 + dy^2) with the ankle straight under the hip in x

@@ -69,6 +69,7 @@ typedef struct {
     uint32_t bitrate_bps;     /* every bus's bitrate */
     double tilt_limit_rad, damping_kd_Nms_per_rad;
     double stand_pelvis_z_m, stand_com_z_m, stand_foot_y_m, stand_knee_rad, max_hip_ankle_m;
+    int has_posture;          /* 1: the posture record gave them; 0: computed (posture.h) */
 } rg_drives_t;
 
 /* The table being built, with the storage of its names. */

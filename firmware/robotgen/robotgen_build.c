@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "busload.h"
+#include "posture.h"
 #include "robotgen.h"
 
 #define RG_TOL_M 1e-6    /* lengths: coincident origins, mirror symmetry */
@@ -474,11 +475,41 @@ int rg_build(const rg_urdf_t *u, const char *urdf_path, const rg_drives_t *d,
     err = check_drives(&tr, d, drives_path, r);
     if (!err) err = check_busload(d, drives_path, r);
     if (err) return err;
-    r->stand_pelvis_z_m = d->stand_pelvis_z_m;
-    r->stand_com_z_m = d->stand_com_z_m;
-    r->stand_foot_y_m = d->stand_foot_y_m;
-    r->stand_knee_rad = d->stand_knee_rad;
-    r->max_hip_ankle_m = d->max_hip_ankle_m;
+    if (d->has_posture) {
+        r->stand_pelvis_z_m = d->stand_pelvis_z_m;
+        r->stand_com_z_m = d->stand_com_z_m;
+        r->stand_foot_y_m = d->stand_foot_y_m;
+        r->stand_knee_rad = d->stand_knee_rad;
+        r->max_hip_ankle_m = d->max_hip_ankle_m;
+    } else {
+        posture_t p;
+        err = posture_from_geometry(r, &p);
+        if (err == -ERANGE) {
+            /* the same posture without the joint limits, to name what is out of them */
+            robot_t wide = *r;
+            for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
+                wide.joint[j].q_min_rad = -10.0;
+                wide.joint[j].q_max_rad = 10.0;
+            }
+            if (posture_from_geometry(&wide, &p) != 0) {
+                return rg_error(urdf_path, "posture: the longest step (%g m, posture.h) does not fit "
+                                "in the leg's reach (%g m) at the walking height",
+                                posture_max_step_m(r), POSTURE_REACH_RATIO * (r->thigh_m + r->shank_m));
+            }
+            return rg_error(urdf_path, "posture: the walking posture of this geometry (posture.h: hip "
+                            "roll %g, hip pitch %g, knee %g, ankle pitch %g rad) is outside the joint "
+                            "limits", p.hip_roll_rad, p.hip_pitch_rad, p.knee_rad, p.ankle_pitch_rad);
+        }
+        if (err) {
+            return rg_error(urdf_path, "posture: the geometry gives no walking posture (lengths not "
+                            "positive, or the left hip not at +y)");
+        }
+        r->stand_pelvis_z_m = p.pelvis_z_m;
+        r->stand_com_z_m = p.com_z_m;
+        r->stand_foot_y_m = p.foot_y_m;
+        r->stand_knee_rad = p.knee_rad;
+        r->max_hip_ankle_m = p.max_hip_ankle_m;
+    }
     if (!(r->max_hip_ankle_m < r->thigh_m + r->shank_m)) {
         return rg_error(drives_path, "posture: max_hip_ankle_m %g must be below thigh + shank = %g m "
                         "(the stretched knee is singular)", r->max_hip_ankle_m, r->thigh_m + r->shank_m);

@@ -12,7 +12,9 @@
  *   drive JOINT  bus B  motor M  cmd ID  reply ID  p MIN MAX  v MIN MAX  kp MIN MAX  kd MIN MAX \
  *            t MIN MAX  direction +-1  gear G  zero Q0  gains KP KD
  *
- * bus, imu, safety and posture once each; one drive per joint. Ids may be written in hex (0x101).
+ * bus, imu and safety once each, posture at most once; one drive per joint. Without a posture
+ * record the walking posture is computed from the URDF's geometry (firmware/core/posture.h: the
+ * rule both shipped robots use); a posture record replaces it with the numbers given. Ids may be written in hex (0x101).
  * A drive's p, v, kp, kd, t are its MIT-mode field ranges in the drive's own units (rad, rad/s,
  * Nm/rad, Nm s/rad, Nm at the drive's shaft); direction, gear and zero convert them to the joint's
  * (robot.h); gains are the joint's default PD gains (Nm/rad, Nm s/rad at the joint).
@@ -364,8 +366,9 @@ int rg_drives_read(const char *path, rg_drives_t *d)
     }
     if (!err && ferror(f)) err = rg_error(path, "read error");
     fclose(f);
-    for (int i = 0; !err && i < 4; i++) {
+    for (int i = 0; !err && i < 3; i++) { /* posture (once_line[3]) is optional */
         if (!once_line[i]) err = rg_error(path, "no %s record", once[i]);
     }
+    d->has_posture = once_line[3] != 0u;
     return err;
 }

@@ -18,9 +18,9 @@ START_TEST(test_paper_posture)
 {
     posture_t p;
     ck_assert_int_eq(posture_from_geometry(robot_table(), &p), 0);
-    ck_assert_double_eq_tol(p.pelvis_z_m, 0.66, 1e-9);
+    ck_assert_double_eq_tol(p.pelvis_z_m, 0.66, 1e-12);
     ck_assert_double_eq_tol(p.com_z_m, 0.542, 2e-4);
-    ck_assert_double_eq_tol(p.foot_y_m, 0.09, 1e-4);
+    ck_assert_double_eq_tol(p.foot_y_m, 0.09, 1e-12);
     ck_assert_double_eq_tol(p.knee_rad, 0.8154, 2e-4);
     ck_assert_double_eq_tol(p.max_hip_ankle_m, 0.595, 1e-9);
     ck_assert_double_eq_tol(p.hip_pitch_rad, -0.4077, 2e-4);
@@ -48,9 +48,9 @@ START_TEST(test_table_matches_rule)
 END_TEST
 
 /* Thigh 0.24 m, shank 0.32 m (the shank longer): the posture's angles put each sole flat at
- * (0, +-foot_y, 0) under the pelvis at pelvis_z, by the forward kinematics. Knee by hand:
- * h = 11/12 0.56 = 0.51333, dy = 0.09 - 0.06 = 0.03, d = 0.51421,
- * knee = pi - acos((0.24^2 + 0.32^2 - d^2) / (2 0.24 0.32)) = 0.8234 rad. */
+ * (0, +-foot_y, 0) under the pelvis at pelvis_z, by the forward kinematics. By hand: pelvis
+ * 11/12 0.56 + 0.11 = 0.62333, to the millimetre 0.623 m, so h = 0.513; dy = 0.09 - 0.06 = 0.03,
+ * d = 0.51388, knee = pi - acos((0.24^2 + 0.32^2 - d^2) / (2 0.24 0.32)) = 0.8264 rad. */
 START_TEST(test_unequal_segments)
 {
     robot_t rb = *robot_table();
@@ -58,8 +58,8 @@ START_TEST(test_unequal_segments)
     rb.shank_m = 0.32;
     posture_t p;
     ck_assert_int_eq(posture_from_geometry(&rb, &p), 0);
-    ck_assert_double_eq_tol(p.pelvis_z_m, 0.51333333 + 0.11, 1e-6);
-    ck_assert_double_eq_tol(p.knee_rad, 0.8234, 2e-4);
+    ck_assert_double_eq_tol(p.pelvis_z_m, 0.623, 1e-12);
+    ck_assert_double_eq_tol(p.knee_rad, 0.8264, 1e-4);
     ck_assert_double_eq_tol(p.max_hip_ankle_m, 0.56 * 119.0 / 120.0, 1e-9);
     ck_assert_double_lt(p.hip_pitch_rad, 0.0);
     ck_assert_double_lt(p.ankle_pitch_rad, 0.0);

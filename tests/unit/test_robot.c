@@ -105,8 +105,8 @@ START_TEST(test_walking_posture_com)
     double z_com = num / 56.0;
     printf("robot: walking-posture COM by hand %.5f m (paper 0.542), knee %.4f rad\n", z_com,
            2.0 * a);
-    ck_assert_double_eq_tol(z_com, 0.542, 0.005);
-    ck_assert_double_eq_tol(rb->stand_com_z_m, 0.542, 1e-12);
+    ck_assert_double_eq_tol(z_com, 0.542, 1e-4);
+    ck_assert_double_eq_tol(rb->stand_com_z_m, z_com, 1e-12);
     ck_assert_double_eq_tol(rb->stand_knee_rad, 2.0 * a, 1e-12);
     ck_assert_double_ge(w, 0.0);
     ck_assert_double_eq_tol(rb->hip_offset_m[1][1], -rb->hip_offset_m[0][1], 1e-12);

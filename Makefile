@@ -110,6 +110,11 @@ ifneq ($(filter-out clean,$(or $(MAKECMDGOALS),all)),)
 $(shell mkdir -p $(B)/gen && { [ "$$(cat $(ROBOT_CFG) 2>/dev/null)" = "$(ROBOT_CFG_NOW)" ] || \
   echo "$(ROBOT_CFG_NOW)" > $(ROBOT_CFG); })
 endif
+# The second robot (firmware/robots/biped35, README): a walksim of the same objects linked with
+# its own generated table, in $(ROBOT2_B) (tests/sil/test_robot2.sh walks it). Built by `all`
+# on the host: robotgen, one table and a link, about 2 s.
+ROBOT2_DIR := firmware/robots/biped35
+ROBOT2_B := $(B)/robot2
 
 # ---- sources -------------------------------------------------------------------------------
 CORE_SRC  := $(wildcard firmware/core/*.c)
@@ -158,6 +163,7 @@ PROGRAMS := $(B)/walkplan
 ifeq ($(CROSS_COMPILE),)
 PROGRAMS += $(B)/walkctl $(B)/walksim $(B)/log2csv $(B)/lcmpub
 HOST_ALL := $(LCM_JAR)
+HOST_ALL += $(ROBOT2_B)/walksim
 else
 PROGRAMS += $(B)/walkctl
 endif
@@ -198,6 +204,22 @@ $(ROBOTGEN): $(patsubst %.c,$(B)/obj/host/%.o,$(ROBOTGEN_SRC) firmware/core/busl
   $(addprefix firmware/core/,posture.c kin_com.c kin_fk.c kin_vec.c))
 	@mkdir -p $(@D)
 	$(HOST_CC) $(HOST_CFLAGS) -o $@ $^ $(XML_LIBS) -lm
+
+# the second robot's table, core library and walksim (the robot is what robot_table() returns, so
+# nothing else is compiled again)
+$(ROBOT2_B)/gen/robot_table.c: $(ROBOTGEN) $(ROBOT2_DIR)/robot.urdf $(ROBOT2_DIR)/drives.txt
+	@mkdir -p $(@D)
+	$(ROBOTGEN) --robot $(ROBOT2_DIR)/robot.urdf --drives $(ROBOT2_DIR)/drives.txt -o $@
+$(ROBOT2_B)/obj/robot_table.o: $(ROBOT2_B)/gen/robot_table.c
+	@mkdir -p $(@D)
+	$(CC) $(INC_CORE) $(WARN) $(CFLAGS) -c $< -o $@
+$(ROBOT2_B)/libstride_core.a: $(call obj,$(CORE_SRC)) $(ROBOT2_B)/obj/robot_table.o
+	@mkdir -p $(@D)
+	rm -f $@
+	$(AR) rcs $@ $^
+$(ROBOT2_B)/walksim: $(call obj,$(wildcard sil/walksim/*.c)) $(SIM_LIB) $(UTIL_LIB) $(LINUX_LIB) \
+  $(ROBOT2_B)/libstride_core.a $(HAL_LIB) $(LCM_LIB)
+	$(call link,$(SIM_SYS_LIBS))
 
 $(B)/obj/sil/%.o: sil/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)

@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# tests/sil/test_robot2.sh — the second robot (firmware/robots/biped35: 1.20 m, 35 kg) walks the
+# straight and circle scenarios in process (walksim --inproc: the controller tick and the
+# simulated drives on the in-memory bus) with the acceptance of the paper's robot
+# (tests/sil/test_sil_straight.sh, test_sil_circle.sh: no fall, tilt, clearance, COM within 3 cm
+# RMS of the pattern, closure), and its table is its own: robotgen's posture from its geometry.
+# Its walksim ($BUILDDIR/robot2/walksim, `make all`) is made here if it is missing or stale
+# (about 2 s over a built tree). Cost: about 4 s of CPU (two walks, 27 s simulated, 3 s).
+set -u
+cd "$(dirname "$0")/../.." || exit 1
+. tests/sil/sil_scenario_lib.sh
+B=${BUILDDIR:-build}
+w=$B/robot2/walksim
+if ! make --no-print-directory -s BUILDDIR="$B" "$w" > /tmp/stride-robot2-make.$$ 2>&1; then
+  sed 's/^/  | /' /tmp/stride-robot2-make.$$ | tail -n 20
+  rm -f /tmp/stride-robot2-make.$$
+  fail "robot2: make $w failed (above)"
+  exit 0
+fi
+rm -f /tmp/stride-robot2-make.$$
+pass "robot2: $w built from firmware/robots/biped35"
+
+# The table is the second robot's: its posture by the rule of firmware/core/posture.h
+# (worked out in robot.urdf's comment), not the paper's.
+t=$B/robot2/gen/robot_table.c
+tv() { sed -n "s/^ *\.$1 = \([-0-9.e+]*\),$/\1/p" "$t" | head -n 1; }
+near() { # name got want tol
+  if awk -v g="$2" -v w="$3" -v e="$4" 'BEGIN { d = g - w; if (d < 0) d = -d; exit !(g != "" && d <= e) }'; then
+    pass "robot2: $1 $2 (the rule gives $3)"
+  else fail "robot2: $1 = ${2:-missing}, wanted $3 +- $4"; fi
+}
+near total_mass_kg "$(tv total_mass_kg)" 35 1e-9
+near stand_pelvis_z_m "$(tv stand_pelvis_z_m)" 0.575 1e-9
+near stand_foot_y_m "$(tv stand_foot_y_m)" 0.081 1e-9
+near stand_knee_rad "$(tv stand_knee_rad)" 0.8266 1e-4
+near stand_com_z_m "$(tv stand_com_z_m)" 0.5913 1e-4
+near max_hip_ankle_m "$(tv max_hip_ankle_m)" 0.5355 1e-9
+
+simval() { awk -v k="$1" '$1 == k { print $2; exit }' "$dir/sim.kv"; }
+
+dir=$(mktemp -d /tmp/stride-robot2.XXXXXX)
+trap 'rm -rf "$dir"' EXIT
+walk() {
+  scen=$1
+  local json=$dir/$scen.json
+  if "$w" --inproc --scenario "$scen" --results "$json" --quiet > "$dir/$scen.out" 2>&1 && [ -s "$json" ]; then
+    pass "robot2: $scen: walksim --inproc finished ($(tail -n 1 "$dir/$scen.out" | sed 's/^walksim: //'))"
+  else
+    fail "robot2: $scen: walksim --inproc failed: $(tail -n 1 "$dir/$scen.out")"
+    return 1
+  fi
+  # the checks below read the walk's top-level values, flattened once (one python3 start per
+  # walk instead of one per check: sil_scenario_lib.sh's simval, overridden)
+  python3 -c '
+import json, sys
+doc = json.load(open(sys.argv[1]), parse_float=str, parse_int=str)
+for k, v in doc.items():
+    if isinstance(v, str) and " " not in v:
+        print(k, v)
+' "$json" > "$dir/sim.kv" || { fail "robot2: $scen: results not JSON"; return 1; }
+  check mass_kg 'v > 34.99 && v < 35.01' "the 35 kg robot walked"
+  check all_exited 'v == 1' "every drive left motor mode at the end"
+  check lockstep_misses 'v == 0' "no lockstep miss"
+  check nan_count 'v == 0' "no NaN in the simulated state"
+  check fell 'v == 0' "no fall"
+  local zn; zn=$(simval pelvis_z_nominal_m)
+  check pelvis_z_min_m "v > 0.8 * $zn" "pelvis above 80% of its nominal height"
+  check tilt_max_rad 'v < 15 * 3.14159265 / 180' "torso tilt under 15 deg"
+  check foot_collisions 'v == 0' "the feet never touch"
+  check foot_sep_min_m 'v > 0' "smallest foot clearance positive"
+  check frames_bad 'v == 0' "no malformed frame to a drive"
+  check watchdog_trips 'v == 0' "no drive watchdog trip"
+  local we tr dt
+  we=$(simval walk_end_t_s); tr=$(simval t_rest_s); dt=$(simval damping_t_s)
+  if awk -v we="$we" -v tr="$tr" -v dt="$dt" 'BEGIN { exit !(we >= 0 && dt >= we + tr - 0.01) }'; then
+    pass "robot2: $scen: damping only at the end (walk at rest $we s, rest $tr s, damping $dt s)"
+  else
+    fail "robot2: $scen: damping at $dt s before the end of the walk ($we s) + rest ($tr s)"
+  fi
+  sil_walk
+  return 0
+}
+
+if walk straight; then
+  sx=$(simval start_x_m); fx=$(simval final_x_m)
+  if awk -v a="$sx" -v b="$fx" 'BEGIN { exit !(b - a > 1.0) }'; then
+    pass "robot2: straight: walked forward $(awk -v a="$sx" -v b="$fx" 'BEGIN{printf "%.3f", b-a}') m"
+  else fail "robot2: straight: forward travel $sx -> $fx m, wanted over 1.0 m (ten 0.15 m steps)"; fi
+fi
+if walk circle; then
+  check closure_m 'v < 0.05' "back within 5 cm of the start"
+  check closure_yaw_rad 'v < 5 * 3.14159265 / 180' "heading within 5 deg of the start"
+  check yaw_turned_rad 'v > 1.9 * 3.14159265 || v < -1.9 * 3.14159265' "turned a full circle"
+fi

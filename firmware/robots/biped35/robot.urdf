@@ -16,9 +16,10 @@
      cross 1.0, foot 1.2 = 9.0 kg; 17 + 2 x 9 = 35 kg. Inertias of uniform boxes,
      I = m/12 (b^2 + c^2), printed to full double precision.
      Walking posture (no posture record in drives.txt: robotgen computes it, firmware/core/
-     posture.h): soles at y = +-ceil((0.09 + 0.18 sin(pi/10) + 0.015) / 2) = +-0.081 m (1.1 cm
-     outside the hips), pelvis 11/12 x 0.54 + 0.08 = 0.575 m, knee 0.8296 rad, hip pitch -0.4641,
-     ankle pitch -0.3655 rad (the longer shank stands steeper), reach 0.5355 m, longest step 0.27 m
+     posture.h): soles at y = +-(0.09 + 0.18 sin(pi/10) + 0.015) / 2 = +-0.0803, up to the
+     millimetre +-0.081 m (1.1 cm outside the hips), pelvis 11/12 x 0.54 + 0.08 = 0.575 m, legs
+     rolled atan(0.011 / 0.495) = 0.0222 rad, knee 0.8266 rad, hip pitch -0.4620, ankle pitch
+     -0.3646 rad (the longer shank stands steeper), reach 0.5355 m, longest step 0.27 m
      (sqrt(0.495^2 + 0.135^2 + 0.011^2) = 0.5132 m inside the reach), whole-body COM 0.5913 m above
      the floor (above the pelvis: the heavy torso).
      Joint limits (rad): those of the paper's robot (hip yaw +-0.8, hip roll +-0.5, hip pitch

@@ -25,6 +25,20 @@ static int in_limits(const robot_joint_t *j, double q_rad)
     return q_rad >= j->q_min_rad && q_rad <= j->q_max_rad;
 }
 
+void posture_joint_angles(const posture_t *p, double q_rad[STRIDE_NUM_JOINTS])
+{
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
+        const double side = (l == 0u) ? 1.0 : -1.0;
+        double *ql = &q_rad[l * STRIDE_JOINTS_PER_LEG];
+        ql[ROBOT_HIP_YAW] = 0.0;
+        ql[ROBOT_HIP_ROLL] = side * p->hip_roll_rad;
+        ql[ROBOT_HIP_PITCH] = p->hip_pitch_rad;
+        ql[ROBOT_KNEE] = p->knee_rad;
+        ql[ROBOT_ANKLE_PITCH] = p->ankle_pitch_rad;
+        ql[ROBOT_ANKLE_ROLL] = -side * p->hip_roll_rad;
+    }
+}
+
 double posture_max_step_m(const robot_t *rb)
 {
     return POSTURE_STEP_RATIO * (rb->thigh_m + rb->shank_m);
@@ -71,18 +85,9 @@ int posture_from_geometry(const robot_t *rb, posture_t *out)
     p.ankle_pitch_rad = -sh;
 
     double q[STRIDE_NUM_JOINTS];
-    for (unsigned l = 0; l < STRIDE_NUM_LEGS; l++) {
-        const double side = (l == 0u) ? 1.0 : -1.0;
-        double *ql = &q[l * STRIDE_JOINTS_PER_LEG];
-        ql[ROBOT_HIP_YAW] = 0.0;
-        ql[ROBOT_HIP_ROLL] = side * p.hip_roll_rad;
-        ql[ROBOT_HIP_PITCH] = p.hip_pitch_rad;
-        ql[ROBOT_KNEE] = p.knee_rad;
-        ql[ROBOT_ANKLE_PITCH] = p.ankle_pitch_rad;
-        ql[ROBOT_ANKLE_ROLL] = -side * p.hip_roll_rad;
-        for (unsigned k = 0; k < STRIDE_JOINTS_PER_LEG; k++) {
-            if (!in_limits(&rb->joint[l * STRIDE_JOINTS_PER_LEG + k], ql[k])) return -ERANGE;
-        }
+    posture_joint_angles(&p, q);
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        if (!in_limits(&rb->joint[j], q[j])) return -ERANGE;
     }
 
     kin_pose_t pelvis;

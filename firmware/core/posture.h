@@ -64,6 +64,10 @@ typedef struct {
  * one forward kinematics). */
 int posture_from_geometry(const robot_t *rb, posture_t *out);
 
+/* The twelve joint angles (global order) of posture p: hip yaw 0, hip roll +-hip_roll_rad (left
+ * +), the pitches and the knee, ankle roll the hip roll's negative. p, q_rad non-NULL. */
+void posture_joint_angles(const posture_t *p, double q_rad[STRIDE_NUM_JOINTS]);
+
 /* Gait numbers that follow from the leg's length: the longest step (POSTURE_STEP_RATIO of
  * thigh + shank: the paper's 0.3 m) and the swing foot's apex (1/15 of thigh + shank: the paper's
  * 0.04 m). rb non-NULL. */

@@ -496,9 +496,15 @@ int rg_build(const rg_urdf_t *u, const char *urdf_path, const rg_drives_t *d,
                                 "in the leg's reach (%g m) at the walking height",
                                 posture_max_step_m(r), POSTURE_REACH_RATIO * (r->thigh_m + r->shank_m));
             }
-            return rg_error(urdf_path, "posture: the walking posture of this geometry (posture.h: hip "
-                            "roll %g, hip pitch %g, knee %g, ankle pitch %g rad) is outside the joint "
-                            "limits", p.hip_roll_rad, p.hip_pitch_rad, p.knee_rad, p.ankle_pitch_rad);
+            double q[STRIDE_NUM_JOINTS];
+            posture_joint_angles(&p, q);
+            unsigned j = 0;
+            while (j + 1u < STRIDE_NUM_JOINTS && q[j] >= r->joint[j].q_min_rad &&
+                   q[j] <= r->joint[j].q_max_rad)
+                j++;
+            return rg_error(urdf_path, "joint %s: the walking posture of this geometry (posture.h) "
+                            "needs %g rad, outside its limits %g..%g", r->joint[j].name, q[j],
+                            r->joint[j].q_min_rad, r->joint[j].q_max_rad);
         }
         if (err) {
             return rg_error(urdf_path, "posture: the geometry gives no walking posture (lengths not "

@@ -40,6 +40,19 @@ simval() { awk -v k="$1" '$1 == k { print $2; exit }' "$dir/sim.kv"; }
 
 dir=$(mktemp -d /tmp/stride-robot2.XXXXXX)
 trap 'rm -rf "$dir"' EXIT
+
+# A robot whose knees cannot bend to the posture its geometry gives is refused, by name, and no
+# table is written (robotgen exit status 2).
+sed 's|<limit lower="0" upper="2.2" effort="120"|<limit lower="0" upper="0.5" effort="120"|' \
+  firmware/robots/biped35/robot.urdf > "$dir/stiff.urdf"
+"$B/host/robotgen" --robot "$dir/stiff.urdf" --drives firmware/robots/biped35/drives.txt \
+  -o "$dir/stiff.c" 2> "$dir/stiff.err"
+rc=$?
+if [ $rc -eq 2 ] && [ ! -e "$dir/stiff.c" ] && grep -q 'joint l_knee: the walking posture' "$dir/stiff.err"; then
+  pass "robot2: knees limited to 0.5 rad refused: $(cat "$dir/stiff.err")"
+else
+  fail "robot2: knees limited to 0.5 rad: robotgen status $rc, '$(cat "$dir/stiff.err")', wanted 2, the knee named, no table"
+fi
 walk() {
   scen=$1
   local json=$dir/$scen.json

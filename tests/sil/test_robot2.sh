@@ -26,7 +26,7 @@ t=$B/robot2/gen/robot_table.c
 tv() { sed -n "s/^ *\.$1 = \([-0-9.e+]*\),$/\1/p" "$t" | head -n 1; }
 near() { # name got want tol
   if awk -v g="$2" -v w="$3" -v e="$4" 'BEGIN { d = g - w; if (d < 0) d = -d; exit !(g != "" && d <= e) }'; then
-    pass "robot2: $1 $2 (the rule gives $3)"
+    pass "robot2: $1 $2 (wanted $3)"
   else fail "robot2: $1 = ${2:-missing}, wanted $3 +- $4"; fi
 }
 near total_mass_kg "$(tv total_mass_kg)" 35 1e-9
@@ -35,6 +35,19 @@ near stand_foot_y_m "$(tv stand_foot_y_m)" 0.081 1e-9
 near stand_knee_rad "$(tv stand_knee_rad)" 0.8266 1e-4
 near stand_com_z_m "$(tv stand_com_z_m)" 0.5913 1e-4
 near max_hip_ankle_m "$(tv max_hip_ankle_m)" 0.5355 1e-9
+
+# A posture record in the drive map replaces the computed posture, number for number.
+B2=$(mktemp -d /tmp/stride-robot2-gen.XXXXXX)
+{ cat firmware/robots/biped35/drives.txt
+  echo "posture stand_pelvis_z_m 0.56 stand_com_z_m 0.58 stand_foot_y_m 0.085 stand_knee_rad 0.9 max_hip_ankle_m 0.53"
+} > "$B2/drives.txt"
+if "$B/host/robotgen" --robot firmware/robots/biped35/robot.urdf --drives "$B2/drives.txt" -o "$B2/t.c" 2> "$B2/err"; then
+  t_keep=$t; t=$B2/t.c
+  near "given stand_pelvis_z_m" "$(tv stand_pelvis_z_m)" 0.56 1e-12
+  near "given stand_knee_rad" "$(tv stand_knee_rad)" 0.9 1e-12
+  t=$t_keep
+else fail "robot2: a drive map with a posture record refused: $(cat "$B2/err")"; fi
+rm -rf "$B2"
 
 simval() { awk -v k="$1" '$1 == k { print $2; exit }' "$dir/sim.kv"; }
 

@@ -110,6 +110,8 @@ ifneq ($(filter-out clean,$(or $(MAKECMDGOALS),all)),)
 $(shell mkdir -p $(B)/gen && { [ "$$(cat $(ROBOT_CFG) 2>/dev/null)" = "$(ROBOT_CFG_NOW)" ] || \
   echo "$(ROBOT_CFG_NOW)" > $(ROBOT_CFG); })
 endif
+$(ROBOT_CFG):
+	@mkdir -p $(@D) && echo "$(ROBOT_CFG_NOW)" > $@
 # The second robot (firmware/robots/biped35, README): a walksim of the same objects linked with
 # its own generated table, in $(ROBOT2_B) (tests/sil/test_robot2.sh walks it). Built by `all`
 # on the host: robotgen, one table and a link, about 2 s.
@@ -194,6 +196,9 @@ $(B)/obj/gen/robot_table.o: $(ROBOT_TABLE)
 $(ROBOT_TABLE): $(ROBOTGEN) $(ROBOT) $(DRIVES) $(ROBOT_CFG)
 	@mkdir -p $(@D)
 	$(ROBOTGEN) --robot $(ROBOT) --drives $(DRIVES) -o $@
+# a ROBOT or DRIVES that does not exist: said plainly (an existing one is a source, up to date)
+$(sort $(ROBOT) $(DRIVES)):
+	@echo "make: ROBOT=$(ROBOT) DRIVES=$(DRIVES): $@ does not exist" >&2; exit 2
 
 # robotgen: its sources, the core's bus load model (busload.c) and the walking posture from the
 # geometry (posture.c and the forward kinematics it uses), built for the host

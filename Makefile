@@ -112,6 +112,11 @@ $(shell mkdir -p $(B)/gen && { [ "$$(cat $(ROBOT_CFG) 2>/dev/null)" = "$(ROBOT_C
 endif
 $(ROBOT_CFG):
 	@mkdir -p $(@D) && echo "$(ROBOT_CFG_NOW)" > $@
+# The second robot (firmware/robots/biped35, README): a walksim of the same objects linked with
+# its own generated table, in $(ROBOT2_B) (tests/sil/test_robot2.sh walks it). Built by `all`
+# on the host: robotgen, one table and a link, about 2 s.
+ROBOT2_DIR := firmware/robots/biped35
+ROBOT2_B := $(B)/robot2
 
 # ---- sources -------------------------------------------------------------------------------
 CORE_SRC  := $(wildcard firmware/core/*.c)
@@ -160,6 +165,7 @@ PROGRAMS := $(B)/walkplan
 ifeq ($(CROSS_COMPILE),)
 PROGRAMS += $(B)/walkctl $(B)/walksim $(B)/log2csv $(B)/lcmpub
 HOST_ALL := $(LCM_JAR)
+HOST_ALL += $(ROBOT2_B)/walksim
 else
 PROGRAMS += $(B)/walkctl
 endif
@@ -194,13 +200,31 @@ $(ROBOT_TABLE): $(ROBOTGEN) $(ROBOT) $(DRIVES) $(ROBOT_CFG)
 $(sort $(ROBOT) $(DRIVES)):
 	@echo "make: ROBOT=$(ROBOT) DRIVES=$(DRIVES): $@ does not exist" >&2; exit 2
 
-# robotgen: its sources and the core's bus load model (busload.c), built for the host
+# robotgen: its sources, the core's bus load model (busload.c) and the walking posture from the
+# geometry (posture.c and the forward kinematics it uses), built for the host
 $(B)/obj/host/%.o: %.c
 	@mkdir -p $(@D)
 	$(HOST_CC) $(INC_CORE) $(XML_CFLAGS) $(WARN) $(HOST_CFLAGS) $(DEPFLAGS) -c $< -o $@
-$(ROBOTGEN): $(patsubst %.c,$(B)/obj/host/%.o,$(ROBOTGEN_SRC) firmware/core/busload.c)
+$(ROBOTGEN): $(patsubst %.c,$(B)/obj/host/%.o,$(ROBOTGEN_SRC) firmware/core/busload.c \
+  $(addprefix firmware/core/,posture.c kin_com.c kin_fk.c kin_vec.c))
 	@mkdir -p $(@D)
 	$(HOST_CC) $(HOST_CFLAGS) -o $@ $^ $(XML_LIBS) -lm
+
+# the second robot's table, core library and walksim (the robot is what robot_table() returns, so
+# nothing else is compiled again)
+$(ROBOT2_B)/gen/robot_table.c: $(ROBOTGEN) $(ROBOT2_DIR)/robot.urdf $(ROBOT2_DIR)/drives.txt
+	@mkdir -p $(@D)
+	$(ROBOTGEN) --robot $(ROBOT2_DIR)/robot.urdf --drives $(ROBOT2_DIR)/drives.txt -o $@
+$(ROBOT2_B)/obj/robot_table.o: $(ROBOT2_B)/gen/robot_table.c
+	@mkdir -p $(@D)
+	$(CC) $(INC_CORE) $(WARN) $(CFLAGS) -c $< -o $@
+$(ROBOT2_B)/libstride_core.a: $(call obj,$(CORE_SRC)) $(ROBOT2_B)/obj/robot_table.o
+	@mkdir -p $(@D)
+	rm -f $@
+	$(AR) rcs $@ $^
+$(ROBOT2_B)/walksim: $(call obj,$(wildcard sil/walksim/*.c)) $(SIM_LIB) $(UTIL_LIB) $(LINUX_LIB) \
+  $(ROBOT2_B)/libstride_core.a $(HAL_LIB) $(LCM_LIB)
+	$(call link,$(SIM_SYS_LIBS))
 
 $(B)/obj/sil/%.o: sil/%.c $(LCM_STAMP)
 	@mkdir -p $(@D)

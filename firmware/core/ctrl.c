@@ -772,7 +772,8 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
     if (c == NULL || cfg == NULL || robot == NULL || scn == NULL) return -EINVAL;
     if (!config_ok(cfg) || !scenario_ok(scn)) return -EINVAL;
     for (j = 0; j < STRIDE_NUM_JOINTS; j++)
-        if (servo_profile_check(&robot->joint[j].drive) != 0) return -EINVAL;
+        if (servo_profile_check(&robot->joint[j].drive) != 0 || servo_joint_check(&robot->joint[j]) != 0)
+            return -EINVAL;
     if (!fin(robot->damping_kd_Nms_per_rad) || robot->damping_kd_Nms_per_rad < 0.0) return -EINVAL;
 
     memset(c, 0, sizeof *c);

@@ -255,7 +255,8 @@ void ctrl_default_config(ctrl_config_t *cfg);
  * t_walk_s and start pose, every step pushed, then gait_stop) and the walking posture. The
  * controller starts in DISABLED; the first ctrl_tick enters ENABLE.
  * Returns 0, -EINVAL for a bad configuration or scenario (non-finite, period <= 0, negative
- * scales, t_walk_s < t_enable_s + t_stand_s, a bad drive profile, a damping gain not finite or
+ * scales, t_walk_s < t_enable_s + t_stand_s, a bad drive profile or a joint whose limits do not fit
+ * its drive's ranges (servo_joint_check), a damping gain not finite or
  * negative), or the gait's / kinematics' error for a walk it cannot plan. Not meant for the
  * loop (it plans), but RT-safe. The robot table must not change while the controller runs. */
 int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const scenario_t *scn);

@@ -28,6 +28,124 @@ int servo_profile_check(const robot_drive_t *d)
     if (d->cmd_id > HAL_CAN_SFF_MASK || d->reply_id > HAL_CAN_SFF_MASK || d->bus >= STRIDE_MAX_BUSES) {
         return -EINVAL;
     }
+    if ((d->direction != 1 && d->direction != -1) || !isfinite(d->gear_ratio) ||
+        d->gear_ratio < SERVO_GEAR_MIN || d->gear_ratio > SERVO_GEAR_MAX ||
+        !isfinite(d->zero_offset_rad) || fabs(d->zero_offset_rad) > SERVO_OFFSET_MAX_RAD) {
+        return -EINVAL;
+    }
+    return 0;
+}
+
+/* The calibration without checks (d checked, values finite). sg = direction * gear. */
+static void cmd_to_drive(const robot_drive_t *d, const servo_cmd_t *j, servo_cmd_t *o)
+{
+    const double sg = (double)d->direction * d->gear_ratio;
+    const double g2 = d->gear_ratio * d->gear_ratio;
+    o->p_rad = sg * (j->p_rad - d->zero_offset_rad);
+    o->v_rad_s = sg * j->v_rad_s;
+    o->kp_Nm_per_rad = j->kp_Nm_per_rad / g2;
+    o->kd_Nms_per_rad = j->kd_Nms_per_rad / g2;
+    o->t_Nm = j->t_Nm / sg;
+}
+
+static void reply_to_joint(const robot_drive_t *d, const servo_reply_t *r, servo_reply_t *o)
+{
+    const double sg = (double)d->direction * d->gear_ratio;
+    o->motor_id = r->motor_id;
+    o->p_rad = d->zero_offset_rad + r->p_rad / sg;
+    o->v_rad_s = r->v_rad_s / sg;
+    o->t_Nm = sg * r->t_Nm;
+}
+
+static int cmd_finite(const servo_cmd_t *c)
+{
+    return isfinite(c->p_rad) && isfinite(c->v_rad_s) && isfinite(c->kp_Nm_per_rad) &&
+           isfinite(c->kd_Nms_per_rad) && isfinite(c->t_Nm);
+}
+
+static int reply_finite(const servo_reply_t *r)
+{
+    return isfinite(r->p_rad) && isfinite(r->v_rad_s) && isfinite(r->t_Nm);
+}
+
+int servo_cmd_to_drive(const robot_drive_t *d, const servo_cmd_t *joint, servo_cmd_t *out)
+{
+    servo_cmd_t o;
+    if (joint == NULL || out == NULL || servo_profile_check(d) != 0 || !cmd_finite(joint)) {
+        return -EINVAL;
+    }
+    cmd_to_drive(d, joint, &o);
+    *out = o;
+    return 0;
+}
+
+int servo_cmd_to_joint(const robot_drive_t *d, const servo_cmd_t *drive, servo_cmd_t *out)
+{
+    servo_cmd_t o;
+    if (drive == NULL || out == NULL || servo_profile_check(d) != 0 || !cmd_finite(drive)) {
+        return -EINVAL;
+    }
+    const double sg = (double)d->direction * d->gear_ratio;
+    const double g2 = d->gear_ratio * d->gear_ratio;
+    o.p_rad = d->zero_offset_rad + drive->p_rad / sg;
+    o.v_rad_s = drive->v_rad_s / sg;
+    o.kp_Nm_per_rad = drive->kp_Nm_per_rad * g2;
+    o.kd_Nms_per_rad = drive->kd_Nms_per_rad * g2;
+    o.t_Nm = sg * drive->t_Nm;
+    *out = o;
+    return 0;
+}
+
+int servo_reply_to_joint(const robot_drive_t *d, const servo_reply_t *drive, servo_reply_t *out)
+{
+    servo_reply_t o;
+    if (drive == NULL || out == NULL || servo_profile_check(d) != 0 || !reply_finite(drive)) {
+        return -EINVAL;
+    }
+    reply_to_joint(d, drive, &o);
+    *out = o;
+    return 0;
+}
+
+int servo_reply_to_drive(const robot_drive_t *d, const servo_reply_t *joint, servo_reply_t *out)
+{
+    servo_reply_t o;
+    if (joint == NULL || out == NULL || servo_profile_check(d) != 0 || !reply_finite(joint)) {
+        return -EINVAL;
+    }
+    const double sg = (double)d->direction * d->gear_ratio;
+    o.motor_id = joint->motor_id;
+    o.p_rad = sg * (joint->p_rad - d->zero_offset_rad);
+    o.v_rad_s = sg * joint->v_rad_s;
+    o.t_Nm = joint->t_Nm / sg;
+    *out = o;
+    return 0;
+}
+
+/* [lo, hi] inside [a, b] to 1e-9 relative of the range's size. */
+static int fits(double lo, double hi, double a, double b)
+{
+    const double tol = 1e-9 * (fabs(a) + fabs(b) + 1.0);
+    return lo >= a - tol && hi <= b + tol;
+}
+
+int servo_joint_check(const robot_joint_t *j)
+{
+    if (j == NULL || servo_profile_check(&j->drive) != 0 || !isfinite(j->q_min_rad) ||
+        !isfinite(j->q_max_rad) || !(j->q_min_rad <= j->q_max_rad) || !isfinite(j->qd_max_rad_s) ||
+        !(j->qd_max_rad_s >= 0.0) || !isfinite(j->tau_max_Nm) || !(j->tau_max_Nm >= 0.0)) {
+        return -EINVAL;
+    }
+    const robot_drive_t *d = &j->drive;
+    const double sg = (double)d->direction * d->gear_ratio;
+    const double p0 = sg * (j->q_min_rad - d->zero_offset_rad);
+    const double p1 = sg * (j->q_max_rad - d->zero_offset_rad);
+    const double v = d->gear_ratio * j->qd_max_rad_s;
+    const double t = j->tau_max_Nm / d->gear_ratio;
+    if (!fits(fmin(p0, p1), fmax(p0, p1), d->p_min_rad, d->p_max_rad) ||
+        !fits(-v, v, d->v_min_rad_s, d->v_max_rad_s) || !fits(-t, t, d->t_min_Nm, d->t_max_Nm)) {
+        return -ERANGE;
+    }
     return 0;
 }
 
@@ -91,10 +209,12 @@ static int is_special(const uint8_t *b)
 static int encode_cmd(const robot_drive_t *d, const servo_cmd_t *c, hal_can_frame_t *f,
                       unsigned *clamped)
 {
-    if (!isfinite(c->p_rad) || !isfinite(c->v_rad_s) || !isfinite(c->kp_Nm_per_rad) ||
-        !isfinite(c->kd_Nms_per_rad) || !isfinite(c->t_Nm)) {
+    if (!cmd_finite(c)) {
         return -EINVAL;
     }
+    servo_cmd_t dc;
+    cmd_to_drive(d, c, &dc);
+    c = &dc;
     unsigned cl = 0u;
     const uint32_t p = to_raw(c->p_rad, d->p_min_rad, d->p_max_rad, SERVO_P_BITS, SERVO_CLAMP_P, &cl);
     const uint32_t v = to_raw(c->v_rad_s, d->v_min_rad_s, d->v_max_rad_s, SERVO_V_BITS, SERVO_CLAMP_V, &cl);
@@ -183,10 +303,12 @@ static void unpack_reply(const robot_drive_t *d, const hal_can_frame_t *f, servo
     const uint32_t p = ((uint32_t)b[1] << 8) | b[2];
     const uint32_t v = ((uint32_t)b[3] << 4) | ((uint32_t)b[4] >> 4);
     const uint32_t t = (((uint32_t)b[4] & 0xFu) << 8) | b[5];
-    out->motor_id = b[0];
-    out->p_rad = from_raw(p, d->p_min_rad, d->p_max_rad, SERVO_P_BITS);
-    out->v_rad_s = from_raw(v, d->v_min_rad_s, d->v_max_rad_s, SERVO_V_BITS);
-    out->t_Nm = from_raw(t, d->t_min_Nm, d->t_max_Nm, SERVO_T_BITS);
+    servo_reply_t r;
+    r.motor_id = b[0];
+    r.p_rad = from_raw(p, d->p_min_rad, d->p_max_rad, SERVO_P_BITS);
+    r.v_rad_s = from_raw(v, d->v_min_rad_s, d->v_max_rad_s, SERVO_V_BITS);
+    r.t_Nm = from_raw(t, d->t_min_Nm, d->t_max_Nm, SERVO_T_BITS);
+    reply_to_joint(d, &r, out); /* the controller's side: joint units */
 }
 
 int servo_decode_reply_for(const robot_drive_t *d, const hal_can_frame_t *f, servo_reply_t *out)

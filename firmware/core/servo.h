@@ -24,6 +24,21 @@
  * frame; the drive side gives special frames precedence, as the drives do, and servo_encode_cmd
  * never produces one (see there).
  *
+ * Two sides, two units. The controller's side (servo_encode_cmd*, servo_decode_reply*) speaks
+ * joint units: what it encodes is converted to the drive's shaft, what it decodes is converted
+ * back, with the drive's calibration in the table (robot_drive_t: direction, gear_ratio,
+ * zero_offset_rad):
+ *   p_drive = direction gear (q_joint - zero_offset)   v_drive = direction gear qd_joint
+ *   kp_drive = kp_joint / gear^2   kd_drive = kd_joint / gear^2   t_drive = direction tau_joint / gear
+ * so the controller and its telemetry never see a raw drive angle. The drive's side
+ * (servo_drive_decode, servo_encode_reply, the simulator's and the stand-in drives') speaks shaft
+ * units, the units of the profile's ranges. Clamping happens on the wire, in shaft units: a
+ * joint value whose shaft value lies outside the drive's range is saturated there and reported
+ * (SERVO_CLAMP_*), as for the identity calibration; servo_joint_check says at start-up whether a
+ * joint's limits fit its drive's ranges, so that inside its limits nothing is clamped. With the
+ * identity calibration (1, 1, 0) every conversion is exact: the frames are those of a codec
+ * without it, bit for bit.
+ *
  * Encoding rounds to the nearest raw value, so decode(encode(x)) is within half a quantisation
  * step (servo_step()) of x for x inside the range. Values outside the range saturate to its ends
  * and the encoder says which field it clamped.
@@ -111,11 +126,35 @@ typedef struct {
  * Returns 0.0 for an unknown field or a profile whose range is not finite and increasing. */
 double servo_step(const robot_drive_t *d, servo_field_t field);
 
+/* Calibration bounds (servo_profile_check): gear ratio and zero offset. */
+#define SERVO_GEAR_MIN 0.01
+#define SERVO_GEAR_MAX 1000.0
+#define SERVO_OFFSET_MAX_RAD 100.0
+
 /* 0 if the profile is usable: every range finite with min < max, ids within 11 bits, bus
- * below STRIDE_MAX_BUSES. -EINVAL otherwise. */
+ * below STRIDE_MAX_BUSES, direction +1 or -1, gear_ratio in [SERVO_GEAR_MIN, SERVO_GEAR_MAX],
+ * |zero_offset_rad| <= SERVO_OFFSET_MAX_RAD. -EINVAL otherwise. */
 int servo_profile_check(const robot_drive_t *d);
 
-/* Encode a command to the drive. Each field is clamped to the drive's range first; *clamped
+/* 0 if the joint's limits fit its drive's ranges through the calibration: [q_min, q_max] inside
+ * the position range, +-qd_max inside the velocity range, +-tau_max inside the torque range (all
+ * in joint units, within 1e-9 relative). -EINVAL for a bad profile or non-finite limits,
+ * -ERANGE for a limit the drive cannot carry (the joint would be clamped inside its limits). */
+int servo_joint_check(const robot_joint_t *j);
+
+/* Calibration, joint units <-> the drive's shaft units (formulas above). RT-safe, O(1).
+ * servo_cmd_to_drive: a command as the controller means it -> as it goes on the wire;
+ * servo_reply_to_joint: a reply as it comes off the wire -> as the controller reads it;
+ * servo_cmd_to_joint and servo_reply_to_drive: the inverses, for a drive model.
+ * out may be in; motor_id is copied. Return 0, or -EINVAL for a NULL pointer, a bad
+ * profile or a non-finite value (*out untouched). */
+int servo_cmd_to_drive(const robot_drive_t *d, const servo_cmd_t *joint, servo_cmd_t *out);
+int servo_cmd_to_joint(const robot_drive_t *d, const servo_cmd_t *drive, servo_cmd_t *out);
+int servo_reply_to_joint(const robot_drive_t *d, const servo_reply_t *drive, servo_reply_t *out);
+int servo_reply_to_drive(const robot_drive_t *d, const servo_reply_t *joint, servo_reply_t *out);
+
+/* Encode a command (joint units) to the drive. It is converted to shaft units (above), then each
+ * field is clamped to the drive's range first; *clamped
  * (may be NULL) gets the SERVO_CLAMP_* bits of the fields that were. Should the result read as a
  * special frame (every field at its maximum and the torque raw 0xFFC..0xFFF), the torque is
  * lowered to raw 0xFFB (at most 4 steps) so the drive cannot mistake it; that is reported as
@@ -138,7 +177,8 @@ int servo_encode_cmd_checked(const robot_drive_t *d, const servo_cmd_t *c, hal_c
  * SERVO_MSG_CMD or a bad profile. */
 int servo_encode_special(const robot_drive_t *d, servo_msg_kind_t kind, hal_can_frame_t *f);
 
-/* Controller side: decode one frame that arrived on bus `bus` as a drive reply. The drive is
+/* Controller side: decode one frame that arrived on bus `bus` as a drive reply, into joint units
+ * (above). The drive is
  * found among robot->joint[] by the reply id and byte 0 (several drives may share a reply id,
  * as with the original firmware's id 0; byte 0 tells them apart). Checks, in order: data frame
  * with an 11-bit id (-EIO error frame, -EPROTO RTR / 29-bit), a drive replies on this id
@@ -156,17 +196,17 @@ int servo_decode_reply(const robot_t *robot, unsigned bus, const hal_can_frame_t
 int servo_decode_reply_checked(const robot_t *robot, unsigned bus, const hal_can_frame_t *f,
                                servo_reply_t *out, servo_rx_stats_t *st);
 
-/* Decode a reply against one known profile (no lookup, no bus check): -EIO/-EPROTO as above,
+/* Decode a reply against one known profile into joint units (no lookup, no bus check): -EIO/-EPROTO as above,
  * -ENOENT when f->id is not d->reply_id, -EINVAL for the length, -EBADMSG for byte 0.
  * Returns 0 with *out filled. */
 int servo_decode_reply_for(const robot_drive_t *d, const hal_can_frame_t *f, servo_reply_t *out);
 
-/* Drive side (the simulator): decode a frame addressed to the drive. Returns 0 with *out filled;
+/* Drive side (the simulator): decode a frame addressed to the drive, in shaft units. Returns 0 with *out filled;
  * -EIO/-EPROTO as above, -ENOENT when f->id is not d->cmd_id, -EINVAL for a length other than
  * 8 or a bad profile. */
 int servo_drive_decode(const robot_drive_t *d, const hal_can_frame_t *f, servo_drive_msg_t *out);
 
-/* Drive side: encode the drive's reply. Values saturate to the range (*clamped as above, may be
+/* Drive side: encode the drive's reply, given in shaft units. Values saturate to the range (*clamped as above, may be
  * NULL); byte 0 is d->motor_id (r->motor_id is ignored). Returns 0, or -EINVAL for a non-finite
  * value or a bad profile (*f untouched). */
 int servo_encode_reply(const robot_drive_t *d, const servo_reply_t *r, hal_can_frame_t *f,

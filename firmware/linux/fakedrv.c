@@ -11,7 +11,11 @@ void fakedrv_init(fakedrv_t *d, const robot_t *robot, const double *q0_rad)
     unsigned j;
     memset(d, 0, sizeof *d);
     d->robot = robot;
-    for (j = 0; j < STRIDE_NUM_JOINTS; j++) d->q_rad[j] = q0_rad ? q0_rad[j] : 0.0;
+    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+        const robot_drive_t *dr = &robot->joint[j].drive;
+        const double q = q0_rad ? q0_rad[j] : 0.0;
+        d->q_rad[j] = (double)dr->direction * dr->gear_ratio * (q - dr->zero_offset_rad);
+    }
 }
 
 int fakedrv_handle(fakedrv_t *d, unsigned bus, const hal_can_frame_t *in, hal_can_frame_t *reply)

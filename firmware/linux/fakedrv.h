@@ -24,6 +24,7 @@
 
 typedef struct {
     const robot_t *robot;
+    /* the drives' side: shaft units, from each drive's zero (the table's calibration) */
     double q_rad[STRIDE_NUM_JOINTS];
     double qd_rad_s[STRIDE_NUM_JOINTS];
     double tau_Nm[STRIDE_NUM_JOINTS];
@@ -32,7 +33,8 @@ typedef struct {
     uint64_t ignored; /* frames addressed to no drive on that bus, or malformed */
 } fakedrv_t;
 
-/* All drives out of motor mode at q0_rad (NULL: the zero pose). */
+/* All drives out of motor mode at the joint angles q0_rad (NULL: the zero pose), held as shaft
+ * angles through the table's calibration. */
 void fakedrv_init(fakedrv_t *d, const robot_t *robot, const double *q0_rad);
 
 /* Handle one frame the controller sent on `bus`. Returns 1 with *reply filled (to be delivered

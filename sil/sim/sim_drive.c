@@ -16,6 +16,8 @@ int sim_drive_init(sim_drive_t *d, const robot_t *r, unsigned joint, uint32_t wa
     d->joint = joint;
     d->watchdog_ticks = watchdog_ticks;
     d->last_kind = -1;
+    d->sg = (double)d->prof->direction * d->prof->gear_ratio;
+    d->zero_rad = d->prof->zero_offset_rad;
     d->imp.e.silent_t_s = -1.0;
     d->imp.silent_tick = UINT64_MAX;
     return 0;
@@ -83,6 +85,17 @@ static void apply_cmd(sim_drive_t *d, const servo_cmd_t *c)
     d->tripped = 0;
 }
 
+/* A command from the wire (shaft units, from the drive's own zero) as it acts on the joint. */
+static void shaft_to_joint(const sim_drive_t *d, servo_cmd_t *c)
+{
+    const double g2 = d->prof->gear_ratio * d->prof->gear_ratio;
+    c->p_rad = d->zero_rad + c->p_rad / d->sg;
+    c->v_rad_s = c->v_rad_s / d->sg;
+    c->kp_Nm_per_rad = c->kp_Nm_per_rad * g2;
+    c->kd_Nms_per_rad = c->kd_Nms_per_rad * g2;
+    c->t_Nm = d->sg * c->t_Nm;
+}
+
 int sim_drive_rx(sim_drive_t *d, const hal_can_frame_t *f, double q_rad)
 {
     servo_drive_msg_t m;
@@ -120,6 +133,7 @@ int sim_drive_rx(sim_drive_t *d, const hal_can_frame_t *f, double q_rad)
             d->st.rx_nonfinite++;
             return -EINVAL;
         }
+        shaft_to_joint(d, &m.cmd);
         if (!d->motor_mode) {
             d->st.rx_off++;
             break;
@@ -191,14 +205,16 @@ double sim_drive_torque(sim_drive_t *d, double q_rad, double qd_rad_s)
     double tau = 0.0;
     if (d->motor_mode && d->have_cmd && !d->tripped && !sim_drive_silent(d)) {
         const servo_cmd_t *c = &d->cmd;
-        double q = q_rad - d->zero_rad;
-        tau = c->kp_Nm_per_rad * (c->p_rad - q) + c->kd_Nms_per_rad * (c->v_rad_s - qd_rad_s) + c->t_Nm;
+        /* the drive's torque range at the joint: sg [t_min, t_max], ends swapped when sg < 0 */
+        const double t_hi = d->sg > 0.0 ? d->sg * d->prof->t_max_Nm : d->sg * d->prof->t_min_Nm;
+        const double t_lo = d->sg > 0.0 ? d->sg * d->prof->t_min_Nm : d->sg * d->prof->t_max_Nm;
+        tau = c->kp_Nm_per_rad * (c->p_rad - q_rad) + c->kd_Nms_per_rad * (c->v_rad_s - qd_rad_s) + c->t_Nm;
         if (!isfinite(tau)) tau = 0.0;
-        if (tau > d->prof->t_max_Nm) {
-            tau = d->prof->t_max_Nm;
+        if (tau > t_hi) {
+            tau = t_hi;
             d->st.tau_saturated++;
-        } else if (tau < d->prof->t_min_Nm) {
-            tau = d->prof->t_min_Nm;
+        } else if (tau < t_lo) {
+            tau = t_lo;
             d->st.tau_saturated++;
         }
     }
@@ -246,9 +262,9 @@ int sim_drive_reply(sim_drive_t *d, double q_rad, double qd_rad_s, hal_can_frame
         servo_reply_t r;
         hal_can_frame_t g;
         r.motor_id = d->prof->motor_id;
-        r.p_rad = q_rad - d->zero_rad;
-        r.v_rad_s = qd_rad_s;
-        r.t_Nm = d->tau_Nm;
+        r.p_rad = d->sg * (q_rad - d->zero_rad); /* the shaft, from the drive's own zero */
+        r.v_rad_s = d->sg * qd_rad_s;
+        r.t_Nm = d->tau_Nm / d->sg;
         int err = servo_encode_reply(d->prof, &r, m->e.late_ticks ? &g : f, NULL);
         if (err) return err;
         d->rx_this_tick = 0;

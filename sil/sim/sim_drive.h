@@ -4,14 +4,23 @@
  * special frame to drive.cmd_id on the drive's bus; a reply (quantised position, velocity and
  * torque) on drive.reply_id after the physics step of the tick in which a frame arrived.
  *
+ * The shaft. The drive sits on the joint's shaft through the table's calibration
+ * (robot_drive_t: direction, gear_ratio, zero_offset_rad): everything on the wire is in shaft
+ * units, p = direction gear (q - zero), v = direction gear qd, tau_drive = tau / (direction gear),
+ * kp and kd / gear^2, the profile's ranges the shaft's; zero is the joint angle at which the
+ * shaft reads 0, the table's zero_offset_rad at power-up. Inside, the model works in joint units
+ * (a command is converted once, when it arrives). With the identity calibration every
+ * conversion is exact and the drive is the one it was without them.
+ *
  * Behaviour, as the drives do it:
  *  - Off (not in motor mode): no torque; commands are answered but not applied (counted).
  *  - ENTER: motor mode on (the last command is forgotten: zero torque until a command comes).
- *    EXIT: motor mode off. ZERO: the present position becomes the drive's zero; positions on the
- *    wire (command and reply) are then measured from it.
+ *    EXIT: motor mode off. ZERO: the present position becomes the drive's zero (zero_rad, in
+ *    or out of motor mode); positions on the wire (command and reply) are then measured from it.
  *  - In motor mode: tau = kp (p - q) + kd (v - qd) + t_ff with q, qd the joint's true state at
  *    every physics substep (the drive's loop is faster than the bus), saturated to the drive's
- *    own torque range [t_min, t_max] of its profile.
+ *    own torque range [t_min, t_max] of its profile (at the shaft; direction gear times it at
+ *    the joint).
  *  - Watchdog: motor mode but no command for watchdog_ticks ticks -> zero torque (counted once
  *    per trip) until the next command.
  * Frames that are not for the drive, or malformed, change nothing and are counted.
@@ -108,8 +117,10 @@ typedef struct {
     uint32_t watchdog_ticks;  /* >= 1 */
     int motor_mode;
     int have_cmd;             /* a command since ENTER */
-    servo_cmd_t cmd;
-    double zero_rad;          /* joint angle that reads as 0 on the wire */
+    servo_cmd_t cmd;          /* the applied command, in joint units */
+    double sg;                /* direction x gear ratio of the table's calibration */
+    double zero_rad;          /* joint angle at which the shaft reads 0 (the table's zero
+                                 offset until a ZERO frame moves it to the present angle) */
     uint32_t ticks_since_cmd;
     int tripped;
     int rx_this_tick;         /* frames accepted since the last reply */

@@ -7,7 +7,8 @@
  *   - servo_decode_reply and servo_decode_reply_checked agree (result, *out, counters);
  *   - a refused reply leaves *out untouched and moves exactly the counter of its errno;
  *   - an accepted reply names a drive that replies on that id and bus, decodes inside the
- *     drive's ranges, and servo_encode_reply gives back the same 6 bytes, unclamped;
+ *     drive's ranges (its shaft units, through the calibration), and servo_encode_reply gives
+ *     back the same 6 bytes, unclamped;
  *   - the drive side (servo_drive_decode, every drive): a refused frame leaves *out untouched; an
  *     accepted command decodes inside the ranges and servo_encode_cmd gives back the same 8 bytes
  *     (but for the special-frame lookalike the encoder never produces: torque lowered).
@@ -84,6 +85,7 @@ static void check_reply(const robot_t *r, unsigned bus, const hal_can_frame_t *f
     FUZZ_CHECK(f->len == SERVO_REPLY_LEN);
     FUZZ_CHECK(f->id == d->reply_id && d->bus == bus && f->data[0] == d->motor_id);
     FUZZ_CHECK(out.motor_id == d->motor_id);
+    FUZZ_CHECK(servo_reply_to_drive(d, &out, &out) == 0); /* joint units -> the shaft's */
     FUZZ_CHECK(in_range(out.p_rad, d->p_min_rad, d->p_max_rad));
     FUZZ_CHECK(in_range(out.v_rad_s, d->v_min_rad_s, d->v_max_rad_s));
     FUZZ_CHECK(in_range(out.t_Nm, d->t_min_Nm, d->t_max_Nm));
@@ -137,6 +139,7 @@ static void check_drive_side(const robot_t *r, const hal_can_frame_t *f)
         hal_can_frame_t back;
         memset(&back, 0, sizeof back);
         unsigned clamped = 0u;
+        FUZZ_CHECK(servo_cmd_to_joint(d, &m.cmd, &m.cmd) == 0); /* what the controller meant */
         FUZZ_CHECK(servo_encode_cmd(d, &m.cmd, &back, &clamped) == 0);
         FUZZ_CHECK(back.id == f->id && back.len == SERVO_CMD_LEN);
         FUZZ_CHECK(memcmp(back.data, f->data, 7u) == 0);

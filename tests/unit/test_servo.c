@@ -32,8 +32,217 @@ static robot_drive_t profile(uint8_t motor_id, uint8_t bus)
     d.kd_max = 5.0;
     d.t_min_Nm = -18.0;
     d.t_max_Nm = 18.0;
+    d.direction = 1;
+    d.gear_ratio = 1.0;
+    d.zero_offset_rad = 0.0;
     return d;
 }
+
+/* A geared, reversed, offset drive: the test profile behind `gear`, direction dir, zero at
+ * joint angle off. */
+static robot_drive_t calibrated(int8_t dir, double gear, double off)
+{
+    robot_drive_t d = profile(4, 1);
+    d.direction = dir;
+    d.gear_ratio = gear;
+    d.zero_offset_rad = off;
+    return d;
+}
+
+START_TEST(test_calib_golden)
+{
+    /* Direction -1, gear 9, zero at 0.3 rad. The joint command q 0.4, qd 1, kp 8100, kd 162,
+     * tau 90 is on the shaft, by hand: p = -9 (0.4 - 0.3) = -0.9, v = -9, kp = 8100 / 81 = 100,
+     * kd = 162 / 81 = 2, t = 90 / -9 = -10. Raw values (the profile above):
+     * p: 11.6 / 25 * 65535 = 30408.24 -> 30408 = 0x76C8
+     * v: 21 / 60 * 4095 = 1433.25 -> 1433 = 0x599
+     * kp: 819 = 0x333, kd: 1638 = 0x666, t: 8 / 36 * 4095 = 910 = 0x38E
+     * bytes: 76 C8 | 59 | 9<<4|3 = 93 | 33 | 66 | 63 | 8E */
+    const uint8_t golden[8] = {0x76, 0xC8, 0x59, 0x93, 0x33, 0x66, 0x63, 0x8E};
+    robot_drive_t d = calibrated(-1, 9.0, 0.3);
+    servo_cmd_t c = {0.4, 1.0, 8100.0, 162.0, 90.0};
+    hal_can_frame_t f;
+    unsigned clamped = 99u;
+    ck_assert_int_eq(servo_encode_cmd(&d, &c, &f, &clamped), 0);
+    ck_assert_uint_eq(clamped, 0u);
+    ck_assert_mem_eq(f.data, golden, 8);
+    ck_assert_int_eq(servo_encode_cmd_checked(&d, &c, &f, &clamped), 0);
+    ck_assert_mem_eq(f.data, golden, 8);
+
+    /* The reply of a shaft at p raw 0x76C8, v raw 0x599, t raw 0x38E (the values above) reads
+     * as the joint: q = 0.3 + (-0.9 + e_p) / -9, qd = 1 - e_v / 9, tau = -9 (-10 + e_t), with
+     * e the quantisation: p raw 30408 is -0.900092 rad (q 0.400010), v raw 1433 is -9.00366 rad/s
+     * (qd 1.000407), t raw 910 is -10.0000 Nm. */
+    const uint8_t rb[6] = {4, 0x76, 0xC8, 0x59, 0x93, 0x8E};
+    hal_can_frame_t r = test_frame(0x104, 6, rb);
+    servo_reply_t out;
+    ck_assert_int_eq(servo_decode_reply_for(&d, &r, &out), 0);
+    const double p_sh = -12.5 + 30408.0 * 25.0 / 65535.0, v_sh = -30.0 + 1433.0 * 60.0 / 4095.0;
+    const double t_sh = -18.0 + ((0x3u << 8) | 0x8Eu) * 36.0 / 4095.0;
+    ck_assert_double_eq_tol(out.p_rad, 0.3 - p_sh / 9.0, 1e-12);
+    ck_assert_double_eq_tol(out.p_rad, 0.400010, 1e-6);
+    ck_assert_double_eq_tol(out.v_rad_s, -v_sh / 9.0, 1e-12);
+    ck_assert_double_eq_tol(out.v_rad_s, 1.000407, 1e-6);
+    ck_assert_double_eq_tol(out.t_Nm, -9.0 * t_sh, 1e-9);
+    ck_assert_double_eq_tol(out.t_Nm, 90.0, 0.05);
+}
+END_TEST
+
+START_TEST(test_calib_round_trips)
+{
+    /* Joint -> shaft -> joint, for direction +-1, gears 6..50 and offsets, exactly (1e-12) for
+     * the conversions and within half a shaft step over the gear through the wire. */
+    const int8_t dirs[2] = {1, -1};
+    const double gears[4] = {6.0, 9.0, 23.4, 50.0};
+    const double offs[3] = {0.0, 0.3, -1.1};
+    for (unsigned a = 0; a < 2u; a++) {
+        for (unsigned b = 0; b < 4u; b++) {
+            for (unsigned k = 0; k < 3u; k++) {
+                const double g = gears[b];
+                robot_drive_t d = calibrated(dirs[a], g, offs[k]);
+                ck_assert_int_eq(servo_profile_check(&d), 0);
+                /* inside the shaft's ranges: |p| <= 12.5 means |q - off| <= 12.5 / g */
+                const servo_cmd_t jc = {offs[k] + 0.2 / g, 0.5 / g, 3.0 * g * g, 0.02 * g * g, 1.5 * g};
+                servo_cmd_t dc, back;
+                ck_assert_int_eq(servo_cmd_to_drive(&d, &jc, &dc), 0);
+                ck_assert_double_eq_tol(dc.p_rad, (double)dirs[a] * 0.2, 1e-12);
+                ck_assert_double_eq_tol(dc.v_rad_s, (double)dirs[a] * 0.5, 1e-12);
+                ck_assert_double_eq_tol(dc.kp_Nm_per_rad, 3.0, 1e-12);
+                ck_assert_double_eq_tol(dc.kd_Nms_per_rad, 0.02, 1e-12);
+                ck_assert_double_eq_tol(dc.t_Nm, (double)dirs[a] * 1.5, 1e-12);
+                ck_assert_int_eq(servo_cmd_to_joint(&d, &dc, &back), 0);
+                ck_assert_double_eq_tol(back.p_rad, jc.p_rad, 1e-12);
+                ck_assert_double_eq_tol(back.v_rad_s, jc.v_rad_s, 1e-12);
+                ck_assert_double_eq_tol(back.kp_Nm_per_rad, jc.kp_Nm_per_rad, 1e-9);
+                ck_assert_double_eq_tol(back.kd_Nms_per_rad, jc.kd_Nms_per_rad, 1e-12);
+                ck_assert_double_eq_tol(back.t_Nm, jc.t_Nm, 1e-12);
+
+                /* through the wire: the controller encodes, the drive decodes (shaft units) */
+                hal_can_frame_t f;
+                servo_drive_msg_t m;
+                unsigned cl = 99u;
+                ck_assert_int_eq(servo_encode_cmd(&d, &jc, &f, &cl), 0);
+                ck_assert_uint_eq(cl, 0u);
+                ck_assert_int_eq(servo_drive_decode(&d, &f, &m), 0);
+                ck_assert_double_le(fabs(m.cmd.p_rad - dc.p_rad), servo_step(&d, SERVO_FIELD_P) / 2 + 1e-12);
+                ck_assert_double_le(fabs(m.cmd.t_Nm - dc.t_Nm), servo_step(&d, SERVO_FIELD_T) / 2 + 1e-12);
+
+                /* the drive replies at that shaft state; the controller reads the joint */
+                servo_reply_t jr = {4, offs[k] - 0.7 / g, -1.0 / g, -2.0 * g}, dr, out;
+                ck_assert_int_eq(servo_reply_to_drive(&d, &jr, &dr), 0);
+                ck_assert_double_eq_tol(dr.p_rad, -(double)dirs[a] * 0.7, 1e-12);
+                ck_assert_double_eq_tol(dr.t_Nm, -(double)dirs[a] * 2.0, 1e-12);
+                ck_assert_int_eq(servo_encode_reply(&d, &dr, &f, &cl), 0);
+                ck_assert_uint_eq(cl, 0u);
+                ck_assert_int_eq(servo_decode_reply_for(&d, &f, &out), 0);
+                ck_assert_double_le(fabs(out.p_rad - jr.p_rad), servo_step(&d, SERVO_FIELD_P) / 2 / g + 1e-12);
+                ck_assert_double_le(fabs(out.v_rad_s - jr.v_rad_s), servo_step(&d, SERVO_FIELD_V) / 2 / g + 1e-12);
+                ck_assert_double_le(fabs(out.t_Nm - jr.t_Nm), servo_step(&d, SERVO_FIELD_T) / 2 * g + 1e-9);
+                servo_reply_t jback;
+                ck_assert_int_eq(servo_reply_to_joint(&d, &dr, &jback), 0);
+                ck_assert_double_eq_tol(jback.p_rad, jr.p_rad, 1e-12);
+                ck_assert_double_eq_tol(jback.t_Nm, jr.t_Nm, 1e-12);
+            }
+        }
+    }
+}
+END_TEST
+
+START_TEST(test_calib_limits_both_sides)
+{
+    /* Direction -1, gear 10, zero at 0.5: the shaft's +-12.5 rad is the joint's 0.5 -+ 1.25. */
+    robot_drive_t d = calibrated(-1, 10.0, 0.5);
+    hal_can_frame_t f;
+    servo_drive_msg_t m;
+    unsigned cl;
+    /* joint 1.75 is shaft -12.5 exactly: raw 0, not clamped; 1.76 is past it: raw 0, clamped */
+    servo_cmd_t c = {1.75, 0.0, 0.0, 0.0, 0.0};
+    ck_assert_int_eq(servo_encode_cmd(&d, &c, &f, &cl), 0);
+    ck_assert_uint_eq(cl & SERVO_CLAMP_P, 0u);
+    ck_assert_uint_eq(f.data[0], 0x00u);
+    ck_assert_uint_eq(f.data[1], 0x00u);
+    c.p_rad = 1.76;
+    ck_assert_int_eq(servo_encode_cmd(&d, &c, &f, &cl), 0);
+    ck_assert_uint_eq(cl, SERVO_CLAMP_P);
+    ck_assert_uint_eq(f.data[0], 0x00u);
+    /* joint -0.75 is shaft +12.5: raw 0xFFFF; -0.8 clamps there */
+    c.p_rad = -0.8;
+    ck_assert_int_eq(servo_encode_cmd(&d, &c, &f, &cl), 0);
+    ck_assert_uint_eq(cl, SERVO_CLAMP_P);
+    ck_assert_uint_eq(f.data[0], 0xFFu);
+    ck_assert_uint_eq(f.data[1], 0xFFu);
+    ck_assert_int_eq(servo_drive_decode(&d, &f, &m), 0);
+    ck_assert_double_eq_tol(m.cmd.p_rad, 12.5, 1e-12);
+    /* torque: the shaft's +-18 Nm is the joint's -+180; a joint 200 Nm clamps to shaft -18 */
+    c.p_rad = 0.5;
+    c.t_Nm = 200.0;
+    ck_assert_int_eq(servo_encode_cmd(&d, &c, &f, &cl), 0);
+    ck_assert_uint_eq(cl, SERVO_CLAMP_T);
+    ck_assert_int_eq(servo_drive_decode(&d, &f, &m), 0);
+    ck_assert_double_eq_tol(m.cmd.t_Nm, -18.0, 1e-12);
+    /* gains: kp_drive 500 is the joint's 50 000; the joint's 60 000 clamps */
+    c.t_Nm = 0.0;
+    c.kp_Nm_per_rad = 60000.0;
+    ck_assert_int_eq(servo_encode_cmd(&d, &c, &f, &cl), 0);
+    ck_assert_uint_eq(cl, SERVO_CLAMP_KP);
+    /* the reply at the shaft's ends reads as the joint's ends of the range */
+    servo_reply_t out;
+    const uint8_t lo[6] = {4, 0x00, 0x00, 0x00, 0x00, 0x00}, hi[6] = {4, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
+    hal_can_frame_t r = test_frame(0x104, 6, lo);
+    ck_assert_int_eq(servo_decode_reply_for(&d, &r, &out), 0);
+    ck_assert_double_eq_tol(out.p_rad, 1.75, 1e-12);
+    ck_assert_double_eq_tol(out.v_rad_s, 3.0, 1e-12);
+    ck_assert_double_eq_tol(out.t_Nm, 180.0, 1e-9);
+    r = test_frame(0x104, 6, hi);
+    ck_assert_int_eq(servo_decode_reply_for(&d, &r, &out), 0);
+    ck_assert_double_eq_tol(out.p_rad, -0.75, 1e-12);
+    ck_assert_double_eq_tol(out.t_Nm, -180.0, 1e-9);
+}
+END_TEST
+
+START_TEST(test_calib_checks)
+{
+    /* A bad calibration is a bad profile; a joint whose limits its drive cannot carry is -ERANGE. */
+    robot_drive_t d = calibrated(0, 9.0, 0.0);
+    servo_cmd_t c = {0.0, 0.0, 0.0, 0.0, 0.0}, o = {9.0, 9.0, 9.0, 9.0, 9.0};
+    hal_can_frame_t f;
+    ck_assert_int_eq(servo_profile_check(&d), -EINVAL);
+    ck_assert_int_eq(servo_encode_cmd(&d, &c, &f, NULL), -EINVAL);
+    ck_assert_int_eq(servo_cmd_to_drive(&d, &c, &o), -EINVAL);
+    ck_assert_double_eq(o.p_rad, 9.0); /* untouched */
+    d = calibrated(2, 9.0, 0.0);
+    ck_assert_int_eq(servo_profile_check(&d), -EINVAL);
+    d = calibrated(1, 0.0, 0.0);
+    ck_assert_int_eq(servo_profile_check(&d), -EINVAL);
+    d = calibrated(1, -9.0, 0.0);
+    ck_assert_int_eq(servo_profile_check(&d), -EINVAL);
+    d = calibrated(1, NAN, 0.0);
+    ck_assert_int_eq(servo_profile_check(&d), -EINVAL);
+    d = calibrated(1, 9.0, INFINITY);
+    ck_assert_int_eq(servo_profile_check(&d), -EINVAL);
+    d = calibrated(1, 9.0, 0.0);
+    c.t_Nm = NAN;
+    ck_assert_int_eq(servo_cmd_to_drive(&d, &c, &o), -EINVAL);
+
+    robot_joint_t j = robot_table()->joint[3]; /* knee 0..2.2, 20 rad/s, 200 Nm */
+    j.drive = calibrated(-1, 6.0, 1.1);
+    /* shaft -+6.6 rad, 120 rad/s (> 30), 33.3 Nm (> 18) */
+    ck_assert_int_eq(servo_joint_check(&j), -ERANGE);
+    j.qd_max_rad_s = 5.0;
+    j.tau_max_Nm = 108.0;
+    ck_assert_int_eq(servo_joint_check(&j), 0); /* 30 rad/s and 18 Nm on the shaft exactly */
+    j.tau_max_Nm = 108.1;
+    ck_assert_int_eq(servo_joint_check(&j), -ERANGE);
+    j.tau_max_Nm = 100.0;
+    j.drive.zero_offset_rad = -1.0; /* the knee's 2.2 is shaft -19.2 */
+    ck_assert_int_eq(servo_joint_check(&j), -ERANGE);
+    j.drive.direction = 0;
+    ck_assert_int_eq(servo_joint_check(&j), -EINVAL);
+    for (unsigned k = 0; k < STRIDE_NUM_JOINTS; k++) {
+        ck_assert_int_eq(servo_joint_check(&robot_table()->joint[k]), 0);
+    }
+}
+END_TEST
 
 /* The robot table with the contract's bus layout and the test profile on every drive:
  * ids 1..12, buses 0,0,0 1,1,1 2,2,2 3,3,3, replies on 0x100 + id. */
@@ -495,6 +704,10 @@ static Suite *servo_suite(void)
     tcase_add_test(tc, test_shared_reply_id_profile);
     tcase_add_test(tc, test_robot_table_profiles);
     tcase_add_test(tc, test_checked_entry_points_same);
+    tcase_add_test(tc, test_calib_golden);
+    tcase_add_test(tc, test_calib_round_trips);
+    tcase_add_test(tc, test_calib_limits_both_sides);
+    tcase_add_test(tc, test_calib_checks);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -8,7 +8,7 @@
 #   make demo-plan  the circle through walkplan, its pictures, and where they are
 #   make bench      benchmarks (cost per tick, typical and worst; latency, real-time factors, stack)
 #   make robustness the robustness benchmark: pushes, model error, imperfections, gaits (README)
-#   make cross-mcu  the portable core for a Cortex-M4F (arm-none-eabi), with its sizes
+#   make cross-mcu  the portable core for a Cortex-M4F and a Cortex-M7 (arm-none-eabi), with their sizes
 #   make CROSS_COMPILE=aarch64-linux-gnu-   walkctl and the unit tests for a 64-bit ARM board
 #   make sanitize   unit and integration suites, walksim, walkctl under ASan + UBSan + LSan
 #   make analyze    cppcheck over the code we own
@@ -591,21 +591,34 @@ deps-check:
 	if [ -n "$$bad" ]; then printf "deps: missing after the install:$$bad\nadd the package to DEB_PKGS in the Makefile\n" >&2; exit 1; fi; \
 	echo "deps: the $(words $(DEPS_USED)) commands, libraries and files the build and tests use are there"
 
-# ---- Cortex-M4F build of the core ----------------------------------------------------------
+# ---- Cortex-M4F and Cortex-M7 builds of the core ------------------------------------------------
+# The M4F's FPU is single precision (the core's double runs in software there); the M7 with
+# fpv5-d16 has a double-precision FPU, the class of MCU that runs this core at speed. Each into
+# its own folder (build/mcu, build/mcu-m7), started empty, checked for heap references, sized.
 MCU_CC := arm-none-eabi-gcc
-MCU_FLAGS := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -ffunction-sections -fdata-sections \
-  $(CORE_STACK_FLAGS)
-cross-mcu:
-	@mkdir -p $(B)/mcu && rm -f $(B)/mcu/*.o $(B)/mcu/*.su $(B)/mcu/*.ci
+MCU_COMMON := -mthumb -mfloat-abi=hard -Os -ffunction-sections -fdata-sections $(CORE_STACK_FLAGS)
+MCU_FLAGS := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 $(MCU_COMMON)
+MCU_M7_FLAGS := -mcpu=cortex-m7 -mfpu=fpv5-d16 $(MCU_COMMON)
+# $(call mcu_build,folder,flags,name)
+define mcu_build
+	@mkdir -p $(1) && rm -f $(1)/*.o $(1)/*.su $(1)/*.ci $(1)/*.a
 	@for f in $(CORE_SRC); do \
-	  echo "  MCU $$f"; \
-	  $(MCU_CC) $(INC_CORE) $(WARN) $(MCU_FLAGS) -c $$f -o $(B)/mcu/$$(basename $$f .c).o || exit 1; \
+	  echo "  MCU $(3) $$f"; \
+	  $(MCU_CC) $(INC_CORE) $(WARN) $(2) -c $$f -o $(1)/$$(basename $$f .c).o || exit 1; \
 	done
-	rm -f $(B)/mcu/libstride_core.a
-	arm-none-eabi-ar rcs $(B)/mcu/libstride_core.a $(B)/mcu/*.o
-	@if arm-none-eabi-nm -u $(B)/mcu/libstride_core.a | grep -E '\b(malloc|calloc|realloc|free|_sbrk|_malloc_r|_free_r)\b'; then \
-	  echo "cross-mcu: the core references a heap function" >&2; exit 1; fi
-	arm-none-eabi-size -t $(B)/mcu/*.o
+	arm-none-eabi-ar rcs $(1)/libstride_core.a $(1)/*.o
+	@if arm-none-eabi-nm -u $(1)/libstride_core.a | grep -E '\b(malloc|calloc|realloc|free|_sbrk|_malloc_r|_free_r)\b'; then \
+	  echo "cross-mcu: the $(3) core references a heap function" >&2; exit 1; fi
+	arm-none-eabi-size -t $(1)/*.o
+endef
+cross-mcu:
+	$(call mcu_build,$(B)/mcu,$(MCU_FLAGS),Cortex-M4F)
+	$(call mcu_build,$(B)/mcu-m7,$(MCU_M7_FLAGS),Cortex-M7)
+	@if arm-none-eabi-nm -u $(B)/mcu-m7/libstride_core.a | grep -E '\b__aeabi_d(add|sub|mul|div|cmp[a-z]*)\b'; then \
+	  echo "cross-mcu: the Cortex-M7 core calls software double arithmetic (is the FPU flag lost?)" >&2; exit 1; fi
+	@printf 'cross-mcu: the core, text + data + bss: Cortex-M4F (fpv4-sp-d16, software double) %s bytes, Cortex-M7 (fpv5-d16, double in hardware) %s bytes\n' \
+	  "$$(arm-none-eabi-size -t $(B)/mcu/*.o | awk 'END { print $$4 }')" \
+	  "$$(arm-none-eabi-size -t $(B)/mcu-m7/*.o | awk 'END { print $$4 }')"
 
 # compile_commands.json (repository root, where clangd and clang-tidy look): one entry per C file
 # we compile, with the exact command of its rule above; rewritten on every call (it is cheap).

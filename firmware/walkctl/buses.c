@@ -75,7 +75,8 @@ static int open_socketcan(walkctl_run_t *w, unsigned need)
         memset(&cfg, 0, sizeof cfg);
         cfg.ifname = w->opt.ifname[b];
         cfg.rx_ids = ids;
-        cfg.n_rx_ids = rx_filter(w, b, ids);
+        /* --probe / --zero see every frame: a reply on a wrong id must reach them */
+        cfg.n_rx_ids = (w->opt.probe || w->opt.zero_list) ? 0u : rx_filter(w, b, ids);
         cfg.bitrate_bps = w->opt.bitrate_bps;
         w->bus[b].ops = &hal_socketcan_ops;
         w->bus[b].ctx = &w->sock[b];

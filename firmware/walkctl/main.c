@@ -221,6 +221,12 @@ int main(int argc, char **argv)
         return 0;
     }
     w->robot = robot_table();
+    if (w->opt.probe || w->opt.zero_list) { /* bring-up: no controller, no real time */
+        if ((err = walkctl_buses_open(w)) != 0) return err;
+        err = walkctl_probe_main(w);
+        walkctl_buses_close(w);
+        return err;
+    }
     if ((err = load_scenario(w)) != 0) return err;
     if ((err = check_bus_load(w)) != 0) return err;
     if ((err = init_controller(w)) != 0) return err;

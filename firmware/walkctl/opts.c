@@ -52,6 +52,16 @@ void walkctl_usage(FILE *out)
 "                      digits on one line, mode 600); the rest are refused and counted\n"
 "  --insecure-commands take unsigned commands: anyone who reaches the LCM group can walk\n"
 "                      the robot. Refused on a URL whose ttl lets packets leave the machine\n"
+"  --probe             bring-up: send every drive of the table \"exit motor mode\" (nothing is\n"
+"                      enabled), print each joint's angle against its limits and calibration,\n"
+"                      flag a drive silent, answering twice (duplicate id), on a wrong reply id\n"
+"                      or bus, or out of its limits; refuses to send while other frames to or\n"
+"                      from the drives are on the buses. Exit 0 all fine, 3 something flagged\n"
+"  --zero J1,J2,...    bring-up: probe, then make the named joints' present positions their\n"
+"                      drives' zero (the protocol's zero command), then probe again; only with\n"
+"                      --yes-set-zero, and refused unless every drive answered the probe (so\n"
+"                      none is in motor mode) and only out-of-limits was flagged\n"
+"  --yes-set-zero      the confirmation --zero needs\n"
 "  --quiet             print only warnings and the summary\n"
 "  --help              this text\n"
 "exit status: 0 the run ended normally (drives out of motor mode), 1 a run-time error, 2 a bad\n"
@@ -110,7 +120,7 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
 {
     enum { O_CAN = 256, O_LOOPBACK, O_CLOCK, O_SCENARIO, O_STEPS, O_RESULTS, O_RATE, O_BITRATE,
            O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_FF, O_NO_ZMP_COMP, O_TORSO_K, O_NO_IMU, O_NO_EST, O_STAB, O_NO_STAB, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
-           O_COMMANDS, O_KEY, O_INSECURE_COMMANDS, O_QUIET, O_HELP };
+           O_COMMANDS, O_KEY, O_INSECURE_COMMANDS, O_PROBE, O_ZERO, O_YES_ZERO, O_QUIET, O_HELP };
     static const struct option longopts[] = {
         { "can", required_argument, NULL, O_CAN },
         { "loopback", no_argument, NULL, O_LOOPBACK },
@@ -139,6 +149,9 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
         { "commands", no_argument, NULL, O_COMMANDS },
         { "key", required_argument, NULL, O_KEY },
         { "insecure-commands", no_argument, NULL, O_INSECURE_COMMANDS },
+        { "probe", no_argument, NULL, O_PROBE },
+        { "zero", required_argument, NULL, O_ZERO },
+        { "yes-set-zero", no_argument, NULL, O_YES_ZERO },
         { "quiet", no_argument, NULL, O_QUIET },
         { "help", no_argument, NULL, O_HELP },
         { NULL, 0, NULL, 0 },
@@ -232,6 +245,12 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
             o->key_file = optarg;
             break;
         case O_INSECURE_COMMANDS: o->insecure_commands = 1; break;
+        case O_PROBE: o->probe = 1; break;
+        case O_ZERO:
+            if (optarg[0] == '\0') return bad_option("--zero needs joint names", NULL);
+            o->zero_list = optarg;
+            break;
+        case O_YES_ZERO: o->yes_set_zero = 1; break;
         case O_QUIET: o->quiet = 1; break;
         case O_HELP: o->help = 1; return 0;
         default:
@@ -243,5 +262,11 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
     if (o->loopback == (o->n_can > 0)) return bad_option("give exactly one of --can LIST and --loopback", NULL);
     if (o->loopback && o->clock_sync) return bad_option("--loopback runs on --clock monotonic", NULL);
     if (o->scenario && o->steps_file) return bad_option("give --scenario or --steps, not both", NULL);
+    if (o->probe && o->zero_list) return bad_option("give --probe or --zero, not both (--zero probes)", NULL);
+    if (o->zero_list && !o->yes_set_zero)
+        return bad_option("--zero changes the drives' zero: add --yes-set-zero to confirm", o->zero_list);
+    if (o->yes_set_zero && !o->zero_list) return bad_option("--yes-set-zero goes with --zero", NULL);
+    if ((o->probe || o->zero_list) && (o->commands || o->lcm_url || o->clock_sync))
+        return bad_option("--probe and --zero run alone (no --commands, --lcm or --clock sync)", NULL);
     return check_command_auth(o);
 }

@@ -44,6 +44,9 @@ typedef struct {
     int commands;
     const char *key_file;    /* --key: commands must be signed with this key (tlm_auth.h) */
     int insecure_commands;   /* --insecure-commands: unsigned commands, on a ttl=0 URL only */
+    int probe;               /* --probe: ask every drive for its state, enable nothing */
+    const char *zero_list;   /* --zero J1,J2,...: set these drives' zero (needs yes_set_zero) */
+    int yes_set_zero;        /* --yes-set-zero: the confirmation --zero needs */
     int quiet;
     int help;
 } walkctl_opts_t;

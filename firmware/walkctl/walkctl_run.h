@@ -121,6 +121,17 @@ void walkctl_buses_send(walkctl_run_t *w, uint32_t n_tx);
  * at tick k (unless --no-imu). RT-safe. */
 void walkctl_buses_serve_loopback(walkctl_run_t *w, uint64_t k);
 
+/* ---- probe_run.c ---- */
+
+/* --probe and --zero (walkctl.h), on open buses: listen first and refuse (3) while frames to or
+ * from the drives are on them; one round of "exit motor mode" to every drive, its findings
+ * printed per joint (probe.h); for --zero, refused (3) unless every drive answered cleanly (only
+ * out of limits may be flagged), then one round of ZERO to the named joints (exit to the
+ * others) and a second probe that must read each named joint at its table zero offset. Returns
+ * the exit status: 0 all fine, 3 something flagged or refused, 2 a bad --zero list, 1 frames
+ * that could not be sent. Not RT-safe (prints, sleeps). */
+int walkctl_probe_main(walkctl_run_t *w);
+
 /* ---- loop.c ---- */
 
 /* --clock monotonic: tick k starts at t0 + k period (clock_nanosleep TIMER_ABSTIME); periods a

@@ -337,6 +337,10 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
         if (sim_drive_reply(&s->drive[j], q_meas, s->qd_rad_s[j], &o->f) == 1) {
             o->bus = s->drive[j].prof->bus;
             (*n)++;
+            if (s->drive[j].imp.e.duplicate) { /* the second drive set to this id answers too */
+                out[*n] = *o;
+                (*n)++;
+            }
         }
     }
     /* IMU, every period_ticks (counted from the controller's first tick; sim_sensor.h) */

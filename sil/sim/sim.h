@@ -73,7 +73,7 @@
 #include "sim_worldfile.h"
 
 #define SIM_SYNC_ID 0x080u
-#define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u + 2u * STRIDE_MAX_BUSES) /* + error frames */
+#define SIM_MAX_OUT (2u * STRIDE_NUM_JOINTS + 3u + 2u * STRIDE_MAX_BUSES) /* + duplicates, error frames */
 #define SIM_MAX_SNAPSHOTS 16u
 #define SIM_MAX_EARLY 4u /* frames a drive may hold for later ticks */
 

@@ -43,13 +43,16 @@ int sim_drive_set_err(sim_drive_t *d, const sim_drive_err_t *e, double substep_s
     int bw_ok = in_range(e->bandwidth_hz, 0.0, 5000.0) && !(e->bandwidth_hz > 0.0 && e->bandwidth_hz < 1.0);
     if (!bw_ok || e->delay_ticks > SIM_DRIVE_MAX_DELAY || e->late_ticks > SIM_DRIVE_MAX_DELAY ||
         !in_range(e->viscous_Nms, 0.0, 10.0) || !in_range(e->coulomb_Nm, 0.0, 20.0) ||
-        !in_range(e->backlash_rad, 0.0, 0.05) || !in_range(e->ripple, 0.0, 0.5) || !isfinite(e->silent_t_s))
+        !in_range(e->backlash_rad, 0.0, 0.05) || !in_range(e->ripple, 0.0, 0.5) || !isfinite(e->silent_t_s) ||
+        !in_range(e->zero_rad, -3.2, 3.2) || e->reply_id_on > 1u || e->reply_id > HAL_CAN_SFF_MASK ||
+        e->duplicate > 1u)
         return -EINVAL;
     memset(m, 0, sizeof *m);
     m->e = *e;
     m->h_s = substep_s;
     m->lag_a = e->bandwidth_hz > 0.0 ? 1.0 - exp(-TWO_PI * e->bandwidth_hz * substep_s) : 0.0;
     m->silent_tick = UINT64_MAX;
+    d->zero_rad = d->prof->zero_offset_rad + e->zero_rad; /* a drive zeroed elsewhere */
     if (!(e->silent_t_s < 0.0)) {
         double k = ceil(e->silent_t_s / period_s - 1e-9);
         m->silent_tick = k > 0.0 ? (uint64_t)k : 0u;
@@ -267,6 +270,7 @@ int sim_drive_reply(sim_drive_t *d, double q_rad, double qd_rad_s, hal_can_frame
         r.t_Nm = d->tau_Nm / d->sg;
         int err = servo_encode_reply(d->prof, &r, m->e.late_ticks ? &g : f, NULL);
         if (err) return err;
+        if (m->e.reply_id_on) (m->e.late_ticks ? &g : f)->id = m->e.reply_id; /* set up wrong */
         d->rx_this_tick = 0;
         if (m->e.late_ticks == 0u) {
             d->st.replies++;

@@ -58,6 +58,9 @@
  *   - Late N ticks: the reply to tick k's frame leaves after tick k + N's step (a FIFO of
  *     frames), with the state measured at tick k. The reply to the last tick before the
  *     silence is the last one sent.
+ *   Set-up errors (bring-up): zero_rad, the drive's zero that far from the table's (zero_rad
+ *   starts at the table's offset plus it); reply_id_on, replies on reply_id instead of the
+ *   table's id; duplicate, a second drive with the same id (sim.c sends each reply twice).
  *
  * No allocation; O(1) per call.
  */
@@ -137,7 +140,8 @@ typedef struct {
 /* Set up the drive of joint j. -EINVAL for a bad profile or watchdog_ticks 0. */
 int sim_drive_init(sim_drive_t *d, const robot_t *r, unsigned joint, uint32_t watchdog_ticks);
 
-/* Imperfections for this drive (e NULL or every field off: the ideal drive). substep_s and
+/* Imperfections for this drive (e NULL or every field off: the ideal drive; zero_rad and the
+ * reply id also leave m->on alone, since they change no torque). substep_s and
  * period_s: the physics substep and the tick, > 0. -EINVAL for a field beyond the world file's
  * ranges (sim_worldfile.h) or a non-finite one; nothing changes then. Call after init, before
  * the first frame. */

@@ -64,7 +64,9 @@ void sim_worldfile_default(sim_worldfile_t *w)
         w->link[i].length_scale = 1.0;
     }
     w->ground.mu = w->ground.erp = w->ground.cfm = w->ground.bounce = -1.0;
-    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) w->drive[j].silent_t_s = -1.0;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        w->drive[j].silent_t_s = -1.0;
+    }
 }
 
 /* ---- fields ------------------------------------------------------------------------------- */
@@ -418,14 +420,16 @@ static int do_imu(ctx_t *c, sim_worldfile_t *w)
 static int do_drive(ctx_t *c, sim_worldfile_t *w)
 {
     static const char *const keys[] = {"joint", "bandwidth", "delay", "viscous", "coulomb",
-                                       "backlash", "ripple", "silent", "late", NULL};
+                                       "backlash", "ripple", "silent", "late", "zero",
+                                       "reply_id", "duplicate", NULL};
     uint32_t mask = 0;
     sim_drive_err_t d;
     memset(&d, 0, sizeof d);
     TRY(check_keys(c, keys));
     TRY(joint_mask(c, &mask));
     TRY(need_some(c, field(c, "joint") ? 1u : 0u));
-    int g[8];
+    int g[11];
+    unsigned long rid = 0, dup = 0;
     TRY(g[0] = num(c, "bandwidth", 1.0, 5000.0, &d.bandwidth_hz));
     TRY(g[1] = ticks(c, "delay", 20, &d.delay_ticks));
     TRY(g[2] = num(c, "viscous", 0.0, 10.0, &d.viscous_Nms));
@@ -434,6 +438,9 @@ static int do_drive(ctx_t *c, sim_worldfile_t *w)
     TRY(g[5] = num(c, "ripple", 0.0, 0.5, &d.ripple));
     TRY(g[6] = num(c, "silent", 0.0, WF_TIME_MAX_S, &d.silent_t_s));
     TRY(g[7] = ticks(c, "late", 20, &d.late_ticks));
+    TRY(g[8] = num(c, "zero", -3.2, 3.2, &d.zero_rad));
+    TRY(g[9] = whole(c, "reply_id", 0, 0x7FF, &rid));
+    TRY(g[10] = whole(c, "duplicate", 0, 1, &dup));
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
         if (!(mask & (1u << j))) continue;
         sim_drive_err_t *e = &w->drive[j];
@@ -445,6 +452,12 @@ static int do_drive(ctx_t *c, sim_worldfile_t *w)
         if (g[5]) e->ripple = d.ripple;
         if (g[6]) e->silent_t_s = d.silent_t_s;
         if (g[7]) e->late_ticks = d.late_ticks;
+        if (g[8]) e->zero_rad = d.zero_rad;
+        if (g[9]) {
+            e->reply_id_on = 1u;
+            e->reply_id = (uint32_t)rid;
+        }
+        if (g[10]) e->duplicate = (uint32_t)dup;
     }
     return 0;
 }

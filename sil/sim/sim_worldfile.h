@@ -40,12 +40,16 @@
  *       (|x| <= 0.5, on every axis, its sign drawn), bias random walk, frames delayed by whole
  *       ticks (<= 50), frame period (1..50 ticks; default the table's); drift <= 0.1.
  *   drive [joint=NAME|all] [bandwidth=HZ] [delay=TICKS] [viscous=NMS] [coulomb=NM]
- *         [backlash=RAD] [ripple=F] [silent=S] [late=TICKS]
+ *         [backlash=RAD] [ripple=F] [silent=S] [late=TICKS] [zero=RAD] [reply_id=ID]
+ *         [duplicate=0|1]
  *       Torque first-order lag (1..5000 Hz), command delay in whole ticks (<= 20), joint
  *       viscous (<= 10 Nm s/rad) and Coulomb (<= 20 Nm) friction, backlash (<= 0.05 rad),
  *       torque ripple (fraction of the torque, <= 0.5, with the motor's angle), the drive goes
  *       silent (no replies, commands ignored) from controller time S on, replies held back by
- *       TICKS (<= 20).
+ *       TICKS (<= 20). For bring-up (walkctl --probe, --zero): the drive's zero RAD away from the
+ *       table's (|RAD| <= 3.2: it reads the joint's angle minus RAD until a zero command), its
+ *       replies on arbitration id ID (decimal, 0..2047) instead of the table's reply id, and duplicate=1
+ *       a second drive set to the same id (every reply goes out twice).
  *   can [bus=N|all] [drop=P] [delay=TICKS] [reorder=P] [corrupt=P] [error=P]
  *       [busoff=T0,DURATION]
  *       Per bus: frame drop probability (0..1), a delay of whole ticks (<= 20), probability of
@@ -123,6 +127,10 @@ typedef struct {
     double viscous_Nms, coulomb_Nm, backlash_rad, ripple;
     double silent_t_s;                  /* < 0: never */
     uint32_t late_ticks;
+    double zero_rad;                    /* the drive's zero off the table's by this */
+    uint32_t reply_id_on;               /* 1: replies on reply_id, not the table's */
+    uint32_t reply_id;
+    uint32_t duplicate;                 /* 1: every reply twice (two drives with one id) */
 } sim_drive_err_t;
 
 typedef struct {

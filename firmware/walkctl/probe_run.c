@@ -15,7 +15,8 @@
 #include "walkctl_run.h"
 
 #define PROBE_LISTEN_MS 100 /* before the first frame: is anyone else talking to the drives? */
-#define PROBE_WAIT_MS 50    /* after a round: replies come within a tick; the rest is margin */
+#define PROBE_WAIT_MS 100   /* after a round: a drive answers within a tick; the rest is margin (the
+                               simulator in a VM takes milliseconds per tick) */
 
 static void sleep_ms(long ms)
 {

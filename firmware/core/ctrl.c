@@ -48,6 +48,7 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->use_stab = 0;
     cfg->stab_t_conv_s = 0.15;
     cfg->stab_hip_max_Nm = 0.0;
+    cfg->limp_mask = 0u;
 }
 
 static int fin(double x)
@@ -63,7 +64,8 @@ static int config_ok(const ctrl_config_t *cfg)
            cfg->limit_margin_rad >= 0.0 &&
            fin(cfg->t_damp_s) && cfg->t_damp_s >= 0.0 && fin(cfg->t_exit_s) && cfg->t_exit_s > 0.0 &&
            fin(cfg->torso_k) && cfg->torso_k >= 0.0 && fin(cfg->stab_t_conv_s) &&
-           cfg->stab_t_conv_s > 0.0 && fin(cfg->stab_hip_max_Nm) && cfg->stab_hip_max_Nm >= 0.0;
+           cfg->stab_t_conv_s > 0.0 && fin(cfg->stab_hip_max_Nm) && cfg->stab_hip_max_Nm >= 0.0 &&
+           (cfg->limp_mask >> STRIDE_NUM_JOINTS) == 0u;
 }
 
 static int scenario_ok(const scenario_t *s)
@@ -568,6 +570,15 @@ static int control_cmd(ctrl_t *c, unsigned j, servo_cmd_t *cmd)
     const ctrl_joint_t *js = &c->joint[j];
     pd_gains_t g;
     double tau;
+    if ((c->cfg.limp_mask >> j) & 1u) { /* bring-up: this joint limp, its drive in motor mode */
+        cmd->p_rad = js->q_rad;
+        cmd->v_rad_s = 0.0;
+        cmd->kp_Nm_per_rad = 0.0;
+        cmd->kd_Nms_per_rad = 0.0;
+        cmd->t_Nm = 0.0;
+        c->tau_cmd_Nm[j] = 0.0;
+        return 0;
+    }
     g.kp_Nm_per_rad = c->kp_Nm_per_rad[j];
     g.kd_Nms_per_rad = c->kd_Nms_per_rad[j];
     g.tau_max_Nm = rj->tau_max_Nm;

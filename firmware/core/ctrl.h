@@ -154,6 +154,10 @@ typedef struct {
                                   moves the feed-forward's ZMP (the stance ankles' torques) */
     double stab_t_conv_s;      /* the stabiliser's DCM time constant, > 0 (default 0.15 s) */
     double stab_hip_max_Nm;    /* its hip strategy's torso torque cap, >= 0 (default 0: off) */
+    uint32_t limp_mask;        /* bring-up: bit j set holds joint j limp in STAND, WALK and STOP
+                                  (kp 0, kd 0, torque 0 to its drive, in motor mode all the same;
+                                  its limit, reply and the tilt still checked); default 0: none.
+                                  Bits at or above STRIDE_NUM_JOINTS: -EINVAL */
 } ctrl_config_t;
 
 /* One joint as the controller sees it. */

@@ -7,6 +7,7 @@
  *   circle       the paper's Figure 7: 20 steps of 0.2 m, the frame turned pi/10 per step,
  *                back to the start
  *   stop-and-go  4 steps of 0.2 m, come to rest and stand 1 s, 4 more steps
+ *   inplace      8 steps of 0 m: walking in place, the first walk on a new robot
  * Timeline: enable 1 s, stand ramp 2 s, walk from t = 3 s, rest 1 s after the walk (stand:
  * 5.2 s).
  *
@@ -21,7 +22,7 @@
 
 #define SCN_PI 3.14159265358979323846
 
-static const char *const names[] = {"stand", "straight", "circle", "stop-and-go", 0};
+static const char *const names[] = {"stand", "straight", "circle", "stop-and-go", "inplace", 0};
 
 const char *const *scenario_names(void)
 {
@@ -64,6 +65,9 @@ int scenario_by_name(const char *name, scenario_t *out)
         base(out, name);
         for (i = 0; i < 8u; i++) add(out, 0.2, 0.0, 0.0);
         out->pause_after_s[3] = 1.0;
+    } else if (strcmp(name, "inplace") == 0) {
+        base(out, name);
+        for (i = 0; i < 8u; i++) add(out, 0.0, 0.0, 0.0);
     } else {
         return -ENOENT;
     }

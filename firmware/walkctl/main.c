@@ -100,6 +100,16 @@ static int init_controller(walkctl_run_t *w)
     w->cfg.use_est = !w->opt.no_est;
     if (w->opt.stab >= 0) w->cfg.use_stab = w->opt.stab;
     w->cfg.keep_walking = w->opt.commands;
+    if (w->opt.joint_name) { /* --joint: every other joint limp */
+        unsigned j;
+        for (j = 0; j < STRIDE_NUM_JOINTS; j++)
+            if (strcmp(w->robot->joint[j].name, w->opt.joint_name) == 0) break;
+        if (j == STRIDE_NUM_JOINTS) {
+            fprintf(stderr, "walkctl: --joint: no joint named '%s' in the robot table\n", w->opt.joint_name);
+            return 2;
+        }
+        w->cfg.limp_mask = ((1u << STRIDE_NUM_JOINTS) - 1u) & ~(1u << j);
+    }
     err = ctrl_init(&w->ctrl, &w->cfg, w->robot, &w->scn);
     if (err) {
         fprintf(stderr, "walkctl: cannot plan scenario %s: %s\n", w->scn.name, strerror(-err));
@@ -248,6 +258,9 @@ int main(int argc, char **argv)
                w->opt.clock_sync ? "sync" : "monotonic", w->opt.rate_hz,
                w->opt.loopback ? "loopback drives" : w->opt.can_list, w->opt.drive_pd ? "drive" : "firmware",
                walkctl_ff_name(w->opt.ff));
+    if (!w->opt.quiet && (w->opt.joint_name || w->opt.harness))
+        printf("walkctl: bring-up: %s%s, gains x%.2f\n", w->opt.joint_name ? "only " : "harness: the stand posture",
+               w->opt.joint_name ? w->opt.joint_name : "", w->opt.kp_scale);
     fflush(stdout);
 
     if (w->opt.clock_sync) walkctl_loop_sync(w);

@@ -52,6 +52,18 @@ void walkctl_usage(FILE *out)
 "                      digits on one line, mode 600); the rest are refused and counted\n"
 "  --insecure-commands take unsigned commands: anyone who reaches the LCM group can walk\n"
 "                      the robot. Refused on a URL whose ttl lets packets leave the machine\n"
+);
+    fprintf(out,
+"  --joint NAME        bring-up: hold only this joint (the stand scenario: its measured angle,\n"
+"                      then a 2 s ramp to its walking posture, 5.2 s hold, damping), every\n"
+"                      other joint limp (zero torque); no feed-forward; gains x0.1 unless\n"
+"                      --gain-scale\n"
+"  --harness           bring-up, the robot hanging: the stand posture, no feed-forward (the\n"
+"                      feet carry nothing), gains x0.3 unless --gain-scale, the IMU's tilt\n"
+"                      latch on (not with --no-imu)\n"
+"  --stand             the stand scenario: stand up and hold, full gains (same as --scenario\n"
+"                      stand); the walk in place after it is --scenario inplace\n"
+"  --gain-scale X      multiply the table's kp and kd by X (0..1)\n"
 "  --probe             bring-up: send every drive of the table \"exit motor mode\" (nothing is\n"
 "                      enabled), print each joint's angle against its limits and calibration,\n"
 "                      flag a drive silent, answering twice (duplicate id), on a wrong reply id\n"
@@ -120,7 +132,8 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
 {
     enum { O_CAN = 256, O_LOOPBACK, O_CLOCK, O_SCENARIO, O_STEPS, O_RESULTS, O_RATE, O_BITRATE,
            O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_FF, O_NO_ZMP_COMP, O_TORSO_K, O_NO_IMU, O_NO_EST, O_STAB, O_NO_STAB, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
-           O_COMMANDS, O_KEY, O_INSECURE_COMMANDS, O_PROBE, O_ZERO, O_YES_ZERO, O_QUIET, O_HELP };
+           O_COMMANDS, O_KEY, O_INSECURE_COMMANDS, O_PROBE, O_ZERO, O_YES_ZERO, O_JOINT, O_HARNESS, O_STAND, O_GAIN_SCALE,
+           O_QUIET, O_HELP };
     static const struct option longopts[] = {
         { "can", required_argument, NULL, O_CAN },
         { "loopback", no_argument, NULL, O_LOOPBACK },
@@ -149,6 +162,10 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
         { "commands", no_argument, NULL, O_COMMANDS },
         { "key", required_argument, NULL, O_KEY },
         { "insecure-commands", no_argument, NULL, O_INSECURE_COMMANDS },
+        { "joint", required_argument, NULL, O_JOINT },
+        { "harness", no_argument, NULL, O_HARNESS },
+        { "stand", no_argument, NULL, O_STAND },
+        { "gain-scale", required_argument, NULL, O_GAIN_SCALE },
         { "probe", no_argument, NULL, O_PROBE },
         { "zero", required_argument, NULL, O_ZERO },
         { "yes-set-zero", no_argument, NULL, O_YES_ZERO },
@@ -202,12 +219,15 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
             break;
         case O_KP:
             if (parse_double(optarg, 0.0, 10.0, &o->kp_scale)) return bad_option("--kp-scale must be 0..10", optarg);
+            o->kp_kd_set = 1;
             break;
         case O_KD:
             if (parse_double(optarg, 0.0, 10.0, &o->kd_scale)) return bad_option("--kd-scale must be 0..10", optarg);
+            o->kp_kd_set = 1;
             break;
         case O_DRIVE_PD: o->drive_pd = 1; break;
         case O_FF:
+            o->ff_set = 1;
             if (strcmp(optarg, "dynamics") == 0) o->ff = WALKCTL_FF_DYNAMICS;
             else if (strcmp(optarg, "gravity") == 0) o->ff = WALKCTL_FF_GRAVITY;
             else if (strcmp(optarg, "none") == 0) o->ff = WALKCTL_FF_NONE;
@@ -245,6 +265,16 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
             o->key_file = optarg;
             break;
         case O_INSECURE_COMMANDS: o->insecure_commands = 1; break;
+        case O_JOINT:
+            if (optarg[0] == '\0') return bad_option("--joint needs a joint name", NULL);
+            o->joint_name = optarg;
+            break;
+        case O_HARNESS: o->harness = 1; break;
+        case O_STAND: o->stand = 1; break;
+        case O_GAIN_SCALE:
+            if (parse_double(optarg, 0.0, 1.0, &o->gain_scale)) return bad_option("--gain-scale must be 0..1", optarg);
+            o->gain_scale_set = 1;
+            break;
         case O_PROBE: o->probe = 1; break;
         case O_ZERO:
             if (optarg[0] == '\0') return bad_option("--zero needs joint names", NULL);
@@ -262,6 +292,23 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
     if (o->loopback == (o->n_can > 0)) return bad_option("give exactly one of --can LIST and --loopback", NULL);
     if (o->loopback && o->clock_sync) return bad_option("--loopback runs on --clock monotonic", NULL);
     if (o->scenario && o->steps_file) return bad_option("give --scenario or --steps, not both", NULL);
+    if ((o->joint_name != NULL) + o->harness + o->stand > 1)
+        return bad_option("give one of --joint, --harness and --stand", NULL);
+    if (o->joint_name || o->harness || o->stand) {
+        if (o->scenario || o->steps_file || o->commands)
+            return bad_option("--joint, --harness and --stand are their own scenario (no --scenario, --steps or --commands)", NULL);
+        o->scenario = "stand";
+    }
+    if ((o->joint_name || o->harness) && o->ff_set)
+        return bad_option("--joint and --harness run without feed-forward (no --ff)", NULL);
+    if (o->harness && o->no_imu) return bad_option("--harness keeps the IMU's tilt latch on (no --no-imu)", NULL);
+    if (o->gain_scale_set && o->kp_kd_set) return bad_option("give --gain-scale or --kp-scale / --kd-scale, not both", NULL);
+    if (o->joint_name || o->harness) {
+        o->ff = WALKCTL_FF_NONE;
+        if (!o->gain_scale_set) o->gain_scale = o->harness ? WALKCTL_HARNESS_GAIN_SCALE : WALKCTL_JOINT_GAIN_SCALE;
+        o->gain_scale_set = 1;
+    }
+    if (o->gain_scale_set) o->kp_scale = o->kd_scale = o->gain_scale;
     if (o->probe && o->zero_list) return bad_option("give --probe or --zero, not both (--zero probes)", NULL);
     if (o->zero_list && !o->yes_set_zero)
         return bad_option("--zero changes the drives' zero: add --yes-set-zero to confirm", o->zero_list);

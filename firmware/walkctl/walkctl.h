@@ -15,6 +15,10 @@
 #define WALKCTL_FF_GRAVITY 1  /* its gravity torques only */
 #define WALKCTL_FF_NONE 2
 
+/* Bring-up gains when --gain-scale is not given: --joint and --harness. */
+#define WALKCTL_JOINT_GAIN_SCALE 0.1
+#define WALKCTL_HARNESS_GAIN_SCALE 0.3
+
 typedef struct {
     char can_list[96];
     const char *ifname[STRIDE_MAX_BUSES]; /* into can_list */
@@ -44,6 +48,13 @@ typedef struct {
     int commands;
     const char *key_file;    /* --key: commands must be signed with this key (tlm_auth.h) */
     int insecure_commands;   /* --insecure-commands: unsigned commands, on a ttl=0 URL only */
+    const char *joint_name;  /* --joint NAME: bring-up, this joint held, the others limp */
+    int harness;             /* --harness: bring-up, the stand posture at low gains, no ground */
+    int stand;               /* --stand: the stand scenario */
+    double gain_scale;       /* --gain-scale X (with gain_scale_set): kp and kd scale */
+    int gain_scale_set;
+    int kp_kd_set;           /* --kp-scale or --kd-scale given */
+    int ff_set;              /* --ff given */
     int probe;               /* --probe: ask every drive for its state, enable nothing */
     const char *zero_list;   /* --zero J1,J2,...: set these drives' zero (needs yes_set_zero) */
     int yes_set_zero;        /* --yes-set-zero: the confirmation --zero needs */

@@ -299,8 +299,8 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
         for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
             if (!(s->got_mask & (1u << j))) s->m.drive_frames_missing++;
     }
-    /* release the harness once every drive runs and has a command */
-    if (s->world.harness_on) {
+    /* release the harness once every drive runs and has a command (never the world file's) */
+    if (s->world.harness_on && !(s->cfg.wf && s->cfg.wf->harness_lift_m > 0.0)) {
         int all = 1;
         for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
             if (!s->drive[j].motor_mode || !s->drive[j].have_cmd) all = 0;

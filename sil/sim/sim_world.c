@@ -513,6 +513,7 @@ int sim_world_create(sim_world_t *w, const robot_t *r, const sim_world_params_t 
         p[b][0] += prm->x_m;
         p[b][1] += prm->y_m;
         p[b][2] -= zmin;
+        if (w->wf && w->wf->harness_lift_m > 0.0) p[b][2] += w->wf->harness_lift_m; /* hanging */
     }
     place_bodies(w, p, R);
 

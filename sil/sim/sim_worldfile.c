@@ -364,6 +364,19 @@ static int do_link(ctx_t *c, sim_worldfile_t *w, const char *arg)
     return 0;
 }
 
+static int do_harness(ctx_t *c, sim_worldfile_t *w)
+{
+    static const char *const keys[] = {"lift", NULL};
+    double lift = 0.0;
+    TRY(check_keys(c, keys));
+    if (w->harness_lift_m > 0.0) return fail(c, "harness: one harness line at most");
+    int g = num(c, "lift", 0.01, 1.0, &lift);
+    TRY(g);
+    if (!g) return fail(c, "harness: want lift=M");
+    w->harness_lift_m = lift;
+    return 0;
+}
+
 static int do_ground(ctx_t *c, sim_worldfile_t *w)
 {
     static const char *const keys[] = {"mu", "erp", "cfm", "bounce", NULL};
@@ -556,11 +569,11 @@ static int do_line(ctx_t *c, sim_worldfile_t *w, char *s)
     if (nw == 0) return 0;
     c->kw = word[0];
     static const char *const known[] = {"seed", "push", "link", "ground", "encoder", "imu",
-                                        "drive", "can", "slope", "box", NULL};
+                                        "drive", "can", "slope", "box", "harness", NULL};
     int is_known = 0;
     for (const char *const *k = known; *k; ++k) is_known |= !strcmp(*k, c->kw);
     if (!is_known)
-        return fail(c, "unknown directive '%s' (seed push link ground encoder imu drive can slope box)",
+        return fail(c, "unknown directive '%s' (seed push link ground encoder imu drive can slope box harness)",
                     c->kw);
     if (!strcmp(c->kw, "seed")) {
         c->nf = 0;
@@ -590,6 +603,7 @@ static int do_line(ctx_t *c, sim_worldfile_t *w, char *s)
     if (!strcmp(c->kw, "drive")) return do_drive(c, w);
     if (!strcmp(c->kw, "can")) return do_can(c, w);
     if (!strcmp(c->kw, "slope")) return do_slope(c, w);
+    if (!strcmp(c->kw, "harness")) return do_harness(c, w);
     return do_box(c, w);
 }
 

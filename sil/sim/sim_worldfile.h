@@ -60,11 +60,15 @@
  *       The ground tilts up by angle (|angle| <= 30) toward direction dir (world, degrees) from
  *       the line through x (metres along dir, |x| <= 100, default 0.5); flat before it.
  *       Negative angles go down. One slope line at most.
+ *   harness lift=M
+ *       Bring-up with the legs hanging: the pelvis held fixed M (0.01..1) above its standing
+ *       height for the whole run (the start's own harness is released once every drive runs;
+ *       this one never is). One harness line at most.
  *   box x=M y=M lx=M ly=M h=M [yaw=DEG]
  *       A box standing on z = 0 (a step, an obstacle): centre x, y (|x|, |y| <= 100), size
  *       lx, ly (0.001..20), height h (0.001..2), turned by yaw about z.
  *
- * Every directive but seed and slope may repeat: a later line overrides the fields it gives
+ * Every directive but seed, slope and harness may repeat: a later line overrides the fields it gives
  * (e.g. `link legs mass=1.2` then `link l_knee mass=1.5`). A directive must set something
  * (`link torso` alone, `drive joint=all` alone are errors), a field may not be given twice on a
  * line, a line is at most 512 characters. Counts: SIM_WF_MAX_PUSHES pushes, SIM_WF_MAX_BOXES
@@ -160,6 +164,8 @@ typedef struct {
     sim_slope_t slope;
     sim_box_spec_t box[SIM_WF_MAX_BOXES];
     unsigned n_box;
+    double harness_lift_m;              /* > 0: the pelvis held this high above its standing
+                                           height for the whole run (harness lift=M); 0: none */
     char name[SIM_WF_NAME_MAX];         /* the name it was parsed as (the file's path), cut short */
 } sim_worldfile_t;
 

@@ -315,6 +315,13 @@ static int run_inproc(void)
     if (W.o.gravity_ff) W.ccfg.dyn_ff = 0; /* gravity instead of the inverse dynamics */
     W.ccfg.kp_scale = W.o.kp_scale;
     W.ccfg.kd_scale = W.o.kd_scale;
+    if (W.o.no_ff) W.ccfg.dyn_ff = W.ccfg.gravity_ff = 0;
+    for (unsigned j = 0; W.o.joint && j < STRIDE_NUM_JOINTS; j++) /* --joint: the others limp */
+        if (strcmp(W.robot->joint[j].name, W.o.joint) != 0) W.ccfg.limp_mask |= 1u << j;
+    if (W.o.joint && W.ccfg.limp_mask == (1u << STRIDE_NUM_JOINTS) - 1u) {
+        fprintf(stderr, "walksim: --joint: no joint named '%s'\n", W.o.joint);
+        return 2;
+    }
     W.ccfg.keep_walking = W.o.push_file != NULL;
     W.ccfg.use_est = !W.o.no_est;
     if (W.o.stab) W.ccfg.use_stab = 1;

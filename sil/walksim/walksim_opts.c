@@ -18,6 +18,7 @@ void walksim_usage(FILE *f)
             "               [--realtime] [--rate HZ] [--substeps N] [--timeout-ms MS]\n"
             "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
             "               [--no-footsep] [--drive-pd] [--no-est] [--stab] [--no-stab]\n"
+            "               [--no-ff] [--joint NAME]\n"
             "               [--stab-tc S] [--stab-hip NM] [--push FILE] [--world FILE]\n"
             "               [--progress MODE] [--progress-every S] [--no-progress]\n"
             "               [--quiet] [--help]\n"
@@ -39,6 +40,8 @@ void walksim_usage(FILE *f)
                "  --drive-pd, --gravity-ff, --kp-scale X, --kd-scale X   (--inproc) the\n"
                "                  controller's PD on the drives, gravity feed-forward (instead of\n"
                "                  the reference motion's inverse dynamics), gain scales\n"
+               "  --no-ff, --joint NAME  (--inproc) bring-up as walkctl's: no feed-forward;\n"
+               "                  only joint NAME held, every other limp (zero torque)\n"
                "  --no-est        (--inproc) no state estimate in the controller; with it (the\n"
                "                  default) the summary and results carry its error against the\n"
                "                  ground truth (est COM rms/max, vel rms/max, horizontal)\n"
@@ -86,6 +89,7 @@ int walksim_parse_args(int argc, char **argv, walksim_opts_t *out)
         else if (!strcmp(a, "--no-footsep")) { o->no_footsep = 1; takes = 0; }
         else if (!strcmp(a, "--drive-pd")) { o->drive_pd = 1; takes = 0; }
         else if (!strcmp(a, "--gravity-ff")) { o->gravity_ff = 1; takes = 0; }
+        else if (!strcmp(a, "--no-ff")) { o->no_ff = 1; takes = 0; }
         else if (!strcmp(a, "--no-est")) { o->no_est = 1; takes = 0; }
         else if (!strcmp(a, "--no-stab")) { o->no_stab = 1; takes = 0; }
         else if (!strcmp(a, "--stab")) { o->stab = 1; takes = 0; }
@@ -114,6 +118,7 @@ int walksim_parse_args(int argc, char **argv, walksim_opts_t *out)
         else if (!strcmp(a, "--kd-scale")) err = parse_double(v, 0.0, 10.0, &o->kd_scale);
         else if (!strcmp(a, "--watchdog-ms")) err = parse_uint(v, 1, 60000, &o->watchdog_ms);
         else if (!strcmp(a, "--push")) o->push_file = v;
+        else if (!strcmp(a, "--joint")) o->joint = v;
         else if (!strcmp(a, "--world")) o->world = v;
         else if (!strcmp(a, "--progress")) {
             o->progress = v;
@@ -143,6 +148,10 @@ int walksim_parse_args(int argc, char **argv, walksim_opts_t *out)
     }
     if (o->push_file && !o->inproc) {
         fprintf(stderr, "walksim: --push needs --inproc (over CAN, walkctl --commands takes them)\n");
+        return -EINVAL;
+    }
+    if ((o->no_ff || o->joint) && !o->inproc) {
+        fprintf(stderr, "walksim: --no-ff and --joint need --inproc (over CAN they are walkctl's)\n");
         return -EINVAL;
     }
     if (o->inproc && o->realtime) {

@@ -32,6 +32,8 @@ typedef struct {
     int no_stab, stab;
     double stab_tc_s, stab_hip_Nm;
     double kp_scale, kd_scale;
+    int no_ff;                /* --no-ff (--inproc): no feed-forward (bring-up) */
+    const char *joint;        /* --joint NAME (--inproc): only this joint held, the others limp */
     const char *push_file;
     const char *world;
     int quiet;

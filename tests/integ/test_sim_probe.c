@@ -105,12 +105,13 @@ START_TEST(test_zero_sets_the_drive_zero)
 }
 END_TEST
 
-START_TEST(test_world_file_refuses_bad_values)
+START_TEST(test_world_file_refuses_bad_values) /* and takes the harness */
 {
     static const char *const bad[] = {
         "drive joint=l_knee zero=3.3\n", "drive joint=l_knee reply_id=2048\n",
         "drive joint=l_knee reply_id=0x10\n", "drive joint=l_knee duplicate=2\n",
-        "drive joint=l_knee zero=nan\n",
+        "drive joint=l_knee zero=nan\n", "harness lift=0\n", "harness\n", "harness lift=1.5\n",
+        "harness lift=0.2\nharness lift=0.3\n", "harness lift=0.2 z=1\n",
     };
     char err[256];
     for (unsigned i = 0; i < sizeof bad / sizeof bad[0]; i++) {
@@ -119,7 +120,10 @@ START_TEST(test_world_file_refuses_bad_values)
                       "accepted: %s", bad[i]);
         ck_assert_uint_eq(WF.drive[3].duplicate, 0u);
         ck_assert_uint_eq(WF.drive[3].reply_id_on, 0u);
+        ck_assert_double_eq(WF.harness_lift_m, 0.0);
     }
+    ck_assert_int_eq(sim_worldfile_parse(&WF, robot_table(), "ok.wf", "harness lift=0.25\n", err, sizeof err), 0);
+    ck_assert_double_eq_tol(WF.harness_lift_m, 0.25, 1e-12);
 }
 END_TEST
 

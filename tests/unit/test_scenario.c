@@ -21,7 +21,7 @@ START_TEST(names_load)
         ck_assert(sc.t_walk_s >= sc.t_enable_s + sc.t_stand_s);
         ck_assert(sc.gait.z_c_m > 0.0);
     }
-    ck_assert_int_eq(count, 4);
+    ck_assert_int_eq(count, 5);
     ck_assert_int_eq(scenario_by_name("nope", &sc), -ENOENT);
     ck_assert_int_eq(scenario_by_name(NULL, &sc), -ENOENT);
 }

@@ -204,11 +204,17 @@ int walkctl_probe_main(walkctl_run_t *w)
     flagged = print_probe(stdout, w, &p);
     if (!w->opt.zero_list) return flagged ? 3 : 0;
 
-    for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
-        if ((p.joint[j].flags & ~PROBE_OUT_OF_LIMITS) != 0u) {
-            fprintf(stderr, "walkctl: zero refused: %s is not answering as it should (fix the probe's "
-                    "findings first: a drive that did not answer the exit command may still be in "
-                    "motor mode)\n", w->robot->joint[j].name);
+    {
+        unsigned bad = 0;
+        for (j = 0; j < STRIDE_NUM_JOINTS; j++) {
+            if ((p.joint[j].flags & ~PROBE_OUT_OF_LIMITS) == 0u) continue;
+            fprintf(stderr, "%s%s (", bad++ ? ", " : "walkctl: zero refused: ", w->robot->joint[j].name);
+            print_flags(stderr, &w->robot->joint[j], &p.joint[j]);
+            fputc(')', stderr);
+        }
+        if (bad) {
+            fprintf(stderr, " did not answer cleanly (fix the probe's findings first: a drive that "
+                    "did not answer the exit command may still be in motor mode); nothing sent\n");
             return 3;
         }
     }

@@ -77,7 +77,7 @@ status() { awk -v j="$2" '$1 == j { s = ""; for (i = 12; i <= NF; i++) s = s (s 
 # 1. the faults, each flagged with its reason, the other eight ok
 ok=1; why=
 for j in r_knee:silent l_ankle_roll:"duplicate id (2 replies to one query)" \
-         l_hip_pitch:"out of limits" r_ankle_pitch:"wrong reply id (answers on 0x3E8), silent"; do
+         l_hip_pitch:"out of limits" r_ankle_pitch:"silent, wrong reply id (answers on 0x3E8)"; do
   n=${j%%:*}; want=${j#*:}; got=$(status probe1 "$n")
   case "$got" in "$want"*) ;; *) ok=0; why="$why $n: '$got' (want '$want');" ;; esac
 done
@@ -88,10 +88,12 @@ else
   fail "--probe: exit $(rcof probe1), $n_ok joints ok (want 8);$why $(tail -n 1 "$d/probe1.out")"
 fi
 # 2. zero refused while a drive does not answer
-if [ "$(rcof zero_refused)" = 3 ] && grep -q 'zero refused: r_knee' "$d/zero_refused.out" && ! grep -q 'zero: done' "$d/zero_refused.out"; then
-  pass "--zero refused while r_knee is silent (it may still be in motor mode): $(grep -o 'zero refused: [a-z_]* [a-z ]*' "$d/zero_refused.out" | head -n 1); exit 3"
+zr=$(grep 'zero refused:' "$d/zero_refused.out" | head -n 1)
+if [ "$(rcof zero_refused)" = 3 ] && [[ "$zr" == *"l_ankle_roll (duplicate id"*"r_knee (silent)"*"r_ankle_pitch (silent, wrong reply id"* ]] &&
+   [[ "$zr" != *l_hip_pitch* ]] && ! grep -q 'zero: done' "$d/zero_refused.out"; then
+  pass "--zero refused, naming the three drives that did not answer cleanly (not the one out of limits), nothing sent; exit 3"
 else
-  fail "--zero with a silent drive: exit $(rcof zero_refused), $(grep walkctl: "$d/zero_refused.out" | tail -n 1)"
+  fail "--zero with a silent drive: exit $(rcof zero_refused), '$zr'"
 fi
 # 3. zero set, then everything fine
 if [ "$(rcof zero)" = 0 ] && grep -q 'zero: l_hip_pitch reads' "$d/zero.out"; then

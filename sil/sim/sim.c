@@ -299,8 +299,8 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
         for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
             if (!(s->got_mask & (1u << j))) s->m.drive_frames_missing++;
     }
-    /* release the harness once every drive runs and has a command */
-    if (s->world.harness_on) {
+    /* release the harness once every drive runs and has a command (never the world file's) */
+    if (s->world.harness_on && !(s->cfg.wf && s->cfg.wf->harness_lift_m > 0.0)) {
         int all = 1;
         for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j)
             if (!s->drive[j].motor_mode || !s->drive[j].have_cmd) all = 0;
@@ -337,6 +337,10 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
         if (sim_drive_reply(&s->drive[j], q_meas, s->qd_rad_s[j], &o->f) == 1) {
             o->bus = s->drive[j].prof->bus;
             (*n)++;
+            if (s->drive[j].imp.e.duplicate) { /* the second drive set to this id answers too */
+                out[*n] = *o;
+                (*n)++;
+            }
         }
     }
     /* IMU, every period_ticks (counted from the controller's first tick; sim_sensor.h) */

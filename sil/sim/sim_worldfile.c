@@ -64,7 +64,9 @@ void sim_worldfile_default(sim_worldfile_t *w)
         w->link[i].length_scale = 1.0;
     }
     w->ground.mu = w->ground.erp = w->ground.cfm = w->ground.bounce = -1.0;
-    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) w->drive[j].silent_t_s = -1.0;
+    for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
+        w->drive[j].silent_t_s = -1.0;
+    }
 }
 
 /* ---- fields ------------------------------------------------------------------------------- */
@@ -362,6 +364,19 @@ static int do_link(ctx_t *c, sim_worldfile_t *w, const char *arg)
     return 0;
 }
 
+static int do_harness(ctx_t *c, sim_worldfile_t *w)
+{
+    static const char *const keys[] = {"lift", NULL};
+    double lift = 0.0;
+    TRY(check_keys(c, keys));
+    if (w->harness_lift_m > 0.0) return fail(c, "harness: one harness line at most");
+    int g = num(c, "lift", 0.01, 1.0, &lift);
+    TRY(g);
+    if (!g) return fail(c, "harness: want lift=M");
+    w->harness_lift_m = lift;
+    return 0;
+}
+
 static int do_ground(ctx_t *c, sim_worldfile_t *w)
 {
     static const char *const keys[] = {"mu", "erp", "cfm", "bounce", NULL};
@@ -418,14 +433,16 @@ static int do_imu(ctx_t *c, sim_worldfile_t *w)
 static int do_drive(ctx_t *c, sim_worldfile_t *w)
 {
     static const char *const keys[] = {"joint", "bandwidth", "delay", "viscous", "coulomb",
-                                       "backlash", "ripple", "silent", "late", NULL};
+                                       "backlash", "ripple", "silent", "late", "zero",
+                                       "reply_id", "duplicate", NULL};
     uint32_t mask = 0;
     sim_drive_err_t d;
     memset(&d, 0, sizeof d);
     TRY(check_keys(c, keys));
     TRY(joint_mask(c, &mask));
     TRY(need_some(c, field(c, "joint") ? 1u : 0u));
-    int g[8];
+    int g[11];
+    unsigned long rid = 0, dup = 0;
     TRY(g[0] = num(c, "bandwidth", 1.0, 5000.0, &d.bandwidth_hz));
     TRY(g[1] = ticks(c, "delay", 20, &d.delay_ticks));
     TRY(g[2] = num(c, "viscous", 0.0, 10.0, &d.viscous_Nms));
@@ -434,6 +451,9 @@ static int do_drive(ctx_t *c, sim_worldfile_t *w)
     TRY(g[5] = num(c, "ripple", 0.0, 0.5, &d.ripple));
     TRY(g[6] = num(c, "silent", 0.0, WF_TIME_MAX_S, &d.silent_t_s));
     TRY(g[7] = ticks(c, "late", 20, &d.late_ticks));
+    TRY(g[8] = num(c, "zero", -3.2, 3.2, &d.zero_rad));
+    TRY(g[9] = whole(c, "reply_id", 0, 0x7FF, &rid));
+    TRY(g[10] = whole(c, "duplicate", 0, 1, &dup));
     for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) {
         if (!(mask & (1u << j))) continue;
         sim_drive_err_t *e = &w->drive[j];
@@ -445,6 +465,12 @@ static int do_drive(ctx_t *c, sim_worldfile_t *w)
         if (g[5]) e->ripple = d.ripple;
         if (g[6]) e->silent_t_s = d.silent_t_s;
         if (g[7]) e->late_ticks = d.late_ticks;
+        if (g[8]) e->zero_rad = d.zero_rad;
+        if (g[9]) {
+            e->reply_id_on = 1u;
+            e->reply_id = (uint32_t)rid;
+        }
+        if (g[10]) e->duplicate = (uint32_t)dup;
     }
     return 0;
 }
@@ -543,11 +569,11 @@ static int do_line(ctx_t *c, sim_worldfile_t *w, char *s)
     if (nw == 0) return 0;
     c->kw = word[0];
     static const char *const known[] = {"seed", "push", "link", "ground", "encoder", "imu",
-                                        "drive", "can", "slope", "box", NULL};
+                                        "drive", "can", "slope", "box", "harness", NULL};
     int is_known = 0;
     for (const char *const *k = known; *k; ++k) is_known |= !strcmp(*k, c->kw);
     if (!is_known)
-        return fail(c, "unknown directive '%s' (seed push link ground encoder imu drive can slope box)",
+        return fail(c, "unknown directive '%s' (seed push link ground encoder imu drive can slope box harness)",
                     c->kw);
     if (!strcmp(c->kw, "seed")) {
         c->nf = 0;
@@ -577,6 +603,7 @@ static int do_line(ctx_t *c, sim_worldfile_t *w, char *s)
     if (!strcmp(c->kw, "drive")) return do_drive(c, w);
     if (!strcmp(c->kw, "can")) return do_can(c, w);
     if (!strcmp(c->kw, "slope")) return do_slope(c, w);
+    if (!strcmp(c->kw, "harness")) return do_harness(c, w);
     return do_box(c, w);
 }
 

@@ -6,12 +6,12 @@
  *  - Reach: the inverse kinematics clamps the hip-ankle distance to POSTURE_REACH_RATIO of the
  *    stretched leg (thigh + shank): the paper's 0.595 of 0.600 m, 5 mm short of the stretched-knee
  *    singularity (a knee of at least 0.258 rad for equal segments).
- *  - Feet: sole centres POSTURE_FOOT_GAP_M plus the swing of a turned foot apart at their inner
- *    edges: two feet turned POSTURE_TURN_RAD against each other move a toe or heel
- *    (foot_length / 2) sin(turn) each toward the other, so
+ *  - Feet: the soles' inner edges apart by the swing of turned feet plus POSTURE_FOOT_GAP_M: two
+ *    feet turned POSTURE_TURN_RAD against each other move a toe or heel (foot_length / 2)
+ *    sin(turn) each toward the other, so
  *      foot_y = (foot_width + foot_length sin(turn) + gap) / 2,
  *    at least the hip's own y (the feet never stand inside the hips). Paper: (0.10 + 0.0649 +
- *    0.015) / 2 = 0.0900 m, 3 cm outside the hips.
+ *    0.015) / 2 = 0.08995, 0.090 m to the millimetre, 3 cm outside the hips.
  *  - Height: the hip point POSTURE_HEIGHT_RATIO of the stretched leg above the ankle (paper: 0.55
  *    of 0.60 m, pelvis 0.66 m over the floor with the 0.11 m ankle): the knee bent so that the
  *    longest step the gait takes, POSTURE_STEP_RATIO of the leg (paper 0.3 m), reaches at

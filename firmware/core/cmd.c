@@ -68,6 +68,7 @@ int cmd_velocity_steps(const cmd_limits_t *lim, double vx_mps, double vy_mps,
         n > (int32_t)CMD_MAX_STEPS)
         return -EINVAL;
     gait_step_cmd_t s;
+    memset(&s, 0, sizeof s); /* flat ground: no height change, no tilt */
     s.length_m = vx_mps * lim->step_period_s;
     s.lateral_m = vy_mps * lim->step_period_s;
     s.turn_rad = yaw_rate_rad_s * lim->step_period_s;

@@ -5,8 +5,8 @@
  *    [0, 1]; q_ref = q_start + w (q_walk - q_start), qd_ref its exact derivative. Zero velocity
  *    at both ends, so the ramp starts from rest and hands over to the pattern at rest.
  *  - Walk references: COM tracking of the pattern at t every tick (kin_track_com: pelvis at the
- *    table's stand_pelvis_z_m, upright, yawed with the body; soles at the pattern's feet, flat,
- *    yawed with them); qd_ref is kin_rates_fd's backward difference over one period, clamped
+ *    table's stand_pelvis_z_m moved with the pattern's COM height, upright, yawed with the body;
+ *    soles at the pattern's feet, yawed and tilted with them (stairs, slopes)); qd_ref is kin_rates_fd's backward difference over one period, clamped
  *    to the joint speed limits (the half-tick lag is far below what the PD notices at 1 kHz).
  *  - Feed-forward torque in WALK and STOP: the reference motion's inverse dynamics by default
  *    (dyn_ff), or the gravity model alone (gravity_ff), or none; the torso feedback adds to

@@ -109,6 +109,11 @@ void gait_default_params(gait_params_t *p)
     p->max_turn_rad = 0.4;
     p->foot_length_m = r->foot_length_m;
     p->foot_width_m = r->foot_width_m;
+    /* Terrain: the reach check (gait_check_step) is what limits a stair at the walking
+     * height; these bound what a command may ask at all. */
+    p->max_step_up_m = 0.15;
+    p->max_step_down_m = 0.15;
+    p->max_slope_rad = 0.3;
 }
 
 static int params_ok(const gait_params_t *p)
@@ -120,7 +125,9 @@ static int params_ok(const gait_params_t *p)
            p->lift_m >= 0.0 && fin(p->max_length_m) && p->max_length_m >= 0.0 &&
            fin(p->max_lateral_m) && p->max_lateral_m >= 0.0 && fin(p->max_turn_rad) &&
            p->max_turn_rad >= 0.0 && fin(p->foot_length_m) && p->foot_length_m > 0.0 &&
-           fin(p->foot_width_m) && p->foot_width_m > 0.0;
+           fin(p->foot_width_m) && p->foot_width_m > 0.0 && fin(p->max_step_up_m) &&
+           p->max_step_up_m >= 0.0 && fin(p->max_step_down_m) && p->max_step_down_m >= 0.0 &&
+           fin(p->max_slope_rad) && p->max_slope_rad >= 0.0 && p->max_slope_rad < 0.5;
 }
 
 /* ---- rings ------------------------------------------------------------------------------- */
@@ -202,10 +209,31 @@ static double commit(gait_t *g, const gait_step_cmd_t *c, uint8_t leg)
     rot(th, d, off);
     g->nom_foot[leg].x_m = g->nom_o_m[0] + off[0];
     g->nom_foot[leg].y_m = g->nom_o_m[1] + off[1];
-    g->nom_foot[leg].z_m = 0.0;
+    g->nom_foot[leg].z_m = g->nom_foot[1u - leg].z_m + c->dz_m;
     g->nom_foot[leg].yaw_rad = th;
+    g->nom_foot[leg].pitch_rad = c->pitch_rad;
+    g->nom_foot[leg].roll_rad = c->roll_rad;
     g->nom_theta_rad = th;
     return th;
+}
+
+/* The COM plane of a support on foot f whose step lands at the nominal foothold n: z_c above
+ * f, rising to z_c above n along n's frame x (the step's walking direction); flat when the two
+ * are level or (a refused command only) less than half GAIT_MIN_CLIMB_LENGTH_M apart. */
+static gait_plane_t plane_through(const gait_t *g, const gait_foot_t *f, const gait_foot_t *n)
+{
+    gait_plane_t pl;
+    double ex = cos(n->yaw_rad), ey = sin(n->yaw_rad), dz = n->z_m - f->z_m;
+    double dxf = (n->x_m - f->x_m) * ex + (n->y_m - f->y_m) * ey;
+    pl.o_m[0] = f->x_m;
+    pl.o_m[1] = f->y_m;
+    pl.z0_m = f->z_m + g->p.z_c_m;
+    pl.k[0] = pl.k[1] = 0.0;
+    if (fabs(dz) > 1e-12 && fabs(dxf) >= 0.5 * GAIT_MIN_CLIMB_LENGTH_M) {
+        pl.k[0] = dz / dxf * ex;
+        pl.k[1] = dz / dxf * ey;
+    }
+    return pl;
 }
 
 /* The walk primitive's end state, relative to the support foot, in the frame yawed by th:
@@ -283,6 +311,10 @@ static void phase_init(gait_t *g, gait_phase_t *ph, uint8_t kind, double t0, dou
     ph->support = GAIT_DOUBLE;
     ph->step_index = g->steps_done;
     ph->walking = 1u;
+    ph->pl_a = g->pl_cur;
+    ph->pl_b = g->pl_next;
+    ph->bl_t0_s = t0;
+    ph->bl_t1_s = t1;
 }
 
 /* Append a piece of kind `kind` over [t0, t1] of the span [span_t0, span_t1] whose ZMP rests
@@ -297,6 +329,8 @@ static void push_piece(gait_t *g, uint8_t kind, double t0, double t1, double spa
     phase_init(g, &ph, kind, t0, t1);
     ph.ph_t0_s = span_t0;
     ph.ph_t1_s = span_t1;
+    ph.bl_t0_s = span_t0;
+    ph.bl_t1_s = span_t1;
     for (k = 0; k < 2u; k++) {
         ph.c0_m[k] = c0[k];
         ph.v0_mps[k] = v0[k];
@@ -412,6 +446,11 @@ static void commit_next(gait_t *g, uint8_t sl)
     } else {
         g->next_kind = GAIT_ST_STEP; /* walk in place until steps come */
     }
+    if (g->next_kind != GAIT_ST_STEP || e == 0 || e->kind != GAIT_Q_STEP) {
+        /* a closing step or a step in place stays on the support foot's level and slope */
+        g->next_cmd.pitch_rad = g->nom_foot[1u - sl].pitch_rad;
+        g->next_cmd.roll_rad = g->nom_foot[1u - sl].roll_rad;
+    }
     g->next_theta_rad = commit(g, &g->next_cmd, sl);
 }
 
@@ -487,13 +526,14 @@ static void plan_double(gait_t *g, double tend, const double cf[2], const double
 {
     gait_phase_t ph;
     unsigned k;
-    phase_init(g, &ph, GAIT_PH_DOUBLE, tend, tend + g->p.t_double_s);
+    phase_init(g, &ph, GAIT_PH_DOUBLE, tend, tend + g->p.t_double_s); /* pl_cur -> pl_next */
     for (k = 0; k < 2u; k++) {
         ph.c0_m[k] = ph.p0_m[k] = cf[k];
         ph.v0_mps[k] = ph.pv_mps[k] = vf[k];
         g->h_c_m[k] = cf[k] + vf[k] * g->p.t_double_s;
     }
     ph_push(g, &ph);
+    g->pl_cur = g->pl_next;
     yaw_push(g, tend + g->p.t_double_s + 0.5 * g->p.t_single_s, g->next_theta_rad);
     g->h_support_leg = sw;
     g->cur_kind = g->next_kind;
@@ -528,6 +568,9 @@ static void plan_single(gait_t *g, double tj)
 
     memset(&land, 0, sizeof land);
     land.yaw_rad = g->nom_foot[sw].yaw_rad;
+    land.z_m = g->nom_foot[sw].z_m;
+    land.pitch_rad = g->nom_foot[sw].pitch_rad;
+    land.roll_rad = g->nom_foot[sw].roll_rad;
     if (g->cur_kind == GAIT_ST_CLOSE) {
         /* beside the support foot, at the nominal separation */
         land.x_m = f.x_m + (g->nom_foot[sw].x_m - g->nom_foot[sl].x_m);
@@ -546,9 +589,11 @@ static void plan_single(gait_t *g, double tj)
     }
 
     if (g->cur_kind == GAIT_ST_CLOSE) {
-        plan_stop(g, tend);
+        plan_stop(g, tend); /* on the closing support's (flat) plane */
         return;
     }
+    /* the next support stands on land; its step is the one just committed (leg sl) */
+    g->pl_next = plane_through(g, &land, &g->nom_foot[sl]);
     plan_double(g, tend, cf, vf, sw);
 }
 
@@ -639,12 +684,14 @@ static void plan_start(gait_t *g, double ts)
     m[0] = g->h_c_m[0];
     m[1] = g->h_c_m[1];
     dur = start_zmp(g, m, xib, base, pz);
+    g->pl_next = plane_through(g, &f, &g->nom_foot[sw]); /* the start blends into it */
     yaw_push(g, ts, yaw_last(g));
     push_piece(g, GAIT_PH_START, ts, ts + dur, ts, ts + dur + t3, m, rest_v, pz, dur);
     fp[0] = f.x_m;
     fp[1] = f.y_m;
     push_piece(g, GAIT_PH_START, ts + dur, ts + dur + t3, ts, ts + dur + t3, g->h_c_m, g->h_v_mps,
                fp, t3);
+    g->pl_cur = g->pl_next;
     g->h_support_leg = sl;
     yaw_push(g, ts + dur + t3 + 0.5 * g->p.t_single_s, th);
     plan_single(g, ts + dur + t3);
@@ -726,6 +773,10 @@ int gait_init(gait_t *g, const gait_params_t *p, double x_m, double y_m, double 
     }
     g->h_c_m[0] = x_m;
     g->h_c_m[1] = y_m;
+    g->pl_cur.o_m[0] = x_m;
+    g->pl_cur.o_m[1] = y_m;
+    g->pl_cur.z0_m = p->z_c_m;
+    g->pl_next = g->pl_cur;
     yaw_push(g, t0_s, yaw_rad);
     phase_init(g, &ph, GAIT_PH_REST, t0_s, DBL_MAX);
     ph.c0_m[0] = ph.p0_m[0] = x_m;
@@ -745,14 +796,76 @@ static int push_entry(gait_t *g, const gait_entry_t *e)
     return 0;
 }
 
+/* The hip-ankle distance bound of gait_check_step (its contract says what it assumes). */
+static double reach_bound(const gait_params_t *p, const gait_step_cmd_t *c, double t_c)
+{
+    const robot_t *rb = robot_table();
+    double ct = cosh(p->t_single_s / t_c), st = sinh(p->t_single_s / t_c);
+    double kx = 2.0 + (1.0 + ct) * p->t_double_s / (t_c * st);
+    double len = fabs(c->length_m), a = rb->ankle_to_sole_m;
+    double h = fin(kx) ? len - len / kx : len; /* (a pendulum whose cosh overflows: x_bar 0) */
+    double hip_z = rb->stand_pelvis_z_m + (p->z_c_m - rb->stand_com_z_m) + fabs(c->dz_m) +
+                   rb->hip_offset_m[0][2];
+    /* the ankle above the sole centre: Ry(pitch) Rx(roll) (0, 0, a) */
+    double ax = a * cos(c->roll_rad) * sin(c->pitch_rad), ay = -a * sin(c->roll_rad);
+    double az = a * cos(c->roll_rad) * cos(c->pitch_rad);
+    double dx = h + fabs(ax) + fabs(rb->sole_offset_m[0]);
+    double dy = fabs(0.5 * p->foot_sep_m - fabs(rb->hip_offset_m[0][1])) + 0.5 * fabs(c->lateral_m) +
+                fabs(ay) + fabs(rb->sole_offset_m[1]);
+    double dz = hip_z - az;
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+int gait_check_step(const gait_params_t *p, const gait_step_cmd_t *c, gait_step_check_t *why)
+{
+    gait_step_check_t r = GAIT_STEP_OK;
+    double t_c = 0.0;
+    if (why) *why = GAIT_STEP_NONFINITE;
+    if (p == 0 || c == 0 || !params_ok(p) || lipm_time_constant(p->z_c_m, p->g_mps2, &t_c) != 0)
+        return -EINVAL;
+    if (!fin(c->length_m) || !fin(c->lateral_m) || !fin(c->turn_rad) || !fin(c->dz_m) ||
+        !fin(c->pitch_rad) || !fin(c->roll_rad))
+        return -EINVAL;
+    if (fabs(c->length_m) > p->max_length_m) r = GAIT_STEP_LENGTH;
+    else if (fabs(c->lateral_m) > p->max_lateral_m) r = GAIT_STEP_LATERAL;
+    else if (fabs(c->turn_rad) > p->max_turn_rad) r = GAIT_STEP_TURN;
+    else if (c->dz_m > p->max_step_up_m) r = GAIT_STEP_UP;
+    else if (-c->dz_m > p->max_step_down_m) r = GAIT_STEP_DOWN;
+    else if (fabs(c->pitch_rad) > p->max_slope_rad || fabs(c->roll_rad) > p->max_slope_rad)
+        r = GAIT_STEP_SLOPE;
+    else if (fabs(c->dz_m) > 1e-12 && fabs(c->length_m) < GAIT_MIN_CLIMB_LENGTH_M)
+        r = GAIT_STEP_CLIMB;
+    else if (!(reach_bound(p, c, t_c) <= robot_table()->max_hip_ankle_m))
+        r = GAIT_STEP_REACH;
+    if (why) *why = r;
+    return r == GAIT_STEP_OK ? 0 : -ERANGE;
+}
+
+const char *gait_step_check_str(gait_step_check_t r)
+{
+    switch (r) {
+    case GAIT_STEP_OK: return "ok";
+    case GAIT_STEP_NONFINITE: return "not finite";
+    case GAIT_STEP_LENGTH: return "step length beyond the limit";
+    case GAIT_STEP_LATERAL: return "lateral travel beyond the limit";
+    case GAIT_STEP_TURN: return "turn beyond the limit";
+    case GAIT_STEP_UP: return "step up beyond the limit";
+    case GAIT_STEP_DOWN: return "step down beyond the limit";
+    case GAIT_STEP_SLOPE: return "sole tilt beyond the slope limit";
+    case GAIT_STEP_CLIMB: return "a height change needs forward travel";
+    case GAIT_STEP_REACH: return "beyond the legs' reach";
+    case GAIT_STEP_NUM: break;
+    }
+    return "unknown";
+}
+
 int gait_push(gait_t *g, const gait_step_cmd_t *cmd)
 {
     gait_entry_t e;
-    if (g == 0 || cmd == 0 || !fin(cmd->length_m) || !fin(cmd->lateral_m) || !fin(cmd->turn_rad))
-        return -EINVAL;
-    if (fabs(cmd->length_m) > g->p.max_length_m || fabs(cmd->lateral_m) > g->p.max_lateral_m ||
-        fabs(cmd->turn_rad) > g->p.max_turn_rad)
-        return -ERANGE;
+    int err;
+    if (g == 0 || cmd == 0) return -EINVAL;
+    err = gait_check_step(&g->p, cmd, 0);
+    if (err) return err;
     memset(&e, 0, sizeof e);
     e.cmd = *cmd;
     e.kind = GAIT_Q_STEP;
@@ -865,8 +978,40 @@ static const gait_phase_t *piece_at(gait_t *g, double t_s)
     return ph;
 }
 
+/* A swing between footholds of different height or tilt: up to the higher one plus lift_m
+ * over u in [0, 0.45], down to the landing over [0.55, 1]; horizontally, in yaw and tilt over
+ * [0.15, 0.85]; each on the quintic (zero velocity and acceleration at its ends). */
+static void swing_terrain(const gait_t *g, const gait_phase_t *ph, double tau, gait_sample_t *out)
+{
+    const gait_foot_t *f0 = &ph->foot[ph->swing_leg], *f1 = &ph->swing_to;
+    double tsw = ph->t1_s - ph->t0_s, u = tau / tsw, du, s, dh, q;
+    double apex = (f0->z_m > f1->z_m ? f0->z_m : f1->z_m) + g->p.lift_m;
+    gait_foot_t *sf = &out->foot[ph->swing_leg];
+    double *v = out->foot_vel_mps[ph->swing_leg];
+    s = quintic((u - 0.15) / 0.7, &du);
+    dh = du / (0.7 * tsw); /* ds/dt */
+    sf->x_m = f0->x_m + s * (f1->x_m - f0->x_m);
+    sf->y_m = f0->y_m + s * (f1->y_m - f0->y_m);
+    sf->yaw_rad = f0->yaw_rad + s * (f1->yaw_rad - f0->yaw_rad);
+    sf->pitch_rad = f0->pitch_rad + s * (f1->pitch_rad - f0->pitch_rad);
+    sf->roll_rad = f0->roll_rad + s * (f1->roll_rad - f0->roll_rad);
+    v[0] = dh * (f1->x_m - f0->x_m);
+    v[1] = dh * (f1->y_m - f0->y_m);
+    out->foot_yaw_rate_rad_s[ph->swing_leg] = dh * (f1->yaw_rad - f0->yaw_rad);
+    if (u < 0.5) {
+        q = quintic(u / 0.45, &du);
+        sf->z_m = f0->z_m + q * (apex - f0->z_m);
+        v[2] = du / (0.45 * tsw) * (apex - f0->z_m);
+    } else {
+        q = quintic((u - 0.55) / 0.45, &du);
+        sf->z_m = apex + q * (f1->z_m - apex);
+        v[2] = du / (0.45 * tsw) * (f1->z_m - apex);
+    }
+}
+
 /* The swing foot of single-support piece ph at tau after its start, into out (its pose and
- * velocity): the quintic s(u) horizontally and in yaw, the lift 16 u^2 (1 - u)^2 high. */
+ * velocity): the quintic s(u) horizontally and in yaw, the lift 16 u^2 (1 - u)^2 high; a
+ * change of height or tilt: swing_terrain. */
 static void swing_foot(const gait_t *g, const gait_phase_t *ph, double tau, gait_sample_t *out)
 {
     const gait_foot_t *f0 = &ph->foot[ph->swing_leg], *f1 = &ph->swing_to;
@@ -874,15 +1019,55 @@ static void swing_foot(const gait_t *g, const gait_phase_t *ph, double tau, gait
     gait_foot_t *sf = &out->foot[ph->swing_leg];
     if (u > 1.0) u = 1.0;
     omu = 1.0 - u;
+    if (fabs(f1->z_m - f0->z_m) > 1e-12 || fabs(f1->pitch_rad - f0->pitch_rad) > 1e-12 ||
+        fabs(f1->roll_rad - f0->roll_rad) > 1e-12) {
+        swing_terrain(g, ph, tau, out);
+        return;
+    }
     s = quintic(u, &du);
     sf->x_m = f0->x_m + s * (f1->x_m - f0->x_m);
     sf->y_m = f0->y_m + s * (f1->y_m - f0->y_m);
     sf->yaw_rad = f0->yaw_rad + s * (f1->yaw_rad - f0->yaw_rad);
-    sf->z_m = g->p.lift_m * 16.0 * u * u * omu * omu;
+    sf->z_m = f0->z_m + g->p.lift_m * 16.0 * u * u * omu * omu; /* (level: f0 z = f1 z) */
     out->foot_vel_mps[ph->swing_leg][0] = du / tsw * (f1->x_m - f0->x_m);
     out->foot_vel_mps[ph->swing_leg][1] = du / tsw * (f1->y_m - f0->y_m);
     out->foot_vel_mps[ph->swing_leg][2] = g->p.lift_m * 32.0 * u * omu * (1.0 - 2.0 * u) / tsw;
     out->foot_yaw_rate_rad_s[ph->swing_leg] = du / tsw * (f1->yaw_rad - f0->yaw_rad);
+}
+
+/* z, z', z'' of the COM at (c, v, a) on a plane (11), into z[3]. */
+static void plane_z(const gait_plane_t *pl, const double c[2], const double v[2],
+                    const double a[2], double z[3])
+{
+    z[0] = pl->z0_m + pl->k[0] * (c[0] - pl->o_m[0]) + pl->k[1] * (c[1] - pl->o_m[1]);
+    z[1] = pl->k[0] * v[0] + pl->k[1] * v[1];
+    z[2] = pl->k[0] * a[0] + pl->k[1] * a[1];
+}
+
+/* The COM height of piece ph at t: on its plane, or blended from pl_a to pl_b over the
+ * piece's blend span by the quintic s (z = (1 - s) z_a + s z_b and its derivatives). */
+static void com_height(const gait_phase_t *ph, double t_s, const double c[2], const double v[2],
+                       const double a[2], gait_sample_t *out)
+{
+    double za[3], zb[3], span = ph->bl_t1_s - ph->bl_t0_s, u, s, ds, dds;
+    plane_z(&ph->pl_a, c, v, a, za);
+    if (memcmp(&ph->pl_a, &ph->pl_b, sizeof ph->pl_a) == 0 || !(span > 0.0) || !(span < DBL_MAX)) {
+        out->com_m[2] = za[0];
+        out->com_vel_mps[2] = za[1];
+        out->com_acc_mps2[2] = za[2];
+        return;
+    }
+    plane_z(&ph->pl_b, c, v, a, zb);
+    u = (t_s - ph->bl_t0_s) / span;
+    if (u < 0.0) u = 0.0;
+    if (u > 1.0) u = 1.0;
+    s = quintic(u, &ds);
+    ds /= span;
+    dds = (60.0 * u - 180.0 * u * u + 120.0 * u * u * u) / (span * span);
+    out->com_m[2] = za[0] + s * (zb[0] - za[0]);
+    out->com_vel_mps[2] = za[1] + s * (zb[1] - za[1]) + ds * (zb[0] - za[0]);
+    out->com_acc_mps2[2] = za[2] + s * (zb[2] - za[2]) + 2.0 * ds * (zb[1] - za[1]) +
+                           dds * (zb[0] - za[0]);
 }
 
 int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
@@ -903,7 +1088,7 @@ int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
     out->t_s = t_s;
     out->com_m[0] = c[0];
     out->com_m[1] = c[1];
-    out->com_m[2] = g->p.z_c_m;
+    com_height(ph, t_s, c, v, a, out);
     out->com_vel_mps[0] = v[0];
     out->com_vel_mps[1] = v[1];
     out->com_acc_mps2[0] = a[0];

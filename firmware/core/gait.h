@@ -20,7 +20,17 @@
  *    feet come closer by it: limit (foot_sep - foot_width) / 2 by default), turn_rad turns the
  *    frame. The first swing leg is the left for a step to the left or turning left.
  *  - Yaws are continuous (a full circle ends at start yaw + 2 pi). Footholds begin with the two
- *    standing feet (left, right) at t0. com_m[2] is z_c; the swing foot rises to lift_m.
+ *    standing feet (left, right) at t0, at z = 0.
+ *  - Terrain (dz_m, pitch_rad, roll_rad of a step): the foothold's z is the support foot's plus
+ *    dz_m; the sole is tilted as commanded. In each single support the COM moves on the
+ *    constraint plane (10) through z_c above the support foot and z_c above the step's
+ *    nominal foothold, sloped along the step's frame x only (lateral sway keeps its height);
+ *    the ZMP is the pivot, so (19) holds and the horizontal motion is the flat ground's,
+ *    exactly. In double support (and the start) the height blends from one plane to the next
+ *    on the quintic (C2). At rest and in the stop the plane is flat, z_c above the feet.
+ *    A flat step's swing foot rises to lift_m (16 u^2 (1 - u)^2); a step that changes height
+ *    or tilt rises over the higher foothold plus lift_m in the first 45% of the swing, moves
+ *    horizontally in its middle 70% and comes down in the last 45%, so it clears the edges.
  *  - Within 1 ns of a lift-off or touchdown the sample is the double support's.
  *
  * RT-safe (O(1) or O(STRIDE_MAX_STEPS), no allocation, no I/O) unless noted; gait_sample()
@@ -38,6 +48,13 @@ typedef struct {
     double length_m;   /* forward travel of the step (along the rotated frame's x) */
     double lateral_m;  /* extra sideways travel (+ left), on top of the nominal foot separation */
     double turn_rad;   /* rotation of the reference frame for this step (+ counter-clockwise) */
+    /* Terrain (zero on flat ground): the foothold's height above the support foot the step
+     * starts from (+ up a stair, - down), and the sole's tilt there, the ground's slope, in
+     * the step's frame: pitch about its y axis (right-hand rule: + toe down, so walking up a
+     * ramp is negative), roll about its x axis (+ left edge up). */
+    double dz_m;
+    double pitch_rad;
+    double roll_rad;
 } gait_step_cmd_t;
 
 typedef struct {
@@ -54,6 +71,9 @@ typedef struct {
     double max_turn_rad;    /* |turn_rad| limit */
     double foot_length_m;   /* support rectangle, for the ZMP checks and telemetry */
     double foot_width_m;
+    double max_step_up_m;   /* dz_m limit up (a stair), >= 0 */
+    double max_step_down_m; /* -dz_m limit down, >= 0 */
+    double max_slope_rad;   /* |pitch_rad|, |roll_rad| limit, in [0, 0.5) */
 } gait_params_t;
 
 typedef enum {
@@ -62,10 +82,13 @@ typedef enum {
     GAIT_RIGHT = 2   /* right foot supports, left swings */
 } gait_support_t;
 
-/* A foot: sole centre in the world (z = 0 when down) and yaw. */
+/* A foot: sole centre in the world (z = its foothold's height when down, 0 on the start's
+ * level) and yaw; the sole's tilt, pitch about the yawed y axis then roll about the foot's x
+ * (the rotation Rz(yaw) Ry(pitch) Rx(roll)), 0 on flat ground. */
 typedef struct {
     double x_m, y_m, z_m;
     double yaw_rad;
+    double pitch_rad, roll_rad;
 } gait_foot_t;
 
 /* The pattern at one instant, world frame. */
@@ -93,6 +116,12 @@ typedef struct {
     uint8_t leg;               /* 0 left, 1 right */
 } gait_foothold_t;
 
+/* Private to gait.c: a constraint plane (lipm.h (10)) through the COM height z0_m above the
+ * pivot o_m: z = z0 + k . (c - o). */
+typedef struct {
+    double k[2], o_m[2], z0_m;
+} gait_plane_t;
+
 /* Private to gait.c: one piece of the plan. Over [t0_s, t1_s) the ZMP moves linearly,
  * p(tau) = p0 + pv tau, and the COM follows the LIPM from (c0, v0) (lipm_axis_zmp). */
 typedef struct {
@@ -107,6 +136,9 @@ typedef struct {
     uint8_t support;            /* gait_support_t */
     uint8_t swing_leg;          /* single support: the swinging leg */
     uint8_t walking;            /* the sample's walking flag */
+    /* COM height: on plane pl_a, blended into pl_b over [bl_t0_s, bl_t1_s] (double support) */
+    gait_plane_t pl_a, pl_b;
+    double bl_t0_s, bl_t1_s;
 } gait_phase_t;
 
 /* Private to gait.c: a body-yaw key (the walking direction at the middle of a support). */
@@ -157,6 +189,8 @@ typedef struct {
     uint32_t steps_done;
     uint8_t stop_req;
     double t_last_s;                  /* the latest instant answered */
+    /* COM planes: the support planned last (rest, stop) and the next support's */
+    gait_plane_t pl_cur, pl_next;
 } gait_t;
 
 /* Defaults: the paper's gait (T_s 0.4 s, T_dbl 0.1 s), z_c and foot separation for the robot
@@ -167,8 +201,42 @@ void gait_default_params(gait_params_t *p);
  * at time t0_s. -EINVAL for a bad parameter (non-finite, z_c <= 0, durations <= 0, a or b <= 0). */
 int gait_init(gait_t *g, const gait_params_t *p, double x_m, double y_m, double yaw_rad, double t0_s);
 
-/* Append one step. -EINVAL non-finite, -ERANGE beyond the configured limits, -ENOSPC queue full,
- * -EPIPE the walk has been told to stop and has not come to rest. */
+/* Why a step is refused (gait_check_step). */
+typedef enum {
+    GAIT_STEP_OK = 0,
+    GAIT_STEP_NONFINITE = 1, /* a NaN or infinite field */
+    GAIT_STEP_LENGTH = 2,    /* |length_m| > max_length_m */
+    GAIT_STEP_LATERAL = 3,   /* |lateral_m| > max_lateral_m */
+    GAIT_STEP_TURN = 4,      /* |turn_rad| > max_turn_rad */
+    GAIT_STEP_UP = 5,        /* dz_m > max_step_up_m */
+    GAIT_STEP_DOWN = 6,      /* -dz_m > max_step_down_m */
+    GAIT_STEP_SLOPE = 7,     /* |pitch_rad| or |roll_rad| > max_slope_rad */
+    GAIT_STEP_CLIMB = 8,     /* a height change with |length_m| < GAIT_MIN_CLIMB_LENGTH_M */
+    GAIT_STEP_REACH = 9,     /* the lower leg's hip-ankle distance would pass the robot table's
+                                max_hip_ankle_m (below) */
+    GAIT_STEP_NUM = 10
+} gait_step_check_t;
+
+/* A step that changes height must travel forward at least this much (the COM plane's slope is
+ * dz over the forward travel). */
+#define GAIT_MIN_CLIMB_LENGTH_M 0.05
+
+/* Is the step walkable under p? 0, or -EINVAL (non-finite) / -ERANGE with the reason in *why
+ * (may be NULL; GAIT_STEP_OK on success). Besides the limits, the reach: the COM passes at
+ * most length - x_bar (the walk primitive's end, gait.c) ahead of or behind the lower foot at
+ * a double support's boundary, its plane then at most |dz_m| above its flat height over that
+ * foot, and the pelvis follows the COM's height; the hip-ankle distance of that pose (the
+ * table's pelvis height, hip offsets, sole-ankle height turned by the sole's tilt, the
+ * nominal foot separation plus half the lateral travel) must stay within the table's
+ * max_hip_ankle_m. A bound, not a simulation: it errs on the refusing side. RT-safe, O(1). */
+int gait_check_step(const gait_params_t *p, const gait_step_cmd_t *cmd, gait_step_check_t *why);
+
+/* A short English reason, never NULL. */
+const char *gait_step_check_str(gait_step_check_t r);
+
+/* Append one step. -EINVAL non-finite, -ERANGE beyond the configured limits or the legs' reach
+ * (gait_check_step says which), -ENOSPC queue full, -EPIPE the walk has been told to stop and
+ * has not come to rest. */
 int gait_push(gait_t *g, const gait_step_cmd_t *cmd);
 
 /* Come to rest between the feet after the steps already queued (or at once if none are). */

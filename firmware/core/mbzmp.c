@@ -82,7 +82,9 @@ void mbzmp_track_target(const robot_t *r, const gait_sample_t *p, const double o
     unsigned l;
     tgt->com_m[0] = p->com_m[0] + (off_m ? off_m[0] : 0.0);
     tgt->com_m[1] = p->com_m[1] + (off_m ? off_m[1] : 0.0);
-    tgt->pelvis_z_m = r->stand_pelvis_z_m;
+    /* the pelvis keeps its offset from the COM: it rises and falls with the pattern's COM
+     * height (stairs, slopes, a z_c other than the table's) */
+    tgt->pelvis_z_m = r->stand_pelvis_z_m + (p->com_m[2] - r->stand_com_z_m);
     tgt->pelvis_rpy_rad[0] = 0.0;
     tgt->pelvis_rpy_rad[1] = 0.0;
     tgt->pelvis_rpy_rad[2] = p->body_yaw_rad;
@@ -90,12 +92,12 @@ void mbzmp_track_target(const robot_t *r, const gait_sample_t *p, const double o
         tgt->sole[l].p_m[0] = p->foot[l].x_m;
         tgt->sole[l].p_m[1] = p->foot[l].y_m;
         tgt->sole[l].p_m[2] = p->foot[l].z_m;
-        kin_rot_rpy(0.0, 0.0, p->foot[l].yaw_rad, &tgt->sole[l].R);
+        kin_rot_rpy(p->foot[l].roll_rad, p->foot[l].pitch_rad, p->foot[l].yaw_rad, &tgt->sole[l].R);
     }
 }
 
 /* Sample the pattern at grid index k: posture, link COMs, and the pattern's own ZMP. */
-static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double zmp[2])
+static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double zmp[3])
 {
     const robot_t *r = m->robot;
     gait_sample_t p;
@@ -115,11 +117,14 @@ static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double zmp[2])
     if (err) return err;
     zmp[0] = p.com_m[0] - p.com_acc_mps2[0] / w2;
     zmp[1] = p.com_m[1] - p.com_acc_mps2[1] / w2;
+    zmp[2] = p.support == GAIT_LEFT ? p.foot[0].z_m
+           : p.support == GAIT_RIGHT ? p.foot[1].z_m : 0.5 * (p.foot[0].z_m + p.foot[1].z_m);
     return 0;
 }
 
-/* Dp at grid index k-1 from the link COMs at k-2, k-1, k (pos[0..2]). */
-static void store_dp(mbzmp_t *m, uint32_t k_mid, const double zmp_mid[2])
+/* Dp at grid index k-1 from the link COMs at k-2, k-1, k (pos[0..2]): the links' ZMP on the
+ * ground's level there (zmp_mid[2]) less the pattern's ZMP. */
+static void store_dp(mbzmp_t *m, uint32_t k_mid, const double zmp_mid[3])
 {
     const double dt2 = MBZMP_DT_S * MBZMP_DT_S, g = m->look->p.g_mps2;
     double nx = 0.0, ny = 0.0, d = 0.0, *dp = m->dp[k_mid % MBZMP_RING], mag;
@@ -128,8 +133,9 @@ static void store_dp(mbzmp_t *m, uint32_t k_mid, const double zmp_mid[2])
         double acc[3];
         for (a = 0; a < 3u; a++)
             acc[a] = (m->pos[2].v[i][a] - 2.0 * m->pos[1].v[i][a] + m->pos[0].v[i][a]) / dt2;
-        nx += m->mass_kg[i] * (m->pos[1].v[i][0] * (acc[2] + g) - m->pos[1].v[i][2] * acc[0]);
-        ny += m->mass_kg[i] * (m->pos[1].v[i][1] * (acc[2] + g) - m->pos[1].v[i][2] * acc[1]);
+        double h = m->pos[1].v[i][2] - zmp_mid[2];
+        nx += m->mass_kg[i] * (m->pos[1].v[i][0] * (acc[2] + g) - h * acc[0]);
+        ny += m->mass_kg[i] * (m->pos[1].v[i][1] * (acc[2] + g) - h * acc[1]);
         d += m->mass_kg[i] * (acc[2] + g);
     }
     if (!(d > 0.0) || !fin(nx) || !fin(ny)) {
@@ -151,7 +157,7 @@ int mbzmp_update(mbzmp_t *m, double t_s)
     for (n = 0; n < MBZMP_MAX_SAMPLES_PER_CALL; n++) {
         uint32_t k = m->k_next;
         invdyn_links_t pos;
-        double zmp[2];
+        double zmp[3];
         int err;
         if (m->t0_s + (double)k * MBZMP_DT_S > t_s + MBZMP_AHEAD_S) break;
         err = sample(m, k, &pos, zmp);
@@ -162,6 +168,7 @@ int mbzmp_update(mbzmp_t *m, double t_s)
             pos = m->pos[2];
             zmp[0] = m->lipm_zmp[1][0];
             zmp[1] = m->lipm_zmp[1][1];
+            zmp[2] = m->lipm_zmp[1][2];
         }
         if (k == 0u) {
             /* the walk starts from rest: the samples before t0 are the same still posture */

@@ -7,6 +7,19 @@
  *   circle       the paper's Figure 7: 20 steps of 0.2 m, the frame turned pi/10 per step,
  *                back to the start
  *   stop-and-go  4 steps of 0.2 m, come to rest and stand 1 s, 4 more steps
+ *   stairs       up five stairs of 0.10 m rise and 0.25 m tread, turn round on the top
+ *                landing, down again (step over step: one foot per tread), COM at
+ *                z_c = 0.46 m (gait_check_step's reach at a 0.10 m step needs z_c <= 0.466)
+ *   slope        up a 10 deg ramp (0.22 m rise), turn round on the top, down again, at
+ *                z_c = 0.50 m (the reach of 0.25 m steps with a 10 deg sole needs <= 0.514)
+ * Both walk 0.25 m steps along +x from the start (0, 0) with footholds at x = 0.25 k (k = 1 ..
+ * 7, the turn on the spot at x = 1.75 in 8 steps of pi / 8, then back down to x = 0.25, where
+ * the closing step sets the feet side by side). The terrain they expect (world x, the ground
+ * flat at z = 0 before it, every edge midway between two footholds):
+ *   stairs  tread i = 1 .. 5 spans x in [0.125 + 0.25 i, 0.375 + 0.25 i] at z = 0.10 i; the
+ *           fifth tread is the top landing and reaches at least to x = 2.25
+ *   slope   the ramp rises at 10 deg from x = 0.375 to x = 1.625 (z = 1.25 tan 10 deg =
+ *           0.2204 m), then the top, flat, to at least x = 2.25
  * Timeline: enable 1 s, stand ramp 2 s, walk from t = 3 s, rest 1 s after the walk (stand:
  * 5.2 s).
  *
@@ -21,7 +34,7 @@
 
 #define SCN_PI 3.14159265358979323846
 
-static const char *const names[] = {"stand", "straight", "circle", "stop-and-go", 0};
+static const char *const names[] = {"stand", "straight", "circle", "stop-and-go", "stairs", "slope", 0};
 
 const char *const *scenario_names(void)
 {
@@ -47,6 +60,25 @@ static void add(scenario_t *s, double len, double lat, double turn)
     s->n_steps++;
 }
 
+static void add_terrain(scenario_t *s, double len, double turn, double dz, double pitch)
+{
+    add(s, len, 0.0, turn);
+    s->steps[s->n_steps - 1u].dz_m = dz;
+    s->steps[s->n_steps - 1u].pitch_rad = pitch;
+}
+
+/* Up 7 steps of 0.25 m with rises dz_up[0..6] and sole pitches pitch_up[0..6] (- toe up), the
+ * turn on the spot, and down the same footholds: each step down undoes the step up that ended
+ * on the foothold it leaves (the frame now faces -x, so the pitch changes sign). */
+static void up_turn_down(scenario_t *s, const double dz_up[7], const double pitch_up[7])
+{
+    unsigned i;
+    for (i = 0; i < 7u; i++) add_terrain(s, 0.25, 0.0, dz_up[i], pitch_up[i]);
+    for (i = 0; i < 8u; i++) add_terrain(s, 0.0, SCN_PI / 8.0, 0.0, 0.0);
+    /* down: from x = 1.75 to 1.5 (the rise of step 7 undone), ... to 0.25 (step 2's) */
+    for (i = 7u; i-- > 1u;) add_terrain(s, 0.25, 0.0, -dz_up[i], -pitch_up[i - 1u]);
+}
+
 int scenario_by_name(const char *name, scenario_t *out)
 {
     uint32_t i;
@@ -64,6 +96,18 @@ int scenario_by_name(const char *name, scenario_t *out)
         base(out, name);
         for (i = 0; i < 8u; i++) add(out, 0.2, 0.0, 0.0);
         out->pause_after_s[3] = 1.0;
+    } else if (strcmp(name, "stairs") == 0) {
+        static const double dz[7] = {0.0, 0.1, 0.1, 0.1, 0.1, 0.1, 0.0}, pitch[7] = {0.0};
+        base(out, name);
+        out->gait.z_c_m = 0.46;
+        up_turn_down(out, dz, pitch);
+    } else if (strcmp(name, "slope") == 0) {
+        const double tn = tan(10.0 * SCN_PI / 180.0), a = -10.0 * SCN_PI / 180.0;
+        const double dz[7] = {0.0, 0.125 * tn, 0.25 * tn, 0.25 * tn, 0.25 * tn, 0.25 * tn, 0.125 * tn};
+        const double pitch[7] = {0.0, a, a, a, a, a, 0.0};
+        base(out, name);
+        out->gait.z_c_m = 0.50;
+        up_turn_down(out, dz, pitch);
     } else {
         return -ENOENT;
     }
@@ -163,7 +207,9 @@ static int key_is(const char *p, const char *end, const char *key, const char **
 static int parse_line(const char *p, const char *end, scenario_t *s)
 {
     const char *q;
-    double v[3];
+    double v[6];
+    gait_step_cmd_t st;
+    unsigned n;
     int err;
     while (p < end && (*p == ' ' || *p == '\t')) p++;
     if (rest_blank(p, end)) return 0;
@@ -192,19 +238,28 @@ static int parse_line(const char *p, const char *end, scenario_t *s)
     err = number(&q, end, &v[0]);
     if (!err) err = number(&q, end, &v[1]);
     if (!err) err = number(&q, end, &v[2]);
-    if (err || !rest_blank(q, end)) return -EINVAL;
-    if (fabs(v[0]) > s->gait.max_length_m || fabs(v[1]) > s->gait.max_lateral_m ||
-        fabs(v[2]) > s->gait.max_turn_rad)
-        return -ERANGE;
+    if (err) return -EINVAL;
+    /* optional terrain columns: dz_m, then pitch_rad, then roll_rad (0 when left out) */
+    v[3] = v[4] = v[5] = 0.0;
+    for (n = 3u; n < 6u && !rest_blank(q, end); n++) {
+        if (number(&q, end, &v[n]) != 0) return -EINVAL;
+    }
+    if (!rest_blank(q, end)) return -EINVAL;
+    memset(&st, 0, sizeof st);
+    st.length_m = v[0];
+    st.lateral_m = v[1];
+    st.turn_rad = v[2];
+    st.dz_m = v[3];
+    st.pitch_rad = v[4];
+    st.roll_rad = v[5];
+    if (gait_check_step(&s->gait, &st, 0) != 0) return -ERANGE;
     /* The generator's queue holds the steps and the pauses between them (scenario_queue). */
     uint32_t queued = s->n_steps;
     for (uint32_t i = 0; i < s->n_steps; i++) {
         if (s->pause_after_s[i] > 0.0) queued++;
     }
     if (queued >= STRIDE_MAX_STEPS) return -ENOSPC;
-    s->steps[s->n_steps].length_m = v[0];
-    s->steps[s->n_steps].lateral_m = v[1];
-    s->steps[s->n_steps].turn_rad = v[2];
+    s->steps[s->n_steps] = st;
     s->n_steps++;
     return 0;
 }

@@ -37,7 +37,8 @@ typedef struct {
     double pause_after_s[STRIDE_MAX_STEPS];
 } scenario_t;
 
-/* Fill *out with the named scenario ("stand", "straight", "circle", "stop-and-go", ...).
+/* Fill *out with the named scenario ("stand", "straight", "circle", "stop-and-go", "stairs",
+ * "slope"; the terrain the last two expect: scenario.c).
  * -ENOENT for an unknown name. RT-safe but meant for start-up. */
 int scenario_by_name(const char *name, scenario_t *out);
 
@@ -45,11 +46,12 @@ int scenario_by_name(const char *name, scenario_t *out);
 const char *const *scenario_names(void);
 
 /* Parse a step file held in memory (the caller reads the file): one step per line,
- * "length_m lateral_m turn_rad" separated by spaces, '#' starts a comment; optional lines
+ * "length_m lateral_m turn_rad [dz_m [pitch_rad [roll_rad]]]" separated by spaces (the terrain
+ * columns as in gait_step_cmd_t, 0 when left out), '#' starts a comment; optional lines
  * "t_single_s V", "t_double_s V", "z_c_m V" set gait parameters; "pause V" stands V seconds at
  * rest after the step before it (stop-and-go). Starts from the default
  * scenario timeline. On error returns -EINVAL (bad number, non-finite, unknown key), -ERANGE
- * (a value beyond the gait limits) or -ENOSPC (more steps, with the pauses between them, than
+ * (a value beyond the gait limits or the legs' reach: gait_check_step) or -ENOSPC (more steps, with the pauses between them, than
  * the generator queues: STRIDE_MAX_STEPS), with *err_line set to the
  * 1-based offending line; *out is then unspecified. */
 int scenario_parse_steps(const char *text, uint32_t len, scenario_t *out, uint32_t *err_line);

@@ -307,7 +307,7 @@ static int run_worst(const char *scenario)
                 one_tick_dumped();
             }
         } else {
-            const gait_step_cmd_t step = { 0.1, 0.0, 0.1 };
+            const gait_step_cmd_t step = { 0.1, 0.0, 0.1, 0.0, 0.0, 0.0 };
             int err;
             CALLGRIND_ZERO_STATS;
             CALLGRIND_TOGGLE_COLLECT;
@@ -345,7 +345,7 @@ static int STACK_RC;
 
 static void *stack_ticks(void *arg)
 {
-    const gait_step_cmd_t step = { 0.1, 0.0, 0.1 };
+    const gait_step_cmd_t step = { 0.1, 0.0, 0.1, 0.0, 0.0, 0.0 };
     uint64_t i;
     (void)arg;
     while (C.mode != CTRL_MODE_WALK && K < 100000u) one_tick();

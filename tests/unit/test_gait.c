@@ -410,7 +410,7 @@ static void sample_set(gait_t *g, double *out, int n)
 START_TEST(bad_input_rejected_plan_intact)
 {
     gait_params_t p, bad;
-    gait_step_cmd_t st = {0.2, 0.0, 0.1};
+    gait_step_cmd_t st = {0.2, 0.0, 0.1, 0.0, 0.0, 0.0};
     double ref[90], got[90];
     unsigned i;
     int err;
@@ -500,7 +500,7 @@ END_TEST
 START_TEST(push_while_walking)
 {
     gait_params_t p;
-    gait_step_cmd_t st = {0.2, 0.0, 0.0};
+    gait_step_cmd_t st = {0.2, 0.0, 0.0, 0.0, 0.0, 0.0};
     static gait_foothold_t ha[STRIDE_MAX_FOOTHOLDS], hb[STRIDE_MAX_FOOTHOLDS];
     gait_sample_t s;
     uint32_t na, nb, i;
@@ -590,6 +590,7 @@ START_TEST(two_samplers_one_pattern)
         if (!stopped && k > 2500 && (seed >> 16) % 900u == 0u && gait_queued(&g_a) < 2u) {
             gait_step_cmd_t st;
             unsigned n = 1u + (seed >> 8) % 3u, i;
+            memset(&st, 0, sizeof st);
             st.length_m = 0.02 * (double)((seed >> 4) % 8u);
             st.lateral_m = 0.0;
             st.turn_rad = 0.05 * ((double)((seed >> 12) % 5u) - 2.0);
@@ -615,7 +616,7 @@ END_TEST
 START_TEST(empty_queue_walks_in_place)
 {
     gait_params_t p;
-    gait_step_cmd_t st = {0.2, 0.0, 0.0};
+    gait_step_cmd_t st = {0.2, 0.0, 0.0, 0.0, 0.0, 0.0};
     gait_sample_t s;
     static gait_foothold_t h[STRIDE_MAX_FOOTHOLDS];
     uint32_t n, i;
@@ -784,7 +785,7 @@ END_TEST
 START_TEST(overflowing_pendulum_refused)
 {
     gait_params_t p;
-    gait_step_cmd_t st = {0.1, 0.0, 0.0};
+    gait_step_cmd_t st = {0.1, 0.0, 0.0, 0.0, 0.0, 0.0};
     unsigned i, n_ok = 0, n_edom = 0;
     gait_default_params(&p);
     p.z_c_m = 1e-6;

@@ -21,7 +21,7 @@ START_TEST(names_load)
         ck_assert(sc.t_walk_s >= sc.t_enable_s + sc.t_stand_s);
         ck_assert(sc.gait.z_c_m > 0.0);
     }
-    ck_assert_int_eq(count, 4);
+    ck_assert_int_eq(count, 6);
     ck_assert_int_eq(scenario_by_name("nope", &sc), -ENOENT);
     ck_assert_int_eq(scenario_by_name(NULL, &sc), -ENOENT);
 }
@@ -72,7 +72,7 @@ START_TEST(parse_good_file)
     const char *t = "# a walk\n"
                     "t_single_s 0.5\n"
                     "t_double_s 0.12   # comment\n"
-                    "z_c_m 0.6\n"
+                    "z_c_m 0.5\n"
                     "0.2 0 0\n"
                     "  0.15 -0.005 0.1 # turning\n"
                     "\n"
@@ -85,7 +85,7 @@ START_TEST(parse_good_file)
     ck_assert_uint_eq(sc.n_steps, 4u);
     ck_assert_double_eq_tol(sc.gait.t_single_s, 0.5, 1e-15);
     ck_assert_double_eq_tol(sc.gait.t_double_s, 0.12, 1e-15);
-    ck_assert_double_eq_tol(sc.gait.z_c_m, 0.6, 1e-15);
+    ck_assert_double_eq_tol(sc.gait.z_c_m, 0.5, 1e-15);
     ck_assert_double_eq_tol(sc.steps[1].length_m, 0.15, 1e-15);
     ck_assert_double_eq_tol(sc.steps[1].lateral_m, -0.005, 1e-15);
     ck_assert_double_eq_tol(sc.steps[1].turn_rad, 0.1, 1e-15);
@@ -107,7 +107,12 @@ START_TEST(parse_bad_files)
         uint32_t line;
     } cases[] = {
         {"0.2 0 0\n0.2 0\n", -EINVAL, 2u},          /* two numbers */
-        {"0.2 0 0 7\n", -EINVAL, 1u},               /* four */
+        {"0.2 0 0 0 0 0 7\n", -EINVAL, 1u},         /* seven */
+        {"0.2 0 0 7\n", -ERANGE, 1u},               /* a 7 m stair */
+        {"0.25 0 0 0.1 0 0\n", -ERANGE, 1u},        /* a 0.1 m stair at the default z_c: reach */
+        {"0.2 0 0 0 0.6\n", -ERANGE, 1u},           /* beyond max_slope_rad */
+        {"0.02 0 0 0.05\n", -ERANGE, 1u},           /* climbing on the spot */
+        {"0.2 0 0 0 nan\n", -EINVAL, 1u},
         {"0.2 abc 0\n", -EINVAL, 1u},
         {"nan 0 0\n", -EINVAL, 1u},
         {"0.1 inf 0\n", -EINVAL, 1u},

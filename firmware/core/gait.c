@@ -217,14 +217,16 @@ static double commit(gait_t *g, const gait_step_cmd_t *c, uint8_t leg)
     return th;
 }
 
-/* The COM plane of a support on foot f whose step lands at the nominal foothold n: z_c above
- * f, rising to z_c above n along n's frame x (the step's walking direction); flat when the two
- * are level or (a refused command only) less than half GAIT_MIN_CLIMB_LENGTH_M apart. */
-static gait_plane_t plane_through(const gait_t *g, const gait_foot_t *f, const gait_foot_t *n)
+/* The COM plane of a support on foot f (nominally at fn) whose step lands at the nominal
+ * foothold n: z_c above f, rising by the step's height change over the nominal forward travel
+ * fn -> n along n's frame x (the step's walking direction: length_m without a turn); flat when
+ * the two are level or (a refused command only) less than half GAIT_MIN_CLIMB_LENGTH_M apart. */
+static gait_plane_t plane_through(const gait_t *g, const gait_foot_t *f, const gait_foot_t *fn,
+                                  const gait_foot_t *n)
 {
     gait_plane_t pl;
-    double ex = cos(n->yaw_rad), ey = sin(n->yaw_rad), dz = n->z_m - f->z_m;
-    double dxf = (n->x_m - f->x_m) * ex + (n->y_m - f->y_m) * ey;
+    double ex = cos(n->yaw_rad), ey = sin(n->yaw_rad), dz = n->z_m - fn->z_m;
+    double dxf = (n->x_m - fn->x_m) * ex + (n->y_m - fn->y_m) * ey;
     pl.o_m[0] = f->x_m;
     pl.o_m[1] = f->y_m;
     pl.z0_m = f->z_m + g->p.z_c_m;
@@ -540,6 +542,18 @@ static void plan_double(gait_t *g, double tend, const double cf[2], const double
     g->cur_theta_rad = g->next_theta_rad;
 }
 
+/* A foothold (42) placed off its nominal place n on a tilted sole: its height moved along the
+ * sole's plane through n (normal R(roll, pitch, yaw) e_z), so the sole lies on the ground the
+ * nominal foothold stands on. */
+static void land_on_slope(const gait_foot_t *n, gait_foot_t *land)
+{
+    double cr = cos(n->roll_rad), sr = sin(n->roll_rad), cp = cos(n->pitch_rad), sp = sin(n->pitch_rad);
+    double cy = cos(n->yaw_rad), sy = sin(n->yaw_rad);
+    double ax = cr * sp, ay = -sr, nz = cr * cp; /* R e_z before the yaw */
+    double nx = cy * ax - sy * ay, ny = sy * ax + cy * ay;
+    land->z_m = n->z_m - (nx * (land->x_m - n->x_m) + ny * (land->y_m - n->y_m)) / nz;
+}
+
 /* Plan support phase j from the horizon (t_j), and what follows it up to the next support:
  * commit step j+1, the support piece (its ZMP on the foot, or the closing offset), step j's
  * landing, then the double support (or, after a closing step, the stop). */
@@ -578,6 +592,7 @@ static void plan_single(gait_t *g, double tj)
     } else {
         foothold_42(g, sl, cf, vf, s_cur, &land);
     }
+    if (g->cur_kind != GAIT_ST_CLOSE) land_on_slope(&g->nom_foot[sw], &land);
     ph.swing_to = land;
     ph_push(g, &ph);
     hold_push(g, tend, &land, sw);
@@ -593,7 +608,7 @@ static void plan_single(gait_t *g, double tj)
         return;
     }
     /* the next support stands on land; its step is the one just committed (leg sl) */
-    g->pl_next = plane_through(g, &land, &g->nom_foot[sl]);
+    g->pl_next = plane_through(g, &land, &g->nom_foot[sw], &g->nom_foot[sl]);
     plan_double(g, tend, cf, vf, sw);
 }
 
@@ -684,7 +699,7 @@ static void plan_start(gait_t *g, double ts)
     m[0] = g->h_c_m[0];
     m[1] = g->h_c_m[1];
     dur = start_zmp(g, m, xib, base, pz);
-    g->pl_next = plane_through(g, &f, &g->nom_foot[sw]); /* the start blends into it */
+    g->pl_next = plane_through(g, &f, &g->nom_foot[sl], &g->nom_foot[sw]); /* the start blends into it */
     yaw_push(g, ts, yaw_last(g));
     push_piece(g, GAIT_PH_START, ts, ts + dur, ts, ts + dur + t3, m, rest_v, pz, dur);
     fp[0] = f.x_m;
@@ -979,17 +994,32 @@ static const gait_phase_t *piece_at(gait_t *g, double t_s)
 }
 
 /* A swing between footholds of different height or tilt: up to the higher one plus lift_m
- * over u in [0, 0.45], down to the landing over [0.55, 1]; horizontally, in yaw and tilt over
- * [0.15, 0.85]; each on the quintic (zero velocity and acceleration at its ends). */
+ * over u in [0, r1], down to the landing over [f0, 1]; horizontally, in yaw and tilt over
+ * [h0, h1]; each on the quintic (zero velocity and acceleration at its ends). Up a stair
+ * (h0, h1, r1, f0) = (0.2, 0.9, 0.45, 0.55): the foot is up before it moves on, so its toe
+ * clears the edges of the tread between and the tread it lands on; down a stair (0.1, 0.75,
+ * 0.4, 0.6): it is over the landing before it comes down, so its heel clears the edge of the
+ * tread it leaves (with a 0.25 m tread and a 0.21 m foot, the heel passes that edge at 96% of
+ * the horizontal travel); the same level, only a tilt changes: (0.15, 0.85, 0.45, 0.55). */
 static void swing_terrain(const gait_t *g, const gait_phase_t *ph, double tau, gait_sample_t *out)
 {
     const gait_foot_t *f0 = &ph->foot[ph->swing_leg], *f1 = &ph->swing_to;
     double tsw = ph->t1_s - ph->t0_s, u = tau / tsw, du, s, dh, q;
     double apex = (f0->z_m > f1->z_m ? f0->z_m : f1->z_m) + g->p.lift_m;
+    double h0 = 0.15, h1 = 0.85, r1 = 0.45, fa = 0.55;
     gait_foot_t *sf = &out->foot[ph->swing_leg];
     double *v = out->foot_vel_mps[ph->swing_leg];
-    s = quintic((u - 0.15) / 0.7, &du);
-    dh = du / (0.7 * tsw); /* ds/dt */
+    if (f1->z_m > f0->z_m + 1e-6) {
+        h0 = 0.2;
+        h1 = 0.9;
+    } else if (f1->z_m < f0->z_m - 1e-6) {
+        h0 = 0.1;
+        h1 = 0.75;
+        r1 = 0.4;
+        fa = 0.6;
+    }
+    s = quintic((u - h0) / (h1 - h0), &du);
+    dh = du / ((h1 - h0) * tsw); /* ds/dt */
     sf->x_m = f0->x_m + s * (f1->x_m - f0->x_m);
     sf->y_m = f0->y_m + s * (f1->y_m - f0->y_m);
     sf->yaw_rad = f0->yaw_rad + s * (f1->yaw_rad - f0->yaw_rad);
@@ -998,14 +1028,14 @@ static void swing_terrain(const gait_t *g, const gait_phase_t *ph, double tau, g
     v[0] = dh * (f1->x_m - f0->x_m);
     v[1] = dh * (f1->y_m - f0->y_m);
     out->foot_yaw_rate_rad_s[ph->swing_leg] = dh * (f1->yaw_rad - f0->yaw_rad);
-    if (u < 0.5) {
-        q = quintic(u / 0.45, &du);
+    if (u < 0.5 * (r1 + fa)) {
+        q = quintic(u / r1, &du);
         sf->z_m = f0->z_m + q * (apex - f0->z_m);
-        v[2] = du / (0.45 * tsw) * (apex - f0->z_m);
+        v[2] = du / (r1 * tsw) * (apex - f0->z_m);
     } else {
-        q = quintic((u - 0.55) / 0.45, &du);
+        q = quintic((u - fa) / (1.0 - fa), &du);
         sf->z_m = apex + q * (f1->z_m - apex);
-        v[2] = du / (0.45 * tsw) * (f1->z_m - apex);
+        v[2] = du / ((1.0 - fa) * tsw) * (f1->z_m - apex);
     }
 }
 

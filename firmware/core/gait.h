@@ -29,8 +29,8 @@
  *    exactly. In double support (and the start) the height blends from one plane to the next
  *    on the quintic (C2). At rest and in the stop the plane is flat, z_c above the feet.
  *    A flat step's swing foot rises to lift_m (16 u^2 (1 - u)^2); a step that changes height
- *    or tilt rises over the higher foothold plus lift_m in the first 45% of the swing, moves
- *    horizontally in its middle 70% and comes down in the last 45%, so it clears the edges.
+ *    or tilt rises over the higher foothold plus lift_m before it moves on (up) or moves on
+ *    before it comes down (down), so toe and heel clear the edges (gait.c: swing_terrain).
  *  - Within 1 ns of a lift-off or touchdown the sample is the double support's.
  *
  * RT-safe (O(1) or O(STRIDE_MAX_STEPS), no allocation, no I/O) unless noted; gait_sample()
@@ -228,7 +228,11 @@ typedef enum {
  * foot, and the pelvis follows the COM's height; the hip-ankle distance of that pose (the
  * table's pelvis height, hip offsets, sole-ankle height turned by the sole's tilt, the
  * nominal foot separation plus half the lateral travel) must stay within the table's
- * max_hip_ankle_m. A bound, not a simulation: it errs on the refusing side. RT-safe, O(1). */
+ * max_hip_ankle_m. The pattern's geometry with the pelvis over the COM, not the whole body:
+ * COM tracking puts the pelvis up to 0.075 m behind the COM when a leg reaches out, and flat
+ * walks at the table's height already stretch a leg to max_hip_ankle_m there (the IK clamps
+ * it by millimetres; measured 0.615 m on the circle's swing leg, 0.619 m on the slope's). So
+ * it refuses what flat walking could not match, on the same terms. RT-safe, O(1). */
 int gait_check_step(const gait_params_t *p, const gait_step_cmd_t *cmd, gait_step_check_t *why);
 
 /* A short English reason, never NULL. */

@@ -13,13 +13,13 @@
  *   slope        up a 10 deg ramp (0.22 m rise), turn round on the top, down again, at
  *                z_c = 0.50 m (the reach of 0.25 m steps with a 10 deg sole needs <= 0.514)
  * Both walk 0.25 m steps along +x from the start (0, 0) with footholds at x = 0.25 k (k = 1 ..
- * 7, the turn on the spot at x = 1.75 in 8 steps of pi / 8, then back down to x = 0.25, where
+ * 8, the turn on the spot at x = 2.0 in 8 steps of pi / 8, then back down to x = 0.25, where
  * the closing step sets the feet side by side). The terrain they expect (world x, the ground
- * flat at z = 0 before it, every edge midway between two footholds):
+ * flat at z = 0 before it, every edge midway between two footholds, at least 1 m wide):
  *   stairs  tread i = 1 .. 5 spans x in [0.125 + 0.25 i, 0.375 + 0.25 i] at z = 0.10 i; the
- *           fifth tread is the top landing and reaches at least to x = 2.25
+ *           fifth tread is the top landing and reaches at least to x = 2.5
  *   slope   the ramp rises at 10 deg from x = 0.375 to x = 1.625 (z = 1.25 tan 10 deg =
- *           0.2204 m), then the top, flat, to at least x = 2.25
+ *           0.2204 m), then the top, flat, to at least x = 2.5
  * Timeline: enable 1 s, stand ramp 2 s, walk from t = 3 s, rest 1 s after the walk (stand:
  * 5.2 s).
  *
@@ -67,16 +67,19 @@ static void add_terrain(scenario_t *s, double len, double turn, double dz, doubl
     s->steps[s->n_steps - 1u].pitch_rad = pitch;
 }
 
-/* Up 7 steps of 0.25 m with rises dz_up[0..6] and sole pitches pitch_up[0..6] (- toe up), the
+/* Up 8 steps of 0.25 m with rises dz_up[0..7] and sole pitches pitch_up[0..7] (- toe up), the
  * turn on the spot, and down the same footholds: each step down undoes the step up that ended
- * on the foothold it leaves (the frame now faces -x, so the pitch changes sign). */
-static void up_turn_down(scenario_t *s, const double dz_up[7], const double pitch_up[7])
+ * on the foothold it leaves (the frame now faces -x, so the pitch changes sign). The turn
+ * leaves the body's sway off the walk primitive, and (42) places the first step after it up
+ * to 2 cm off its nominal foothold: hence the turn one step beyond the top's edge, so that
+ * step lands on the top, clear of the edge. */
+static void up_turn_down(scenario_t *s, const double dz_up[8], const double pitch_up[8])
 {
     unsigned i;
-    for (i = 0; i < 7u; i++) add_terrain(s, 0.25, 0.0, dz_up[i], pitch_up[i]);
+    for (i = 0; i < 8u; i++) add_terrain(s, 0.25, 0.0, dz_up[i], pitch_up[i]);
     for (i = 0; i < 8u; i++) add_terrain(s, 0.0, SCN_PI / 8.0, 0.0, 0.0);
-    /* down: from x = 1.75 to 1.5 (the rise of step 7 undone), ... to 0.25 (step 2's) */
-    for (i = 7u; i-- > 1u;) add_terrain(s, 0.25, 0.0, -dz_up[i], -pitch_up[i - 1u]);
+    /* down: from x = 2.0 to 1.75 (the rise of step 8 undone), ... to 0.25 (step 2's) */
+    for (i = 8u; i-- > 1u;) add_terrain(s, 0.25, 0.0, -dz_up[i], -pitch_up[i - 1u]);
 }
 
 int scenario_by_name(const char *name, scenario_t *out)
@@ -97,14 +100,14 @@ int scenario_by_name(const char *name, scenario_t *out)
         for (i = 0; i < 8u; i++) add(out, 0.2, 0.0, 0.0);
         out->pause_after_s[3] = 1.0;
     } else if (strcmp(name, "stairs") == 0) {
-        static const double dz[7] = {0.0, 0.1, 0.1, 0.1, 0.1, 0.1, 0.0}, pitch[7] = {0.0};
+        static const double dz[8] = {0.0, 0.1, 0.1, 0.1, 0.1, 0.1, 0.0, 0.0}, pitch[8] = {0.0};
         base(out, name);
         out->gait.z_c_m = 0.46;
         up_turn_down(out, dz, pitch);
     } else if (strcmp(name, "slope") == 0) {
         const double tn = tan(10.0 * SCN_PI / 180.0), a = -10.0 * SCN_PI / 180.0;
-        const double dz[7] = {0.0, 0.125 * tn, 0.25 * tn, 0.25 * tn, 0.25 * tn, 0.25 * tn, 0.125 * tn};
-        const double pitch[7] = {0.0, a, a, a, a, a, 0.0};
+        const double dz[8] = {0.0, 0.125 * tn, 0.25 * tn, 0.25 * tn, 0.25 * tn, 0.25 * tn, 0.125 * tn, 0.0};
+        const double pitch[8] = {0.0, a, a, a, a, a, 0.0, 0.0};
         base(out, name);
         out->gait.z_c_m = 0.50;
         up_turn_down(out, dz, pitch);

@@ -20,6 +20,7 @@ int cmd_limits_from_gait(const gait_params_t *p, double rate_per_s, double burst
     out->max_length_m = p->max_length_m;
     out->max_lateral_m = p->max_lateral_m;
     out->max_turn_rad = p->max_turn_rad;
+    out->gait = *p;
     out->step_period_s = period;
     out->rate_per_s = rate_per_s;
     out->burst = burst;
@@ -50,6 +51,8 @@ const char *cmd_reason_str(cmd_reason_t r)
     case CMD_R_UNSIGNED: return "unsigned: no MAC";
     case CMD_R_KEY: return "signed with another key";
     case CMD_R_MAC: return "MAC mismatch: forged or modified";
+    case CMD_R_TERRAIN: return "step height or sole tilt outside the gait limits";
+    case CMD_R_REACH: return "step beyond the legs' reach";
     case CMD_R_NUM: break;
     }
     return "unknown";
@@ -59,6 +62,31 @@ static int step_inside(const cmd_limits_t *lim, const gait_step_cmd_t *s)
 {
     return fabs(s->length_m) <= lim->max_length_m && fabs(s->lateral_m) <= lim->max_lateral_m &&
            fabs(s->turn_rad) <= lim->max_turn_rad;
+}
+
+/* The gait's verdict on a step's terrain and reach: CMD_R_OK, CMD_R_TERRAIN or CMD_R_REACH. */
+static cmd_reason_t step_terrain(const cmd_limits_t *lim, const gait_step_cmd_t *s)
+{
+    gait_step_check_t why = GAIT_STEP_OK;
+    int flat = !(fabs(s->dz_m) > 0.0) && !(fabs(s->pitch_rad) > 0.0) && !(fabs(s->roll_rad) > 0.0);
+    int err = gait_check_step(&lim->gait, s, &why);
+    if (err == -EINVAL) /* parameters incomplete: flat steps only */
+        return flat ? CMD_R_OK : CMD_R_TERRAIN;
+    if (err == 0) return CMD_R_OK;
+    switch (why) {
+    case GAIT_STEP_REACH: return CMD_R_REACH;
+    case GAIT_STEP_UP:
+    case GAIT_STEP_DOWN:
+    case GAIT_STEP_SLOPE:
+    case GAIT_STEP_CLIMB: return CMD_R_TERRAIN;
+    case GAIT_STEP_OK:
+    case GAIT_STEP_NONFINITE:
+    case GAIT_STEP_LENGTH:
+    case GAIT_STEP_LATERAL:
+    case GAIT_STEP_TURN:
+    case GAIT_STEP_NUM: break;
+    }
+    return CMD_R_RANGE; /* the envelope, which step_inside checks first */
 }
 
 int cmd_velocity_steps(const cmd_limits_t *lim, double vx_mps, double vy_mps,
@@ -134,12 +162,18 @@ int cmd_validate(cmd_validator_t *v, const cmd_limits_t *lim, const cmd_t *in, d
     if (in->kind == CMD_KIND_STEPS) {
         for (int32_t i = 0; i < in->n_steps; i++) {
             const gait_step_cmd_t *s = &in->steps[i];
-            if (!isfinite(s->length_m) || !isfinite(s->lateral_m) || !isfinite(s->turn_rad))
+            if (!isfinite(s->length_m) || !isfinite(s->lateral_m) || !isfinite(s->turn_rad) ||
+                !isfinite(s->dz_m) || !isfinite(s->pitch_rad) || !isfinite(s->roll_rad))
                 return reject(v, verdict, CMD_R_NONFINITE, -EINVAL);
         }
         for (int32_t i = 0; i < in->n_steps; i++)
             if (!step_inside(lim, &in->steps[i]))
                 return reject(v, verdict, CMD_R_RANGE, -ERANGE);
+        for (int32_t i = 0; i < in->n_steps; i++) {
+            cmd_reason_t r = step_terrain(lim, &in->steps[i]);
+            if (r != CMD_R_OK)
+                return reject(v, verdict, r, -ERANGE);
+        }
         ok.n_steps = in->n_steps;
         memcpy(ok.steps, in->steps, (size_t)in->n_steps * sizeof ok.steps[0]);
     } else if (in->kind == CMD_KIND_VELOCITY) {

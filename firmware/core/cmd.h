@@ -62,7 +62,9 @@ typedef enum {
     CMD_R_UNSIGNED = 10, /* no MAC, and the receiver wants one */
     CMD_R_KEY = 11,      /* signed with another key (its key id is not the receiver's) */
     CMD_R_MAC = 12,      /* the MAC does not match: forged, or modified after signing */
-    CMD_R_NUM = 13
+    CMD_R_TERRAIN = 13,  /* a step's height change or sole tilt beyond the gait limits */
+    CMD_R_REACH = 14,    /* a step the legs cannot reach (gait_check_step) */
+    CMD_R_NUM = 15
 } cmd_reason_t;
 STRIDE_STATIC_ASSERT(CMD_R_NUM <= 16, cmd_reasons_fit_command_status);
 
@@ -79,6 +81,8 @@ typedef struct {
 /* The envelope and the rate limit. */
 typedef struct {
     double max_length_m, max_lateral_m, max_turn_rad; /* per step, as gait_params_t */
+    gait_params_t gait;   /* the gait's terrain limits and its reach check (gait_check_step);
+                             a step with a height change or tilt needs complete parameters */
     double step_period_s;                             /* T_s + T_dbl: one step of a velocity */
     double rate_per_s;                                /* token refill, > 0 */
     double burst;                                     /* bucket size, >= 1 */
@@ -114,8 +118,12 @@ void cmd_validator_init(cmd_validator_t *v, const cmd_limits_t *lim, double t0_s
 
 /* Validate one command at controller time t_s. On acceptance returns 0 and writes the command
  * to apply to *out (for a velocity command, kind stays KIND_VELOCITY and steps[0..n_steps) hold
- * the steps it was turned into). On rejection returns -EINVAL (CMD_R_KIND, COUNT, NONFINITE, TIME),
- * -ERANGE (CMD_R_RANGE), -EALREADY (CMD_R_REPLAY), -ESTALE (CMD_R_STALE) or -EBUSY
+ * the steps it was turned into). A step's terrain fields (dz_m, pitch_rad, roll_rad) are held
+ * to the gait's step-up, step-down and slope limits (CMD_R_TERRAIN; so is any terrain field
+ * when lim->gait is not a complete parameter set), and every step, when lim->gait is
+ * complete, to the legs' reach (CMD_R_REACH): what gait_push would refuse is refused here,
+ * with its reason. On rejection returns -EINVAL (CMD_R_KIND, COUNT, NONFINITE, TIME),
+ * -ERANGE (CMD_R_RANGE, TERRAIN, REACH), -EALREADY (CMD_R_REPLAY), -ESTALE (CMD_R_STALE) or -EBUSY
  * (CMD_R_RATE), leaves *out untouched and changes only the counters. *verdict is always set. */
 int cmd_validate(cmd_validator_t *v, const cmd_limits_t *lim, const cmd_t *in, double t_s,
                  cmd_t *out, cmd_verdict_t *verdict);

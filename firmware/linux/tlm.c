@@ -388,6 +388,9 @@ void tlm_cmd_from_msg(const stride_command *m, cmd_t *out)
         out->steps[i].length_m = m->step_length_m[i];
         out->steps[i].lateral_m = m->step_lateral_m[i];
         out->steps[i].turn_rad = m->step_turn_rad[i];
+        out->steps[i].dz_m = m->step_dz_m[i];
+        out->steps[i].pitch_rad = m->step_pitch_rad[i];
+        out->steps[i].roll_rad = m->step_roll_rad[i];
     }
     out->vx_mps = m->vx_mps;
     out->vy_mps = m->vy_mps;

@@ -227,6 +227,8 @@ int tlm_auth_errno(cmd_reason_t r)
     case CMD_R_REPLAY:
     case CMD_R_STALE:
     case CMD_R_RATE:
+    case CMD_R_TERRAIN:
+    case CMD_R_REACH:
     case CMD_R_NUM: break;
     }
     return 0;

@@ -42,7 +42,9 @@ static int expected_err(cmd_reason_t r)
     case CMD_R_COUNT:
     case CMD_R_NONFINITE:
     case CMD_R_TIME: return -EINVAL;
-    case CMD_R_RANGE: return -ERANGE;
+    case CMD_R_RANGE:
+    case CMD_R_TERRAIN:
+    case CMD_R_REACH: return -ERANGE;
     case CMD_R_REPLAY: return -EALREADY;
     case CMD_R_STALE: return -ESTALE;
     case CMD_R_RATE: return -EBUSY;
@@ -62,6 +64,7 @@ static void check_step(const cmd_limits_t *lim, const gait_step_cmd_t *s)
     FUZZ_CHECK(fabs(s->length_m) <= lim->max_length_m);
     FUZZ_CHECK(fabs(s->lateral_m) <= lim->max_lateral_m);
     FUZZ_CHECK(fabs(s->turn_rad) <= lim->max_turn_rad);
+    FUZZ_CHECK(gait_check_step(&lim->gait, s, 0) == 0); /* walkctl's limits: complete params */
 }
 
 static void one(cmd_validator_t *v, const cmd_limits_t *lim, const tlm_key_t *key, int sign,

@@ -420,6 +420,61 @@ START_TEST(receiver_refusals_counted_by_reason)
 }
 END_TEST
 
+/* Terrain fields: the gait's step-up / step-down / slope limits and the legs' reach, each
+ * refused with its own reason; flat steps as before; a refusal changes only the counters. */
+START_TEST(terrain_refused_with_reason)
+{
+    gait_params_t p;
+    cmd_limits_t lim;
+    cmd_validator_t v;
+    cmd_t c, out;
+    cmd_verdict_t vd;
+    gait_default_params(&p);
+    ck_assert_int_eq(cmd_limits_from_gait(&p, 20.0, 5.0, &lim), 0);
+    cmd_validator_init(&v, &lim, 0.0);
+    c = steps_cmd(1, 0.25, 0.0, 0.0);
+    c.steps[1].dz_m = 0.1; /* at the table's COM height the rear leg cannot follow */
+    ck_assert_int_eq(cmd_validate(&v, &lim, &c, 0.0, &out, &vd), -ERANGE);
+    ck_assert_int_eq(vd.reason, CMD_R_REACH);
+    c.steps[1].dz_m = 0.2; /* beyond max_step_up_m */
+    ck_assert_int_eq(cmd_validate(&v, &lim, &c, 0.0, &out, &vd), -ERANGE);
+    ck_assert_int_eq(vd.reason, CMD_R_TERRAIN);
+    c.steps[1].dz_m = 0.0;
+    c.steps[1].roll_rad = 0.4;
+    ck_assert_int_eq(cmd_validate(&v, &lim, &c, 0.0, &out, &vd), -ERANGE);
+    ck_assert_int_eq(vd.reason, CMD_R_TERRAIN);
+    c.steps[1].roll_rad = NAN;
+    ck_assert_int_eq(cmd_validate(&v, &lim, &c, 0.0, &out, &vd), -EINVAL);
+    ck_assert_int_eq(vd.reason, CMD_R_NONFINITE);
+    ck_assert_uint_eq(v.n_by_reason[CMD_R_REACH], 1u);
+    ck_assert_uint_eq(v.n_by_reason[CMD_R_TERRAIN], 2u);
+    ck_assert_uint_eq(v.n_accepted, 0u);
+    /* crouched, the stair is walkable, and carried to the output */
+    p.z_c_m = 0.46;
+    ck_assert_int_eq(cmd_limits_from_gait(&p, 20.0, 5.0, &lim), 0);
+    c.steps[1].roll_rad = 0.0;
+    c.steps[1].dz_m = 0.1;
+    c.steps[1].pitch_rad = -0.1;
+    ck_assert_int_eq(cmd_validate(&v, &lim, &c, 0.0, &out, &vd), 0);
+    ck_assert_double_eq_tol(out.steps[1].dz_m, 0.1, 1e-15);
+    ck_assert_double_eq_tol(out.steps[1].pitch_rad, -0.1, 1e-15);
+    ck_assert_str_eq(cmd_reason_str(CMD_R_REACH), "step beyond the legs' reach");
+    /* limits from an incomplete gait (only the envelope set): terrain refused, flat accepted */
+    memset(&p, 0, sizeof p);
+    p.t_single_s = 0.4;
+    p.t_double_s = 0.1;
+    p.max_length_m = 0.3;
+    p.max_lateral_m = 0.1;
+    p.max_turn_rad = 0.4;
+    ck_assert_int_eq(cmd_limits_from_gait(&p, 20.0, 5.0, &lim), 0);
+    c.seq = 2;
+    ck_assert_int_eq(cmd_validate(&v, &lim, &c, 0.0, &out, &vd), -ERANGE);
+    ck_assert_int_eq(vd.reason, CMD_R_TERRAIN);
+    c = steps_cmd(2, 0.25, 0.0, 0.0);
+    ck_assert_int_eq(cmd_validate(&v, &lim, &c, 0.0, &out, &vd), 0);
+}
+END_TEST
+
 static Suite *cmd_suite(void)
 {
     Suite *s = suite_create("cmd");
@@ -432,6 +487,7 @@ static Suite *cmd_suite(void)
     tcase_add_test(tc, ten_thousand_hostile_commands);
     tcase_add_test(tc, reason_strings);
     tcase_add_test(tc, receiver_refusals_counted_by_reason);
+    tcase_add_test(tc, terrain_refused_with_reason);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -372,7 +372,9 @@ plots-plan: $(B)/walkplan
 	gnuplot -e "csv='$(PLOT_DIR)/fig4.csv'; bounds='$(PLOT_DIR)/fig4_bounds.csv'; out='$(PLOT_DIR)/fig5_xy_time.png'" firmware/walkplan/fig5.gp
 	gnuplot -e "csv='$(PLOT_DIR)/circle.csv'; bounds='$(PLOT_DIR)/circle_bounds.csv'; out='$(PLOT_DIR)/fig5_circle_xy_time.png'" firmware/walkplan/fig5.gp
 	gnuplot -e "csv='$(PLOT_DIR)/circle.csv'; feet='$(PLOT_DIR)/circle_feet.csv'; out='$(PLOT_DIR)/fig7_circle.png'" firmware/walkplan/fig7.gp
-	@echo "plots: $(PLOT_DIR)/fig4_top_view.png $(PLOT_DIR)/fig5_xy_time.png $(PLOT_DIR)/fig5_circle_xy_time.png $(PLOT_DIR)/fig7_circle.png"
+	for g in stairs slope; do $(WP_PLOT) --scenario $$g --rate 200 -o $(PLOT_DIR)/$$g.csv --side $(PLOT_DIR)/$${g}_side.csv && \
+	  gnuplot -e "csv='$(PLOT_DIR)/$$g.csv'; side='$(PLOT_DIR)/$${g}_side.csv'; ground='$$g'; out='$(PLOT_DIR)/$${g}_side_view.png'" firmware/walkplan/side.gp || exit 1; done
+	@echo "plots: $(PLOT_DIR)/fig4_top_view.png $(PLOT_DIR)/fig5_xy_time.png $(PLOT_DIR)/fig5_circle_xy_time.png $(PLOT_DIR)/fig7_circle.png $(PLOT_DIR)/stairs_side_view.png $(PLOT_DIR)/slope_side_view.png"
 demo-plan: plots-plan
 	@echo "demo-plan: the circle walked by the pattern generator: $(PLOT_DIR)/fig7_circle.png"
 	@echo "demo-plan: its motion against time: $(PLOT_DIR)/fig5_circle_xy_time.png"

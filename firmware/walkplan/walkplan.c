@@ -30,7 +30,9 @@ static void usage(FILE *f)
     for (; *n; n++) fprintf(f, " %s", *n);
     fprintf(f,
             " (default circle)\n"
-            "  --steps FILE      a step file: one step per line \"length_m lateral_m turn_rad\",\n"
+            "  --steps FILE      a step file: one step per line \"length_m lateral_m turn_rad\"\n"
+            "                    and optionally \"dz_m [pitch_rad [roll_rad]]\" (a stair's rise over\n"
+            "                    the support foot, the sole's tilt on a slope; gait.h),\n"
             "                    '#' comments, optional lines \"t_single_s V\", \"t_double_s V\",\n"
             "                    \"z_c_m V\" and \"pause V\" (rest V s after the step before it)\n"
             "  --rate HZ         sampling rate, 1..100000 (default 1000)\n"
@@ -40,6 +42,9 @@ static void usage(FILE *f)
             "  --axes FILE       also write, per single support, the axis of symmetry of its\n"
             "                    hyperbola through the support point (eqs. 33-38), 0.15 m each\n"
             "                    way (x_m,y_m per line, a blank line after each segment)\n"
+            "  --side FILE       also write the footholds' soles in side view: heel and toe\n"
+            "                    (x_m,z_m per line, along the sole's pitch; a blank line after\n"
+            "                    each), the treads the feet stand on (firmware/walkplan/side.gp)\n"
             "  --z-c M           COM height of the LIPM plane z_c (m, > 0)\n"
             "  --t-single S      single support duration T_s (s, > 0)\n"
             "  --t-double S      double support duration T_dbl (s, > 0)\n"
@@ -56,7 +61,9 @@ static void usage(FILE *f)
             "  body_yaw_rad, sup_x/y_m (the current support foot: the last single support's in\n"
             "  double support), sup_yaw_rad (the yaw of the frame that support is aimed in: the\n"
             "  step landing at its end), rel_x/y_m, rel_vx/vy_mps (the COM relative to that foot\n"
-            "  in that frame, as in the paper's Figure 5), step, phase, walking.\n"
+            "  in that frame, as in the paper's Figure 5), step, phase, walking, com_vz_mps,\n"
+            "  com_az_mps2 (the COM on its constraint plane), lf_pitch/roll_rad,\n"
+            "  rf_pitch/roll_rad (the soles' tilt).\n"
             "Time starts at 0 when the generator starts; the run ends %.1f s after rest.\n"
             "Summary (stderr): steps, duration, closure error (closed paths: footholds back at\n"
             "the start, COM at rest vs its start), worst ZMP margin (m, positive inside).\n"
@@ -157,16 +164,18 @@ static void write_row(FILE *f, const row_t *r, const double zfd[2], int have_fd)
         fprintf(f, "%.9f,%.9f,%.9f,", s->foot[sw].x_m, s->foot[sw].y_m, s->foot[sw].z_m);
     else
         fprintf(f, ",,,");
-    fprintf(f, "%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%u,%.6f,%d\n", s->body_yaw_rad, r->sup[0],
+    fprintf(f, "%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%u,%.6f,%d,", s->body_yaw_rad, r->sup[0],
             r->sup[1], r->sup[2], c * dx + sn * dy, -sn * dx + c * dy,
             c * s->com_vel_mps[0] + sn * s->com_vel_mps[1],
             -sn * s->com_vel_mps[0] + c * s->com_vel_mps[1], (unsigned)s->step_index, s->phase,
             s->walking);
+    fprintf(f, "%.9f,%.9f,%.9f,%.9f,%.9f,%.9f\n", s->com_vel_mps[2], s->com_acc_mps2[2],
+            s->foot[0].pitch_rad, s->foot[0].roll_rad, s->foot[1].pitch_rad, s->foot[1].roll_rad);
 }
 
 /* The command line's choices. */
 typedef struct {
-    const char *scn_name, *steps_path, *out_path, *holds_path, *axes_path;
+    const char *scn_name, *steps_path, *out_path, *holds_path, *axes_path, *side_path;
     double rate;
     double zc, ts, td, a, b, lift;
     int set_zc, set_ts, set_td, set_a, set_b, set_lift, quiet;
@@ -193,12 +202,14 @@ static int parse_args(int argc, char **argv, wp_opts_t *o)
             o->quiet = 1;
             continue;
         } else if (!strcmp(a, "--scenario") || !strcmp(a, "--steps") || !strcmp(a, "-o") ||
-                   !strcmp(a, "--output") || !strcmp(a, "--footholds") || !strcmp(a, "--axes")) {
+                   !strcmp(a, "--output") || !strcmp(a, "--footholds") || !strcmp(a, "--axes") ||
+                   !strcmp(a, "--side")) {
             if (!val) return die("missing value for", a);
             if (!strcmp(a, "--scenario")) o->scn_name = val;
             else if (!strcmp(a, "--steps")) o->steps_path = val;
             else if (!strcmp(a, "--footholds")) o->holds_path = val;
             else if (!strcmp(a, "--axes")) o->axes_path = val;
+            else if (!strcmp(a, "--side")) o->side_path = val;
             else o->out_path = val;
             i++;
             continue;
@@ -304,7 +315,8 @@ static void write_header(FILE *out)
                  "zmp_x_m,zmp_y_m,zmp_fd_x_m,zmp_fd_y_m,support,lf_x_m,lf_y_m,lf_z_m,lf_yaw_rad,"
                  "rf_x_m,rf_y_m,rf_z_m,rf_yaw_rad,swing_leg,sw_x_m,sw_y_m,sw_z_m,body_yaw_rad,"
                  "sup_x_m,sup_y_m,sup_yaw_rad,rel_x_m,rel_y_m,rel_vx_mps,rel_vy_mps,step,phase,"
-                 "walking\n");
+                 "walking,com_vz_mps,com_az_mps2,lf_pitch_rad,lf_roll_rad,rf_pitch_rad,"
+                 "rf_roll_rad\n");
 }
 
 /* At the start of a support (sample s): the axis of symmetry of its LIPM hyperbola, 0.15 m each
@@ -428,6 +440,28 @@ static int write_footholds(const char *path, const scenario_t *scn, const gait_t
     return 0;
 }
 
+/* The footholds' soles in side view (x, z of heel and toe) into path. 0, or 1 with its message. */
+static int write_side(const char *path, const scenario_t *scn, const gait_t *g,
+                      gait_foothold_t holds[STRIDE_MAX_FOOTHOLDS])
+{
+    FILE *sf = fopen(path, "w");
+    uint32_t nh = gait_footholds(g, holds, STRIDE_MAX_FOOTHOLDS), j;
+    if (!sf) {
+        fprintf(stderr, "walkplan: %s: %s\n", path, strerror(errno));
+        return 1;
+    }
+    for (j = 0; j < nh; j++) {
+        const gait_foot_t *f = &holds[j].foot;
+        /* the sole's x axis, R(roll, pitch, yaw) e_x = (cos yaw cos pitch, ., -sin pitch) */
+        double d = 0.5 * scn->gait.foot_length_m, ex = cos(f->yaw_rad) * cos(f->pitch_rad);
+        double ez = -sin(f->pitch_rad);
+        fprintf(sf, "%.9f,%.9f\n%.9f,%.9f\n\n", f->x_m - d * ex, f->z_m - d * ez, f->x_m + d * ex,
+                f->z_m + d * ez);
+    }
+    fclose(sf);
+    return 0;
+}
+
 /* The summary on stderr: steps and duration, the closure error of a closed path (else where
  * the COM came to rest), the worst ZMP margins. */
 static void print_summary(const scenario_t *scn, gait_t *g, double rate, const wp_run_t *res,
@@ -486,6 +520,7 @@ int main(int argc, char **argv)
     if (out != stdout) fclose(out);
     if (axes) fclose(axes);
     if (o.holds_path && write_footholds(o.holds_path, &scn, &g, holds)) return 1;
+    if (o.side_path && write_side(o.side_path, &scn, &g, holds)) return 1;
     if (!o.quiet) print_summary(&scn, &g, o.rate, &res, holds);
     return 0;
 }

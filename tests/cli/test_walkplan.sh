@@ -63,8 +63,9 @@ else
 fi
 
 # every scenario runs and ends at rest
-for s in stand straight stop-and-go; do
-  if "$WP" --scenario "$s" -o "$tmp/$s.csv" 2>"$tmp/$s.err" && tail -1 "$tmp/$s.csv" | grep -qE ',0$'; then
+for s in stand straight stop-and-go stairs slope; do
+  if "$WP" --scenario "$s" -o "$tmp/$s.csv" 2>"$tmp/$s.err" &&
+     awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "walking") w = i } END { exit !(w && $w == 0) }' "$tmp/$s.csv"; then
     pass "scenario $s runs and ends at rest"
   else
     fail "scenario $s" "$(cat "$tmp/$s.err")"

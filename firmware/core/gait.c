@@ -997,10 +997,11 @@ static const gait_phase_t *piece_at(gait_t *g, double t_s)
  * over u in [0, r1], down to the landing over [f0, 1]; horizontally, in yaw and tilt over
  * [h0, h1]; each on the quintic (zero velocity and acceleration at its ends). Up a stair
  * (h0, h1, r1, f0) = (0.2, 0.9, 0.45, 0.55): the foot is up before it moves on, so its toe
- * clears the edges of the tread between and the tread it lands on; down a stair (0.1, 0.75,
- * 0.4, 0.6): it is over the landing before it comes down, so its heel clears the edge of the
+ * clears the edges of the tread between and the tread it lands on; down a stair (0.1, 0.65,
+ * 0.35, 0.65): it is over the landing before it comes down, so its heel clears the edge of the
  * tread it leaves (with a 0.25 m tread and a 0.21 m foot, the heel passes that edge at 96% of
- * the horizontal travel); the same level, only a tilt changes: (0.15, 0.85, 0.45, 0.55). */
+ * the horizontal travel, a robot's foot that lags its reference later still); the same level,
+ * only a tilt changes: (0.15, 0.85, 0.45, 0.55). */
 static void swing_terrain(const gait_t *g, const gait_phase_t *ph, double tau, gait_sample_t *out)
 {
     const gait_foot_t *f0 = &ph->foot[ph->swing_leg], *f1 = &ph->swing_to;
@@ -1014,9 +1015,9 @@ static void swing_terrain(const gait_t *g, const gait_phase_t *ph, double tau, g
         h1 = 0.9;
     } else if (f1->z_m < f0->z_m - 1e-6) {
         h0 = 0.1;
-        h1 = 0.75;
-        r1 = 0.4;
-        fa = 0.6;
+        h1 = 0.65;
+        r1 = 0.35;
+        fa = 0.65;
     }
     s = quintic((u - h0) / (h1 - h0), &du);
     dh = du / ((h1 - h0) * tsw); /* ds/dt */

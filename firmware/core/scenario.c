@@ -12,6 +12,9 @@
  *                z_c = 0.46 m (gait_check_step's reach at a 0.10 m step needs z_c <= 0.466)
  *   slope        up a 10 deg ramp (0.22 m rise), turn round on the top, down again, at
  *                z_c = 0.50 m (the reach of 0.25 m steps with a 10 deg sole needs <= 0.514)
+ *   Both at T_s = 0.6 s: at the paper's 0.4 s the simulated robot's swing feet lagged their
+ *   references and landed short on the stairs (walksim, stairs world: fell while climbing;
+ *   at 0.6 s it climbed and turned, and caught a heel on the first step down).
  * Both walk 0.25 m steps along +x from the start (0, 0) with footholds at x = 0.25 k (k = 1 ..
  * 8, the turn on the spot at x = 2.0 in 8 steps of pi / 8, then back down to x = 0.25, where
  * the closing step sets the feet side by side). The terrain they expect (world x, the ground
@@ -103,6 +106,7 @@ int scenario_by_name(const char *name, scenario_t *out)
         static const double dz[8] = {0.0, 0.1, 0.1, 0.1, 0.1, 0.1, 0.0, 0.0}, pitch[8] = {0.0};
         base(out, name);
         out->gait.z_c_m = 0.46;
+        out->gait.t_single_s = 0.6;
         up_turn_down(out, dz, pitch);
     } else if (strcmp(name, "slope") == 0) {
         const double tn = tan(10.0 * SCN_PI / 180.0), a = -10.0 * SCN_PI / 180.0;
@@ -110,6 +114,7 @@ int scenario_by_name(const char *name, scenario_t *out)
         const double pitch[8] = {0.0, a, a, a, a, a, 0.0, 0.0};
         base(out, name);
         out->gait.z_c_m = 0.50;
+        out->gait.t_single_s = 0.6;
         up_turn_down(out, dz, pitch);
     } else {
         return -ENOENT;

@@ -182,6 +182,8 @@ int cmd_validate(cmd_validator_t *v, const cmd_limits_t *lim, const cmd_t *in, d
         if (cmd_velocity_steps(lim, in->vx_mps, in->vy_mps, in->yaw_rate_rad_s, in->n_steps,
                                ok.steps) != 0)
             return reject(v, verdict, CMD_R_RANGE, -ERANGE);
+        if (step_terrain(lim, &ok.steps[0]) != CMD_R_OK) /* all alike: the reach */
+            return reject(v, verdict, CMD_R_REACH, -ERANGE);
         ok.n_steps = in->n_steps;
         ok.vx_mps = in->vx_mps;
         ok.vy_mps = in->vy_mps;

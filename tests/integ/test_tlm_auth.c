@@ -6,8 +6,8 @@
  * Golden values were computed apart from the code under test, with Python's hmac module:
  *   key = bytes(range(32))
  *   key id = HMAC-SHA256(key, b"stride command key id")[:8], big-endian: a81fa0e0b639f46c
- *   the MAC of golden_cmd() below (its 283-byte LCM encoding with mac zero) =
- *   acf5ea290779d469c24676a1c5c96f3861edc12ad3685dd3fb7cabc5f52e0a1b */
+ *   the MAC of golden_cmd() below (its 475-byte LCM encoding with mac zero) =
+ *   0510f7cb24a547905732ac1e65fe6e492b760053baaedbc126bb86fcf1fb8e48 */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <fcntl.h>
@@ -28,7 +28,7 @@
 
 static const char key_hex[] = "000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f";
 static const char other_hex[] = "ff0102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f";
-static const char golden_mac[] = "acf5ea290779d469c24676a1c5c96f3861edc12ad3685dd3fb7cabc5f52e0a1b";
+static const char golden_mac[] = "0510f7cb24a547905732ac1e65fe6e492b760053baaedbc126bb86fcf1fb8e48";
 #define GOLDEN_KEY_ID ((int64_t)0xa81fa0e0b639f46cull)
 
 static tlm_key_t key_of(const char *hex)
@@ -216,8 +216,8 @@ START_TEST(every_flipped_bit_is_refused)
     ck_assert_int_eq(tlm_cmd_sign(&k, &c), 0);
     uint8_t enc[512];
     int n = stride_command_encode(enc, 0, (int)sizeof enc, &c);
-    ck_assert_int_eq(n, 283);
-    const int key_id_at = 242, mac_len_at = 250;
+    ck_assert_int_eq(n, 475);
+    const int key_id_at = 434, mac_len_at = 442;
     unsigned n_key = 0, n_mac = 0, n_unsigned = 0;
     for (int i = 8; i < n; i++) {
         for (int b = 0; b < 8; b++) {

@@ -120,7 +120,7 @@ START_TEST(step_files_and_names)
     ck_assert_int_eq(scenario_file_load(NULL, "circle", &s, why, sizeof why), 0);
     ck_assert_str_eq(s.name, "circle");
     ck_assert_int_eq(scenario_file_load(NULL, "moonwalk", &s, why, sizeof why), -ENOENT);
-    ck_assert_str_eq(why, "unknown scenario moonwalk (known: stand straight circle stop-and-go)");
+    ck_assert_str_eq(why, "unknown scenario moonwalk (known: stand straight circle stop-and-go stairs slope)");
     ck_assert_int_eq(scenario_file_load(NULL, NULL, &s, why, sizeof why), -ENOENT);
     /* a short buffer is cut, still terminated; none at all is allowed */
     ck_assert_int_eq(scenario_file_load(NULL, "moonwalk", &s, why, 12), -ENOENT);

@@ -83,7 +83,8 @@ static const field_t command_f[] = {
     FS(command, utime, F_I64), FS(command, seq, F_I64), FS(command, kind, F_I8),
     FS(command, n_steps, F_I8), FA(command, step_length_m, F_F64, 8),
     FA(command, step_lateral_m, F_F64, 8), FA(command, step_turn_rad, F_F64, 8),
-    FS(command, vx_mps, F_F64), FS(command, vy_mps, F_F64), FS(command, yaw_rate_rad_s, F_F64),
+    FA(command, step_dz_m, F_F64, 8), FA(command, step_pitch_rad, F_F64, 8),
+    FA(command, step_roll_rad, F_F64, 8), FS(command, vx_mps, F_F64), FS(command, vy_mps, F_F64), FS(command, yaw_rate_rad_s, F_F64),
     FS(command, key_id, F_I64), FS(command, mac_len, F_I8), FA(command, mac, F_I8, 32),
 };
 static const field_t command_status_f[] = {

@@ -91,6 +91,8 @@ int sim_init(sim_t *s, const sim_config_t *cfg, const robot_t *r, const scenario
     s->m.release_t_s = -1.0;
     s->m.first_touch_body = -1;
     s->m.first_touch_t_s = -1.0;
+    s->m.first_edge_leg = -1;
+    s->m.first_edge_t_s = -1.0;
     s->foot_sep_m = NAN;
     {
         double com_xy[2] = {scn->start_x_m, scn->start_y_m};
@@ -209,6 +211,121 @@ static void take_snapshot(sim_t *s, double t)
     s->n_snap_taken++;
 }
 
+/* Judge a stance (sim.h): on its tread or not. */
+static void stance_judge(const sim_t *s, sim_touchdown_t *st)
+{
+    const robot_t *r = s->r;
+    uint64_t m = st->terrain_mask;
+    const double *p = st->patch_m;
+    double hx = 0.5 * r->foot_length_m + SIM_SOLE_TOL_M, hy = 0.5 * r->foot_width_m + SIM_SOLE_TOL_M;
+    st->tread = -1;
+    if (m && !(m & (m - 1u))) {
+        st->tread = 0;
+        while (!(m & 1u)) {
+            m >>= 1;
+            st->tread++;
+        }
+    }
+    st->on_tread = st->loaded && st->tread >= 0 && st->overhang_max_m < SIM_OVERHANG_TOL_M &&
+                   st->edge_max == 0 && p[0] >= -hx && p[1] <= hx && p[2] >= -hy && p[3] <= hy;
+}
+
+static void stance_close(sim_t *s, unsigned l, double t)
+{
+    sim_touchdown_t *st = &s->stance[l];
+    st->end_t_s = t;
+    stance_judge(s, st);
+    s->td_count++;
+    if (st->on_tread) s->td_on_tread++;
+    if (st->overhang_max_m > s->td_overhang_max_m) s->td_overhang_max_m = st->overhang_max_m;
+    if (s->n_td < SIM_MAX_TOUCHDOWNS) s->td[s->n_td++] = *st;
+    s->stance_open[l] = 0;
+}
+
+/* Touchdowns and the feet's terrain collisions of this tick (before damping). */
+static void track_feet(sim_t *s, double ts)
+{
+    const sim_truth_t *t = &s->truth;
+    sim_metrics_t *m = &s->m;
+    int edge = 0;
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        const sim_foot_patch_t *fp = &t->patch[l];
+        int contact = t->foot_contact[l] > 0;
+        if (fp->n_edge > 0 && !edge) {
+            edge = 1;
+            m->sole_edge_ticks++;
+            if (m->first_edge_leg < 0) {
+                m->first_edge_leg = (int)l;
+                m->first_edge_t_s = ts;
+            }
+        }
+        if (!s->stance_open[l]) {
+            if (contact && s->off_ticks[l] >= SIM_LIFT_TICKS && m->release_t_s >= 0.0) {
+                sim_touchdown_t *st = &s->stance[l];
+                memset(st, 0, sizeof *st);
+                st->leg = l;
+                st->t_s = ts;
+                st->end_t_s = -1.0;
+                st->tread = -1;
+                s->stance_open[l] = 1;
+            }
+        } else if (!contact && s->off_ticks[l] + 1u >= SIM_LIFT_TICKS) {
+            stance_close(s, l, ts);
+        }
+        s->off_ticks[l] = contact ? 0u : s->off_ticks[l] + 1u;
+        if (!s->stance_open[l] || !contact) continue;
+        sim_touchdown_t *st = &s->stance[l];
+        const double *f = t->foot_force_N[l];
+        double fn = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+        if (fn < SIM_LOADED_SHARE * t->mass_kg * STRIDE_GRAVITY_MPS2) continue;
+        st->loaded = 1;
+        st->terrain_mask |= fp->terrain_mask;
+        if (fp->overhang_m > st->overhang_max_m) st->overhang_max_m = fp->overhang_m;
+        if (fp->n_edge > st->edge_max) st->edge_max = fp->n_edge;
+        if (fn > st->force_max_N) {
+            st->force_max_N = fn;
+            memcpy(st->patch_m, fp->patch_m, sizeof st->patch_m);
+            memcpy(st->sole_m, t->sole_m[l], sizeof st->sole_m);
+        }
+    }
+}
+
+unsigned sim_touchdowns(const sim_t *s, unsigned *on_tread, double *overhang_max_m)
+{
+    uint64_t n = s->td_count, ok = s->td_on_tread;
+    double oh = s->td_overhang_max_m;
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        if (!s->stance_open[l]) continue;
+        sim_touchdown_t st = s->stance[l];
+        stance_judge(s, &st);
+        n++;
+        if (st.on_tread) ok++;
+        if (st.overhang_max_m > oh) oh = st.overhang_max_m;
+    }
+    if (on_tread) *on_tread = (unsigned)ok;
+    if (overhang_max_m) *overhang_max_m = oh;
+    return (unsigned)n;
+}
+
+int sim_touchdown(const sim_t *s, unsigned i, sim_touchdown_t *out)
+{
+    if (i < s->n_td) {
+        *out = s->td[i];
+        return 0;
+    }
+    if (i < s->td_count) return -ENOENT;
+    unsigned k = (unsigned)(i - s->td_count);
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        if (!s->stance_open[l]) continue;
+        if (k-- == 0) {
+            *out = s->stance[l];
+            stance_judge(s, out);
+            return 0;
+        }
+    }
+    return -ENOENT;
+}
+
 static void measure(sim_t *s)
 {
     sim_metrics_t *m = &s->m;
@@ -260,7 +377,12 @@ static void measure(sim_t *s)
     double yaw = t->pelvis_yaw_rad;
     m->yaw_unwrapped_rad += wrap_pi(yaw - m->last_yaw_rad);
     m->last_yaw_rad = yaw;
-    if (m->damping_t_s >= 0.0) return; /* the run's end (or a fault): stop measuring */
+    if (m->damping_t_s >= 0.0) { /* the run's end (or a fault): stop measuring */
+        for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l)
+            if (s->stance_open[l]) stance_close(s, l, ts);
+        return;
+    }
+    track_feet(s, ts);
 
     memcpy(m->final_pelvis_m, t->pelvis_m, sizeof m->final_pelvis_m);
     m->final_yaw_rad = yaw;
@@ -455,6 +577,16 @@ void sim_summary(const sim_t *s, char *buf, size_t n)
         snprintf(buf + len, n - len, "  body touches %llu ticks (first %s at %.3f s)",
                  (unsigned long long)m->body_touch_ticks,
                  sim_world_body_name(s->r, (unsigned)m->first_touch_body), m->first_touch_t_s);
+    len = strlen(buf);
+    if (s->cfg.wf && sim_worldfile_has_terrain(s->cfg.wf) && len < n) {
+        unsigned ok = 0;
+        double oh = 0.0;
+        unsigned nt = sim_touchdowns(s, &ok, &oh);
+        snprintf(buf + len, n - len, "  touchdowns %u on tread %u max overhang %.3f m  "
+                 "body-terrain collisions %llu ticks (sole edges %llu)", nt, ok, oh,
+                 (unsigned long long)(m->body_touch_ticks + m->sole_edge_ticks),
+                 (unsigned long long)m->sole_edge_ticks);
+    }
 }
 
 /* A JSON string (quotes, backslashes and control characters escaped). */
@@ -577,6 +709,28 @@ int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wal
     if (m->first_touch_body >= 0) json_str(f, sim_world_body_name(r, (unsigned)m->first_touch_body));
     else fprintf(f, "null");
     fprintf(f, ",\n  \"first_touch_t_s\": %.6f,\n", m->first_touch_t_s);
+    fprintf(f, "  \"sole_edge_ticks\": %llu,\n", (unsigned long long)m->sole_edge_ticks);
+    fprintf(f, "  \"first_edge_leg\": %d,\n  \"first_edge_t_s\": %.6f,\n", m->first_edge_leg,
+            m->first_edge_t_s);
+    {
+        unsigned ok = 0;
+        double oh = 0.0;
+        unsigned nt = sim_touchdowns(s, &ok, &oh);
+        fprintf(f, "  \"touchdowns\": %u,\n  \"touchdowns_on_tread\": %u,\n  \"overhang_max_m\": %.6f,\n",
+                nt, ok, oh);
+        fprintf(f, "  \"touchdown\": [");
+        for (unsigned i = 0, k = 0; i < nt; ++i) {
+            sim_touchdown_t td;
+            if (sim_touchdown(s, i, &td) != 0) continue;
+            fprintf(f, "%s\n    {\"leg\": %u, \"t_s\": %.4f, \"end_t_s\": %.4f, \"x_m\": %.4f, \"y_m\": %.4f, "
+                       "\"z_m\": %.4f, \"tread\": %d, \"patch_m\": [%.4f, %.4f, %.4f, %.4f], "
+                       "\"overhang_m\": %.4f, \"edge_points\": %d, \"loaded\": %d, \"on_tread\": %d}",
+                    k++ ? "," : "", td.leg, td.t_s, td.end_t_s, td.sole_m[0], td.sole_m[1], td.sole_m[2],
+                    td.tread, td.patch_m[0], td.patch_m[1], td.patch_m[2], td.patch_m[3], td.overhang_max_m,
+                    td.edge_max, td.loaded, td.on_tread);
+        }
+        fprintf(f, "],\n");
+    }
     fprintf(f, "  \"lockstep_misses\": %llu,\n", (unsigned long long)m->lockstep_misses);
     fprintf(f, "  \"drive_frames_missing\": %llu,\n", (unsigned long long)m->drive_frames_missing);
     fprintf(f, "  \"frames_early\": %llu,\n", (unsigned long long)m->frames_early);

@@ -47,6 +47,18 @@
  * on which a body other than the feet (the body block, any other link) touches the ground or
  * the terrain, and the first such body and instant.
  *
+ * Touchdowns (every foot landing after the harness is released, until damping): a stance
+ * begins at the first contact after SIM_LIFT_TICKS without one and ends after SIM_LIFT_TICKS
+ * without one (or at damping). Over its loaded ticks (the foot's contact force above
+ * SIM_LOADED_SHARE of m g): the terrain geoms the foot touched, the largest overhang of the
+ * sole past its tread, the most side / edge contacts, and the contact patch (sim_foot_patch_t)
+ * of the tick with the largest force. It is on its tread when it was loaded, touched one
+ * terrain geom only (no foot on two levels), reached less than SIM_OVERHANG_TOL_M past its
+ * top face, had no side or edge contact, and its patch lies inside the sole's rectangle
+ * (+ SIM_SOLE_TOL_M). Terrain collisions: ticks on which a body other than the feet touches
+ * the terrain (body_touch_ticks) and ticks on which a foot box touches it with a side or an
+ * edge (sole_edge_ticks, until damping; first foot and instant).
+ *
  * Imperfections (cfg.wf): each drive gets its `drive` line (sim_drive.h: its torque pipeline,
  * command delay, silence and late replies); the frames a step produces pass the controller's
  * lane of the CAN faults (sim_canfault.h) before they are returned. A silent drive counts as
@@ -76,6 +88,10 @@
 #define SIM_MAX_OUT (STRIDE_NUM_JOINTS + 3u + 2u * STRIDE_MAX_BUSES) /* + error frames */
 #define SIM_MAX_SNAPSHOTS 16u
 #define SIM_MAX_EARLY 4u /* frames a drive may hold for later ticks */
+#define SIM_MAX_TOUCHDOWNS 256u /* touchdowns kept for the results (more are counted) */
+#define SIM_LIFT_TICKS 10u      /* a foot without contact this many ticks has lifted off */
+#define SIM_LOADED_SHARE 0.2    /* a stance tick counts once the foot carries 20% of m g */
+#define SIM_OVERHANG_TOL_M 0.001 /* a sole reaching less than this past its tread is on it */
 
 typedef struct {
     double period_s;          /* controller tick, > 0 (1 ms) */
@@ -124,6 +140,9 @@ typedef struct {
     uint64_t body_touch_ticks;    /* ticks with a body other than the feet on the ground */
     int first_touch_body;         /* its body index (sim_world_body_name), -1 none */
     double first_touch_t_s;       /* < 0 none */
+    uint64_t sole_edge_ticks;     /* ticks with a foot box's side or edge on the terrain */
+    int first_edge_leg;           /* -1 none */
+    double first_edge_t_s;
     /* timeline */
     double damping_t_s;           /* first damping command, < 0 none */
     double walk_end_t_s;          /* pattern came to rest, < 0 not yet */
@@ -131,6 +150,21 @@ typedef struct {
     int pattern_ok;
     int walk_moved;
 } sim_metrics_t;
+
+/* One stance of one foot (see above). */
+typedef struct {
+    unsigned leg;
+    double t_s, end_t_s;          /* touchdown, liftoff (< 0: still standing) */
+    double sole_m[3];             /* sole centre at the tick of the largest force */
+    double force_max_N;
+    int loaded;                   /* some tick carried SIM_LOADED_SHARE of m g */
+    uint64_t terrain_mask;        /* terrain geoms touched on loaded ticks */
+    int tread;                    /* the one geom, -1 none or several */
+    double patch_m[4];            /* at the largest force: x min, x max, y min, y max (sole frame) */
+    double overhang_max_m;
+    int edge_max;                 /* most side / edge contact points on a loaded tick */
+    int on_tread;
+} sim_touchdown_t;
 
 typedef struct {
     const robot_t *r;
@@ -159,6 +193,13 @@ typedef struct {
     double snap_taken_t_s[SIM_MAX_SNAPSHOTS];
     unsigned n_snap_taken;
     sim_canfault_t canf;              /* the world file's CAN faults (sim_canfault.h) */
+    sim_touchdown_t td[SIM_MAX_TOUCHDOWNS]; /* closed stances, in order of liftoff */
+    unsigned n_td;                    /* kept */
+    uint64_t td_count, td_on_tread;   /* closed stances, all of them */
+    double td_overhang_max_m;         /* the largest overhang of a closed stance */
+    sim_touchdown_t stance[STRIDE_NUM_LEGS]; /* open stances */
+    int stance_open[STRIDE_NUM_LEGS];
+    unsigned off_ticks[STRIDE_NUM_LEGS]; /* ticks without contact */
 } sim_t;
 
 /* Defaults: 1 ms, 1 substep, watchdog 50 ticks, 4 buses, foot clearance on, no snapshots, no
@@ -204,7 +245,14 @@ double sim_time_s(const sim_t *s);
  * non-finite value (counted as a NaN tick). */
 int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double vel_mps[3]);
 
-/* Outputs. The summary is one line without a newline. */
+/* Touchdowns so far, open stances included (out of order last): the number; the i-th into *out
+ * (i < the number; the ones past SIM_MAX_TOUCHDOWNS are counted, not kept: -ENOENT). */
+unsigned sim_touchdowns(const sim_t *s, unsigned *on_tread, double *overhang_max_m);
+int sim_touchdown(const sim_t *s, unsigned i, sim_touchdown_t *out);
+
+/* Outputs. The summary is one line without a newline; with terrain (sim_worldfile_has_terrain)
+ * it ends in the touchdowns ("touchdowns N on tread N max overhang X m") and the terrain
+ * collisions ("body-terrain collisions N ticks"). */
 void sim_summary(const sim_t *s, char *buf, size_t n);
 /* JSON results (stable keys); wall_s from the caller. Returns 0 or -EIO. */
 int sim_write_results(const sim_t *s, FILE *f, const char *mode, double wall_s);

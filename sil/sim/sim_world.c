@@ -333,6 +333,59 @@ static void add_terrain_box(sim_world_t *w, const double sz[3], const double c[3
     w->terrain[w->n_terrain++] = g;
 }
 
+/* Height of ramp r at world x, y (-HUGE_VAL off it). */
+static double ramp_z(const sim_ramp_spec_t *r, double x, double y)
+{
+    double c = cos(r->dir_rad), sn = sin(r->dir_rad);
+    double s = x * c + y * sn - r->x_m, l = -x * sn + y * c - r->y_m;
+    double ta = tan(r->angle_rad), H = r->up_m * ta;
+    if (fabs(l) > 0.5 * r->width_m || s < 0.0) return -HUGE_VAL;
+    if (s <= r->up_m) return s * ta;
+    if (s <= r->up_m + r->top_m) return H;
+    if (s <= r->up_m + r->top_m + r->down_m) return H - (s - r->up_m - r->top_m) * ta;
+    return -HUGE_VAL;
+}
+
+#define RAMP_THICK_M 1.0
+
+/* A tilted slab of ramp r whose top face runs from s0 to s0 + len (horizontal, along dir) at
+ * height z0 at s0, rising at angle a (negative: down). */
+static void add_ramp_slab(sim_world_t *w, const sim_ramp_spec_t *r, double s0, double len, double z0,
+                          double a)
+{
+    const double zaxis[3] = {0, 0, 1};
+    double Rd[9], Ru[9], Rt[9], nrm[3], c[3];
+    double cd = cos(r->dir_rad), sd = sin(r->dir_rad);
+    const double u[3] = {-sd, cd, 0.0};
+    const double ez[3] = {0, 0, 1};
+    double sm = r->x_m + s0 + 0.5 * len, zm = z0 + 0.5 * len * tan(a);
+    const double sz[3] = {len / cos(a), r->width_m, RAMP_THICK_M};
+    m3_axis_angle(zaxis, r->dir_rad, Rd);
+    m3_axis_angle(u, -a, Ru);
+    m3_mul(Ru, Rd, Rt);
+    m3_apply(Rt, ez, nrm);
+    c[0] = sm * cd - r->y_m * sd - 0.5 * RAMP_THICK_M * nrm[0];
+    c[1] = sm * sd + r->y_m * cd - 0.5 * RAMP_THICK_M * nrm[1];
+    c[2] = zm - 0.5 * RAMP_THICK_M * nrm[2];
+    add_terrain_box(w, sz, c, Rt);
+}
+
+static void build_ramp(sim_world_t *w, const sim_ramp_spec_t *r)
+{
+    const double zaxis[3] = {0, 0, 1};
+    double H = r->up_m * tan(r->angle_rad);
+    add_ramp_slab(w, r, 0.0, r->up_m, 0.0, r->angle_rad);
+    if (r->top_m > 0.0) {
+        double R[9], sm = r->x_m + r->up_m + 0.5 * r->top_m;
+        double cd = cos(r->dir_rad), sd = sin(r->dir_rad);
+        const double sz[3] = {r->top_m, r->width_m, H};
+        const double c[3] = {sm * cd - r->y_m * sd, sm * sd + r->y_m * cd, 0.5 * H};
+        m3_axis_angle(zaxis, r->dir_rad, R);
+        add_terrain_box(w, sz, c, R);
+    }
+    if (r->down_m > 0.0) add_ramp_slab(w, r, r->up_m + r->top_m, r->down_m, H, -r->angle_rad);
+}
+
 static void build_terrain(sim_world_t *w, const sim_worldfile_t *wf)
 {
     const double zaxis[3] = {0, 0, 1};
@@ -368,6 +421,7 @@ static void build_terrain(sim_world_t *w, const sim_worldfile_t *wf)
         m3_axis_angle(zaxis, b->yaw_rad, R);
         add_terrain_box(w, sz, c, R);
     }
+    for (unsigned i = 0; i < wf->n_ramp; ++i) build_ramp(w, &wf->ramp[i]);
 }
 
 double sim_world_ground_z(const sim_world_t *w, double x, double y)
@@ -386,6 +440,10 @@ double sim_world_ground_z(const sim_world_t *w, double x, double y)
         double dx = x - b->x_m, dy = y - b->y_m, c = cos(b->yaw_rad), sn = sin(b->yaw_rad);
         double lx = c * dx + sn * dy, ly = -sn * dx + c * dy;
         if (fabs(lx) <= 0.5 * b->lx_m && fabs(ly) <= 0.5 * b->ly_m && b->h_m > z) z = b->h_m;
+    }
+    for (unsigned i = 0; i < wf->n_ramp; ++i) {
+        double zr = ramp_z(&wf->ramp[i], x, y);
+        if (zr > z) z = zr;
     }
     return z;
 }
@@ -590,6 +648,11 @@ static void add_contacts(sim_world_t *w, dGeomID g, dBodyID body, int owner)
             memset(&w->fb[w->n_fb], 0, sizeof w->fb[0]);
             dJointSetFeedback(cj, &w->fb[w->n_fb]);
             w->fb_owner[w->n_fb] = owner;
+            w->fb_terrain[w->n_fb] = (int)t;
+            for (int k = 0; k < 3; ++k) {
+                w->fb_pos_m[w->n_fb][k] = (double)cg[i].pos[k];
+                w->fb_normal[w->n_fb][k] = (double)cg[i].normal[k];
+            }
             w->n_fb++;
         }
     }
@@ -648,6 +711,64 @@ static void R_to_quat(const double R[9], double q[4])
         for (int i = 0; i < 4; ++i) q[i] = -q[i];
 }
 
+/* How far the sole (centre c, rotation Rf, the table's foot size) reaches past the top face of
+ * terrain geom t (a box: its +z face; the plane: never). */
+static double sole_overhang(const sim_world_t *w, dGeomID t, const double c[3], const double Rf[9])
+{
+    if (dGeomGetClass(t) != dBoxClass) return 0.0;
+    dVector3 len;
+    double Rb[9], worst = 0.0;
+    const dReal *bp = dGeomGetPosition(t);
+    dGeomBoxGetLengths(t, len);
+    from_ode_R(dGeomGetRotation(t), Rb);
+    for (int sx = -1; sx <= 1; sx += 2)
+        for (int sy = -1; sy <= 1; sy += 2) {
+            double v[3] = {0.5 * sx * w->r->foot_length_m, 0.5 * sy * w->r->foot_width_m, 0.0}, d[3];
+            m3_apply(Rf, v, d);
+            for (int i = 0; i < 3; ++i) d[i] += c[i] - (double)bp[i];
+            double lx = Rb[0] * d[0] + Rb[3] * d[1] + Rb[6] * d[2];
+            double ly = Rb[1] * d[0] + Rb[4] * d[1] + Rb[7] * d[2];
+            double out = fmax(fabs(lx) - 0.5 * (double)len[0], fabs(ly) - 0.5 * (double)len[1]);
+            if (out > worst) worst = out;
+        }
+    return worst;
+}
+
+/* Foot l's contact patch from the contact points of the last substep. */
+static void foot_patch(const sim_world_t *w, unsigned l, const double c[3], const double Rf[9],
+                       sim_foot_patch_t *p)
+{
+    memset(p, 0, sizeof *p);
+    p->tread = -1;
+    for (unsigned i = 0; i < w->n_fb; ++i) {
+        if (w->fb_owner[i] != (int)l) continue;
+        double d[3], q[3];
+        for (int k = 0; k < 3; ++k) d[k] = w->fb_pos_m[i][k] - c[k];
+        for (int k = 0; k < 3; ++k) q[k] = Rf[k] * d[0] + Rf[3 + k] * d[1] + Rf[6 + k] * d[2];
+        double cosn = Rf[2] * w->fb_normal[i][0] + Rf[5] * w->fb_normal[i][1] + Rf[8] * w->fb_normal[i][2];
+        p->terrain_mask |= (uint64_t)1u << (unsigned)w->fb_terrain[i];
+        if (q[2] < SIM_SOLE_TOL_M && fabs(cosn) >= SIM_SOLE_NORMAL_COS) {
+            if (p->n_sole == 0 || q[0] < p->patch_m[0]) p->patch_m[0] = q[0];
+            if (p->n_sole == 0 || q[0] > p->patch_m[1]) p->patch_m[1] = q[0];
+            if (p->n_sole == 0 || q[1] < p->patch_m[2]) p->patch_m[2] = q[1];
+            if (p->n_sole == 0 || q[1] > p->patch_m[3]) p->patch_m[3] = q[1];
+            p->n_sole++;
+        } else {
+            p->n_edge++;
+        }
+    }
+    uint64_t m = p->terrain_mask;
+    if (m && !(m & (m - 1u))) {
+        int t = 0;
+        while (!(m & 1u)) {
+            m >>= 1;
+            t++;
+        }
+        p->tread = t;
+        p->overhang_m = sole_overhang(w, w->terrain[t], c, Rf);
+    }
+}
+
 void sim_world_truth(const sim_world_t *w, sim_truth_t *o)
 {
     const robot_t *r = w->r;
@@ -690,6 +811,7 @@ void sim_world_truth(const sim_world_t *w, sim_truth_t *o)
         for (int i = 0; i < 3; ++i) o->sole_m[l][i] = (double)gp[i] - 0.5 * foot_thick(r) * Rf[i * 3 + 2];
         memcpy(o->foot_R[l], Rf, sizeof Rf);
         o->foot_yaw_rad[l] = atan2(Rf[3], Rf[0]);
+        foot_patch(w, l, o->sole_m[l], Rf, &o->patch[l]);
     }
     for (unsigned i = 0; i < w->n_fb; ++i) {
         const dJointFeedback *f = &w->fb[i];

@@ -25,7 +25,9 @@
  *     edge on the slope's line. Uphill it rests on the plane z = 0; downhill the flat ground
  *     before the line is a box of the same size (top at z = 0, front face on the line) in place
  *     of the plane, so the ground does go down.
- *   box: fixed boxes on z = 0.
+ *   box: fixed boxes on z = 0 (a staircase is one per step and landing, sim_worldfile.h).
+ *   ramp: three fixed boxes: the way up (1 m thick, its top face the incline, tilted about the
+ *     ramp's foot line), the flat top (standing on z = 0) and the way down (as the way up).
  *   The robot starts with its lowest sole corner on the ground under it (the terrain's height).
  *
  * Contact model (documented choice): friction mu = 1 (friction pyramid scaled by the normal
@@ -60,7 +62,11 @@
 #define SIM_NUM_BODIES (1u + STRIDE_NUM_JOINTS)
 #define SIM_MAX_CONTACTS_PER_GEOM 8u
 #define SIM_MAX_CONTACTS 128u        /* contact joints of one substep (all geoms; more are dropped) */
-#define SIM_MAX_TERRAIN (3u + SIM_WF_MAX_BOXES) /* plane, slope, flat box, boxes */
+#define SIM_MAX_TERRAIN (3u + SIM_WF_MAX_BOXES + 3u * SIM_WF_MAX_RAMPS) /* plane, slope, flat box,
+                                                                      boxes, 3 per ramp */
+#define SIM_SOLE_TOL_M 0.003           /* a contact this close to the sole plane is on the sole */
+#define SIM_SOLE_NORMAL_COS 0.9063     /* cos 25 deg: a sole contact's normal within 25 deg of the
+                                          sole's; beyond, the foot box's edge or side */
 #define SIM_CONTACT_K_N_PER_M 1.0e6    /* per contact point */
 #define SIM_CONTACT_C_NS_PER_M 2.0e3   /* per contact point */
 #define SIM_CONTACT_MU 1.0
@@ -80,6 +86,22 @@ typedef struct {
     double size_m[3];
 } sim_box_t;
 
+/* Where a foot touches the terrain (from the contact points of the last substep). Sole
+ * contacts: on the foot box's bottom face (within SIM_SOLE_TOL_M of the sole plane) with the
+ * contact normal within 25 deg of the sole's; every other contact of the foot box is on its
+ * side or an edge (a toe or heel against a riser, the sole's rim on a nosing). */
+typedef struct {
+    int n_sole, n_edge;        /* contact points on the sole / on the foot box's sides and edges */
+    double patch_m[4];         /* the sole contacts' extent in the sole frame (origin the sole
+                                  centre, x forward, y left): x min, x max, y min, y max;
+                                  0 when n_sole is 0 */
+    uint64_t terrain_mask;     /* bit t: the foot touches terrain geom t (sim_world_t.terrain) */
+    int tread;                 /* the one terrain geom it touches, -1 none or several */
+    double overhang_m;         /* how far the sole's rectangle reaches past that tread's top face
+                                  (its corners' largest distance outside it, horizontally in the
+                                  face's frame); 0 inside, or on the plane, or tread -1 */
+} sim_foot_patch_t;
+
 /* Ground truth at one instant, world frame. */
 typedef struct {
     double pelvis_m[3];        /* pelvis frame origin (midway between the hips) */
@@ -96,6 +118,7 @@ typedef struct {
     double foot_R[STRIDE_NUM_LEGS][9];
     double foot_force_N[STRIDE_NUM_LEGS][3]; /* contact force of the ground on each foot */
     int foot_contact[STRIDE_NUM_LEGS];   /* contact points this substep */
+    sim_foot_patch_t patch[STRIDE_NUM_LEGS];
     double body_force_N[3];    /* contact force on the body block (a fall) */
     int body_contact;
     int link_contact[SIM_NUM_BODIES]; /* contact points of every body but the feet: 0 the body
@@ -126,6 +149,8 @@ typedef struct {
     double box_m[SIM_NUM_BODIES][3];  /* drawn box sizes */
     dJointFeedback fb[SIM_MAX_CONTACTS];
     int fb_owner[SIM_MAX_CONTACTS];   /* 0 left foot, 1 right foot, 2 + b body b's own box */
+    int fb_terrain[SIM_MAX_CONTACTS]; /* the terrain geom of each contact */
+    double fb_pos_m[SIM_MAX_CONTACTS][3], fb_normal[SIM_MAX_CONTACTS][3];
     unsigned n_fb;
     double t_s;                /* simulated time since creation */
     double ode_wall_s;         /* wall time spent inside dWorldStep (CLOCK_MONOTONIC) */
@@ -166,7 +191,7 @@ void sim_world_step(sim_world_t *w, const double tau_Nm[STRIDE_NUM_JOINTS]);
 /* Ground truth now (contact forces from the last substep). */
 void sim_world_truth(const sim_world_t *w, sim_truth_t *out);
 
-/* Height of the ground (plane, slope, boxes) at world x, y. */
+/* Height of the ground (plane, slope, boxes, ramps) at world x, y. */
 double sim_world_ground_z(const sim_world_t *w, double x_m, double y_m);
 
 /* The name of body b: "torso" for 0, the joint's name for 1 + j (the world file's link names). */

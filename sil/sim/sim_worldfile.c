@@ -528,6 +528,93 @@ static int do_box(ctx_t *c, sim_worldfile_t *w)
     return 0;
 }
 
+/* The line through x along dir, offset y to its left: the point at distance s along dir. */
+static void along(double x_m, double y_m, double dir_rad, double s_m, double *px, double *py)
+{
+    double c = cos(dir_rad), sn = sin(dir_rad);
+    *px = (x_m + s_m) * c - y_m * sn;
+    *py = (x_m + s_m) * sn + y_m * c;
+}
+
+static int do_stairs(ctx_t *c, sim_worldfile_t *w)
+{
+    static const char *const keys[] = {"x", "n", "rise", "tread", "y", "dir", "width", "top",
+                                       "down", NULL};
+    static const char *const need[] = {"x", "n", "rise", "tread", NULL};
+    double x = 0.0, y = 0.0, dir = 0.0, width = 1.0, top = 0.0, rise = 0.0, tread = 0.0;
+    unsigned long n = 0, down = 0;
+    TRY(check_keys(c, keys));
+    for (const char *const *k = need; *k; ++k)
+        if (!field(c, *k)) return fail(c, "stairs: %s= is needed (x, n, rise, tread)", *k);
+    TRY(num(c, "x", -100.0, 100.0, &x));
+    TRY(whole(c, "n", 1, 16, &n));
+    TRY(num(c, "rise", 0.005, 0.5, &rise));
+    TRY(num(c, "tread", 0.05, 2.0, &tread));
+    TRY(num(c, "y", -100.0, 100.0, &y));
+    TRY(num(c, "dir", -360.0, 360.0, &dir));
+    TRY(num(c, "width", 0.1, 20.0, &width));
+    TRY(num(c, "top", 0.0, 20.0, &top));
+    TRY(whole(c, "down", 0, n, &down));
+    unsigned need_boxes = (unsigned)n + (top > 0.0 ? 1u : 0u) + (down == n ? (unsigned)down - 1u : (unsigned)down);
+    if (w->n_box + need_boxes > SIM_WF_MAX_BOXES)
+        return fail(c, "stairs: %u steps and landing with the %u boxes before make more than %u boxes",
+                    need_boxes, w->n_box, SIM_WF_MAX_BOXES);
+    double d = dir * WF_DEG;
+    for (unsigned i = 0; i < (unsigned)n + (top > 0.0 ? 1u : 0u) + (unsigned)down; ++i) {
+        sim_box_spec_t *b = &w->box[w->n_box];
+        double s0, len, h;
+        if (i < n) { /* step i + 1 up */
+            s0 = (double)i * tread;
+            len = tread;
+            h = (double)(i + 1u) * rise;
+        } else if (top > 0.0 && i == n) { /* the landing */
+            s0 = (double)n * tread;
+            len = top;
+            h = (double)n * rise;
+        } else { /* step k down: k + 1 treads past the top, n - k - 1 rises high */
+            unsigned k = i - (unsigned)n - (top > 0.0 ? 1u : 0u);
+            s0 = (double)(n + k) * tread + top;
+            len = tread;
+            h = (double)(n - k - 1u) * rise;
+            if (!(h > 0.0)) continue;
+        }
+        along(x, y, d, s0 + 0.5 * len, &b->x_m, &b->y_m);
+        b->lx_m = len;
+        b->ly_m = width;
+        b->h_m = h;
+        b->yaw_rad = d;
+        w->n_box++;
+    }
+    return 0;
+}
+
+static int do_ramp(ctx_t *c, sim_worldfile_t *w)
+{
+    static const char *const keys[] = {"x", "angle", "up", "top", "down", "y", "dir", "width", NULL};
+    static const char *const need[] = {"x", "angle", "up", NULL};
+    sim_ramp_spec_t r;
+    double angle = 0.0, dir = 0.0;
+    memset(&r, 0, sizeof r);
+    r.width_m = 1.0;
+    TRY(check_keys(c, keys));
+    for (const char *const *k = need; *k; ++k)
+        if (!field(c, *k)) return fail(c, "ramp: %s= is needed (x, angle, up)", *k);
+    if (w->n_ramp >= SIM_WF_MAX_RAMPS) return fail(c, "ramp: more than %u ramps", SIM_WF_MAX_RAMPS);
+    TRY(num(c, "x", -100.0, 100.0, &r.x_m));
+    TRY(num(c, "angle", 0.5, 30.0, &angle));
+    TRY(num(c, "up", 0.05, 20.0, &r.up_m));
+    TRY(num(c, "top", 0.0, 20.0, &r.top_m));
+    r.down_m = r.up_m;
+    TRY(num(c, "down", 0.0, r.up_m, &r.down_m));
+    TRY(num(c, "y", -100.0, 100.0, &r.y_m));
+    TRY(num(c, "dir", -360.0, 360.0, &dir));
+    TRY(num(c, "width", 0.1, 20.0, &r.width_m));
+    r.angle_rad = angle * WF_DEG;
+    r.dir_rad = dir * WF_DEG;
+    w->ramp[w->n_ramp++] = r;
+    return 0;
+}
+
 /* One line (comment already cut off): split into words and run its directive. */
 static int do_line(ctx_t *c, sim_worldfile_t *w, char *s)
 {
@@ -543,11 +630,11 @@ static int do_line(ctx_t *c, sim_worldfile_t *w, char *s)
     if (nw == 0) return 0;
     c->kw = word[0];
     static const char *const known[] = {"seed", "push", "link", "ground", "encoder", "imu",
-                                        "drive", "can", "slope", "box", NULL};
+                                        "drive", "can", "slope", "box", "stairs", "ramp", NULL};
     int is_known = 0;
     for (const char *const *k = known; *k; ++k) is_known |= !strcmp(*k, c->kw);
     if (!is_known)
-        return fail(c, "unknown directive '%s' (seed push link ground encoder imu drive can slope box)",
+        return fail(c, "unknown directive '%s' (seed push link ground encoder imu drive can slope box stairs ramp)",
                     c->kw);
     if (!strcmp(c->kw, "seed")) {
         c->nf = 0;
@@ -577,6 +664,8 @@ static int do_line(ctx_t *c, sim_worldfile_t *w, char *s)
     if (!strcmp(c->kw, "drive")) return do_drive(c, w);
     if (!strcmp(c->kw, "can")) return do_can(c, w);
     if (!strcmp(c->kw, "slope")) return do_slope(c, w);
+    if (!strcmp(c->kw, "stairs")) return do_stairs(c, w);
+    if (!strcmp(c->kw, "ramp")) return do_ramp(c, w);
     return do_box(c, w);
 }
 
@@ -612,6 +701,22 @@ int sim_worldfile_parse(sim_worldfile_t *w, const robot_t *r, const char *name, 
     snprintf(tmp.name, sizeof tmp.name, "%s", c.name);
     *w = tmp;
     return 0;
+}
+
+int sim_worldfile_add_terrain(sim_worldfile_t *dst, const sim_worldfile_t *src)
+{
+    if (dst->n_box + src->n_box > SIM_WF_MAX_BOXES || dst->n_ramp + src->n_ramp > SIM_WF_MAX_RAMPS)
+        return -ENOSPC;
+    memcpy(&dst->box[dst->n_box], src->box, sizeof src->box[0] * src->n_box);
+    dst->n_box += src->n_box;
+    memcpy(&dst->ramp[dst->n_ramp], src->ramp, sizeof src->ramp[0] * src->n_ramp);
+    dst->n_ramp += src->n_ramp;
+    return 0;
+}
+
+int sim_worldfile_has_terrain(const sim_worldfile_t *w)
+{
+    return w->n_box > 0 || w->n_ramp > 0 || w->slope.angle_rad > 0.0 || w->slope.angle_rad < 0.0;
 }
 
 int sim_worldfile_load(sim_worldfile_t *w, const robot_t *r, const char *path, char *err, size_t n)

@@ -59,12 +59,27 @@
  *   box x=M y=M lx=M ly=M h=M [yaw=DEG]
  *       A box standing on z = 0 (a step, an obstacle): centre x, y (|x|, |y| <= 100), size
  *       lx, ly (0.001..20), height h (0.001..2), turned by yaw about z.
+ *   stairs x=M n=N rise=M tread=M [y=M] [dir=DEG] [width=M] [top=M] [down=N]
+ *       A staircase going up toward direction dir (world, degrees, default 0): the first
+ *       riser on the line through x (metres along dir, |x| <= 100), the flight centred on the
+ *       line y metres to the left of it (|y| <= 100, default 0), width wide (0.1..20, default
+ *       1): n steps (1..16) of rise (0.005..0.5) and tread (0.05..2), then a landing top long
+ *       (0..20, default 0: the last tread is the top) at n rise, then down steps (0..n,
+ *       default 0) of the same rise and tread going down on the far side. Each step and the
+ *       landing is a box standing on z = 0 under its own tread (the step's top face is the
+ *       tread), so n + down + (top > 0) boxes of SIM_WF_MAX_BOXES (a step down to z = 0 is
+ *       the ground, no box).
+ *   ramp x=M angle=DEG up=M [top=M] [down=M] [y=M] [dir=DEG] [width=M]
+ *       A ramp over the flat ground toward dir (as stairs: x, y, dir, width): from the line
+ *       through x it rises at angle (0.5..30 degrees) for up metres (horizontal, 0.05..20), is
+ *       flat for top metres (0..20, default 0) and goes down at the same angle for down
+ *       metres (0..up, default up; 0: it ends in a step down). At most SIM_WF_MAX_RAMPS.
  *
  * Every directive but seed and slope may repeat: a later line overrides the fields it gives
  * (e.g. `link legs mass=1.2` then `link l_knee mass=1.5`). A directive must set something
  * (`link torso` alone, `drive joint=all` alone are errors), a field may not be given twice on a
  * line, a line is at most 512 characters. Counts: SIM_WF_MAX_PUSHES pushes, SIM_WF_MAX_BOXES
- * boxes; more is an error.
+ * boxes (stairs' steps included), SIM_WF_MAX_RAMPS ramps; more is an error.
  */
 #ifndef STRIDE_SIM_WORLDFILE_H
 #define STRIDE_SIM_WORLDFILE_H
@@ -77,6 +92,7 @@
 
 #define SIM_WF_MAX_PUSHES 64u
 #define SIM_WF_MAX_BOXES 32u
+#define SIM_WF_MAX_RAMPS 4u
 #define SIM_WF_NAME_MAX 256u
 #define SIM_WF_NUM_LINKS (1u + STRIDE_NUM_JOINTS) /* 0 torso (the body block), 1 + j joint j's link */
 
@@ -140,6 +156,11 @@ typedef struct {
 } sim_box_spec_t;
 
 typedef struct {
+    double x_m, y_m, dir_rad, width_m;  /* foot of the ramp: the line through x along dir */
+    double angle_rad, up_m, top_m, down_m; /* horizontal lengths */
+} sim_ramp_spec_t;
+
+typedef struct {
     uint64_t seed;
     sim_push_t push[SIM_WF_MAX_PUSHES];
     unsigned n_push;
@@ -152,6 +173,8 @@ typedef struct {
     sim_slope_t slope;
     sim_box_spec_t box[SIM_WF_MAX_BOXES];
     unsigned n_box;
+    sim_ramp_spec_t ramp[SIM_WF_MAX_RAMPS];
+    unsigned n_ramp;
     char name[SIM_WF_NAME_MAX];         /* the name it was parsed as (the file's path), cut short */
 } sim_worldfile_t;
 
@@ -165,6 +188,14 @@ void sim_worldfile_default(sim_worldfile_t *w);
  * fit); *w is unchanged on an error. Start-up code: uses about 10 KiB of stack. */
 int sim_worldfile_parse(sim_worldfile_t *w, const robot_t *r, const char *name, const char *text,
                         char *err, size_t n);
+
+/* Terrain of src (its boxes and ramps; not its slope) added to dst's, after dst's own.
+ * Returns 0, or -ENOSPC when dst would hold more than SIM_WF_MAX_BOXES boxes or
+ * SIM_WF_MAX_RAMPS ramps (dst unchanged). */
+int sim_worldfile_add_terrain(sim_worldfile_t *dst, const sim_worldfile_t *src);
+
+/* 1 when w has terrain: a slope, a box or a ramp. */
+int sim_worldfile_has_terrain(const sim_worldfile_t *w);
 
 /* Read and parse a file (64 KiB at most, no NUL bytes: else -EINVAL "path: ..."). -ENOENT
  * (cannot open) / -EIO (read error), the message says so, or sim_worldfile_parse's error. */

@@ -233,13 +233,14 @@ static void stance_judge(const sim_t *s, sim_touchdown_t *st)
 static void stance_close(sim_t *s, unsigned l, double t)
 {
     sim_touchdown_t *st = &s->stance[l];
+    s->stance_open[l] = 0;
+    if (!st->loaded) return; /* a touch, not a landing */
     st->end_t_s = t;
     stance_judge(s, st);
     s->td_count++;
     if (st->on_tread) s->td_on_tread++;
     if (st->overhang_max_m > s->td_overhang_max_m) s->td_overhang_max_m = st->overhang_max_m;
     if (s->n_td < SIM_MAX_TOUCHDOWNS) s->td[s->n_td++] = *st;
-    s->stance_open[l] = 0;
 }
 
 /* Touchdowns and the feet's terrain collisions of this tick (before damping). */
@@ -295,7 +296,7 @@ unsigned sim_touchdowns(const sim_t *s, unsigned *on_tread, double *overhang_max
     uint64_t n = s->td_count, ok = s->td_on_tread;
     double oh = s->td_overhang_max_m;
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
-        if (!s->stance_open[l]) continue;
+        if (!s->stance_open[l] || !s->stance[l].loaded) continue;
         sim_touchdown_t st = s->stance[l];
         stance_judge(s, &st);
         n++;
@@ -316,7 +317,7 @@ int sim_touchdown(const sim_t *s, unsigned i, sim_touchdown_t *out)
     if (i < s->td_count) return -ENOENT;
     unsigned k = (unsigned)(i - s->td_count);
     for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
-        if (!s->stance_open[l]) continue;
+        if (!s->stance_open[l] || !s->stance[l].loaded) continue;
         if (k-- == 0) {
             *out = s->stance[l];
             stance_judge(s, out);

@@ -50,7 +50,7 @@
  * Touchdowns (every foot landing after the harness is released, until damping): a stance
  * begins at the first contact after SIM_LIFT_TICKS without one and ends after SIM_LIFT_TICKS
  * without one (or at damping). Over its loaded ticks (the foot's contact force above
- * SIM_LOADED_SHARE of m g): the terrain geoms the foot touched, the largest overhang of the
+ * SIM_LOADED_SHARE of m g; a stance never loaded is a touch, not counted): the terrain geoms the foot touched, the largest overhang of the
  * sole past its tread, the most side / edge contacts, and the contact patch (sim_foot_patch_t)
  * of the tick with the largest force. It is on its tread when it was loaded, touched one
  * terrain geom only (no foot on two levels), reached less than SIM_OVERHANG_TOL_M past its

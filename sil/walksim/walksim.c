@@ -24,7 +24,7 @@
  * Outputs: a one-line summary on stdout; --results FILE.json (sim_write_results' stable keys);
  * --traj FILE.csv every --traj-every ticks (default 10) and at each push's first tick; --snap
  * FILE robot snapshots for gnuplot at --snap-times T1,T2,... (default: 8 instants over the
- * walk); --lcm URL publishes the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every
+ * walk); --profile FILE the ground's height under the pelvis path; --lcm URL publishes the ground truth (stride.sim_truth on STRIDE_SIM_TRUTH) every
  * --lcm-every ticks.
  * Progress on stderr (--progress MODE): simulated seconds out of the scenario's planned length
  * (its pattern's end + t_rest_s + the controller's damping hold), as one line rewritten in place
@@ -56,6 +56,7 @@
 #include "scenario_file.h"
 #include "sim.h"
 #include "sim_io.h"
+#include "sim_terrain.h"
 #include "stride_sim_truth.h"
 #include "walksim_opts.h"
 #include "walksim_push.h"
@@ -97,7 +98,13 @@ static struct {
     double prog_every_s, prog_t0_s, prog_next_s;
     int prog_printed;         /* a report has been printed */
     int prog_open;            /* tty: the report's line is not ended yet */
+    /* --profile: the pelvis path, every PATH_EVERY ticks */
+    double path_m[65536][2];
+    unsigned n_path;
 } W;
+
+#define PATH_EVERY 10u
+#define PROFILE_STEP_M 0.005
 
 static double now_s(void)
 {
@@ -290,7 +297,46 @@ static void after_step(void)
     /* a row every traj_every ticks, and one at each push's start (fig10.gp draws it there) */
     if (W.traj && (W.sim.tick % W.o.traj_every == 0 || W.sim.push.tick_started)) sim_traj_row(&W.sim, W.traj);
     if (W.lcm && W.sim.tick % W.o.lcm_every == 0) publish_truth();
+    if (W.o.profile && W.sim.tick % PATH_EVERY == 0 && W.n_path < sizeof W.path_m / sizeof W.path_m[0]) {
+        W.path_m[W.n_path][0] = W.sim.truth.pelvis_m[0];
+        W.path_m[W.n_path][1] = W.sim.truth.pelvis_m[1];
+        W.n_path++;
+    }
     progress_tick();
+}
+
+/* --profile: the ground under the pelvis path, a row every PROFILE_STEP_M of path. */
+static int write_profile(FILE *f)
+{
+    double s = 0.0, next = 0.0;
+    fprintf(f, "# stride walksim ground profile under the pelvis path: x_m y_m s_m z_m\n");
+    for (unsigned i = 1; i < W.n_path; ++i) {
+        double x0 = W.path_m[i - 1][0], y0 = W.path_m[i - 1][1];
+        double dx = W.path_m[i][0] - x0, dy = W.path_m[i][1] - y0, d = hypot(dx, dy);
+        while (d > 0.0 && next <= s + d) {
+            double u = (next - s) / d, x = x0 + u * dx, y = y0 + u * dy;
+            double z = sim_world_ground_z(&W.sim.world, x, y);
+            fprintf(f, "%.4f %.4f %.4f %.4f\n", x, y, next, isfinite(z) ? z : -1.0);
+            next += PROFILE_STEP_M;
+        }
+        s += d;
+    }
+    return ferror(f) ? -EIO : 0;
+}
+
+/* The touchdowns not on their tread, one line each on stderr (the run's log; with terrain). */
+static void log_touchdowns(void)
+{
+    unsigned ok = 0, n = sim_touchdowns(&W.sim, &ok, NULL);
+    for (unsigned i = 0; i < n; ++i) {
+        sim_touchdown_t td;
+        if (sim_touchdown(&W.sim, i, &td) != 0 || td.on_tread) continue;
+        fprintf(stderr, "walksim: touchdown %u (%s foot at %.3f s, sole %+.3f %+.3f %+.3f m) not on its tread: "
+                "%s, overhang %.3f m, patch x %+.3f..%+.3f y %+.3f..%+.3f m, %d edge points%s\n",
+                i + 1u, td.leg ? "right" : "left", td.t_s, td.sole_m[0], td.sole_m[1], td.sole_m[2],
+                td.tread >= 0 ? "one tread" : "on two levels (or none)", td.overhang_max_m, td.patch_m[0],
+                td.patch_m[1], td.patch_m[2], td.patch_m[3], td.edge_max, td.loaded ? "" : ", never loaded");
+    }
 }
 
 /* ---- in process ------------------------------------------------------------------------------ */
@@ -480,12 +526,23 @@ int main(int argc, char **argv)
             return 2;
         }
     }
+    if (!W.o.no_terrain && sim_terrain_text(W.scn.name)) {
+        char msg[512];
+        if (!W.o.world) {
+            sim_worldfile_default(&W.wf);
+            snprintf(W.wf.name, sizeof W.wf.name, "scenario:%s", W.scn.name);
+        }
+        if (sim_terrain_add(&W.wf, W.robot, W.scn.name, msg, sizeof msg) != 0) {
+            fprintf(stderr, "walksim: %s\n", msg);
+            return 2;
+        }
+    }
     sim_default_config(&W.cfg);
     W.cfg.period_s = 1.0 / W.o.rate_hz;
     W.cfg.substeps = W.o.substeps;
     W.cfg.watchdog_ticks = (uint32_t)ceil(W.o.watchdog_ms * 1e-3 / W.cfg.period_s);
     W.cfg.footsep = !W.o.no_footsep;
-    W.cfg.wf = W.o.world ? &W.wf : NULL;
+    W.cfg.wf = W.o.world || (!W.o.no_terrain && sim_terrain_text(W.scn.name)) ? &W.wf : NULL;
     if (W.o.snap && snap_times(&W.cfg) != 0) return 2;
     int err = sim_init(&W.sim, &W.cfg, W.robot, &W.scn);
     if (err == -ERANGE && W.cfg.wf && W.sim.push.bad >= 0) {
@@ -533,7 +590,8 @@ int main(int argc, char **argv)
         rc = 1;
     }
 
-    char line[512];
+    char line[768];
+    if (W.cfg.wf && sim_worldfile_has_terrain(W.cfg.wf)) log_touchdowns();
     sim_summary(&W.sim, line, sizeof line);
     printf("%s\n", line);
     if (!W.o.quiet)
@@ -558,6 +616,14 @@ int main(int argc, char **argv)
         FILE *f = fopen(W.o.snap, "w");
         if (!f || sim_write_snapshots(&W.sim, f) != 0) {
             fprintf(stderr, "walksim: cannot write %s\n", W.o.snap);
+            rc = 1;
+        }
+        if (f) fclose(f);
+    }
+    if (W.o.profile) {
+        FILE *f = fopen(W.o.profile, "w");
+        if (!f || write_profile(f) != 0) {
+            fprintf(stderr, "walksim: cannot write %s\n", W.o.profile);
             rc = 1;
         }
         if (f) fclose(f);

@@ -19,6 +19,7 @@ void walksim_usage(FILE *f)
             "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
             "               [--no-footsep] [--drive-pd] [--no-est] [--stab] [--no-stab]\n"
             "               [--stab-tc S] [--stab-hip NM] [--push FILE] [--world FILE]\n"
+            "               [--no-terrain] [--profile FILE]\n"
             "               [--progress MODE] [--progress-every S] [--no-progress]\n"
             "               [--quiet] [--help]\n"
             "  --can LIST      the buses, bus 0 first (SocketCAN; vcan in SIL)\n"
@@ -51,8 +52,13 @@ void walksim_usage(FILE *f)
                "                  '#' comments); the controller keeps walking until the stop\n"
                "  --world FILE    the simulated robot's imperfections, pushes and terrain, one\n"
                "                  directive a line: seed, push, link, ground, encoder, imu, drive,\n"
-               "                  can, slope, box (sim/sim_worldfile.h); the results JSON names\n"
-               "                  the file and its seed; a bad file is an error (status 2)\n"
+               "                  can, slope, box, stairs, ramp (sim/sim_worldfile.h); the results\n"
+               "                  JSON names the file and its seed; a bad file is an error\n"
+               "                  (status 2)\n"
+               "  --no-terrain    flat ground for a scenario that has terrain (stairs, slope:\n"
+               "                  sim/sim_terrain.h; by default it is added to the world)\n"
+               "  --profile FILE  the ground's height under the pelvis path, 'x_m y_m s_m z_m'\n"
+               "                  every 5 mm of path (s: distance along it), for side views\n"
                "  --progress MODE simulated seconds out of the scenario's on stderr: tty (one\n"
                "                  line rewritten in place), lines (a line at a time), off, auto\n"
                "                  (the default: tty on a terminal, else lines); --progress-every S\n"
@@ -91,6 +97,7 @@ int walksim_parse_args(int argc, char **argv, walksim_opts_t *out)
         else if (!strcmp(a, "--stab")) { o->stab = 1; takes = 0; }
         else if (!strcmp(a, "--quiet")) { o->quiet = 1; takes = 0; }
         else if (!strcmp(a, "--no-progress")) { o->progress = "off"; takes = 0; }
+        else if (!strcmp(a, "--no-terrain")) { o->no_terrain = 1; takes = 0; }
         else if (!v) err = -EINVAL;
         else if (!strcmp(a, "--can")) o->can_list = v;
         else if (!strcmp(a, "--scenario")) o->scenario = v;
@@ -115,6 +122,7 @@ int walksim_parse_args(int argc, char **argv, walksim_opts_t *out)
         else if (!strcmp(a, "--watchdog-ms")) err = parse_uint(v, 1, 60000, &o->watchdog_ms);
         else if (!strcmp(a, "--push")) o->push_file = v;
         else if (!strcmp(a, "--world")) o->world = v;
+        else if (!strcmp(a, "--profile")) o->profile = v;
         else if (!strcmp(a, "--progress")) {
             o->progress = v;
             if (strcmp(v, "auto") && strcmp(v, "tty") && strcmp(v, "lines") && strcmp(v, "off")) err = -EINVAL;

@@ -34,6 +34,8 @@ typedef struct {
     double kp_scale, kd_scale;
     const char *push_file;
     const char *world;
+    int no_terrain;           /* --no-terrain: not the scenario's terrain (sim_terrain.h) */
+    const char *profile;      /* --profile FILE: the ground's height along the walk */
     int quiet;
     const char *progress;     /* --progress: auto, tty, lines, off (--no-progress: off) */
     double progress_every_s;  /* 0: the mode's default */

@@ -221,6 +221,14 @@ START_TEST(test_ranges)
         {"box x=0 y=0 lx=0 ly=1 h=0.1", "lx=0"}, {"box x=0 y=0 lx=1 ly=21 h=0.1", "ly=21"},
         {"box x=0 y=0 lx=1 ly=1 h=2.1", "h=2.1"}, {"box x=101 y=0 lx=1 ly=1 h=0.1", "x=101"},
         {"box x=0 y=0 lx=1 ly=1 h=0.1 yaw=400", "yaw=400"},
+        {"stairs x=0 n=0 rise=0.1 tread=0.25", "n=0"}, {"stairs x=0 n=17 rise=0.1 tread=0.25", "n=17"},
+        {"stairs x=0 n=3 rise=0.004 tread=0.25", "rise=0.004"}, {"stairs x=0 n=3 rise=0.6 tread=0.25", "rise=0.6"},
+        {"stairs x=0 n=3 rise=0.1 tread=0.04", "tread=0.04"}, {"stairs x=0 n=3 rise=0.1 tread=0.25 down=4", "down=4"},
+        {"stairs x=0 n=3 rise=0.1 tread=0.25 width=0.05", "width=0.05"},
+        {"stairs x=0 n=3 rise=0.1 tread=0.25 top=21", "top=21"}, {"stairs x=101 n=3 rise=0.1 tread=0.25", "x=101"},
+        {"ramp x=0 angle=0.4 up=1", "angle=0.4"}, {"ramp x=0 angle=31 up=1", "angle=31"},
+        {"ramp x=0 angle=10 up=0.01", "up=0.01"}, {"ramp x=0 angle=10 up=1 down=1.5", "down=1.5"},
+        {"ramp x=0 angle=10 up=1 top=-1", "top=-1"}, {"ramp x=0 angle=10 up=1 width=30", "width=30"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) refused(cases[i][0], cases[i][1]);
 }
@@ -256,7 +264,9 @@ START_TEST(test_malformed)
         {"encoder joint=l_elbow noise=0.01", "not a joint"}, {"drive joint=knee delay=1", "not a joint"},
         {"can bus=one drop=0.1", "bus=one"}, {"can busoff=1", "2 numbers"},
         {"imu latency=2.5", "latency=2.5"},
-        {"slope dir=10", "angle= is needed"}, {"box x=0 lx=1 ly=1 h=0.1", "y= is needed"},
+        {"slope dir=10", "angle= is needed"}, {"stairs x=0 n=3 tread=0.25", "rise= is needed"},
+        {"stairs x=0 n=3 rise=0.1 tread=0.25 colour=red", "unknown field 'colour'"},
+        {"ramp x=0 up=1", "angle= is needed"}, {"ramp x=0 angle=5 up=1 n=3", "unknown field 'n'"}, {"box x=0 lx=1 ly=1 h=0.1", "y= is needed"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) refused(cases[i][0], cases[i][1]);
     /* a line too long: 600 characters of a comment */
@@ -306,6 +316,75 @@ START_TEST(test_counts)
     ck_assert_int_eq(parse(text), -EINVAL);
     snprintf(want, sizeof want, "t.wf:%u: ", SIM_WF_MAX_BOXES + 1u);
     ck_assert_msg(!strncmp(E, want, strlen(want)) && strstr(E, "more than 32 boxes"), "%s", E);
+
+    /* a staircase of 16 up, a landing and 15 down is 32 boxes; one box before it is one too many */
+    ck_assert_msg(parse("stairs x=0 n=16 rise=0.1 tread=0.25 top=1 down=16\n") == 0, "%s", E);
+    ck_assert_uint_eq(W.n_box, 32u);
+    ck_assert_int_eq(parse("box x=9 y=0 lx=1 ly=1 h=0.1\nstairs x=0 n=16 rise=0.1 tread=0.25 top=1 down=16\n"),
+                     -EINVAL);
+    ck_assert_msg(!strncmp(E, "t.wf:2: ", 8) && strstr(E, "more than 32 boxes"), "%s", E);
+    at = 0;
+    for (unsigned i = 0; i <= SIM_WF_MAX_RAMPS; ++i)
+        at += (size_t)snprintf(text + at, sizeof text - at, "ramp x=%u angle=5 up=1\n", 3 * i);
+    ck_assert_int_eq(parse(text), -EINVAL);
+    snprintf(want, sizeof want, "t.wf:%u: ", SIM_WF_MAX_RAMPS + 1u);
+    ck_assert_msg(!strncmp(E, want, strlen(want)) && strstr(E, "more than 4 ramps"), "%s", E);
+
+    /* one world's terrain added to another's, within the counts */
+    sim_worldfile_t a, b;
+    ck_assert_msg(parse("stairs x=0 n=16 rise=0.1 tread=0.25 top=1 down=14\n") == 0, "%s", E); /* 31 */
+    a = W;
+    ck_assert_msg(parse("box x=9 y=0 lx=1 ly=1 h=0.1\nramp x=20 angle=5 up=1\n") == 0, "%s", E);
+    b = W;
+    ck_assert_int_eq(sim_worldfile_add_terrain(&a, &b), 0);
+    ck_assert_uint_eq(a.n_box, 32u);
+    ck_assert_uint_eq(a.n_ramp, 1u);
+    ck_assert_double_eq_tol(a.box[31].x_m, 9.0, 1e-12);
+    sim_worldfile_t before2 = a;
+    ck_assert_int_eq(sim_worldfile_add_terrain(&a, &b), -ENOSPC);
+    ck_assert_int_eq(memcmp(&a, &before2, sizeof a), 0);
+}
+END_TEST
+
+START_TEST(test_stairs_ramp)
+{
+    /* 3 up from x = 1 (0.25 m treads), a 0.5 m landing, 3 down: the third step down is the
+     * ground, no box */
+    ck_assert_msg(parse("stairs x=1 n=3 rise=0.1 tread=0.25 top=0.5 down=3 width=0.8\n") == 0, "%s", E);
+    ck_assert_uint_eq(W.n_box, 6u);
+    static const double want[6][3] = {{1.125, 0.25, 0.1}, {1.375, 0.25, 0.2}, {1.625, 0.25, 0.3},
+                                      {2.0, 0.5, 0.3},    {2.375, 0.25, 0.2}, {2.625, 0.25, 0.1}};
+    for (unsigned i = 0; i < 6; ++i) {
+        ck_assert_double_eq_tol(W.box[i].x_m, want[i][0], 1e-12);
+        ck_assert_double_eq_tol(W.box[i].y_m, 0.0, 1e-12);
+        ck_assert_double_eq_tol(W.box[i].lx_m, want[i][1], 1e-12);
+        ck_assert_double_eq_tol(W.box[i].ly_m, 0.8, 1e-12);
+        ck_assert_double_eq_tol(W.box[i].h_m, want[i][2], 1e-12);
+    }
+    /* toward +y, its centre line 0.5 m to the right of the y axis: step 1's centre (0.5, 1.125) */
+    ck_assert_msg(parse("stairs x=1 y=-0.5 dir=90 n=2 rise=0.15 tread=0.25\n") == 0, "%s", E);
+    ck_assert_uint_eq(W.n_box, 2u);
+    ck_assert_double_eq_tol(W.box[0].x_m, 0.5, 1e-12);
+    ck_assert_double_eq_tol(W.box[0].y_m, 1.125, 1e-12);
+    ck_assert_double_eq_tol(W.box[1].y_m, 1.375, 1e-12);
+    ck_assert_double_eq_tol(W.box[1].h_m, 0.3, 1e-12);
+    ck_assert_double_eq_tol(W.box[1].yaw_rad, RAD_90, 1e-12);
+    ck_assert_double_eq_tol(W.box[1].ly_m, 1.0, 1e-12);   /* default width */
+    ck_assert_msg(parse("ramp x=1 angle=10 up=1 top=0.5 down=0.8 y=0.2 dir=45 width=2\n") == 0, "%s", E);
+    ck_assert_uint_eq(W.n_ramp, 1u);
+    ck_assert_double_eq_tol(W.ramp[0].angle_rad, RAD_10, 1e-12);
+    ck_assert_double_eq_tol(W.ramp[0].up_m, 1.0, 1e-12);
+    ck_assert_double_eq_tol(W.ramp[0].top_m, 0.5, 1e-12);
+    ck_assert_double_eq_tol(W.ramp[0].down_m, 0.8, 1e-12);
+    ck_assert_double_eq_tol(W.ramp[0].y_m, 0.2, 1e-12);
+    ck_assert_double_eq_tol(W.ramp[0].dir_rad, RAD_45, 1e-12);
+    ck_assert_double_eq_tol(W.ramp[0].width_m, 2.0, 1e-12);
+    ck_assert_msg(parse("ramp x=1 angle=10 up=1\n") == 0, "%s", E);
+    ck_assert_double_eq_tol(W.ramp[0].down_m, 1.0, 1e-12);   /* down as up */
+    ck_assert_double_eq_tol(W.ramp[0].top_m, 0.0, 1e-12);
+    ck_assert_int_eq(sim_worldfile_has_terrain(&W), 1);
+    ck_assert_msg(parse("ground mu=0.5\n") == 0, "%s", E);
+    ck_assert_int_eq(sim_worldfile_has_terrain(&W), 0);
 }
 END_TEST
 
@@ -513,6 +592,87 @@ START_TEST(test_world_terrain)
 }
 END_TEST
 
+/* Step the world with the harness on and the joints held near q0 (stiff PD), so the feet
+ * settle on what is under them. */
+static void settle(sim_world_t *w, const double q0[STRIDE_NUM_JOINTS], unsigned n)
+{
+    for (unsigned k = 0; k < n; ++k) {
+        double q[STRIDE_NUM_JOINTS], qd[STRIDE_NUM_JOINTS], tau[STRIDE_NUM_JOINTS];
+        sim_world_joints(w, q, qd);
+        for (unsigned j = 0; j < STRIDE_NUM_JOINTS; ++j) tau[j] = 2000.0 * (q0[j] - q[j]) - 20.0 * qd[j];
+        sim_world_step(w, tau);
+    }
+}
+
+START_TEST(test_world_stairs_ramp)
+{
+    const robot_t *r = robot_table();
+    const double t10 = 0.17632698070846498; /* tan(10 deg) */
+    sim_world_t w;
+    sim_world_params_t p;
+    sim_truth_t t;
+    /* a step 0.05 m high under the whole robot (x -0.2 .. 0.3): both feet on it, inside */
+    ck_assert_msg(parse("stairs x=-0.2 n=1 rise=0.05 tread=0.5\n") == 0, "%s", E);
+    sim_world_default_params(r, &p);
+    p.harness = 1;
+    p.wf = &W;
+    ck_assert_int_eq(sim_world_create(&w, r, &p), 0);
+    ck_assert_uint_eq(w.n_terrain, 2u);
+    ck_assert_double_eq_tol(sim_world_ground_z(&w, 0.0, 0.0), 0.05, 1e-12);
+    ck_assert_double_eq_tol(sim_world_ground_z(&w, 0.31, 0.0), 0.0, 1e-12);
+    settle(&w, p.q0_rad, 200);
+    sim_world_truth(&w, &t);
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        const sim_foot_patch_t *fp = &t.patch[l];
+        ck_assert_double_eq_tol(t.sole_m[l][2], 0.05, 1e-3);
+        ck_assert_int_gt(fp->n_sole, 3);
+        ck_assert_int_eq(fp->n_edge, 0);
+        ck_assert_int_eq(fp->tread, 1);
+        ck_assert_uint_eq(fp->terrain_mask, 2u);
+        ck_assert_double_eq_tol(fp->overhang_m, 0.0, 1e-12);
+        /* the patch is the sole: 0.21 x 0.10 m about its centre */
+        ck_assert_double_eq_tol(fp->patch_m[0], -0.105, 2e-3);
+        ck_assert_double_eq_tol(fp->patch_m[1], 0.105, 2e-3);
+        ck_assert_double_eq_tol(fp->patch_m[2], -0.05, 2e-3);
+        ck_assert_double_eq_tol(fp->patch_m[3], 0.05, 2e-3);
+    }
+    sim_world_destroy(&w);
+
+    /* the step's edge at x = 0.05: the front 0.055 m of each sole reaches past it */
+    ck_assert_msg(parse("stairs x=-0.2 n=1 rise=0.05 tread=0.25\n") == 0, "%s", E);
+    ck_assert_int_eq(sim_world_create(&w, r, &p), 0);
+    settle(&w, p.q0_rad, 200);
+    sim_world_truth(&w, &t);
+    for (unsigned l = 0; l < STRIDE_NUM_LEGS; ++l) {
+        const sim_foot_patch_t *fp = &t.patch[l];
+        ck_assert_int_eq(fp->tread, 1);
+        ck_assert_double_eq_tol(fp->overhang_m, 0.055, 3e-3);
+        ck_assert_double_eq_tol(fp->patch_m[1], 0.05, 3e-3); /* the contacts stop at the edge */
+    }
+    sim_world_destroy(&w);
+
+    /* a ramp up 10 deg from x = 1 for 1 m, 0.5 m flat, down for 1 m */
+    ck_assert_msg(parse("ramp x=1 angle=10 up=1 top=0.5\n") == 0, "%s", E);
+    ck_assert_int_eq(sim_world_create(&w, r, &p), 0);
+    ck_assert_uint_eq(w.n_terrain, 4u);
+    static const double pts[][2] = {{0.9, 0.0}, {1.5, 0.5 * t10}, {2.0, t10}, {2.2, t10}, {2.5, t10},
+                                    {2.8, 0.7 * t10}, {3.4, 0.1 * t10}, {3.6, 0.0}};
+    for (size_t i = 0; i < sizeof pts / sizeof pts[0]; ++i)
+        ck_assert_double_eq_tol(sim_world_ground_z(&w, pts[i][0], 0.3), pts[i][1], 1e-12);
+    ck_assert_double_eq_tol(sim_world_ground_z(&w, 1.5, 0.6), 0.0, 1e-12); /* beside it (width 1) */
+    /* ODE agrees: each point of the profile is on the surface of the geom under it */
+    for (size_t i = 1; i < 7; ++i) {
+        dReal best = (dReal)1e9;
+        for (unsigned g = 1; g < w.n_terrain; ++g) {
+            dReal d = dGeomBoxPointDepth(w.terrain[g], (dReal)pts[i][0], 0.3, (dReal)pts[i][1]);
+            if (fabs((double)d) < fabs((double)best)) best = d;
+        }
+        ck_assert_double_eq_tol((double)best, 0.0, 1e-9);
+    }
+    sim_world_destroy(&w);
+}
+END_TEST
+
 static Suite *worldfile_suite(void)
 {
     Suite *s = suite_create("sim_worldfile");
@@ -524,10 +684,12 @@ static Suite *worldfile_suite(void)
     tcase_add_test(tc, test_counts);
     tcase_add_test(tc, test_names);
     tcase_add_test(tc, test_load);
+    tcase_add_test(tc, test_stairs_ramp);
     suite_add_tcase(s, tc);
     tc = tcase_create("world");
     tcase_add_test(tc, test_world_model_error);
     tcase_add_test(tc, test_world_terrain);
+    tcase_add_test(tc, test_world_stairs_ramp);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -409,6 +409,17 @@ demo-sim: $(B)/walksim
 	  --traj $(SIM_DEMO_DIR)/circle.csv --snap $(SIM_DEMO_DIR)/circle.snap
 	gnuplot -e "snap='$(SIM_DEMO_DIR)/circle.snap'; traj='$(SIM_DEMO_DIR)/circle.csv'; out='$(SIM_DEMO_DIR)/fig9.png'" sil/walksim/fig9.gp
 	@echo "demo-sim: the circle walked on the simulated robot (Figure 9): $(SIM_DEMO_DIR)/fig9.png"
+# The terrain scenarios walked in process: side view over the ground and Figure 9's snapshots
+# over the stairs / ramp (sil/walksim/terrain.gp).   make demo-terrain  prints where the PNGs are
+.PHONY: demo-terrain
+demo-terrain: $(B)/walksim
+	@mkdir -p $(SIM_DEMO_DIR)
+	@for s in stairs slope; do \
+	  $(B)/walksim --inproc --scenario $$s --quiet --results $(SIM_DEMO_DIR)/$$s.json --traj $(SIM_DEMO_DIR)/$$s.csv \
+	    --snap $(SIM_DEMO_DIR)/$$s.snap --profile $(SIM_DEMO_DIR)/$$s.ground; \
+	  gnuplot -e "traj='$(SIM_DEMO_DIR)/$$s.csv'; snap='$(SIM_DEMO_DIR)/$$s.snap'; ground='$(SIM_DEMO_DIR)/$$s.ground'; side='$(SIM_DEMO_DIR)/$${s}_side.png'; view='$(SIM_DEMO_DIR)/$${s}_fig9.png'; name='$$s'" sil/walksim/terrain.gp; \
+	  echo "demo-terrain: $$s: $(SIM_DEMO_DIR)/$${s}_side.png $(SIM_DEMO_DIR)/$${s}_fig9.png"; \
+	done
 bench: bench-sim
 bench-sim: $(B)/bench/bench_sim
 	$(B)/bench/bench_sim circle

@@ -305,7 +305,8 @@ static void after_step(void)
     progress_tick();
 }
 
-/* --profile: the ground under the pelvis path, a row every PROFILE_STEP_M of path. */
+/* --profile: index 0 the ground under the pelvis path, a row every PROFILE_STEP_M of path;
+ * index 1 the terrain boxes' top faces (for drawing). */
 static int write_profile(FILE *f)
 {
     double s = 0.0, next = 0.0;
@@ -320,6 +321,31 @@ static int write_profile(FILE *f)
             next += PROFILE_STEP_M;
         }
         s += d;
+    }
+    /* index 1: the terrain boxes' top faces and their corners' drop to z = 0 (a slope's 100 m
+     * slabs left out) */
+    fprintf(f, "\n\n# terrain boxes: top face edges and corner drops, x y z dx dy dz\n");
+    for (unsigned t = 0; t < W.sim.world.n_terrain; ++t) {
+        dGeomID g = W.sim.world.terrain[t];
+        dVector3 len;
+        double cn[4][3];
+        static const double sx[4] = {-0.5, 0.5, 0.5, -0.5}, sy[4] = {-0.5, -0.5, 0.5, 0.5};
+        if (dGeomGetClass(g) != dBoxClass) continue;
+        dGeomBoxGetLengths(g, len);
+        if (len[0] > 30 || len[1] > 30) continue;
+        const dReal *c = dGeomGetPosition(g), *R = dGeomGetRotation(g);
+        for (int k = 0; k < 4; ++k) {
+            double l[3] = {sx[k] * (double)len[0], sy[k] * (double)len[1], 0.5 * (double)len[2]};
+            for (int i = 0; i < 3; ++i)
+                cn[k][i] = (double)c[i] + (double)R[i * 4] * l[0] + (double)R[i * 4 + 1] * l[1] +
+                           (double)R[i * 4 + 2] * l[2];
+        }
+        for (int k = 0; k < 4; ++k) {
+            const double *p0 = cn[k], *p1 = cn[(k + 1) % 4];
+            fprintf(f, "%.4f %.4f %.4f %.4f %.4f %.4f\n", p0[0], p0[1], p0[2], p1[0] - p0[0], p1[1] - p0[1],
+                    p1[2] - p0[2]);
+            if (p0[2] > 1e-6) fprintf(f, "%.4f %.4f %.4f 0 0 %.4f\n", p0[0], p0[1], p0[2], -p0[2]);
+        }
     }
     return ferror(f) ? -EIO : 0;
 }

@@ -553,27 +553,25 @@ static int do_stairs(ctx_t *c, sim_worldfile_t *w)
     TRY(num(c, "y", -100.0, 100.0, &y));
     TRY(num(c, "dir", -360.0, 360.0, &dir));
     TRY(num(c, "width", 0.1, 20.0, &width));
-    TRY(num(c, "top", 0.0, 20.0, &top));
+    TRY(num(c, "top", 0.05, 20.0, &top));
     TRY(whole(c, "down", 0, n, &down));
-    unsigned need_boxes = (unsigned)n + (top > 0.0 ? 1u : 0u) + (down == n ? (unsigned)down - 1u : (unsigned)down);
+    if (!field(c, "top")) top = tread;
+    else if (top < tread) return fail(c, "stairs: top=%g: want at least the tread (%g)", top, tread);
+    unsigned need_boxes = (unsigned)n + (down == n ? (unsigned)down - 1u : (unsigned)down);
     if (w->n_box + need_boxes > SIM_WF_MAX_BOXES)
-        return fail(c, "stairs: %u steps and landing with the %u boxes before make more than %u boxes",
-                    need_boxes, w->n_box, SIM_WF_MAX_BOXES);
+        return fail(c, "stairs: %u steps with the %u boxes before make more than %u boxes", need_boxes,
+                    w->n_box, SIM_WF_MAX_BOXES);
     double d = dir * WF_DEG;
-    for (unsigned i = 0; i < (unsigned)n + (top > 0.0 ? 1u : 0u) + (unsigned)down; ++i) {
+    for (unsigned i = 0; i < (unsigned)n + (unsigned)down; ++i) {
         sim_box_spec_t *b = &w->box[w->n_box];
         double s0, len, h;
-        if (i < n) { /* step i + 1 up */
+        if (i < n) { /* step i + 1 up; the last one's tread is the landing, top long */
             s0 = (double)i * tread;
-            len = tread;
+            len = i + 1u == n ? top : tread;
             h = (double)(i + 1u) * rise;
-        } else if (top > 0.0 && i == n) { /* the landing */
-            s0 = (double)n * tread;
-            len = top;
-            h = (double)n * rise;
-        } else { /* step k down: k + 1 treads past the top, n - k - 1 rises high */
-            unsigned k = i - (unsigned)n - (top > 0.0 ? 1u : 0u);
-            s0 = (double)(n + k) * tread + top;
+        } else { /* step k down: n - k - 1 rises high */
+            unsigned k = i - (unsigned)n;
+            s0 = (double)(n - 1u + k) * tread + top;
             len = tread;
             h = (double)(n - k - 1u) * rise;
             if (!(h > 0.0)) continue;

@@ -63,12 +63,11 @@
  *       A staircase going up toward direction dir (world, degrees, default 0): the first
  *       riser on the line through x (metres along dir, |x| <= 100), the flight centred on the
  *       line y metres to the left of it (|y| <= 100, default 0), width wide (0.1..20, default
- *       1): n steps (1..16) of rise (0.005..0.5) and tread (0.05..2), then a landing top long
- *       (0..20, default 0: the last tread is the top) at n rise, then down steps (0..n,
- *       default 0) of the same rise and tread going down on the far side. Each step and the
- *       landing is a box standing on z = 0 under its own tread (the step's top face is the
- *       tread), so n + down + (top > 0) boxes of SIM_WF_MAX_BOXES (a step down to z = 0 is
- *       the ground, no box).
+ *       1): n steps (1..16) of rise (0.005..0.5) and tread (0.05..2), the last one's tread
+ *       the landing, top long (tread..20, default the tread), then down steps (0..n, default
+ *       0) of the same rise and tread going down on the far side. Each step is a box standing
+ *       on z = 0 under its own tread (its top face is the tread), so n + down boxes of
+ *       SIM_WF_MAX_BOXES (a step down to z = 0 is the ground, no box: one fewer for down = n).
  *   ramp x=M angle=DEG up=M [top=M] [down=M] [y=M] [dir=DEG] [width=M]
  *       A ramp over the flat ground toward dir (as stairs: x, y, dir, width): from the line
  *       through x it rises at angle (0.5..30 degrees) for up metres (horizontal, 0.05..20), is

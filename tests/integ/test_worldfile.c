@@ -225,7 +225,8 @@ START_TEST(test_ranges)
         {"stairs x=0 n=3 rise=0.004 tread=0.25", "rise=0.004"}, {"stairs x=0 n=3 rise=0.6 tread=0.25", "rise=0.6"},
         {"stairs x=0 n=3 rise=0.1 tread=0.04", "tread=0.04"}, {"stairs x=0 n=3 rise=0.1 tread=0.25 down=4", "down=4"},
         {"stairs x=0 n=3 rise=0.1 tread=0.25 width=0.05", "width=0.05"},
-        {"stairs x=0 n=3 rise=0.1 tread=0.25 top=21", "top=21"}, {"stairs x=101 n=3 rise=0.1 tread=0.25", "x=101"},
+        {"stairs x=0 n=3 rise=0.1 tread=0.25 top=21", "top=21"},
+        {"stairs x=0 n=3 rise=0.1 tread=0.25 top=0.2", "at least the tread"}, {"stairs x=101 n=3 rise=0.1 tread=0.25", "x=101"},
         {"ramp x=0 angle=0.4 up=1", "angle=0.4"}, {"ramp x=0 angle=31 up=1", "angle=31"},
         {"ramp x=0 angle=10 up=0.01", "up=0.01"}, {"ramp x=0 angle=10 up=1 down=1.5", "down=1.5"},
         {"ramp x=0 angle=10 up=1 top=-1", "top=-1"}, {"ramp x=0 angle=10 up=1 width=30", "width=30"},
@@ -317,12 +318,14 @@ START_TEST(test_counts)
     snprintf(want, sizeof want, "t.wf:%u: ", SIM_WF_MAX_BOXES + 1u);
     ck_assert_msg(!strncmp(E, want, strlen(want)) && strstr(E, "more than 32 boxes"), "%s", E);
 
-    /* a staircase of 16 up, a landing and 15 down is 32 boxes; one box before it is one too many */
-    ck_assert_msg(parse("stairs x=0 n=16 rise=0.1 tread=0.25 top=1 down=16\n") == 0, "%s", E);
+    /* a staircase of 16 up and 16 down is 31 boxes (the last step down is the ground); two
+     * boxes before it are one too many */
+    ck_assert_msg(parse("box x=9 y=0 lx=1 ly=1 h=0.1\nstairs x=0 n=16 rise=0.1 tread=0.25 top=1 down=16\n") == 0,
+                  "%s", E);
     ck_assert_uint_eq(W.n_box, 32u);
-    ck_assert_int_eq(parse("box x=9 y=0 lx=1 ly=1 h=0.1\nstairs x=0 n=16 rise=0.1 tread=0.25 top=1 down=16\n"),
-                     -EINVAL);
-    ck_assert_msg(!strncmp(E, "t.wf:2: ", 8) && strstr(E, "more than 32 boxes"), "%s", E);
+    ck_assert_int_eq(parse("box x=9 y=0 lx=1 ly=1 h=0.1\nbox x=9 y=2 lx=1 ly=1 h=0.1\n"
+                           "stairs x=0 n=16 rise=0.1 tread=0.25 top=1 down=16\n"), -EINVAL);
+    ck_assert_msg(!strncmp(E, "t.wf:3: ", 8) && strstr(E, "more than 32 boxes"), "%s", E);
     at = 0;
     for (unsigned i = 0; i <= SIM_WF_MAX_RAMPS; ++i)
         at += (size_t)snprintf(text + at, sizeof text - at, "ramp x=%u angle=5 up=1\n", 3 * i);
@@ -332,7 +335,7 @@ START_TEST(test_counts)
 
     /* one world's terrain added to another's, within the counts */
     sim_worldfile_t a, b;
-    ck_assert_msg(parse("stairs x=0 n=16 rise=0.1 tread=0.25 top=1 down=14\n") == 0, "%s", E); /* 31 */
+    ck_assert_msg(parse("stairs x=0 n=16 rise=0.1 tread=0.25 top=1 down=15\n") == 0, "%s", E); /* 31 */
     a = W;
     ck_assert_msg(parse("box x=9 y=0 lx=1 ly=1 h=0.1\nramp x=20 angle=5 up=1\n") == 0, "%s", E);
     b = W;
@@ -348,13 +351,13 @@ END_TEST
 
 START_TEST(test_stairs_ramp)
 {
-    /* 3 up from x = 1 (0.25 m treads), a 0.5 m landing, 3 down: the third step down is the
-     * ground, no box */
+    /* 3 up from x = 1 (0.25 m treads), the third a 0.5 m landing, 3 down: the third step down
+     * is the ground, no box */
     ck_assert_msg(parse("stairs x=1 n=3 rise=0.1 tread=0.25 top=0.5 down=3 width=0.8\n") == 0, "%s", E);
-    ck_assert_uint_eq(W.n_box, 6u);
-    static const double want[6][3] = {{1.125, 0.25, 0.1}, {1.375, 0.25, 0.2}, {1.625, 0.25, 0.3},
-                                      {2.0, 0.5, 0.3},    {2.375, 0.25, 0.2}, {2.625, 0.25, 0.1}};
-    for (unsigned i = 0; i < 6; ++i) {
+    ck_assert_uint_eq(W.n_box, 5u);
+    static const double want[5][3] = {{1.125, 0.25, 0.1}, {1.375, 0.25, 0.2}, {1.75, 0.5, 0.3},
+                                      {2.125, 0.25, 0.2}, {2.375, 0.25, 0.1}};
+    for (unsigned i = 0; i < 5; ++i) {
         ck_assert_double_eq_tol(W.box[i].x_m, want[i][0], 1e-12);
         ck_assert_double_eq_tol(W.box[i].y_m, 0.0, 1e-12);
         ck_assert_double_eq_tol(W.box[i].lx_m, want[i][1], 1e-12);

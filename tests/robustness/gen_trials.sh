@@ -6,7 +6,7 @@
 # A line is six tab-separated fields, all a trial needs (no file of its own, so that GNU
 # parallel can hand it to another machine as it is):
 #   id        unique, names the trial (e.g. push-walk-ss50-d045-j020)
-#   group     push-walk push-stand model terrain sensor drive can gait
+#   group     push-walk push-stand model terrain climb sensor drive can gait
 #   world     world-file directives (sil/sim/sim_worldfile.h) separated by ';', or '-': no
 #             world file at all (the perfect robot, bit for bit the walk without --world)
 #   scenario  a built-in scenario name, or 'steps:' and a step file's lines separated by ';'
@@ -22,6 +22,11 @@
 #   push-stand the same pushes on the standing robot (scenario stand, at t = 4.5 s)
 #   model      the simulated body off the controller's table (link), friction and contact
 #   terrain    a slope up, a slope down, a step up (box)
+#   climb      the largest step and slope walked: three steps up of rise 0.02 .. 0.16 m
+#              (0.25 m treads, the third 0.5 m long) and three down on the far side, with the
+#              stairs scenario's gait (z_c 0.46 m); a 10 deg.. ramp: up 2 .. 16 deg for 1.25 m,
+#              0.5 m flat, down again (z_c 0.50 m, the slope scenario's); footholds every 0.25 m
+#              from x = 0.25, each mid-tread, the sole tilted as the ground under it
 #   sensor, drive, can   imperfection kinds at 4 rising levels each; random ones at N seeds
 #   gait       the default scenarios, and T_s, T_dbl, step length, turn and z_c across the
 #              envelope, one at a time from walk6 (gait defaults: T_s 0.4, T_dbl 0.1, z_c 0.542)
@@ -123,6 +128,30 @@ terrain slope-up-6 "slope angle=6 x=0.3" 6
 terrain slope-down-3 "slope angle=-3 x=0.3" -3
 terrain step-up-0.01 "box x=0.6 y=0 lx=0.6 ly=1 h=0.01" 0.01
 terrain step-up-0.03 "box x=0.6 y=0 lx=0.6 ly=1 h=0.03" 0.03
+
+# ---- climb: step height and slope angle (the stairs and slope scenarios' gaits) ------------
+climb_step() { # rise
+  local h=$1
+  line "climb-step-$h" climb "stairs x=0.375 n=3 rise=$h tread=0.25 top=0.5 down=3 width=1.2" \
+    "steps:z_c_m 0.46;0.25 0 0 0;0.25 0 0 $h;0.25 0 0 $h;0.25 0 0 $h;0.25 0 0 0;0.25 0 0 -$h;0.25 0 0 -$h;0.25 0 0 -$h;0.25 0 0 0" \
+    1 "climb=step,value=$h"
+}
+climb_slope() { # degrees
+  local a=$1 t r q h
+  t=$(awk -v a="$a" 'BEGIN { printf "%.6f", sin(a * 3.14159265358979 / 180) / cos(a * 3.14159265358979 / 180) }')
+  r=$(awk -v a="$a" 'BEGIN { printf "%.6f", a * 3.14159265358979 / 180 }')
+  q=$(awk -v t="$t" 'BEGIN { printf "%.6f", 0.125 * t }')
+  h=$(awk -v t="$t" 'BEGIN { printf "%.6f", 0.25 * t }')
+  # footholds 0.25 (flat), 0.5 .. 1.5 on the way up (sole pitched -a: toe up), 1.75 and 2.0 on
+  # the top, 2.25 .. 3.25 on the way down (+a), 3.5 flat
+  line "climb-slope-$(printf '%02d' "$a")" climb "ramp x=0.375 angle=$a up=1.25 top=0.5 down=1.25 width=1.2" \
+    "steps:z_c_m 0.50;0.25 0 0 0;0.25 0 0 $q -$r;0.25 0 0 $h -$r;0.25 0 0 $h -$r;0.25 0 0 $h -$r;0.25 0 0 $h -$r;0.25 0 0 $q 0;0.25 0 0 0 0;0.25 0 0 -$q $r;0.25 0 0 -$h $r;0.25 0 0 -$h $r;0.25 0 0 -$h $r;0.25 0 0 -$h $r;0.25 0 0 -$q 0;0.25 0 0 0" \
+    1 "climb=slope,value=$a"
+}
+if [ $smoke = 0 ]; then
+  for h in 0.02 0.04 0.06 0.08 0.10 0.12 0.14 0.16; do climb_step $h; done
+  for a in 2 4 6 8 10 12 14 16; do climb_slope $a; done
+fi
 
 # ---- sensors, drives, CAN: 4 levels each ----------------------------------------------------
 level_trials sensor encoder-noise 1 "encoder noise=@" 0.0005 0.001 0.002 0.005

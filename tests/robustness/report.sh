@@ -155,14 +155,30 @@ END {
     }
   }
 
+  # ---- climb: the largest step height and slope walked, rising values one at a time ----------
+  for (kk = 1; kk <= 2; kk++) {
+    ck = kk == 1 ? "step" : "slope"; cu = kk == 1 ? "m" : "deg"
+    nc = 0; delete clmv; delete clmi
+    for (i = 1; i <= n; i++) if (grp[i] == "climb" && pget(par[i], "climb") == ck) { nc++; clmv[nc] = pget(par[i], "value") + 0; clmi[nc] = i }
+    if (nc == 0) continue
+    for (a = 2; a <= nc; a++) for (b = a; b > 1 && clmv[b - 1] > clmv[b]; b--) {
+      tv = clmv[b]; clmv[b] = clmv[b - 1]; clmv[b - 1] = tv; ti = clmi[b]; clmi[b] = clmi[b - 1]; clmi[b - 1] = ti
+    }
+    best = 0; ff = ""
+    for (a = 1; a <= nc; a++) { if (ok(clmi[a]) && ff == "") best = clmv[a]; else if (!ok(clmi[a]) && ff == "") ff = sprintf("%g %s: %s", clmv[a], cu, outc[clmi[a]]) }
+    if (!climbed) print ""
+    climbed = 1
+    printf "climb %-5s largest walked %g %s (of %g .. %g), first failure: %s\n", ck, best, cu, clmv[1], clmv[nc], ff == "" ? "none" : ff
+  }
+
   # ---- model error, terrain, scenarios and gaits -----------------------------------------
-  nsc = 0; for (i = 1; i <= n; i++) if (grp[i] == "model" || grp[i] == "terrain" || grp[i] == "gait") nsc++
+  nsc = 0; for (i = 1; i <= n; i++) if (grp[i] == "model" || grp[i] == "terrain" || grp[i] == "climb" || grp[i] == "gait") nsc++
   if (nsc > 0) print ""
   if (nsc > 0) printf "%-30s %-22s %9s %8s %8s %9s %8s\n", "trial", "outcome", "closure", "yaw", "COM rms", "COM max", "tilt"
   if (nsc > 0) printf "%-30s %-22s %9s %8s %8s %9s %8s\n", "", "", "m", "deg", "mm", "mm", "deg"
   printf "" > (out "/scenarios.dat")
   for (i = 1; i <= n; i++) {
-    if (grp[i] != "model" && grp[i] != "terrain" && grp[i] != "gait") continue
+    if (grp[i] != "model" && grp[i] != "terrain" && grp[i] != "climb" && grp[i] != "gait") continue
     printf "%-30s %-22s %9s %8s %8s %9s %8s\n", id[i], outc[i], clo[i] == "-" ? "-" : sprintf("%.3f", clo[i]), deg(cloy[i]),
            rms[i] == "-" ? "-" : sprintf("%.1f", 1000 * rms[i]), emax[i] == "-" ? "-" : sprintf("%.1f", 1000 * emax[i]), deg(tilt[i])
     if (grp[i] == "gait") {

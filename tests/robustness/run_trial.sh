@@ -21,6 +21,8 @@
 #   no-rest          the walk did not end at rest: the pattern never came to rest, or damping
 #                    came before the rest after it was held (t_rest_s)
 #   no-end           the run did not end with every drive out of motor mode (time limit)
+#   edge             (group climb) a foot box touched the terrain with a side or an edge
+#   tread:K/N        (group climb) only K of the N touchdowns were fully on their tread
 # Exit status 0 whenever the line was understood (the outcome is in the output), 2 otherwise.
 set -u
 [ $# -eq 3 ] || { echo "usage: run_trial.sh WALKSIM KEEPDIR LINE" >&2; exit 2; }
@@ -94,6 +96,10 @@ flat "$tmp/r.json" | awk -F'\t' -v rc="$rc" -v id="$id" -v group="$group" -v wal
         we = j["walk_end_t_s"] + 0; dt = j["damping_t_s"] + 0
         if (we < 0 || dt < we + j["t_rest_s"] - 1.5 * j["period_s"]) add("no-rest")
         if (j["all_exited"] != 1) add("no-end")
+        if (group == "climb") {
+          if (j["sole_edge_ticks"] + 0 > 0) add("edge")
+          if (j["touchdowns_on_tread"] + 0 < j["touchdowns"] + 0) add("tread:" j["touchdowns_on_tread"] "/" j["touchdowns"])
+        }
       }
     }
     n = split("closure_m closure_yaw_rad com_rms_m com_err_max_m tilt_max_rad body_touch_ticks ctrl_fault walk_end_t_s damping_t_s", ks, " ")

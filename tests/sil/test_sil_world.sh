@@ -99,7 +99,10 @@ if [ -n "$bt" ] && [ "$bt" -gt 0 ] && [[ "$fb" =~ ^[lr]_ ]] && awk -v t="$ft" -v
 else
   fail "sil-world: box in the path" "body touches '$bt', first '$fb' at '$ft' s (want > 0, a leg link, after $tw s); '$(summary wall)'"
 fi
-if cmp -s "$dir/none.out" "$dir/aside.out" && [ "$(val "$dir/aside.json" body_touch_ticks)" = 0 ]; then
+# (with terrain the summary ends in the touchdowns: the same walk up to them, every one on its tread)
+if [ "$(sed 's/  touchdowns .*//' "$dir/aside.out")" = "$(cat "$dir/none.out")" ] &&
+   grep -q '  touchdowns 11 on tread 11 max overhang 0.000 m  body-terrain collisions 0 ticks' "$dir/aside.out" &&
+   [ "$(val "$dir/aside.json" body_touch_ticks)" = 0 ]; then
   pass "sil-world: the same box 2 m to the side changes nothing (the same summary as no world file)"
 else
   fail "sil-world: box off the path" "'$(summary aside)' vs '$(summary none)'"

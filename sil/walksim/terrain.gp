@@ -12,9 +12,11 @@ if (!exists("side")) side = 'build/demo/stairs_side.png'
 if (!exists("view")) view = 'build/demo/stairs_fig9.png'
 if (!exists("name")) name = 'stairs'
 # the CSV as whitespace columns, empty fields (no pattern yet) as NaN
+# the ground under the path, sorted along x (the path may come back)
+g = "< awk 'NF == 4 && !/^#/' ".ground." | sort -g -k1,1"
 t = "< awk -F, 'NR > 1 { $1 = $1; for (i = 1; i <= NF; i++) if ($i == \"\") $i = \"NaN\"; print }' OFS=' ' ".traj
 stats snap nooutput
-n = STATS_blocks
+n = STATS_blocks - 1  # the file ends in a blank pair: one more (empty) block
 
 set terminal pngcairo size 1600,700 font ",11"
 set output side
@@ -23,8 +25,8 @@ set xlabel "x [m]"; set ylabel "z [m]"
 set size ratio -1
 set grid
 set key outside bottom center horizontal
-plot ground index 0 using 1:4:(-0.05) with filledcurves lc rgb "#d8d0c0" title "ground under the pelvis path", \
-     ground index 0 using 1:4 with lines lc rgb "#806040" lw 1.5 notitle, \
+plot g using 1:4 with filledcurves y=-0.05 lc rgb "#d8d0c0" title "ground under the pelvis path", \
+     g using 1:4 with lines lc rgb "#806040" lw 1.5 notitle, \
      for [i=0:n-1] snap index i using 1:3:4:6 with vectors nohead lc rgb "#b0b0c8" lw 1 notitle, \
      t using 2:4 with lines lc rgb "black" lw 2 title "pelvis", \
      t using 7:9 with lines lc rgb "#e08000" lw 1.5 title "COM (measured)", \

@@ -40,7 +40,7 @@ unset size
 set title sprintf("stride walksim, %s: robot snapshots over the terrain (cf. Kajita et al. 2002, Fig. 9; m)", name)
 set xlabel "x [m]"; set ylabel "y [m]"; set zlabel "z [m]"
 set view equal xyz
-set view 65, 25
+set view 65, 25, 1.6
 set xyplane at 0
 set key outside right top
 splot ground index 1 using 1:2:3:4:5:6 with vectors nohead lc rgb "#806040" lw 1 title "terrain", \

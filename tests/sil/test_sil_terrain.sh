@@ -12,24 +12,15 @@
 #     a plate 5 mm high whose edge is under the 4th footprint: that touchdown is reported off
 #     its tread, reaching about 8 cm past the edge, the others on theirs;
 #  2. both scenarios in process (about 2 s each);
-#  3. both over vcan (walksim and walkctl as two processes, sil/run's scenario run), in one boot
-#     of the environment (in the VM: about N minutes, see the README); SIL_TERRAIN_VCAN=0 leaves
-#     this part out (while working on the scenarios: 1 and 2 take seconds).
+#  3. stairs over vcan (walksim and walkctl as two processes: sil/run stairs, one boot of the
+#     environment; in the VM about 2 minutes on a free core for the whole walk): the same
+#     acceptance, no lockstep miss, no bad frame, no watchdog trip, walkctl's own fault none.
+#     The slope is left to part 2: its vcan run would cost as much again, and the transport is
+#     the same. SIL_TERRAIN_VCAN=0 leaves this part out (1 and 2 take seconds).
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 BUILDDIR=${BUILDDIR:-build}
 export BUILDDIR
-
-# ---- inside the environment: both scenarios over vcan, one after the other ----------------
-if [ "${1:-}" = --inside ]; then
-  for s in stairs slope; do
-    mkdir -p "$2/$s"
-    # sil/run's own in-environment entry: DIR SCENARIO TIMEOUT LCMLOG CANDUMP PICTURES
-    STRIDE_PROGRESS=off sil/run __scenario "$2/$s" "$s" "${SIL_TIMEOUT:-1200}" 0 0 0
-    echo "terrain-status $s $?"
-  done
-  exit 0
-fi
 
 W=$BUILDDIR/walksim
 pass() { echo "PASS: $*"; }
@@ -114,24 +105,21 @@ for s in stairs slope; do
   terrain_checks "$dir/$s.json" "$s (in process)" $top "$(json_get "$dir/$s.json" ctrl_fault)"
 done
 
-# 3. over vcan, one boot for both
+# 3. stairs over vcan
 [ "${SIL_TERRAIN_VCAN:-1}" = 0 ] && { echo "sil-terrain: SIL_TERRAIN_VCAN=0: no vcan run"; exit 0; }
-sil/run exec --results "$dir" --timeout "${SIL_TIMEOUT:-1500}" -- bash tests/sil/test_sil_terrain.sh --inside "$dir" \
-  >"$dir/vcan.out" 2>"$dir/vcan.err"
+mkdir -p "$dir/vcan"
+sil/run stairs --results "$dir/vcan" --timeout "${SIL_TIMEOUT:-1200}" --no-progress 2>"$dir/vcan.err"
 rc=$?
-grep '^sil/run: environment' "$dir/vcan.err" | sed 's/^/  | /'
-for s in stairs slope; do
-  st=$(sed -n "s/^terrain-status $s //p" "$dir/vcan.out")
-  [ -s "$dir/$s/summary.txt" ] && echo "  summary ($s, vcan): $(sed 's/^walksim: //' "$dir/$s/summary.txt")"
-  if [ "$rc" -eq 0 ] && [ "$st" = 0 ] && [ -s "$dir/$s/sim.json" ] && [ -s "$dir/$s/ctl.json" ]; then
-    pass "$s (vcan): walksim and walkctl exited 0, both results written"
-  else
-    fail "$s (vcan): sil/run exec $rc, scenario status '${st:-none}' ($(tail -n 3 "$dir/vcan.err" | tr '\n' ' '))"
-    [ -s "$dir/$s/sim.json" ] || continue
-  fi
-  top=0.5; [ $s = slope ] && top=0.2204
-  check "$dir/$s/sim.json" "$s (vcan)" lockstep_misses 'v == 0' "no lockstep miss"
-  check "$dir/$s/sim.json" "$s (vcan)" frames_bad 'v == 0' "no malformed frame to a drive"
-  check "$dir/$s/sim.json" "$s (vcan)" watchdog_trips 'v == 0' "no drive watchdog trip"
-  terrain_checks "$dir/$s/sim.json" "$s (vcan)" $top "$(json_get "$dir/$s/ctl.json" fault)"
-done
+sed 's/^/  | /' "$dir/vcan.err" | tail -n 8
+[ -s "$dir/vcan/summary.txt" ] && echo "  summary (stairs, vcan): $(sed 's/^walksim: //' "$dir/vcan/summary.txt")"
+if [ "$rc" -eq 0 ] && [ -s "$dir/vcan/sim.json" ] && [ -s "$dir/vcan/ctl.json" ]; then
+  pass "stairs (vcan): sil/run finished, walksim and walkctl exited 0, both results written"
+else
+  fail "stairs (vcan): sil/run exited $rc (see the runner's lines above)"
+fi
+if [ -s "$dir/vcan/sim.json" ]; then
+  check "$dir/vcan/sim.json" "stairs (vcan)" lockstep_misses 'v == 0' "no lockstep miss"
+  check "$dir/vcan/sim.json" "stairs (vcan)" frames_bad 'v == 0' "no malformed frame to a drive"
+  check "$dir/vcan/sim.json" "stairs (vcan)" watchdog_trips 'v == 0' "no drive watchdog trip"
+  terrain_checks "$dir/vcan/sim.json" "stairs (vcan)" 0.5 "$(json_get "$dir/vcan/ctl.json" fault)"
+fi

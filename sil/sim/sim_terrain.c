@@ -13,10 +13,10 @@ typedef struct {
 static const terrain_t terrains[] = {
     /* scenario.c's stairs: footholds at x = 0.25 k, every edge midway between two; treads
      * i = 1 .. 4 over x 0.125 + 0.25 i .. 0.375 + 0.25 i at 0.10 i, the fifth the top landing
-     * from x = 1.375 to 2.375 (the turn on the spot is at x = 1.75), 1.2 m wide */
-    {"stairs", "stairs x=0.375 n=5 rise=0.10 tread=0.25 top=1.0 width=1.2\n"},
+     * from x = 1.375 to 2.625 (the turn on the spot is at x = 2.0), 1.2 m wide */
+    {"stairs", "stairs x=0.375 n=5 rise=0.10 tread=0.25 top=1.25 width=1.2\n"},
     /* scenario.c's slope: up 10 deg from x = 0.375 to 1.625, flat to 2.625 (the turn at
-     * 1.75), down 10 deg on the far side */
+     * 2.0), down 10 deg on the far side */
     {"slope", "ramp x=0.375 angle=10 up=1.25 top=1.0 down=1.25 width=1.2\n"},
 };
 

@@ -27,6 +27,7 @@ set grid
 set key outside bottom center horizontal
 plot g using 1:4 with filledcurves y=-0.05 lc rgb "#d8d0c0" title "ground under the pelvis path", \
      g using 1:4 with lines lc rgb "#806040" lw 1.5 notitle, \
+     ground index 1 using 1:3:4:6 with vectors nohead lc rgb "#a08060" lw 1 title "terrain (side)", \
      for [i=0:n-1] snap index i using 1:3:4:6 with vectors nohead lc rgb "#b0b0c8" lw 1 notitle, \
      t using 2:4 with lines lc rgb "black" lw 2 title "pelvis", \
      t using 7:9 with lines lc rgb "#e08000" lw 1.5 title "COM (measured)", \

@@ -9,6 +9,9 @@
  *                                            (sim_worldfile.h); a bad file: exit status 2
  *                                            (its can lines' error frames go out over
  *                                            SocketCAN as CAN_ERR_FLAG frames)
+ *   walksim ... --scenario stairs|slope     the scenario's terrain (sim_terrain.h) added to
+ *                                            the world (--no-terrain: flat ground); every
+ *                                            touchdown off its tread gets a line on stderr
  *
  * Lockstep over CAN (firmware/DESIGN.md section 10.1): before the controller's first frame, a
  * SYNC every 20 ms of wall time and no physics. Then, per tick: wait until every drive has its

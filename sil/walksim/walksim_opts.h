@@ -36,6 +36,8 @@ typedef struct {
     const char *joint;        /* --joint NAME (--inproc): only this joint held, the others limp */
     const char *push_file;
     const char *world;
+    int no_terrain;           /* --no-terrain: not the scenario's terrain (sim_terrain.h) */
+    const char *profile;      /* --profile FILE: the ground's height along the walk */
     int quiet;
     const char *progress;     /* --progress: auto, tty, lines, off (--no-progress: off) */
     double progress_every_s;  /* 0: the mode's default */

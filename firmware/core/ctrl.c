@@ -48,6 +48,7 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->use_stab = 0;
     cfg->stab_t_conv_s = 0.15;
     cfg->stab_hip_max_Nm = 0.0;
+    cfg->use_stepadj = 1;
 }
 
 static int fin(double x)
@@ -333,6 +334,26 @@ static void stabilise(ctrl_t *c, const gait_sample_t *p, double zmp[2])
     zmp[1] = c->stab_out.zmp_m[1];
 }
 
+/* Step adjustment (stepadj.h) at the tick's pattern sample p: the previous tick's estimate
+ * less the compensation's offset is the measured state in the pattern's terms; after a re-plan
+ * p is sampled again. 0 or the gait's error. */
+static int step_adjust(ctrl_t *c, gait_sample_t *p)
+{
+    double cm[2], vm[2];
+    unsigned a;
+    int r;
+    if (!c->cfg.use_stepadj || !c->cfg.use_est || !c->est.valid) return 0;
+    for (a = 0; a < 2u; a++) {
+        cm[a] = c->est.com_m[a] - c->mb_off_m[a];
+        vm[a] = c->est.com_vel_mps[a] - (c->mb_off_m[a] - c->mb_off_prev_m[a]) / c->cfg.period_s;
+    }
+    r = stepadj_update(&c->stepadj, &c->gait, p, cm, vm);
+    if (r < 0) return 0; /* a non-finite or absurd estimate: the pattern goes on unchanged */
+    if (r == 0) return 0;
+    if (c->cfg.zmp_comp && mbzmp_replanned(&c->mb)) c->cnt.zmp_comp_errors++;
+    return gait_sample(&c->gait, c->t_s, p);
+}
+
 /* The stabiliser's hip strategy: the torso's wanted rate of angular momentum (world x, y) from
  * the supporting hips (shared), turned into the body's heading; a hip's torque turns the torso
  * the other way (the torso feedback's sign). */
@@ -452,6 +473,8 @@ static int walk_refs(ctrl_t *c)
     int err = gait_sample(&c->gait, c->t_s, &p);
     if (err) return err;
     comp_offset(c);
+    err = step_adjust(c, &p);
+    if (err) return err;
     zmp[0] = p.zmp_m[0];
     zmp[1] = p.zmp_m[1];
     stabilise(c, &p, zmp);
@@ -726,7 +749,11 @@ static int init_est_stab(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *rob
                          const scenario_t *scn)
 {
     stab_config_t sc;
+    stepadj_config_t ac;
     int err;
+    err = stepadj_default_config(&ac, &scn->gait);
+    if (!err) err = stepadj_init(&c->stepadj, &ac, &scn->gait);
+    if (err) return err;
     if (cfg->use_est) {
         est_config_t ec;
         err = est_default_config(&ec, robot, cfg->period_s, scn->gait.z_c_m);

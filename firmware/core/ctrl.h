@@ -45,6 +45,10 @@
  * does not fit goes to the supporting hips' roll and pitch torques (the torso). With
  * gravity_ff instead of dyn_ff the gravity model's ground point is moved the same way; with
  * neither feed-forward its output is computed but nothing acts on it.
+ * Step adjustment (use_stepadj; needs use_est; stepadj.h): in WALK and STOP, from the previous
+ * tick's estimate less the compensation's offset (the pattern's own terms), before the tick's
+ * pattern sample is used: a re-plan makes that state the pattern's from t on, and the tick
+ * samples the re-planned pattern.
  *
  * Input frames: drive replies (servo.h decides what is one), IMU orientation and rate (imu.h),
  * the SIL's SYNC (counted, otherwise ignored), error frames (counted per bus). Anything else is
@@ -64,6 +68,7 @@
 #include "robot.h"
 #include "scenario.h"
 #include "stab.h"
+#include "stepadj.h"
 #include "stride_config.h"
 
 /* Newlib (the Cortex-M build) keeps ESHUTDOWN behind its Linux extensions; same value. */
@@ -154,6 +159,9 @@ typedef struct {
                                   moves the feed-forward's ZMP (the stance ankles' torques) */
     double stab_t_conv_s;      /* the stabiliser's DCM time constant, > 0 (default 0.15 s) */
     double stab_hip_max_Nm;    /* its hip strategy's torso torque cap, >= 0 (default 0: off) */
+    int use_stepadj;           /* 1: step adjustment (stepadj.h) in WALK / STOP, needs use_est:
+                                  when the estimate's DCM says the ZMP would leave the foot,
+                                  the pattern is re-planned from the estimate (gait_replan) */
 } ctrl_config_t;
 
 /* One joint as the controller sees it. */
@@ -235,6 +243,7 @@ typedef struct {
     est_t est;                 /* the state estimate (cfg.use_est) */
     stab_t stab;               /* the stabiliser (cfg.use_stab) */
     stab_out_t stab_out;       /* its last output (zero while it is not acting) */
+    stepadj_t stepadj;         /* the step adjustment (cfg.use_stepadj) */
     double mb_off_prev_m[2];   /* the previous tick's compensation (its rate for the DCM) */
     gait_sample_t pattern_start; /* the pattern at t_walk_s (the estimate's input in STAND) */
     gait_sample_t pattern;     /* the pattern at the last tick in WALK / STOP */

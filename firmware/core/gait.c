@@ -445,12 +445,13 @@ static void closing_zmp(const gait_t *g, const gait_foot_t *f, uint8_t sl, uint8
  * phase's end state (cf, vf). The aim of phase j+1 is the primitive of the step from G_j itself
  * to the next nominal foothold, so a foothold that lands off its nominal place is walked back
  * to the nominal chain; x_i is linear in that aim, and the self-consistent G_j is solved in
- * closed form. s_cur: the current step's length (the closing step's aim repeats it). */
-static void foothold_42(const gait_t *g, uint8_t sl, const double cf[2], const double vf[2],
-                        double s_cur, gait_foot_t *land)
+ * closed form. aim: the support piece's aim (the next step's nominal foothold and frame yaw;
+ * before a closing step the aim repeats the current step, of length aim_s_m). */
+static void foothold_42(const gait_t *g, const gait_phase_t *aim, const double cf[2],
+                        const double vf[2], gait_foot_t *land)
 {
     double cp[2], cl[2], nl[2], vloc[2], gl[2], d[2], cpl[2];
-    double th = g->next_theta_rad;
+    double th = aim->aim_theta_rad;
     double ct = cosh(g->p.t_single_s / g->t_c_s), st = sinh(g->p.t_single_s / g->t_c_s);
     double kk[2], qq[2];
     unsigned k;
@@ -460,12 +461,12 @@ static void foothold_42(const gait_t *g, uint8_t sl, const double cf[2], const d
     qq[1] = (ct - 1.0) / (g->t_c_s * st);
     for (k = 0; k < 2u; k++) cp[k] = cf[k] + vf[k] * g->p.t_double_s; /* (43) */
     rot(-th, cp, cl);
-    d[0] = g->nom_foot[sl].x_m;
-    d[1] = g->nom_foot[sl].y_m;
+    d[0] = aim->aim_nom.x_m;
+    d[1] = aim->aim_nom.y_m;
     rot(-th, d, nl);
     /* before the closing step, aim as if the walk went on with one more step like this
      * one: the closing support's ZMP offset does the braking */
-    if (g->next_kind == GAIT_ST_CLOSE) nl[0] += s_cur;
+    if (aim->aim_close) nl[0] += aim->aim_s_m;
     rot(-th, vf, vloc);
     for (k = 0; k < 2u; k++) {
         double beta = 0.0, gamma = 0.0;
@@ -523,6 +524,11 @@ static void plan_single(gait_t *g, double tj)
     }
     ph.p0_m[0] = f.x_m;
     ph.p0_m[1] = f.y_m;
+    ph.aim_nom = g->nom_foot[sl];
+    ph.aim_theta_rad = g->next_theta_rad;
+    ph.aim_s_m = s_cur;
+    ph.aim_close = g->next_kind == GAIT_ST_CLOSE ? 1u : 0u;
+    ph.closing = g->cur_kind == GAIT_ST_CLOSE ? 1u : 0u;
     if (g->cur_kind == GAIT_ST_CLOSE) closing_zmp(g, &f, sl, sw, ph.p0_m);
     (void)propagate(g, &ph, g->p.t_single_s, cf, vf, 0); /* NaN on failure, as above */
 
@@ -533,7 +539,7 @@ static void plan_single(gait_t *g, double tj)
         land.x_m = f.x_m + (g->nom_foot[sw].x_m - g->nom_foot[sl].x_m);
         land.y_m = f.y_m + (g->nom_foot[sw].y_m - g->nom_foot[sl].y_m);
     } else {
-        foothold_42(g, sl, cf, vf, s_cur, &land);
+        foothold_42(g, &ph, cf, vf, &land);
     }
     ph.swing_to = land;
     ph_push(g, &ph);
@@ -870,7 +876,8 @@ static const gait_phase_t *piece_at(gait_t *g, double t_s)
 static void swing_foot(const gait_t *g, const gait_phase_t *ph, double tau, gait_sample_t *out)
 {
     const gait_foot_t *f0 = &ph->foot[ph->swing_leg], *f1 = &ph->swing_to;
-    double tsw = ph->t1_s - ph->t0_s, u = tau / tsw, du, s, omu;
+    /* u over the whole support (a re-planned piece starts inside it, gait_replan) */
+    double tsw = ph->ph_t1_s - ph->ph_t0_s, u = (tau + ph->t0_s - ph->ph_t0_s) / tsw, du, s, omu;
     gait_foot_t *sf = &out->foot[ph->swing_leg];
     if (u > 1.0) u = 1.0;
     omu = 1.0 - u;
@@ -924,6 +931,147 @@ int gait_sample(gait_t *g, double t_s, gait_sample_t *out)
     }
     out->walking = ph->walking ? 1 : 0;
     if (t_s > g->t_last_s) g->t_last_s = t_s;
+    return 0;
+}
+
+/* ---- re-planning from a measured state ---------------------------------------------------- */
+
+/* The latest swing phase u a re-plan may start at: the swing foot's path is redrawn from its
+ * pose at u to the new landing, pos(u') = f0' + s(u') (f1' - f0'), and f0' = (pos - s f1') /
+ * (1 - s) grows as 1 / (1 - s(u)) (6 at 0.75). */
+#define GAIT_REPLAN_MAX_U 0.75
+
+/* The foothold ring's entry for leg's touchdown at t_s gets foot f (if it is still kept). */
+static void hold_set(gait_t *g, double t_s, unsigned leg, const gait_foot_t *f)
+{
+    uint32_t i;
+    for (i = 0; i < g->hold_count; i++) {
+        gait_foothold_t *h = &g->hold[(g->hold_head + i) % STRIDE_MAX_FOOTHOLDS];
+        if (h->leg == leg && fabs(h->t_touchdown_s - t_s) < 1e-9) h->foot = *f;
+    }
+}
+
+/* Single-support piece ph's landing by (42) from its end state (cf, vf), through limit. */
+static void replan_land(const gait_t *g, gait_phase_t *ph, const double cf[2], const double vf[2],
+                        gait_land_limit_fn limit, void *ctx)
+{
+    gait_foot_t land = ph->swing_to;
+    foothold_42(g, ph, cf, vf, &land);
+    if (limit) limit(ctx, &ph->foot[ph->swing_leg == ROBOT_LEFT ? ROBOT_RIGHT : ROBOT_LEFT],
+                     ph->swing_leg, &land);
+    ph->swing_to = land;
+}
+
+int gait_replan(gait_t *g, double t_s, const double c_m[2], const double v_mps[2],
+                gait_land_limit_fn limit, void *ctx)
+{
+    gait_phase_t np, *ph;
+    gait_sample_t now;
+    gait_foot_t feet[STRIDE_NUM_LEGS];
+    double cf[2], vf[2], cp[2], vp[2], u, s, du;
+    uint32_t i = 0, j;
+    unsigned k, sw;
+    int found = 0;
+    if (g == 0 || c_m == 0 || v_mps == 0 || !fin(t_s) || g->ph_count == 0u) return -EINVAL;
+    if (!fin(c_m[0]) || !fin(c_m[1]) || !fin(v_mps[0]) || !fin(v_mps[1])) return -EINVAL;
+    if (t_s > g->t_last_s || t_s < g->ph[g->ph_head].t0_s) return -EINVAL;
+    for (j = g->ph_count; j-- > 0u;) {
+        if (ph_at(g, j)->t0_s <= t_s) {
+            i = j;
+            found = 1;
+            break;
+        }
+    }
+    if (!found) return -EINVAL;
+    ph = ph_at(g, i);
+    if (ph->kind != GAIT_PH_SINGLE || ph->closing || t_s - ph->t0_s < 1e-9 ||
+        ph->t1_s - t_s < 1e-9)
+        return -EBUSY;
+    u = (t_s - ph->ph_t0_s) / (ph->ph_t1_s - ph->ph_t0_s);
+    if (!(u < GAIT_REPLAN_MAX_U)) return -EBUSY;
+    for (j = i + 1u; j < g->ph_count; j++) {
+        const gait_phase_t *q = ph_at(g, j);
+        if (!((q->kind == GAIT_PH_SINGLE && !q->closing) || q->kind == GAIT_PH_DOUBLE))
+            return -EBUSY;
+    }
+    if (g->ph_count == GAIT_MAX_PHASES && i == 0u) return -EBUSY;
+    /* the measured state must be one the pendulum can be propagated from over the plan ahead */
+    if (propagate(g, ph, t_s - ph->t0_s, cp, vp, 0)) return -EINVAL;
+    for (k = 0; k < 2u; k++)
+        if (!(fabs(c_m[k] - cp[k]) <= 1.0 && fabs(v_mps[k] - vp[k]) <= 10.0)) return -EINVAL;
+
+    /* the piece from t_s: the measured state, the same ZMP, the swing foot from where it is */
+    memset(&now, 0, sizeof now);
+    swing_foot(g, ph, t_s - ph->t0_s, &now);
+    np = *ph;
+    np.t0_s = t_s;
+    np.c0_m[0] = c_m[0];
+    np.c0_m[1] = c_m[1];
+    np.v0_mps[0] = v_mps[0];
+    np.v0_mps[1] = v_mps[1];
+    (void)propagate(g, &np, np.t1_s - t_s, cf, vf, 0);
+    replan_land(g, &np, cf, vf, limit, ctx);
+    sw = np.swing_leg;
+    s = quintic(u, &du);
+    np.foot[sw].x_m = (now.foot[sw].x_m - s * np.swing_to.x_m) / (1.0 - s);
+    np.foot[sw].y_m = (now.foot[sw].y_m - s * np.swing_to.y_m) / (1.0 - s);
+    hold_set(g, np.t1_s, sw, &np.swing_to);
+    feet[0] = np.foot[0];
+    feet[1] = np.foot[1];
+    feet[sw] = np.swing_to;
+
+    /* insert it after the piece it splits (the oldest piece dropped when the ring is full) */
+    if (g->ph_count == GAIT_MAX_PHASES) {
+        g->ph_head = (g->ph_head + 1u) % GAIT_MAX_PHASES;
+        g->ph_count--;
+        i--;
+    }
+    ph_at(g, i)->t1_s = t_s;
+    for (j = g->ph_count; j > i + 1u; j--) *ph_at(g, j) = *ph_at(g, j - 1u);
+    g->ph_count++;
+    *ph_at(g, i + 1u) = np;
+
+    /* the plan after it, the same steps from the new state */
+    for (k = 0; k < 2u; k++) {
+        cp[k] = cf[k];
+        vp[k] = vf[k];
+    }
+    for (j = i + 2u; j < g->ph_count; j++) {
+        gait_phase_t *q = ph_at(g, j);
+        q->foot[0] = feet[0];
+        q->foot[1] = feet[1];
+        if (q->kind == GAIT_PH_DOUBLE) {
+            for (k = 0; k < 2u; k++) {
+                q->c0_m[k] = q->p0_m[k] = cf[k];
+                q->v0_mps[k] = q->pv_mps[k] = vf[k];
+                cp[k] = cf[k] + vf[k] * (q->t1_s - q->t0_s);
+                vp[k] = vf[k];
+            }
+        } else {
+            const gait_foot_t *f = &feet[q->support == GAIT_LEFT ? ROBOT_LEFT : ROBOT_RIGHT];
+            for (k = 0; k < 2u; k++) {
+                q->c0_m[k] = cp[k];
+                q->v0_mps[k] = vp[k];
+            }
+            q->p0_m[0] = f->x_m;
+            q->p0_m[1] = f->y_m;
+            (void)propagate(g, q, q->t1_s - q->t0_s, cf, vf, 0);
+            replan_land(g, q, cf, vf, limit, ctx);
+            hold_set(g, q->t1_s, q->swing_leg, &q->swing_to);
+            feet[q->swing_leg] = q->swing_to;
+            for (k = 0; k < 2u; k++) {
+                cp[k] = cf[k];
+                vp[k] = vf[k];
+            }
+        }
+    }
+    /* the horizon: the end of the last piece */
+    for (k = 0; k < 2u; k++) {
+        g->h_c_m[k] = cp[k];
+        g->h_v_mps[k] = vp[k];
+    }
+    g->h_foot[0] = feet[0];
+    g->h_foot[1] = feet[1];
     return 0;
 }
 

@@ -107,6 +107,12 @@ typedef struct {
     uint8_t support;            /* gait_support_t */
     uint8_t swing_leg;          /* single support: the swinging leg */
     uint8_t walking;            /* the sample's walking flag */
+    /* single support: the aim its landing was chosen for (gait_replan re-plans from it): the
+     * next step's nominal foothold and frame yaw, the current step's length, 1 if the next
+     * step is a closing step, 1 if this support is one */
+    gait_foot_t aim_nom;
+    double aim_theta_rad, aim_s_m;
+    uint8_t aim_close, closing;
 } gait_phase_t;
 
 /* Private to gait.c: a body-yaw key (the walking direction at the middle of a support). */
@@ -191,6 +197,24 @@ uint32_t gait_footholds(const gait_t *g, gait_foothold_t *out, uint32_t max);
  * on (gait_sample().walking stays 1) through the pause. -EINVAL non-finite or pause_s <= 0,
  * -ENOSPC queue full, -EPIPE as gait_push. */
 int gait_push_pause(gait_t *g, double pause_s);
+
+/* A landing's limits for gait_replan: given the support foot and the swing leg (0 left, 1
+ * right), move *land (x, y; its yaw is kept) to the nearest foothold the robot may take. */
+typedef void (*gait_land_limit_fn)(void *ctx, const gait_foot_t *support, unsigned swing_leg,
+                                   gait_foot_t *land);
+
+/* Re-plan from a measured state: from t_s on, the pattern's COM starts at (c_m, v_mps) (x, y,
+ * world) and every landing from the current swing's on is chosen again by (42) from it, each
+ * passed through limit (may be NULL); the steps committed, their timing and the yaws are kept.
+ * t_s must lie inside a single support of the plan (more than 1 ns from its ends), at most
+ * the latest instant answered (the plan is extended that far), and the plan from there to its
+ * horizon must hold only single and double supports that are not a closing step's (-EBUSY
+ * otherwise: start, stop, rest, a pause). The swing foot goes on from where it is at t_s to
+ * its new landing. Every sampler sees the new pattern for t >= t_s (samples before t_s are
+ * unchanged): an event as a push is. -EINVAL NULL or non-finite input or t_s outside the plan,
+ * -EBUSY as above; on error nothing changes. RT-safe: O(GAIT_MAX_PHASES + footholds). */
+int gait_replan(gait_t *g, double t_s, const double c_m[2], const double v_mps[2],
+                gait_land_limit_fn limit, void *ctx);
 
 /* The signed distance (m) of the point zmp_m from the edge of the support polygon of a sample:
  * the support foot's foot_length_m x foot_width_m rectangle, yawed, in single support; the

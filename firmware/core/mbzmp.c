@@ -181,6 +181,24 @@ int mbzmp_update(mbzmp_t *m, double t_s)
     return ret;
 }
 
+int mbzmp_replanned(mbzmp_t *m)
+{
+    invdyn_links_t pos[2];
+    double zmp[2][2];
+    unsigned i;
+    if (!m) return -EINVAL;
+    if (m->k_next < 3u) return 0;
+    for (i = 0; i < 2u; i++) {
+        int err = sample(m, m->k_next - 2u + i, &pos[i], zmp[i]);
+        if (err) return err;
+    }
+    m->pos[1] = pos[0];
+    m->pos[2] = pos[1];
+    memcpy(m->lipm_zmp[0], zmp[0], sizeof zmp[0]);
+    memcpy(m->lipm_zmp[1], zmp[1], sizeof zmp[1]);
+    return 0;
+}
+
 /* The correction at grid point kc from the Dp known now, V = -(w/2) DT sum_k exp(-w |kc - k| DT) Dp_k
  * over the windows. */
 static void grid_value(const mbzmp_t *m, int64_t kc, double v[2])

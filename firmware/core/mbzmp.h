@@ -74,6 +74,14 @@ int mbzmp_init(mbzmp_t *m, const robot_t *robot, gait_t *g, double t0_s);
  * kinematics' negative errno (the sample is then treated as Dp = 0 and counted). RT-safe. */
 int mbzmp_update(mbzmp_t *m, double t_s);
 
+/* The pattern was re-planned (gait_replan) at or before the look-ahead's last samples: sample
+ * its last two grid points again from the new pattern, so the next Dp's second difference of
+ * the link COMs does not straddle the old and the new pattern (a spike). The Dp already stored
+ * (up to AHEAD ahead) stay the old pattern's. Returns 0 (nothing to do before three grid
+ * points), -EINVAL for NULL, or the pattern's / kinematics' error (m unchanged). RT-safe: two
+ * look-ahead samples (COM tracking each). */
+int mbzmp_replanned(mbzmp_t *m);
+
 /* The COM correction Dc at t_s (world x, y; add it to the pattern's COM). Zero before the walk.
  * Between the grid points it is the Catmull-Rom spline of the filter's values there, each grid
  * point evaluated once with the Dp known then: continuous, with a continuous rate.

@@ -48,7 +48,7 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->use_stab = 0;
     cfg->stab_t_conv_s = 0.15;
     cfg->stab_hip_max_Nm = 0.0;
-    cfg->use_stepadj = 1;
+    cfg->use_stepadj = 0;
 }
 
 static int fin(double x)

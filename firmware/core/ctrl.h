@@ -45,7 +45,7 @@
  * does not fit goes to the supporting hips' roll and pitch torques (the torso). With
  * gravity_ff instead of dyn_ff the gravity model's ground point is moved the same way; with
  * neither feed-forward its output is computed but nothing acts on it.
- * Step adjustment (use_stepadj; needs use_est; stepadj.h): in WALK and STOP, from the previous
+ * Step adjustment (use_stepadj, default off; needs use_est; stepadj.h): in WALK and STOP, from the previous
  * tick's estimate less the compensation's offset (the pattern's own terms), before the tick's
  * pattern sample is used: a re-plan makes that state the pattern's from t on, and the tick
  * samples the re-planned pattern.
@@ -159,7 +159,8 @@ typedef struct {
                                   moves the feed-forward's ZMP (the stance ankles' torques) */
     double stab_t_conv_s;      /* the stabiliser's DCM time constant, > 0 (default 0.15 s) */
     double stab_hip_max_Nm;    /* its hip strategy's torso torque cap, >= 0 (default 0: off) */
-    int use_stepadj;           /* 1: step adjustment (stepadj.h) in WALK / STOP, needs use_est:
+    int use_stepadj;           /* 1: step adjustment (stepadj.h) in WALK / STOP (default 0: in
+                                  the SIL it survived fewer pushes than without), needs use_est:
                                   when the estimate's DCM says the ZMP would leave the foot,
                                   the pattern is re-planned from the estimate (gait_replan) */
 } ctrl_config_t;

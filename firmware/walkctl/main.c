@@ -99,6 +99,7 @@ static int init_controller(walkctl_run_t *w)
     w->cfg.use_imu = !w->opt.no_imu;
     w->cfg.use_est = !w->opt.no_est;
     if (w->opt.stab >= 0) w->cfg.use_stab = w->opt.stab;
+    if (w->opt.stepadj >= 0) w->cfg.use_stepadj = w->opt.stepadj;
     w->cfg.keep_walking = w->opt.commands;
     err = ctrl_init(&w->ctrl, &w->cfg, w->robot, &w->scn);
     if (err) {

@@ -40,6 +40,8 @@ void walkctl_usage(FILE *out)
 "                      foot and the measured angles instead, as without the estimator)\n"
 "  --stab, --no-stab   the stabiliser (DCM feedback on the ZMP, needs the estimate) on / off\n"
 "                      (default: the controller's, off)\n"
+"  --step-adjust, --no-step-adjust  footholds re-planned by (42) from the estimate when the\n"
+"                      ZMP would leave the foot, on / off (default: the controller's, off)\n"
 "  --duration S        ask for the orderly stop after S seconds of controller time\n"
 "  --sync-timeout MS   sync clock: give up after MS without a SYNC (default 5000)\n"
 "  --lcm URL           LCM telemetry URL\n"
@@ -109,7 +111,7 @@ static int check_command_auth(const walkctl_opts_t *o)
 int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
 {
     enum { O_CAN = 256, O_LOOPBACK, O_CLOCK, O_SCENARIO, O_STEPS, O_RESULTS, O_RATE, O_BITRATE,
-           O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_FF, O_NO_ZMP_COMP, O_TORSO_K, O_NO_IMU, O_NO_EST, O_STAB, O_NO_STAB, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
+           O_PRIO, O_CPU, O_KP, O_KD, O_DRIVE_PD, O_FF, O_NO_ZMP_COMP, O_TORSO_K, O_NO_IMU, O_NO_EST, O_STAB, O_NO_STAB, O_STEPADJ, O_NO_STEPADJ, O_DURATION, O_SYNC_TIMEOUT, O_LCM, O_LCM_RATE,
            O_COMMANDS, O_KEY, O_INSECURE_COMMANDS, O_QUIET, O_HELP };
     static const struct option longopts[] = {
         { "can", required_argument, NULL, O_CAN },
@@ -132,6 +134,8 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
         { "no-est", no_argument, NULL, O_NO_EST },
         { "stab", no_argument, NULL, O_STAB },
         { "no-stab", no_argument, NULL, O_NO_STAB },
+        { "step-adjust", no_argument, NULL, O_STEPADJ },
+        { "no-step-adjust", no_argument, NULL, O_NO_STEPADJ },
         { "duration", required_argument, NULL, O_DURATION },
         { "sync-timeout", required_argument, NULL, O_SYNC_TIMEOUT },
         { "lcm", required_argument, NULL, O_LCM },
@@ -147,6 +151,7 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
     long l;
     memset(o, 0, sizeof *o);
     o->stab = -1;
+    o->stepadj = -1;
     o->rate_hz = 1000.0;
     o->bitrate_bps = 1000000u;
     o->prio = 80;
@@ -209,6 +214,8 @@ int walkctl_parse_args(int argc, char **argv, walkctl_opts_t *o)
         case O_NO_EST: o->no_est = 1; break;
         case O_STAB: o->stab = 1; break;
         case O_NO_STAB: o->stab = 0; break;
+        case O_STEPADJ: o->stepadj = 1; break;
+        case O_NO_STEPADJ: o->stepadj = 0; break;
         case O_DURATION:
             if (parse_double(optarg, 0.0, 86400.0, &o->duration_s) || !(o->duration_s > 0.0))
                 return bad_option("--duration must be > 0 s", optarg);

@@ -37,6 +37,8 @@ typedef struct {
     int no_imu;
     int no_est;              /* ctrl_config_t.use_est = 0 */
     int stab;                /* ctrl_config_t.use_stab: 1 --stab, 0 --no-stab, -1 the default */
+    int stepadj;             /* ctrl_config_t.use_stepadj: 1 --step-adjust, 0 --no-step-adjust,
+                                -1 the default */
     double duration_s;       /* 0: run the scenario to its end */
     int sync_timeout_ms;
     const char *lcm_url;     /* NULL: no telemetry */

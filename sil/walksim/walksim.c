@@ -321,6 +321,8 @@ static int run_inproc(void)
     if (W.o.no_stab) W.ccfg.use_stab = 0;
     if (W.o.stab_tc_s > 0.0) W.ccfg.stab_t_conv_s = W.o.stab_tc_s;
     W.ccfg.stab_hip_max_Nm = W.o.stab_hip_Nm;
+    if (W.o.stepadj) W.ccfg.use_stepadj = 1;
+    if (W.o.no_stepadj) W.ccfg.use_stepadj = 0;
     int err = ctrl_init(&W.ctrl, &W.ccfg, W.robot, &W.scn);
     if (err) {
         fprintf(stderr, "walksim: the controller cannot plan %s: %s\n", W.scn.name, strerror(-err));
@@ -332,6 +334,11 @@ static int run_inproc(void)
     if (!W.o.quiet)
         fprintf(stderr, "walksim: controller ended in %s, fault %s; controller %.3f s of %.3f s wall\n",
                 ctrl_mode_name(W.ctrl.mode), ctrl_fault_name(W.ctrl.fault), IP.ctrl_wall_s, IP.wall_s);
+    if (!W.o.quiet && W.ctrl.cfg.use_stepadj)
+        fprintf(stderr, "walksim: step adjustments %llu (refused %llu ticks, landings limited %llu)\n",
+                (unsigned long long)W.ctrl.stepadj.cnt.replans,
+                (unsigned long long)W.ctrl.stepadj.cnt.refused,
+                (unsigned long long)W.ctrl.stepadj.cnt.limited);
     W.io = IP.st;
     return err ? 1 : 0;
 }

@@ -18,7 +18,8 @@ void walksim_usage(FILE *f)
             "               [--realtime] [--rate HZ] [--substeps N] [--timeout-ms MS]\n"
             "               [--idle-s S] [--start-s S] [--max-s S] [--watchdog-ms MS]\n"
             "               [--no-footsep] [--drive-pd] [--no-est] [--stab] [--no-stab]\n"
-            "               [--stab-tc S] [--stab-hip NM] [--push FILE] [--world FILE]\n"
+            "               [--stab-tc S] [--stab-hip NM] [--step-adjust] [--no-step-adjust]\n"
+            "               [--push FILE] [--world FILE]\n"
             "               [--progress MODE] [--progress-every S] [--no-progress]\n"
             "               [--quiet] [--help]\n"
             "  --can LIST      the buses, bus 0 first (SocketCAN; vcan in SIL)\n"
@@ -46,6 +47,9 @@ void walksim_usage(FILE *f)
                "                  the ZMP) on / off (default: the controller's, off); --stab-tc S\n"
                "                  its DCM time constant (0.15), --stab-hip NM its hip strategy's\n"
                "                  torque cap (0: off)\n"
+               "  --step-adjust, --no-step-adjust  (--inproc) the step adjustment (stepadj.h:\n"
+               "                  footholds re-planned by (42) from the estimate when the ZMP\n"
+               "                  would leave the foot) on / off (default: the controller's, off)\n"
                "  --push FILE     (--inproc) operator commands at controller times, one per line:\n"
                "                  'T step LENGTH_M LATERAL_M TURN_RAD' or 'T stop' (T ascending,\n"
                "                  '#' comments); the controller keeps walking until the stop\n"
@@ -89,6 +93,8 @@ int walksim_parse_args(int argc, char **argv, walksim_opts_t *out)
         else if (!strcmp(a, "--no-est")) { o->no_est = 1; takes = 0; }
         else if (!strcmp(a, "--no-stab")) { o->no_stab = 1; takes = 0; }
         else if (!strcmp(a, "--stab")) { o->stab = 1; takes = 0; }
+        else if (!strcmp(a, "--step-adjust")) { o->stepadj = 1; takes = 0; }
+        else if (!strcmp(a, "--no-step-adjust")) { o->no_stepadj = 1; takes = 0; }
         else if (!strcmp(a, "--quiet")) { o->quiet = 1; takes = 0; }
         else if (!strcmp(a, "--no-progress")) { o->progress = "off"; takes = 0; }
         else if (!v) err = -EINVAL;

@@ -30,6 +30,7 @@ typedef struct {
     int gravity_ff;
     int no_est;
     int no_stab, stab;
+    int no_stepadj, stepadj;  /* --no-step-adjust, --step-adjust */
     double stab_tc_s, stab_hip_Nm;
     double kp_scale, kd_scale;
     const char *push_file;

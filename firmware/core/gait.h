@@ -10,6 +10,8 @@
  *    GAIT_MAX_PHASES), the same whatever instants it is asked at (firmware/DESIGN.md section
  *    7.5). Steps queued before the first sample start the walk at t0; steps pushed while at
  *    final rest restart it at the latest instant answered (at the rest's start if none was).
+ *    gait_replan (step adjustment) is the one other event: from its instant on every sampler
+ *    sees the re-planned pattern, before it nothing changes.
  *  - A step is committed one support before it is walked, when the furthest sample reaches
  *    that support; gait_queued() counts the steps not yet committed. An empty queue without
  *    gait_stop() walks in place.

@@ -58,7 +58,8 @@ typedef struct {
 
 typedef struct {
     uint64_t replans;     /* adjustments made */
-    uint64_t refused;     /* adjustments gait_replan refused (a stop or a start in the plan) */
+    uint64_t refused;     /* ticks an adjustment was wanted and gait_replan refused it (-EBUSY:
+                             a stop, a start or a pause in the plan, late in the swing) */
     uint64_t limited;     /* landings moved by a limit */
 } stepadj_counters_t;
 

@@ -829,6 +829,13 @@ int ctrl_push_steps(ctrl_t *c, const gait_step_cmd_t *steps, uint32_t n, uint32_
         if (err) return err;
         if (n_queued) *n_queued = i + 1u;
     }
+    /* At rest the walk starts now, not where the compensation's look-ahead has sampled the rest
+     * up to (MBZMP_AHEAD_S ahead): the look-ahead gives up those samples and catches up. */
+    if (c->cfg.zmp_comp && n > 0u) {
+        double t_r;
+        if (gait_restart_at(&c->gait, c->t_s, &t_r) == 0 && mbzmp_rewind(&c->mb, t_r) != 0)
+            c->cnt.zmp_comp_errors++;
+    }
     return 0;
 }
 

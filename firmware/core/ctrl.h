@@ -277,8 +277,10 @@ int ctrl_tick(ctrl_t *c, double t_s, const ctrl_frame_t *rx, uint32_t n_rx, ctrl
  * before it stay queued; *n_queued, may be NULL, says how many). RT-safe.
  * When the steps are walked: the pattern commits a step one support before it is walked,
  * counted from its furthest sample, which with zmp_comp is MBZMP_AHEAD_S ahead of t
- * (firmware/DESIGN.md section 7.5): from standing, or after the queue ran dry (stepping in
- * place), the first pushed step is walked MBZMP_AHEAD_S later than with zmp_comp off. */
+ * (firmware/DESIGN.md section 7.5): after the queue ran dry (stepping in place) the first
+ * pushed step is walked MBZMP_AHEAD_S later than with zmp_comp off. From final rest the walk
+ * starts at t all the same (gait_restart_at, mbzmp_rewind: three look-ahead samples in this
+ * call; a failure is counted in zmp_comp_errors). */
 int ctrl_push_steps(ctrl_t *c, const gait_step_cmd_t *steps, uint32_t n, uint32_t *n_queued);
 
 /* Come to rest after the queued steps, then STOP -> DAMPING -> EXIT as at the end of a

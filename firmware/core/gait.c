@@ -779,6 +779,21 @@ int gait_stop(gait_t *g)
     return 0;
 }
 
+int gait_restart_at(gait_t *g, double t_s, double *t_restart_s)
+{
+    gait_phase_t *last;
+    double ts;
+    if (g == 0 || t_restart_s == 0 || !fin(t_s) || g->ph_count == 0u) return -EINVAL;
+    last = &g->ph[(g->ph_head + g->ph_count - 1u) % GAIT_MAX_PHASES];
+    if (last->kind != GAIT_PH_REST || last->t1_s < DBL_MAX || g->q_count == 0u) return -EAGAIN;
+    /* extend() restarts at t_last_s (or the rest's start): answers after t_s are given up */
+    ts = t_s < g->t_last_s ? t_s : g->t_last_s;
+    if (ts < last->t0_s) ts = last->t0_s;
+    g->t_last_s = ts;
+    *t_restart_s = ts;
+    return 0;
+}
+
 uint32_t gait_queued(const gait_t *g)
 {
     uint32_t i, n = 0;

@@ -9,7 +9,8 @@
  *  - gait_sample() answers for any t at or after the oldest piece kept (at least the last
  *    GAIT_MAX_PHASES), the same whatever instants it is asked at (firmware/DESIGN.md section
  *    7.5). Steps queued before the first sample start the walk at t0; steps pushed while at
- *    final rest restart it at the latest instant answered (at the rest's start if none was).
+ *    final rest restart it at the latest instant answered (at the rest's start if none was),
+ *    or earlier by gait_restart_at, whose caller gives up the answers after its instant.
  *  - A step is committed one support before it is walked, when the furthest sample reaches
  *    that support; gait_queued() counts the steps not yet committed. An empty queue without
  *    gait_stop() walks in place.
@@ -179,6 +180,15 @@ int gait_stop(gait_t *g);
  * not finite (parameters whose exponential overflows within a support, e.g. a z_c of
  * micrometres). On an error *out is untouched. Plans lazily, hence the non-const g. */
 int gait_sample(gait_t *g, double t_s, gait_sample_t *out);
+
+/* Restart a walk from final rest at t_s instead of at the latest instant answered: for a
+ * caller that has sampled ahead of t_s and gives up those answers (the legs' compensation,
+ * mbzmp_rewind). Call after queuing the steps (or a pause) at rest; the walk then starts at
+ * *t_restart_s = t_s, or the rest's start if later, or the latest instant answered if earlier.
+ * The answers at or before *t_restart_s do not change; those after it do (the new walk's).
+ * 0, -EAGAIN if the pattern is not at final rest with something queued (nothing changes),
+ * -EINVAL for NULL or a non-finite t_s. RT-safe, O(1). */
+int gait_restart_at(gait_t *g, double t_s, double *t_restart_s);
 
 /* Steps queued and not yet begun. */
 uint32_t gait_queued(const gait_t *g);

@@ -181,6 +181,40 @@ int mbzmp_update(mbzmp_t *m, double t_s)
     return ret;
 }
 
+int mbzmp_rewind(mbzmp_t *m, double t_s)
+{
+    double kf, zmp[2];
+    uint32_t k_keep, i;
+    int ret = 0;
+    if (!m || !fin(t_s)) return -EINVAL;
+    kf = floor((t_s - m->t0_s) / MBZMP_DT_S + 1e-9);
+    if (kf + 1.0 >= (double)m->k_next) return 0; /* nothing sampled after t_s */
+    if (kf < 2.0) {
+        /* too near the grid's origin to keep three samples: start the grid again */
+        m->k_next = 0;
+        m->n_dp = 0;
+        return 0;
+    }
+    k_keep = (uint32_t)kf;
+    /* the last three samples kept, again: the link COMs of k_keep - 2 .. k_keep and the
+     * pattern's ZMP of the last two, what the next sample's second differences need */
+    for (i = 0; i < 3u; i++) {
+        invdyn_links_t pos;
+        int err = sample(m, k_keep - 2u + i, &pos, zmp);
+        if (err) {
+            ret = err;
+            pos = i ? m->pos[i - 1u] : m->pos[2];
+            zmp[0] = m->lipm_zmp[1][0];
+            zmp[1] = m->lipm_zmp[1][1];
+        }
+        m->pos[i] = pos;
+        if (i) memcpy(m->lipm_zmp[i - 1u], zmp, sizeof zmp);
+    }
+    m->k_next = k_keep + 1u;
+    m->n_dp = k_keep;
+    return ret;
+}
+
 /* The correction at grid point kc from the Dp known now, V = -(w/2) DT sum_k exp(-w |kc - k| DT) Dp_k
  * over the windows. */
 static void grid_value(const mbzmp_t *m, int64_t kc, double v[2])

@@ -74,6 +74,15 @@ int mbzmp_init(mbzmp_t *m, const robot_t *robot, gait_t *g, double t0_s);
  * kinematics' negative errno (the sample is then treated as Dp = 0 and counted). RT-safe. */
 int mbzmp_update(mbzmp_t *m, double t_s);
 
+/* Give up the look-ahead's samples after t_s (the pattern's answers there have changed: a walk
+ * restarted from rest at t_s, gait_restart_at) and sample again from there, catching up at
+ * MBZMP_MAX_SAMPLES_PER_CALL per mbzmp_update. The grid values already computed are kept, and
+ * one computed while the look-ahead catches up sums the window known then (the rest of it
+ * counted as Dp = 0, what Dp is at rest). Cost: three look-ahead samples, once. 0, -EINVAL
+ * (NULL, non-finite t_s), or a sample's negative errno (that sample then repeats its
+ * neighbour, as in mbzmp_update). RT-safe. */
+int mbzmp_rewind(mbzmp_t *m, double t_s);
+
 /* The COM correction Dc at t_s (world x, y; add it to the pattern's COM). Zero before the walk.
  * Between the grid points it is the Catmull-Rom spline of the filter's values there, each grid
  * point evaluated once with the Dp known then: continuous, with a continuous rate.

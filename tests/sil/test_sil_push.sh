@@ -6,8 +6,11 @@
 # through ctrl_push_steps / ctrl_walk_stop: the calls walkctl makes for accepted commands.
 #  1. start, forward, turn, stop: 4 steps of 0.1 m, 4 steps of 0.05 m turning 0.2 rad, a stop;
 #     the robot walks them and comes to rest: pelvis forward, turned 0.8 rad within 5 deg, no
-#     fall; the first foot lifts no earlier than 0.8 s after the first command (the legs' ZMP
-#     compensation looks that far ahead on the controller's pattern, ctrl.h) and within 2 s.
+#     fall; the first foot lifts within 0.3 .. 0.6 s of the first command (measured 0.53 s: at
+#     rest the walk starts at the command although the legs' ZMP compensation has sampled the
+#     rest 0.8 s ahead, gait_restart_at / mbzmp_rewind; the pattern's lift-off comes after the
+#     start's shift, 0.375 s, and its double support, 0.1 s; the sole leaves the ground 57 ms
+#     later; before the restart at the command it was 1.33 s).
 #  2. commands at random instants (a step at a time, at rest, with steps under way, after the
 #     queue ran dry) walk as cleanly as the same steps queued before the start, and end where
 #     they do (within 3 cm and 3 deg: the pushed walk has steps in place where the queue ran dry).
@@ -52,10 +55,10 @@ else
 fi
 # the first lift-off (a sole out of contact) after the first command at 3.1 s
 lift=$(awk -F, 'NR > 1 && NF == 29 && $1 > 3.1 && ($19 == 0 || $20 == 0) { print $1; exit }' "$dir/a.csv")
-if [ -n "$lift" ] && awk -v l="$lift" 'BEGIN { exit !(l >= 3.9 && l <= 5.1) }'; then
-  pass "sil-push: the first foot lifted at $lift s, $(awk -v l="$lift" 'BEGIN { printf "%.2f", l - 3.1 }') s after the first command (0.8 s look-ahead + the start's shift)"
+if [ -n "$lift" ] && awk -v l="$lift" 'BEGIN { exit !(l >= 3.4 && l <= 3.7) }'; then
+  pass "sil-push: the first foot lifted at $lift s, $(awk -v l="$lift" 'BEGIN { printf "%.3f", l - 3.1 }') s after the first command (the start's shift and double support)"
 else
-  fail "sil-push: first lift-off" "at '${lift:-never}' s, want 3.9 .. 5.1 s (command at 3.1 s)"
+  fail "sil-push: first lift-off" "at '${lift:-never}' s, want 3.4 .. 3.7 s (command at 3.1 s)"
 fi
 
 # 2. commands at random instants against the same steps queued up front

@@ -820,6 +820,61 @@ START_TEST(overflowing_pendulum_refused)
 }
 END_TEST
 
+/* A walk restarted from rest at t by gait_restart_at, after a sampler ran ahead on the rest, is
+ * the walk of a pattern that was never sampled past t; the answers up to t stay the rest's. */
+START_TEST(restart_at_gives_up_the_answers_ahead)
+{
+    gait_params_t p;
+    gait_step_cmd_t st = {0.1, 0.0, 0.0};
+    gait_sample_t a, b;
+    double tr = -1.0;
+    int i, k;
+    gait_default_params(&p);
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(gait_init(&g_b, &p, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(gait_push(&g_a, &st), 0);
+    ck_assert_int_eq(gait_restart_at(&g_a, 0.5, &tr), 0); /* never sampled: the walk starts at t0 */
+    ck_assert_double_eq(tr, 0.0);
+    ck_assert_int_eq(gait_sample(&g_a, 0.5, &a), 0);
+    ck_assert_int_eq(a.walking, 1);
+    ck_assert_int_eq(gait_restart_at(&g_a, 0.5, &tr), -EAGAIN); /* walking: not at rest */
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 0.0), 0);
+    ck_assert_int_eq(gait_restart_at(&g_a, 0.5, &tr), -EAGAIN); /* at rest, nothing queued */
+    for (k = 0; k <= 1300; k++) ck_assert_int_eq(gait_sample(&g_a, (double)k * 1e-3, &a), 0); /* ahead */
+    for (k = 0; k <= 500; k++) ck_assert_int_eq(gait_sample(&g_b, (double)k * 1e-3, &b), 0);
+    for (i = 0; i < 3; i++) {
+        ck_assert_int_eq(gait_push(&g_a, &st), 0);
+        ck_assert_int_eq(gait_push(&g_b, &st), 0);
+    }
+    ck_assert_int_eq(gait_stop(&g_a), 0);
+    ck_assert_int_eq(gait_stop(&g_b), 0);
+    ck_assert_int_eq(gait_restart_at(&g_a, NAN, &tr), -EINVAL);
+    ck_assert_int_eq(gait_restart_at(NULL, 0.5, &tr), -EINVAL);
+    ck_assert_int_eq(gait_restart_at(&g_a, 0.5, NULL), -EINVAL);
+    ck_assert_int_eq(gait_restart_at(&g_a, 0.5, &tr), 0);
+    ck_assert_double_eq(tr, 0.5);
+    for (k = 500; k <= 6000; k++) {
+        double t = (double)k * 1e-3;
+        ck_assert_int_eq(gait_sample(&g_a, t, &a), 0);
+        ck_assert_int_eq(gait_sample(&g_b, t, &b), 0);
+        /* the same arithmetic on the same plan: the same bits */
+        ck_assert_msg(memcmp(a.com_m, b.com_m, sizeof a.com_m) == 0 &&
+                          memcmp(a.zmp_m, b.zmp_m, sizeof a.zmp_m) == 0 &&
+                          memcmp(a.foot, b.foot, sizeof a.foot) == 0 && a.walking == b.walking,
+                      "restarted walk differs at %.3f s", t);
+        if (k == 500) ck_assert_int_eq(a.walking, 0);  /* t itself stays the rest's */
+        if (k == 501) ck_assert_int_eq(a.walking, 1);  /* the walk starts right after it */
+    }
+    ck_assert_int_eq(gait_restart_at(&g_a, 6.0, &tr), -EAGAIN); /* at rest again, nothing queued */
+    /* before the rest's start: the walk restarts at the rest's start */
+    ck_assert_int_eq(gait_init(&g_a, &p, 0, 0, 0, 2.0), 0);
+    ck_assert_int_eq(gait_sample(&g_a, 2.5, &a), 0);
+    ck_assert_int_eq(gait_push(&g_a, &st), 0);
+    ck_assert_int_eq(gait_restart_at(&g_a, 1.0, &tr), 0);
+    ck_assert_double_eq(tr, 2.0);
+}
+END_TEST
+
 static Suite *gait_suite(void)
 {
     Suite *s = suite_create("gait");
@@ -841,6 +896,7 @@ static Suite *gait_suite(void)
     tcase_add_test(tc, two_samplers_one_pattern);
     tcase_add_test(tc, stop_and_go_rests_in_the_pause);
     tcase_add_test(tc, overflowing_pendulum_refused);
+    tcase_add_test(tc, restart_at_gives_up_the_answers_ahead);
     suite_add_tcase(s, tc);
     return s;
 }

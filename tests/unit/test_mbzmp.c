@@ -179,6 +179,86 @@ START_TEST(test_correction_brings_the_multibody_zmp_back)
 }
 END_TEST
 
+/* A walk started from rest by a command: the look-ahead has sampled the rest MBZMP_AHEAD_S past
+ * the command; gait_restart_at and mbzmp_rewind start the walk at the command and give those
+ * samples up. Its Dp is then that of a compensation whose look-ahead never ran past the
+ * command (the same pattern, sampled once), within the tracker's warm-start residue. */
+static mbzmp_t mb_b;
+static gait_t pat_b;
+static double dp_a[4000][2], dp_b[4000][2];
+
+static void keep_dp(const mbzmp_t *m, double d[][2], uint32_t *n)
+{
+    if (m->n_dp > 0u) {
+        uint32_t k = m->n_dp - 1u;
+        d[k][0] = m->dp[k % MBZMP_RING][0];
+        d[k][1] = m->dp[k % MBZMP_RING][1];
+        *n = m->n_dp;
+    }
+}
+
+START_TEST(test_rewind_restarts_the_walk_at_the_command)
+{
+    const gait_step_cmd_t st = {0.1, 0.0, 0.0};
+    scenario_t s;
+    uint32_t na = 0, nb = 0, k;
+    double t_cmd, tr_a = -1.0, tr_b = -1.0, worst = 0.0, big = 0.0;
+    int n, i, n_cmd;
+    ck_assert_int_eq(scenario_by_name("straight", &s), 0);
+    ck_assert_int_eq(gait_init(&pat, &s.gait, 0.0, 0.0, 0.0, s.t_walk_s), 0);
+    ck_assert_int_eq(gait_init(&pat_b, &s.gait, 0.0, 0.0, 0.0, s.t_walk_s), 0);
+    ck_assert_int_eq(mbzmp_init(&mb, robot_table(), &pat, s.t_walk_s), 0);
+    ck_assert_int_eq(mbzmp_init(&mb_b, robot_table(), &pat_b, s.t_walk_s), 0);
+    n_cmd = (int)((s.t_walk_s + 0.5) / DT);
+    /* a: the look-ahead on the rest up to the command + AHEAD; b: only up to the command */
+    for (n = 0; n <= n_cmd; n++) {
+        double t = n * DT;
+        if (t >= s.t_walk_s - MBZMP_AHEAD_S) ck_assert_int_eq(mbzmp_update(&mb, t), 0);
+        if (t >= s.t_walk_s - MBZMP_AHEAD_S && t <= n_cmd * DT - MBZMP_AHEAD_S)
+            ck_assert_int_eq(mbzmp_update(&mb_b, t), 0);
+        keep_dp(&mb, dp_a, &na);
+        keep_dp(&mb_b, dp_b, &nb);
+    }
+    for (i = 0; i < 4; i++) {
+        ck_assert_int_eq(gait_push(&pat, &st), 0);
+        ck_assert_int_eq(gait_push(&pat_b, &st), 0);
+    }
+    ck_assert_int_eq(gait_stop(&pat), 0);
+    ck_assert_int_eq(gait_stop(&pat_b), 0);
+    /* b restarts where its look-ahead stopped (its latest answer); a at that same instant */
+    t_cmd = n_cmd * DT;
+    ck_assert_int_eq(gait_restart_at(&pat_b, t_cmd, &tr_b), 0);
+    ck_assert_double_le(tr_b, t_cmd);
+    ck_assert_double_ge(tr_b, t_cmd - MBZMP_DT_S);
+    ck_assert_int_eq(gait_restart_at(&pat, tr_b, &tr_a), 0);
+    ck_assert_double_eq(tr_a, tr_b);
+    ck_assert_int_eq(mbzmp_rewind(&mb, tr_a), 0);
+    ck_assert_uint_le(mb.n_dp, nb + 1u);
+    na = mb.n_dp;
+    for (n = n_cmd + 1; n < N_TICKS; n++) {
+        double t = n * DT;
+        ck_assert_int_eq(mbzmp_update(&mb, t), 0);
+        keep_dp(&mb, dp_a, &na);
+        /* b catches up at its own pace: up to the same reach */
+        while (mb_b.k_next < mb.k_next) {
+            ck_assert_int_eq(mbzmp_update(&mb_b, t), 0);
+            keep_dp(&mb_b, dp_b, &nb);
+        }
+    }
+    ck_assert_uint_eq(na, nb);
+    for (k = 0; k < na; k++) {
+        worst = fmax(worst, hypot(dp_a[k][0] - dp_b[k][0], dp_a[k][1] - dp_b[k][1]));
+        big = fmax(big, hypot(dp_b[k][0], dp_b[k][1]));
+    }
+    ck_assert_double_gt(big, 0.05); /* the walk is there: its swing legs move the ZMP */
+    ck_assert_double_le(worst, 1e-6);
+    ck_assert_int_eq(mbzmp_rewind(NULL, 1.0), -EINVAL);
+    ck_assert_int_eq(mbzmp_rewind(&mb, NAN), -EINVAL);
+    ck_assert_int_eq(mbzmp_rewind(&mb, 1e9), 0); /* nothing sampled after it: nothing changes */
+    ck_assert_uint_eq(mb.n_dp, na);
+}
+END_TEST
+
 START_TEST(test_bad_input)
 {
     scenario_t s;
@@ -202,6 +282,7 @@ static Suite *mbzmp_suite(void)
     tcase_add_test(tc, test_nothing_before_the_walk_nor_standing);
     tcase_add_test(tc, test_filter_equals_brute_force_sum);
     tcase_add_test(tc, test_correction_brings_the_multibody_zmp_back);
+    tcase_add_test(tc, test_rewind_restarts_the_walk_at_the_command);
     tcase_add_test(tc, test_bad_input);
     suite_add_tcase(s, tc);
     return s;

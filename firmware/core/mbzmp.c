@@ -72,6 +72,8 @@ int mbzmp_init(mbzmp_t *m, const robot_t *robot, gait_t *g, double t0_s)
         m->mass_kg[1u + j] = robot->leg[j % STRIDE_JOINTS_PER_LEG].mass_kg;
     for (j = 0; j <= MBZMP_WIN_BEHIND; j++)
         m->weight[j] = exp(-m->w_rad_s * (double)j * MBZMP_DT_S);
+    m->weight_past = exp(-m->w_rad_s * (double)(MBZMP_WIN_BEHIND + 1u) * MBZMP_DT_S);
+    m->inv_r = 1.0 / m->weight[1];
     err = kin_tracker_init(&m->kin, robot);
     return err;
 }
@@ -193,6 +195,7 @@ int mbzmp_rewind(mbzmp_t *m, double t_s)
         /* too near the grid's origin to keep three samples: start the grid again */
         m->k_next = 0;
         m->n_dp = 0;
+        m->sum_valid = 0;
         return 0;
     }
     k_keep = (uint32_t)kf;
@@ -212,26 +215,60 @@ int mbzmp_rewind(mbzmp_t *m, double t_s)
     }
     m->k_next = k_keep + 1u;
     m->n_dp = k_keep;
+    m->sum_valid = 0; /* the running sums ahead hold samples given up */
     return ret;
 }
 
 /* The correction at grid point kc from the Dp known now, V = -(w/2) DT sum_k exp(-w |kc - k| DT) Dp_k
- * over the windows. */
-static void grid_value(const mbzmp_t *m, int64_t kc, double v[2])
+ * over the windows. The sums behind (k <= kc) and ahead (k > kc) of a full window are kept, and
+ * the next grid point's full window follows from them in O(1): behind, r B + Dp_kc+1 -
+ * r^151 Dp_kc-150; ahead, A / r - Dp_kc+1 + r^150 Dp_kc+151 (r = exp(-w DT)). Ahead divides by
+ * r, which grows a rounding error by 1 / r = 1.019 a point, so the sums are summed afresh every
+ * MBZMP_RESUM grid points: at most 1.4 times the rounding error of one sum (1e-16 m, against
+ * the offset's centimetres). A window cut short by the ring or at its far end (a look-ahead
+ * catching up after mbzmp_rewind) is always summed in full. */
+#define MBZMP_RESUM 16u
+static void grid_value(mbzmp_t *m, int64_t kc, double v[2])
 {
-    double sx = 0.0, sy = 0.0, c = -0.5 * m->w_rad_s * MBZMP_DT_S;
+    double s[2][2] = {{0.0, 0.0}, {0.0, 0.0}}, c = -0.5 * m->w_rad_s * MBZMP_DT_S;
     int64_t k, k_lo = kc - (int64_t)MBZMP_WIN_BEHIND, k_hi = kc + (int64_t)MBZMP_WIN_AHEAD;
-    if (k_lo < 0) k_lo = 0;
-    if (k_lo < (int64_t)m->n_dp - (int64_t)MBZMP_RING) k_lo = (int64_t)m->n_dp - (int64_t)MBZMP_RING;
-    if (k_hi > (int64_t)m->n_dp - 1) k_hi = (int64_t)m->n_dp - 1;
-    for (k = k_lo; k <= k_hi; k++) {
-        const double *dp = m->dp[(uint64_t)k % MBZMP_RING];
-        double e = m->weight[k <= kc ? kc - k : k - kc];
-        sx += e * dp[0];
-        sy += e * dp[1];
+    int64_t lo = (int64_t)m->n_dp - (int64_t)MBZMP_RING, hi = (int64_t)m->n_dp - 1;
+    unsigned a;
+    /* before grid 0 the walk was at rest: no samples there, Dp zero (a grid point before 0 is
+     * summed in full) */
+    if (kc > 0 && k_lo - 1 >= lo && k_hi <= hi && m->sum_valid && kc == m->sum_k + 1 &&
+        m->sum_steps < MBZMP_RESUM) {
+        static const double none[2] = {0.0, 0.0};
+        const int64_t k_out = kc - 1 - (int64_t)MBZMP_WIN_BEHIND;
+        const double *in = m->dp[(uint64_t)kc % MBZMP_RING],
+                     *out_b = k_out < 0 ? none : m->dp[(uint64_t)k_out % MBZMP_RING],
+                     *in_a = m->dp[(uint64_t)k_hi % MBZMP_RING];
+        for (a = 0; a < 2u; a++) {
+            m->sum_b[a] = in[a] + m->weight[1] * m->sum_b[a] - m->weight_past * out_b[a];
+            m->sum_a[a] = m->sum_a[a] * m->inv_r - in[a] + m->weight[MBZMP_WIN_AHEAD] * in_a[a];
+        }
+        m->sum_k = kc;
+        m->sum_steps++;
+    } else {
+        int full = k_lo >= lo && k_hi <= hi;
+        if (lo < 0) lo = 0;
+        if (k_lo < lo) k_lo = lo;
+        if (k_hi > hi) k_hi = hi;
+        for (k = k_lo; k <= k_hi; k++) {
+            const double *dp = m->dp[(uint64_t)k % MBZMP_RING];
+            unsigned side = k <= kc ? 0u : 1u;
+            double e = m->weight[k <= kc ? kc - k : k - kc];
+            s[side][0] += e * dp[0];
+            s[side][1] += e * dp[1];
+        }
+        m->sum_valid = full;
+        m->sum_k = kc;
+        m->sum_steps = 0;
+        memcpy(m->sum_b, s[0], sizeof m->sum_b);
+        memcpy(m->sum_a, s[1], sizeof m->sum_a);
     }
-    v[0] = c * sx;
-    v[1] = c * sy;
+    v[0] = c * (m->sum_b[0] + m->sum_a[0]);
+    v[1] = c * (m->sum_b[1] + m->sum_a[1]);
 }
 
 void mbzmp_offset(mbzmp_t *m, double t_s, double off_m[2])

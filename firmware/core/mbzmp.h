@@ -52,6 +52,12 @@ typedef struct {
     uint32_t n_dp;             /* Dp known for grid indices 0 .. n_dp-1 */
     double max_dp_m;           /* largest |Dp| seen (diagnostics) */
     double weight[MBZMP_WIN_BEHIND + 1u]; /* exp(-w j DT) */
+    double weight_past;        /* exp(-w (WIN_BEHIND + 1) DT): the sample leaving the window */
+    double inv_r;              /* 1 / weight[1] */
+    double sum_b[2], sum_a[2]; /* the window sums of grid sum_k behind (k <= sum_k) and ahead */
+    int64_t sum_k;
+    uint32_t sum_steps;        /* grid points since the sums were summed afresh */
+    int sum_valid;             /* the sums are of a full window, with the samples held now */
     int64_t cache_k;           /* the grid cell whose end values are cached */
     double cache_v[4][2];      /* the correction at grid cache_k - 1 .. cache_k + 2 */
     int cache_valid;
@@ -86,7 +92,8 @@ int mbzmp_rewind(mbzmp_t *m, double t_s);
 /* The COM correction Dc at t_s (world x, y; add it to the pattern's COM). Zero before the walk.
  * Between the grid points it is the Catmull-Rom spline of the filter's values there, each grid
  * point evaluated once with the Dp known then: continuous, with a continuous rate.
- * RT-safe, O(MBZMP_RING) when t enters a new grid cell, O(1) otherwise. */
+ * RT-safe: O(1) (the window's sums kept from the grid point before), O(MBZMP_RING) when the
+ * sums are summed afresh (every 16th grid point, after a jump or a rewind). */
 void mbzmp_offset(mbzmp_t *m, double t_s, double off_m[2]);
 
 /* Dp at the grid point nearest t_s, if known (diagnostics, tests): 0 if known, -EAGAIN if not. */

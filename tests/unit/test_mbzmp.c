@@ -98,6 +98,25 @@ START_TEST(test_filter_equals_brute_force_sum)
     }
     /* the running filter drops what lies beyond its windows: exp(-w 0.8 s) ~ 3% of the tail */
     ck_assert_double_le(worst, 2e-3);
+    /* at the grid points, the correction is the sum over exactly its windows (+- 150 samples),
+     * whatever way the filter keeps that sum */
+    worst = 0.0;
+    for (n = (int)(s.t_walk_s / DT) + 5; n < N_TICKS - 1000; n += 5) {
+        double t = n * DT, bx = 0.0, by = 0.0, kf = (t - s.t_walk_s) / MBZMP_DT_S;
+        long kc = lround(kf), kk;
+        ck_assert_double_eq_tol(kf, (double)kc, 1e-6);
+        for (kk = kc - (long)MBZMP_WIN_BEHIND; kk <= kc + (long)MBZMP_WIN_AHEAD; kk++) {
+            double e = exp(-w * MBZMP_DT_S * (double)labs(kk - kc));
+            if (kk < 0) continue;
+            ck_assert_int_lt(kk, (long)n_all);
+            bx += e * dp_all[kk][0];
+            by += e * dp_all[kk][1];
+        }
+        bx *= -0.5 * w * MBZMP_DT_S;
+        by *= -0.5 * w * MBZMP_DT_S;
+        worst = fmax(worst, hypot(off[n][0] - bx, off[n][1] - by));
+    }
+    ck_assert_double_le(worst, 1e-12);
 }
 END_TEST
 

@@ -102,6 +102,9 @@ static const field_t sim_truth_f[] = {
     FM(sim_truth, foot_m, F_F64, 2, 4), FA(sim_truth, contact, F_I8, 2),
     FM(sim_truth, force_N, F_F64, 2, 3), FS(sim_truth, min_foot_sep_m, F_F64),
     FA(sim_truth, q_rad, F_F64, 12), FA(sim_truth, tau_Nm, F_F64, 12),
+    FS(sim_truth, est_valid, F_I8), FS(sim_truth, est_t_s, F_F64),
+    FA(sim_truth, com_est_m, F_F64, 3), FA(sim_truth, com_vel_est_mps, F_F64, 3),
+    FS(sim_truth, est_com_err_m, F_F64), FS(sim_truth, est_vel_err_mps, F_F64),
 };
 
 #define TYPE(T)                                                                  \

@@ -392,6 +392,7 @@ int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double 
     const double P = s->cfg.period_s, now = sim_time_s(s);
     const sim_truth_t *t;
     sim_metrics_t *m = &s->m;
+    s->est_valid = 0;
     for (int i = 0; i < 3; ++i)
         if (!isfinite(com_m[i]) || !isfinite(vel_mps[i])) {
             m->nan_ticks++;
@@ -413,6 +414,14 @@ int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double 
     if (e > m->est_max_m) m->est_max_m = e;
     if (ev > m->est_vel_max_mps) m->est_vel_max_mps = ev;
     m->est_n++;
+    s->est_valid = 1;
+    s->est_t_s = t_s;
+    for (int i = 0; i < 3; ++i) {
+        s->est_com_m[i] = com_m[i];
+        s->est_vel_mps[i] = vel_mps[i];
+    }
+    s->est_com_err_m = e;
+    s->est_vel_err_mps = ev;
     return 0;
 }
 

@@ -144,6 +144,10 @@ typedef struct {
     sim_truth_t truth;                /* after the last step */
     sim_truth_t truth_prev;           /* before it (the state the controller's tick saw) */
     int track_now, track_prev;        /* that state is inside the COM RMS window */
+    /* the estimate sim_note_estimate last compared: its instant, values and horizontal errors;
+     * est_valid 0 when the last call compared none */
+    int est_valid;
+    double est_t_s, est_com_m[3], est_vel_mps[3], est_com_err_m, est_vel_err_mps;
     double q_rad[STRIDE_NUM_JOINTS], qd_rad_s[STRIDE_NUM_JOINTS];
     double foot_sep_m;                /* this tick */
     uint32_t got_mask;                /* drives with a frame for this tick */
@@ -201,7 +205,8 @@ double sim_time_s(const sim_t *s);
  * after the last step or the one before it: what a tick at t_s measured) inside the COM RMS
  * window; the summary and the results then carry the RMS and max errors. Returns 0, -ERANGE
  * when t_s is neither instant or outside the window (nothing counted), -EINVAL for a
- * non-finite value (counted as a NaN tick). */
+ * non-finite value (counted as a NaN tick). The pair compared is kept (s->est_*, est_valid 1;
+ * 0 after a call that compared none) for the ground truth on LCM. */
 int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double vel_mps[3]);
 
 /* Outputs. The summary is one line without a newline. */

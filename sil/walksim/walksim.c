@@ -282,6 +282,16 @@ static void publish_truth(void)
         m.q_rad[j] = s->q_rad[j];
         m.tau_Nm[j] = s->drive[j].tau_Nm;
     }
+    if (s->est_valid) {
+        m.est_valid = 1;
+        m.est_t_s = s->est_t_s;
+        for (int i = 0; i < 3; ++i) {
+            m.com_est_m[i] = s->est_com_m[i];
+            m.com_vel_est_mps[i] = s->est_vel_mps[i];
+        }
+        m.est_com_err_m = s->est_com_err_m;
+        m.est_vel_err_mps = s->est_vel_err_mps;
+    }
     stride_sim_truth_publish(W.lcm, "STRIDE_SIM_TRUTH", &m);
 }
 
@@ -299,10 +309,13 @@ static sim_inproc_t IP;
 static void on_step(void *user, const sim_t *s)
 {
     (void)user;
-    after_step();
-    /* the estimate of the tick just run: of the state before this step */
+    /* the estimate of the tick just run: of the state before this step (compared first, so
+     * that the ground truth published for this step carries it) */
     if (W.ctrl.cfg.use_est && W.ctrl.est.valid && !(W.ctrl.est.flags & EST_FLAGS_HELD))
         (void)sim_note_estimate(&W.sim, W.ctrl.t_s, W.ctrl.est.com_m, W.ctrl.est.com_vel_mps);
+    else
+        W.sim.est_valid = 0;
+    after_step();
     if (W.n_push) apply_push(sim_time_s(s)); /* the controller's next tick is at this instant */
 }
 

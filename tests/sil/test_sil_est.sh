@@ -18,7 +18,13 @@
 #     one tick's reading instead gave 5.2 mm);
 #  4. the estimate does not act on the walk: with --no-est every walk number is the same
 #     (the summary without its estimate part and every result but the estimate's and the wall
-#     clock's, byte for byte) and no estimate error is reported.
+#     clock's, byte for byte) and no estimate error is reported;
+#  5. the estimate's error on LCM: the straight walk's ground truth (STRIDE_SIM_TRUTH, every
+#     tick) written to an LCM log in process (--lcm file://...?mode=w: no network) and read back
+#     by log2csv: as many messages carry a compared estimate (est_valid) as the results count,
+#     each estimate is of the instant of the message before (est_t_s, one tick back) and its
+#     error is its distance from that message's true COM and velocity (recomputed here), and
+#     their RMS is the results' est_com_rms_m / est_vel_rms_mps. About 1 s.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 W=${BUILDDIR:-build}/walksim
@@ -77,3 +83,41 @@ rc=$?
 [ $rc -eq 0 ] || fail "sil-est: straight with encoder noise:" "exit $rc; $(tail -n 2 "$dir/enc.err" | tr '\n' ' ')"
 within "$dir/enc.json" est_com_rms_m 0.0045 "straight, encoder noise 1 mrad: COM RMS error"
 within "$dir/enc.json" est_vel_rms_mps 0.06 "straight, encoder noise 1 mrad: COM velocity RMS error"
+
+# 5. the estimate's error on LCM, read back from a log written in process
+L=${BUILDDIR:-build}/log2csv
+"$W" --inproc --scenario straight --lcm "file://$dir/truth.lcmlog?mode=w" --lcm-every 1 \
+  --results "$dir/lcm.json" --quiet >/dev/null 2>"$dir/lcm.err"
+rc=$?
+"$L" "$dir/truth.lcmlog" --channel STRIDE_SIM_TRUTH >"$dir/truth.csv" 2>"$dir/log2csv.err"
+rl=$?
+# prints: messages, with an estimate, bad pairs, RMS of est_com_err_m, RMS of est_vel_err_mps
+got=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i
+    split("t_s com_m_0 com_m_1 com_vel_mps_0 com_vel_mps_1 est_valid est_t_s com_est_m_0 com_est_m_1 com_vel_est_mps_0 com_vel_est_mps_1 est_com_err_m est_vel_err_mps", need, " ")
+    for (k in need) if (!(need[k] in c)) { print "no column " need[k]; exit 1 }
+    next }
+  { n++
+    if ($c["est_valid"] == 1) {
+      v++
+      e = sqrt(($c["com_est_m_0"] - px)^2 + ($c["com_est_m_1"] - py)^2)
+      ev = sqrt(($c["com_vel_est_mps_0"] - pvx)^2 + ($c["com_vel_est_mps_1"] - pvy)^2)
+      d = $c["est_t_s"] - pt; if (d < 0) d = -d
+      de = e - $c["est_com_err_m"]; if (de < 0) de = -de
+      dv = ev - $c["est_vel_err_mps"]; if (dv < 0) dv = -dv
+      if (n == 1 || d > 1e-9 || de > 1e-9 || dv > 1e-9) bad++
+      s2 += $c["est_com_err_m"]^2; sv2 += $c["est_vel_err_mps"]^2
+    }
+    pt = $c["t_s"]; px = $c["com_m_0"]; py = $c["com_m_1"]; pvx = $c["com_vel_mps_0"]; pvy = $c["com_vel_mps_1"] }
+  END { if (v == 0) { print n + 0, 0, 0, -1, -1; exit }
+        printf "%d %d %d %.9f %.9f\n", n, v, bad + 0, sqrt(s2 / v), sqrt(sv2 / v) }' "$dir/truth.csv")
+set -- $got
+want_n=$(val "$dir/lcm.json" est_samples)
+want_r=$(val "$dir/lcm.json" est_com_rms_m)
+want_v=$(val "$dir/lcm.json" est_vel_rms_mps)
+if [ $rc -eq 0 ] && [ $rl -eq 0 ] && [ $# -eq 5 ] && [ "$2" = "$want_n" ] && [ "$3" = 0 ] &&
+   awk -v a="$4" -v b="$want_r" -v c="$5" -v d="$want_v" 'BEGIN { x = a - b; y = c - d
+     exit !(b > 0 && x < 1e-6 && -x < 1e-6 && y < 1e-6 && -y < 1e-6) }'; then
+  pass "sil-est: the estimate's error on LCM: $2 of $1 ground-truth messages carry it, each paired with the truth one tick back; RMS $4 m, $5 m/s (results $want_r, $want_v)"
+else
+  fail "sil-est: the estimate's error on LCM:" "exit $rc / log2csv $rl; messages, with an estimate, bad pairs, RMS m, m/s: '$got'; results: $want_n samples, $want_r m, $want_v m/s; $(tail -n 1 "$dir/lcm.err")"
+fi

@@ -264,6 +264,11 @@ static void measure(sim_t *s)
 
     memcpy(m->final_pelvis_m, t->pelvis_m, sizeof m->final_pelvis_m);
     m->final_yaw_rad = yaw;
+    if (!m->walk_pose_ok && ts >= s->scn.t_walk_s) {
+        memcpy(m->walk_pelvis_m, t->pelvis_m, sizeof m->walk_pelvis_m);
+        m->walk_yaw_rad = yaw;
+        m->walk_pose_ok = 1;
+    }
     if (t->pelvis_m[2] < m->pelvis_z_min_m) m->pelvis_z_min_m = t->pelvis_m[2];
     if (t->tilt_rad > m->tilt_max_rad) m->tilt_max_rad = t->tilt_rad;
 
@@ -425,6 +430,26 @@ int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double 
     return 0;
 }
 
+int sim_note_command(sim_t *s, double t_s, const double com_m[2])
+{
+    const double P = s->cfg.period_s, now = sim_time_s(s);
+    const sim_truth_t *t;
+    if (!isfinite(com_m[0]) || !isfinite(com_m[1])) return -EINVAL;
+    if (fabs(t_s - now) < 0.5 * P) {
+        if (!s->track_now) return -ERANGE;
+        t = &s->truth;
+    } else if (s->tick > 0u && fabs(t_s - (now - P)) < 0.5 * P) {
+        if (!s->track_prev) return -ERANGE;
+        t = &s->truth_prev;
+    } else {
+        return -ERANGE;
+    }
+    double dx = com_m[0] - t->com_m[0], dy = com_m[1] - t->com_m[1];
+    s->m.cmd_sq_sum += dx * dx + dy * dy;
+    s->m.cmd_n++;
+    return 0;
+}
+
 /* ---- outputs ------------------------------------------------------------------------------ */
 static double closure_m(const sim_metrics_t *m)
 {
@@ -560,6 +585,12 @@ int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wal
     fprintf(f, "  \"closure_yaw_rad\": %.6f,\n", fabs(wrap_pi(m->final_yaw_rad - m->start_yaw_rad)));
     fprintf(f, "  \"com_rms_m\": %.6f,\n", num(com_rms(m)));
     fprintf(f, "  \"com_rms_xy_m\": %.6f,\n", m->com_n ? sqrt(m->com_xy_sq_sum / (double)m->com_n) : -1.0);
+    fprintf(f, "  \"walk_closure_m\": %.6f,\n",
+            m->walk_pose_ok ? hypot(m->final_pelvis_m[0] - m->walk_pelvis_m[0], m->final_pelvis_m[1] - m->walk_pelvis_m[1]) : -1.0);
+    fprintf(f, "  \"walk_closure_yaw_rad\": %.6f,\n",
+            m->walk_pose_ok ? fabs(wrap_pi(m->final_yaw_rad - m->walk_yaw_rad)) : -1.0);
+    fprintf(f, "  \"cmd_com_samples\": %llu,\n", (unsigned long long)m->cmd_n);
+    fprintf(f, "  \"cmd_com_rms_xy_m\": %.6f,\n", m->cmd_n ? sqrt(m->cmd_sq_sum / (double)m->cmd_n) : -1.0);
     fprintf(f, "  \"com_err_max_m\": %.6f,\n", m->com_err_max_m);
     fprintf(f, "  \"com_samples\": %llu,\n", (unsigned long long)m->com_n);
     fprintf(f, "  \"pattern_ok\": %d,\n", m->pattern_ok);

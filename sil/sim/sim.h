@@ -104,6 +104,10 @@ typedef struct {
     /* pose */
     double start_pelvis_m[3], start_yaw_rad;
     double final_pelvis_m[3], final_yaw_rad;
+    /* the pelvis at the walk's start (the first state at or after t_walk_s: standing in the
+     * walking posture, which puts the pelvis 3 cm behind where the simulator starts it) */
+    double walk_pelvis_m[3], walk_yaw_rad;
+    int walk_pose_ok;
     double yaw_unwrapped_rad, last_yaw_rad; /* total turn of the pelvis */
     double pelvis_z_min_m, tilt_max_rad;
     /* tracking */
@@ -119,6 +123,10 @@ typedef struct {
      * the COM RMS window */
     double est_sq_sum, est_max_m, est_vel_sq_sum, est_vel_max_mps;
     uint64_t est_n;
+    /* the controller's commanded COM (pattern + its compensation offset, sim_note_command)
+     * against the truth, horizontal, over the COM RMS window */
+    double cmd_sq_sum;
+    uint64_t cmd_n;
     double fz_sum_N;
     uint64_t fz_n;
     uint64_t body_touch_ticks;    /* ticks with a body other than the feet on the ground */
@@ -208,6 +216,12 @@ double sim_time_s(const sim_t *s);
  * non-finite value (counted as a NaN tick). The pair compared is kept (s->est_*, est_valid 1;
  * 0 after a call that compared none) for the ground truth on LCM. */
 int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double vel_mps[3]);
+
+/* The COM the controller commanded at controller time t_s (x, y: its pattern's plus the legs'
+ * compensation offset, which moves the COM off the pattern on purpose), compared horizontally
+ * with the truth as sim_note_estimate does; the results carry the RMS (cmd_com_rms_xy_m).
+ * Returns 0, -ERANGE (nothing counted), -EINVAL for a non-finite value. */
+int sim_note_command(sim_t *s, double t_s, const double com_m[2]);
 
 /* Outputs. The summary is one line without a newline. */
 void sim_summary(const sim_t *s, char *buf, size_t n);

@@ -315,6 +315,12 @@ static void on_step(void *user, const sim_t *s)
         (void)sim_note_estimate(&W.sim, W.ctrl.t_s, W.ctrl.est.com_m, W.ctrl.est.com_vel_mps);
     else
         W.sim.est_valid = 0;
+    if (W.ctrl.mode == CTRL_MODE_WALK || W.ctrl.mode == CTRL_MODE_STOP) {
+        /* the COM the tick commanded: the pattern's plus the compensation's offset */
+        const double cmd[2] = {W.ctrl.pattern.com_m[0] + W.ctrl.mb_off_m[0],
+                               W.ctrl.pattern.com_m[1] + W.ctrl.mb_off_m[1]};
+        (void)sim_note_command(&W.sim, W.ctrl.t_s, cmd);
+    }
     after_step();
     if (W.n_push) apply_push(sim_time_s(s)); /* the controller's next tick is at this instant */
 }

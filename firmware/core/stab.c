@@ -21,6 +21,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 static int fin(double x)
 {
@@ -63,6 +64,7 @@ int stab_init(stab_t *s, const stab_config_t *cfg)
     s->cnt.bad_input = 0u;
     s->cnt.clamped = 0u;
     s->cnt.saturated = 0u;
+    s->poly_ok = 0;
     return 0;
 }
 
@@ -100,6 +102,29 @@ int stab_support_polygon(const stab_config_t *cfg, const gait_sample_t *p, doubl
         xy[i][1] = h[i][1];
     }
     return (int)k;
+}
+
+/* The support polygon of p (stab_support_polygon), kept in s while the support and the
+ * supporting feet stay the same to the bit; its corner count, copied into poly. */
+static int support_polygon(stab_t *s, const gait_sample_t *p, double poly[8][2])
+{
+    double feet[STRIDE_NUM_LEGS][3];
+    unsigned l;
+    memset(feet, 0, sizeof feet);
+    for (l = 0; l < STRIDE_NUM_LEGS; l++) {
+        if ((p->support == GAIT_LEFT && l != 0u) || (p->support == GAIT_RIGHT && l != 1u)) continue;
+        feet[l][0] = p->foot[l].x_m;
+        feet[l][1] = p->foot[l].y_m;
+        feet[l][2] = p->foot[l].yaw_rad;
+    }
+    if (!s->poly_ok || s->poly_support != p->support || memcmp(feet, s->poly_feet, sizeof feet) != 0) {
+        s->poly_n = stab_support_polygon(&s->cfg, p, s->poly);
+        s->poly_support = p->support;
+        memcpy(s->poly_feet, feet, sizeof feet);
+        s->poly_ok = 1;
+    }
+    memcpy(poly, s->poly, sizeof s->poly);
+    return s->poly_n;
 }
 
 /* q into the convex CCW polygon poly[0..n): unchanged if inside, else the nearest point of
@@ -173,7 +198,7 @@ int stab_update(stab_t *s, const double c_m[2], const double cdot_mps[2], const 
         out->dp_want_m[a] = s->k * (out->xi_m[a] - out->xi_ref_m[a]);
         out->zmp_m[a] = p->zmp_m[a] + out->dp_want_m[a];
     }
-    n = stab_support_polygon(cfg, p, poly);
+    n = support_polygon(s, p, poly);
     if (n >= 3 && clamp_polygon(poly, (unsigned)n, out->zmp_m)) {
         out->flags |= STAB_FLAG_CLAMPED;
         s->cnt.clamped++;

@@ -70,6 +70,12 @@ typedef struct {
     stab_config_t cfg;
     double k;             /* 1 + 1 / (omega t_conv_s) */
     stab_counters_t cnt;
+    /* the last support polygon and what it was built from (the support and the supporting
+     * feet's x, y, yaw): the feet stand still through a support, so it is built once a phase */
+    int poly_ok, poly_n;
+    gait_support_t poly_support;
+    double poly_feet[STRIDE_NUM_LEGS][3];
+    double poly[8][2];
 } stab_t;
 
 /* Defaults from the pattern's parameters (omega from g and z_c, the foot's rectangle) and the
@@ -85,7 +91,8 @@ int stab_init(stab_t *s, const stab_config_t *cfg);
  * the reference they should follow; p: the pattern's sample (its ZMP, support and feet).
  * Returns 0 with out filled; for a non-finite input -EDOM with out holding no correction (the
  * pattern's ZMP, dp = 0, ldot = 0, STAB_FLAG_BAD_INPUT); -EINVAL for a NULL argument or a
- * support state out of range (nothing written). RT-safe, fixed cost. */
+ * support state out of range (nothing written). RT-safe, fixed cost (the support polygon
+ * built when the support or a supporting foot changes, kept otherwise). */
 int stab_update(stab_t *s, const double c_m[2], const double cdot_mps[2], const double c_ref_m[2],
                 const double cdot_ref_mps[2], const gait_sample_t *p, stab_out_t *out);
 

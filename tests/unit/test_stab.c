@@ -230,6 +230,40 @@ START_TEST(non_finite_gives_no_correction)
 }
 END_TEST
 
+/* One stabiliser through a sequence of supports and feet (the polygon kept while they stay)
+ * against a fresh one per tick: the same clamped ZMP every time, hand-checked at two. */
+START_TEST(kept_polygon_follows_the_feet)
+{
+    stab_config_t cfg = cfg_hand();
+    stab_t s, f;
+    stab_out_t o, of;
+    const double c[2] = {0.3, 0.3}, c_ref[2] = {0.0, 0.0}; /* far out: always clamped */
+    gait_sample_t seq[6];
+    unsigned i;
+    seq[0] = sample(GAIT_LEFT, 0.0, 0.05, 0.0, -0.05, 0.0, 0.0, 0.05);
+    seq[1] = seq[0];                                           /* the same: kept */
+    seq[2] = sample(GAIT_LEFT, 0.0, 0.05, 0.3, -0.05, 0.0, 0.0, 0.05); /* the swing foot moved */
+    seq[3] = sample(GAIT_LEFT, 0.1, 0.05, 0.3, -0.05, 0.0, 0.1, 0.05); /* the support foot moved */
+    seq[4] = sample(GAIT_DOUBLE, 0.1, 0.05, 0.3, -0.05, 0.0, 0.2, 0.0); /* double support */
+    seq[5] = sample(GAIT_RIGHT, 0.1, 0.05, 0.3, -0.05, 0.0, 0.3, -0.05);
+    ck_assert_int_eq(stab_init(&s, &cfg), 0);
+    for (i = 0; i < 6u; i++) {
+        ck_assert_int_eq(stab_init(&f, &cfg), 0);
+        ck_assert_int_eq(stab_update(&s, c, zero2, c_ref, zero2, &seq[i], &o), 0);
+        ck_assert_int_eq(stab_update(&f, c, zero2, c_ref, zero2, &seq[i], &of), 0);
+        ck_assert_msg(memcmp(o.zmp_m, of.zmp_m, sizeof o.zmp_m) == 0, "tick %u: kept polygon differs", i);
+        ck_assert(o.flags & STAB_FLAG_CLAMPED);
+    }
+    /* the last, by hand: the right foot's shrunk corner nearest (+, +) is (0.3 + 0.09, -0.01) */
+    ck_assert_double_eq_tol(o.zmp_m[0], 0.39, 1e-12);
+    ck_assert_double_eq_tol(o.zmp_m[1], -0.01, 1e-12);
+    /* after the support foot moved (seq[3]): the left foot's corner (0.1 + 0.09, 0.05 + 0.04) */
+    ck_assert_int_eq(stab_update(&s, c, zero2, c_ref, zero2, &seq[3], &o), 0);
+    ck_assert_double_eq_tol(o.zmp_m[0], 0.19, 1e-12);
+    ck_assert_double_eq_tol(o.zmp_m[1], 0.09, 1e-12);
+}
+END_TEST
+
 START_TEST(bad_config_and_arguments)
 {
     stab_config_t cfg = cfg_hand();
@@ -279,6 +313,7 @@ static Suite *stab_suite(void)
     tcase_add_test(tc_, hip_strategy_takes_the_rest);
     tcase_add_test(tc_, non_finite_gives_no_correction);
     tcase_add_test(tc_, bad_config_and_arguments);
+    tcase_add_test(tc_, kept_polygon_follows_the_feet);
     suite_add_tcase(s, tc_);
     return s;
 }

@@ -12,9 +12,11 @@ typedef struct {
 /* The small vector algebra the core's modules share: out = R v, out = a x b, a . b. */
 static inline void kin_rot_apply(const kin_rot_t *R, const double v[3], double out[3])
 {
-    for (unsigned i = 0; i < 3u; i++) {
-        out[i] = R->m[i][0] * v[0] + R->m[i][1] * v[1] + R->m[i][2] * v[2];
-    }
+    /* row by row, written out: the loop's counter cost a third of the product (the tick makes
+     * about a hundred of them); the same operations in the same order */
+    out[0] = R->m[0][0] * v[0] + R->m[0][1] * v[1] + R->m[0][2] * v[2];
+    out[1] = R->m[1][0] * v[0] + R->m[1][1] * v[1] + R->m[1][2] * v[2];
+    out[2] = R->m[2][0] * v[0] + R->m[2][1] * v[1] + R->m[2][2] * v[2];
 }
 
 static inline void kin_cross(const double a[3], const double b[3], double out[3])

@@ -20,43 +20,80 @@ static inline void rot_identity(kin_rot_t *R)
     }
 }
 
-/* D = S Rz(a), S Rx(a), S Ry(a) given c = cos a, s = sin a (column operations; D may be S). */
+/* D = S Rz(a), S Rx(a), S Ry(a) given c = cos a, s = sin a (column operations; D may be S).
+ * Row by row, written out (as kin_rot_apply): each row read before it is written. */
 static inline void kin_rot_mul_z(const kin_rot_t *S, double c, double s, kin_rot_t *D)
 {
-    for (unsigned i = 0; i < 3u; i++) {
-        double x = S->m[i][0], y = S->m[i][1], z = S->m[i][2];
-        D->m[i][0] = c * x + s * y;
-        D->m[i][1] = -s * x + c * y;
-        D->m[i][2] = z;
+    {
+        const double x = S->m[0][0], y = S->m[0][1], z = S->m[0][2];
+        D->m[0][0] = c * x + s * y;
+        D->m[0][1] = -s * x + c * y;
+        D->m[0][2] = z;
+    }
+    {
+        const double x = S->m[1][0], y = S->m[1][1], z = S->m[1][2];
+        D->m[1][0] = c * x + s * y;
+        D->m[1][1] = -s * x + c * y;
+        D->m[1][2] = z;
+    }
+    {
+        const double x = S->m[2][0], y = S->m[2][1], z = S->m[2][2];
+        D->m[2][0] = c * x + s * y;
+        D->m[2][1] = -s * x + c * y;
+        D->m[2][2] = z;
     }
 }
 
 static inline void kin_rot_mul_x(const kin_rot_t *S, double c, double s, kin_rot_t *D)
 {
-    for (unsigned i = 0; i < 3u; i++) {
-        double x = S->m[i][0], y = S->m[i][1], z = S->m[i][2];
-        D->m[i][0] = x;
-        D->m[i][1] = c * y + s * z;
-        D->m[i][2] = -s * y + c * z;
+    {
+        const double x = S->m[0][0], y = S->m[0][1], z = S->m[0][2];
+        D->m[0][0] = x;
+        D->m[0][1] = c * y + s * z;
+        D->m[0][2] = -s * y + c * z;
+    }
+    {
+        const double x = S->m[1][0], y = S->m[1][1], z = S->m[1][2];
+        D->m[1][0] = x;
+        D->m[1][1] = c * y + s * z;
+        D->m[1][2] = -s * y + c * z;
+    }
+    {
+        const double x = S->m[2][0], y = S->m[2][1], z = S->m[2][2];
+        D->m[2][0] = x;
+        D->m[2][1] = c * y + s * z;
+        D->m[2][2] = -s * y + c * z;
     }
 }
 
 static inline void kin_rot_mul_y(const kin_rot_t *S, double c, double s, kin_rot_t *D)
 {
-    for (unsigned i = 0; i < 3u; i++) {
-        double x = S->m[i][0], y = S->m[i][1], z = S->m[i][2];
-        D->m[i][0] = c * x - s * z;
-        D->m[i][1] = y;
-        D->m[i][2] = s * x + c * z;
+    {
+        const double x = S->m[0][0], y = S->m[0][1], z = S->m[0][2];
+        D->m[0][0] = c * x - s * z;
+        D->m[0][1] = y;
+        D->m[0][2] = s * x + c * z;
+    }
+    {
+        const double x = S->m[1][0], y = S->m[1][1], z = S->m[1][2];
+        D->m[1][0] = c * x - s * z;
+        D->m[1][1] = y;
+        D->m[1][2] = s * x + c * z;
+    }
+    {
+        const double x = S->m[2][0], y = S->m[2][1], z = S->m[2][2];
+        D->m[2][0] = c * x - s * z;
+        D->m[2][1] = y;
+        D->m[2][2] = s * x + c * z;
     }
 }
 
 /* out = R^T v */
 static inline void mat_t_vec(const kin_rot_t *R, const double v[3], double out[3])
 {
-    for (unsigned i = 0; i < 3u; i++) {
-        out[i] = R->m[0][i] * v[0] + R->m[1][i] * v[1] + R->m[2][i] * v[2];
-    }
+    out[0] = R->m[0][0] * v[0] + R->m[1][0] * v[1] + R->m[2][0] * v[2];
+    out[1] = R->m[0][1] * v[0] + R->m[1][1] * v[1] + R->m[2][1] * v[2];
+    out[2] = R->m[0][2] * v[0] + R->m[1][2] * v[1] + R->m[2][2] * v[2];
 }
 
 static inline int finite3(const double v[3])

@@ -156,7 +156,7 @@ CORE_STACK_FLAGS := -fstack-usage -fcallgraph-info=su
 # The core's loops are short with fixed counts (3-vectors, 6 joints a leg, 13 links): unrolled,
 # a walking tick runs about 3k fewer instructions (make bench) with the same results bit for
 # bit; the core's text grows from 97 to 128 kB on x86-64. cross-mcu keeps -Os.
-CORE_OPT_FLAGS := -funroll-loops
+CORE_OPT_FLAGS ?= -funroll-loops
 $(B)/obj/firmware/core/%.o: firmware/core/%.c
 	@mkdir -p $(@D)
 	$(CC) $(call cc_flags,$<) $(CORE_OPT_FLAGS) $(CORE_STACK_FLAGS) -c $< -o $@

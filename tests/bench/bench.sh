@@ -8,8 +8,9 @@
 #     tracking, inside mbzmp_update, is counted in the tracking lines too); then the plain tick
 #     (3D-LIPM COM and PD only: no legs' compensation, feed-forward, torso feedback or state
 #     estimate). Then the worst single tick beside the typical one, per case: a cold start, a
-#     push (a step in the measured joint angles), a re-plan (a command accepted mid-walk), with
-#     the stabiliser off and on (bench_tick --worst: a callgrind dump per tick).
+#     push (a step in the measured joint angles), a re-plan (a command accepted mid-walk), a start
+#     (a command accepted standing), with the stabiliser off and on (bench_tick --worst: a
+#     callgrind dump per tick).
 #  3. walkctl --loopback --clock monotonic (the in-memory bus with in-process stand-in drives:
 #     no CAN needed) for BENCH_SECONDS (default 10) beside cyclictest (rt-tests) with the same
 #     period and SCHED_FIFO priority, both at once; their wake-up latency distributions (p50,
@@ -94,10 +95,11 @@ echo "  (aim: under 20000 instructions per tick)"
 echo "  worst single tick per case (bench_tick --worst: a callgrind dump per tick; typical: the"
 echo "  median tick of the case; cold: 4 s from ctrl_init; push: every measured joint angle"
 echo "  0.03 rad off for 0.1 s mid-walk, 1.5 s from it; replan: a step command accepted mid-walk,"
-echo "  1.5 s from it, its ctrl_push_steps counted in the first tick; first 0.1s: the worst of the"
-echo "  case's first 100 ticks)"
+echo "  1.5 s from it, its ctrl_push_steps counted in the first tick; start: the same command standing"
+echo "  (scenario stand), the walk starting at once and the compensation's look-ahead catching up at"
+echo "  two samples a tick; first 0.1s: the worst of the case's first 100 ticks)"
 printf '  %-7s %-5s %9s %9s %11s  %s\n' case stab typical worst "first 0.1s" "worst at"
-for wcase in cold push replan; do
+for wcase in cold push replan start; do
   for wstab in off on; do
     rm -rf "$tmp/w" && mkdir "$tmp/w"
     sopt=(); [ "$wstab" = on ] && sopt=(--stab)

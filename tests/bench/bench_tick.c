@@ -20,7 +20,9 @@
  *                                                 joint angle for PUSH_TICKS ticks mid-walk, and
  *                                                 the recovery), replan (a step command accepted
  *                                                 mid-walk, with keep_walking; its tick counts
- *                                                 ctrl_push_steps too)
+ *                                                 ctrl_push_steps too), start (the same command
+ *                                                 standing, scenario stand: the walk starts at
+ *                                                 once and the legs' compensation catches up)
  *   bench_tick --stack                            the stack the ticks touch: after ctrl_init,
  *                                                 a cold start, a walk with the stabiliser, a
  *                                                 push and a step command (as --worst), with
@@ -290,11 +292,13 @@ static void part_codec12(uint64_t i)
 static int run_worst(const char *scenario)
 {
     uint64_t i;
-    if (strcmp(WORST_CASE, "cold") && strcmp(WORST_CASE, "push") && strcmp(WORST_CASE, "replan")) {
-        fprintf(stderr, "bench_tick: --worst wants cold, push or replan, not %s\n", WORST_CASE);
+    if (strcmp(WORST_CASE, "cold") && strcmp(WORST_CASE, "push") && strcmp(WORST_CASE, "replan") &&
+        strcmp(WORST_CASE, "start")) {
+        fprintf(stderr, "bench_tick: --worst wants cold, push, replan or start, not %s\n", WORST_CASE);
         return 2;
     }
-    KEEP_WALKING = strcmp(WORST_CASE, "replan") == 0;
+    KEEP_WALKING = strcmp(WORST_CASE, "replan") == 0 || strcmp(WORST_CASE, "start") == 0;
+    if (strcmp(WORST_CASE, "start") == 0) scenario = "stand"; /* standing in WALK, no steps */
     setup(scenario); /* cold: right after ctrl_init; else walking */
     if (strcmp(WORST_CASE, "cold") == 0) {
         for (i = 0; i < COLD_TICKS; i++) one_tick_dumped();
@@ -313,6 +317,7 @@ static int run_worst(const char *scenario)
             CALLGRIND_TOGGLE_COLLECT;
             err = ctrl_push_steps(&C, &step, 1u, NULL);
             CALLGRIND_TOGGLE_COLLECT; /* its count goes into the next tick's dump */
+            if (err == 0 && strcmp(WORST_CASE, "start") == 0) err = ctrl_walk_stop(&C); /* one step */
             if (err != 0) {
                 fprintf(stderr, "bench_tick: the controller refused the step: %s\n", strerror(-err));
                 return 1;

@@ -120,6 +120,10 @@ typedef struct {
     /* pose */
     double start_pelvis_m[3], start_yaw_rad;
     double final_pelvis_m[3], final_yaw_rad;
+    /* the pelvis at the walk's start (the first state at or after t_walk_s: standing in the
+     * walking posture, which puts the pelvis 3 cm behind where the simulator starts it) */
+    double walk_pelvis_m[3], walk_yaw_rad;
+    int walk_pose_ok;
     double yaw_unwrapped_rad, last_yaw_rad; /* total turn of the pelvis */
     double pelvis_z_min_m, tilt_max_rad;
     /* tracking */
@@ -135,6 +139,10 @@ typedef struct {
      * the COM RMS window */
     double est_sq_sum, est_max_m, est_vel_sq_sum, est_vel_max_mps;
     uint64_t est_n;
+    /* the controller's commanded COM (pattern + its compensation offset, sim_note_command)
+     * against the truth, horizontal, over the COM RMS window */
+    double cmd_sq_sum;
+    uint64_t cmd_n;
     double fz_sum_N;
     uint64_t fz_n;
     uint64_t body_touch_ticks;    /* ticks with a body other than the feet on the ground */
@@ -178,6 +186,10 @@ typedef struct {
     sim_truth_t truth;                /* after the last step */
     sim_truth_t truth_prev;           /* before it (the state the controller's tick saw) */
     int track_now, track_prev;        /* that state is inside the COM RMS window */
+    /* the estimate sim_note_estimate last compared: its instant, values and horizontal errors;
+     * est_valid 0 when the last call compared none */
+    int est_valid;
+    double est_t_s, est_com_m[3], est_vel_mps[3], est_com_err_m, est_vel_err_mps;
     double q_rad[STRIDE_NUM_JOINTS], qd_rad_s[STRIDE_NUM_JOINTS];
     double foot_sep_m;                /* this tick */
     uint32_t got_mask;                /* drives with a frame for this tick */
@@ -242,13 +254,20 @@ double sim_time_s(const sim_t *s);
  * after the last step or the one before it: what a tick at t_s measured) inside the COM RMS
  * window; the summary and the results then carry the RMS and max errors. Returns 0, -ERANGE
  * when t_s is neither instant or outside the window (nothing counted), -EINVAL for a
- * non-finite value (counted as a NaN tick). */
+ * non-finite value (counted as a NaN tick). The pair compared is kept (s->est_*, est_valid 1;
+ * 0 after a call that compared none) for the ground truth on LCM. */
 int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double vel_mps[3]);
 
 /* Touchdowns so far, open stances included (out of order last): the number; the i-th into *out
  * (i < the number; the ones past SIM_MAX_TOUCHDOWNS are counted, not kept: -ENOENT). */
 unsigned sim_touchdowns(const sim_t *s, unsigned *on_tread, double *overhang_max_m);
 int sim_touchdown(const sim_t *s, unsigned i, sim_touchdown_t *out);
+
+/* The COM the controller commanded at controller time t_s (x, y: its pattern's plus the legs'
+ * compensation offset, which moves the COM off the pattern on purpose), compared horizontally
+ * with the truth as sim_note_estimate does; the results carry the RMS (cmd_com_rms_xy_m).
+ * Returns 0, -ERANGE (nothing counted), -EINVAL for a non-finite value. */
+int sim_note_command(sim_t *s, double t_s, const double com_m[2]);
 
 /* Outputs. The summary is one line without a newline; with terrain (sim_worldfile_has_terrain)
  * it ends in the touchdowns ("touchdowns N on tread N max overhang X m") and the terrain

@@ -106,6 +106,8 @@ void gait_default_params(gait_params_t *p)
     /* Body travel per step sideways: the feet alternately come closer by this much. */
     p->max_lateral_m = 0.5 * (p->foot_sep_m - r->foot_width_m);
     if (p->max_lateral_m < 0.0) p->max_lateral_m = 0.0;
+    /* to the micrometre, so the limit as written (0.04 m) is inside it, not 4e-2 - 1 ulp */
+    p->max_lateral_m = floor(p->max_lateral_m * 1e6 + 0.5) / 1e6;
     p->max_turn_rad = 0.4;
     p->foot_length_m = r->foot_length_m;
     p->foot_width_m = r->foot_width_m;

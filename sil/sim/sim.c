@@ -288,6 +288,10 @@ static void measure(sim_t *s)
         m->com_xy_sq_sum += d[0] * d[0] + d[1] * d[1];
         if (sqrt(e2) > m->com_err_max_m) m->com_err_max_m = sqrt(e2);
         m->com_n++;
+        for (int i = 0; i < 2; ++i) {
+            m->end_com_m[i] = t->com_m[i];
+            m->end_pattern_com_m[i] = s->pattern.com_m[i];
+        }
     }
 }
 
@@ -552,6 +556,12 @@ int sim_write_results_keys(const sim_t *s, FILE *f, const char *mode, double wal
     fprintf(f, "  \"com_rms_m\": %.6f,\n", num(com_rms(m)));
     fprintf(f, "  \"com_rms_xy_m\": %.6f,\n", m->com_n ? sqrt(m->com_xy_sq_sum / (double)m->com_n) : -1.0);
     fprintf(f, "  \"com_err_max_m\": %.6f,\n", m->com_err_max_m);
+    fprintf(f, "  \"end_com_x_m\": %.6f,\n  \"end_com_y_m\": %.6f,\n", m->end_com_m[0], m->end_com_m[1]);
+    fprintf(f, "  \"end_pattern_com_x_m\": %.6f,\n  \"end_pattern_com_y_m\": %.6f,\n",
+            m->end_pattern_com_m[0], m->end_pattern_com_m[1]);
+    fprintf(f, "  \"end_com_err_m\": %.6f,\n",
+            m->com_n ? hypot(m->end_com_m[0] - m->end_pattern_com_m[0], m->end_com_m[1] - m->end_pattern_com_m[1])
+                     : -1.0);
     fprintf(f, "  \"com_samples\": %llu,\n", (unsigned long long)m->com_n);
     fprintf(f, "  \"pattern_ok\": %d,\n", m->pattern_ok);
     fprintf(f, "  \"est_samples\": %llu,\n", (unsigned long long)m->est_n);

@@ -37,6 +37,8 @@
  *   closure / final pose: the pelvis at the last tick before damping (or at the end).
  *   COM RMS: |COM - pattern COM| (3D and horizontal) from t_walk_s to the end of the walk +
  *   t_rest_s (or damping).
+ *   end error: |COM - pattern COM| horizontally at the last tick of that window, where the
+ *   pattern has come to rest (the walk's end against the pattern's end).
  *   stand error: max |pelvis - target| from the end of the stand ramp (+ 0.5 s to settle) to
  *   t_walk_s (a scenario without steps: to damping); the target is the upright pelvis at
  *   stand_pelvis_z_m that puts the whole-body COM over the pattern's start COM with the feet
@@ -109,6 +111,7 @@ typedef struct {
     /* tracking */
     double com_sq_sum, com_xy_sq_sum, com_err_max_m;
     uint64_t com_n;
+    double end_com_m[2], end_pattern_com_m[2]; /* COM and pattern COM, last tick of that window */
     double stand_err_max_m;
     uint64_t stand_n;
     double stand_target_m[3];     /* sim_world_stand_target for the pattern's start COM */

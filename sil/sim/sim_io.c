@@ -160,10 +160,12 @@ int sim_inproc_write_results(const sim_inproc_t *ip, const sim_t *s, const ctrl_
             c->fault == CTRL_FAULT_NONE ? -1.0 : c->fault_t_s, c->fault_value);
     fprintf(f, "  \"ctrl_rx_replies\": %llu,\n  \"ctrl_rx_garbage\": %llu,\n  \"ctrl_rx_err_frames\": %llu,\n"
                "  \"ctrl_rx_nonfinite\": %llu,\n  \"ctrl_stale_joint_ticks\": %llu,\n  \"ctrl_bus_off\": %llu,\n"
-               "  \"ctrl_tx_failed\": %llu\n}\n",
+               "  \"ctrl_tx_failed\": %llu,\n  \"ctrl_kin_clamped\": %llu,\n  \"ctrl_rate_clamped\": %llu,\n"
+               "  \"ctrl_tau_saturated\": %llu\n}\n",
             (unsigned long long)n->rx_replies, (unsigned long long)n->rx_garbage,
             (unsigned long long)n->rx_err_frames, (unsigned long long)n->rx_nonfinite,
             (unsigned long long)n->stale_joint_ticks, (unsigned long long)bus_off,
-            (unsigned long long)ip->ctl_tx_failed);
+            (unsigned long long)ip->ctl_tx_failed, (unsigned long long)n->kin_clamped,
+            (unsigned long long)n->rate_clamped, (unsigned long long)n->tau_saturated);
     return err || ferror(f) ? -EIO : 0;
 }

@@ -75,7 +75,8 @@ int sim_inproc_run(sim_inproc_t *ip, sim_t *s, ctrl_t *c, double max_s, sim_io_s
  * ctrl_mode, ctrl_fault (ctrl_fault_name), ctrl_fault_joint, ctrl_fault_bus, ctrl_fault_t_s,
  * ctrl_fault_value, ctrl_rx_replies, ctrl_rx_garbage, ctrl_rx_err_frames, ctrl_rx_nonfinite,
  * ctrl_stale_joint_ticks, ctrl_bus_off (reports, every bus), ctrl_tx_failed (sends the buses
- * refused). Returns 0 or -EIO. */
+ * refused), ctrl_kin_clamped, ctrl_rate_clamped, ctrl_tau_saturated (ticks the IK clamped reach
+ * or a joint limit, clamped a joint rate, saturated a joint torque). Returns 0 or -EIO. */
 int sim_inproc_write_results(const sim_inproc_t *ip, const sim_t *s, const ctrl_t *c, FILE *f,
                              double wall_s);
 

@@ -94,14 +94,14 @@ void mbzmp_track_target(const robot_t *r, const gait_sample_t *p, const double o
     }
 }
 
-/* Sample the pattern at grid index k: posture, link COMs, and the pattern's COM (x, y). */
-static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double com[2])
+/* Sample the pattern at grid index k: posture, link COMs, and the pattern's own ZMP. */
+static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double zmp[2])
 {
     const robot_t *r = m->robot;
     gait_sample_t p;
     kin_track_target_t tgt;
     kin_track_solution_t sol;
-    double t = m->t0_s + (double)k * MBZMP_DT_S;
+    double t = m->t0_s + (double)k * MBZMP_DT_S, w2 = m->look->p.g_mps2 / m->look->p.z_c_m;
     int err = gait_sample(m->look, t, &p);
     if (err) return err;
     mbzmp_track_target(r, &p, NULL, &tgt);
@@ -113,23 +113,9 @@ static int sample(mbzmp_t *m, uint32_t k, invdyn_links_t *pos, double com[2])
     if (!m->kin.frames_ok) return -EINVAL;
     err = invdyn_link_coms_from_frames(r, &sol.pelvis, m->kin.last_frames, pos);
     if (err) return err;
-    com[0] = p.com_m[0];
-    com[1] = p.com_m[1];
+    zmp[0] = p.com_m[0] - p.com_acc_mps2[0] / w2;
+    zmp[1] = p.com_m[1] - p.com_acc_mps2[1] / w2;
     return 0;
-}
-
-/* The pattern's ZMP at grid k_next - 2, c - c_dd / w^2 with c_dd the second difference of the
- * pattern's COM over the grid: the same difference as the link accelerations of the multibody
- * ZMP, so that where the LIPM's acceleration jumps (a support change: the pattern's ZMP steps
- * from one foot to the other) both see the same averaged sample and Dp has no one-sample spike
- * (with the exact c_dd it had one of several centimetres, a kink in the COM offset that the
- * feed-forward felt as hip torques of hundreds of N m at T_s 0.3 s). */
-static void lipm_zmp_mid(const mbzmp_t *m, double zmp[2])
-{
-    const double w2dt2 = m->look->p.g_mps2 / m->look->p.z_c_m * MBZMP_DT_S * MBZMP_DT_S;
-    unsigned a;
-    for (a = 0; a < 2u; a++)
-        zmp[a] = m->lipm_com[1][a] - (m->lipm_com[2][a] - 2.0 * m->lipm_com[1][a] + m->lipm_com[0][a]) / w2dt2;
 }
 
 /* Dp at grid index k-1 from the link COMs at k-2, k-1, k (pos[0..2]). */
@@ -165,34 +151,31 @@ int mbzmp_update(mbzmp_t *m, double t_s)
     for (n = 0; n < MBZMP_MAX_SAMPLES_PER_CALL; n++) {
         uint32_t k = m->k_next;
         invdyn_links_t pos;
-        double com[2], zmp[2];
+        double zmp[2];
         int err;
         if (m->t0_s + (double)k * MBZMP_DT_S > t_s + MBZMP_AHEAD_S) break;
-        err = sample(m, k, &pos, com);
+        err = sample(m, k, &pos, zmp);
         if (err) {
             /* keep the grid going: repeat the last posture (Dp of a still body) */
             ret = err;
             if (k == 0u) return err;
             pos = m->pos[2];
-            com[0] = m->lipm_com[2][0];
-            com[1] = m->lipm_com[2][1];
+            zmp[0] = m->lipm_zmp[1][0];
+            zmp[1] = m->lipm_zmp[1][1];
         }
         if (k == 0u) {
             /* the walk starts from rest: the samples before t0 are the same still posture */
             m->pos[0] = pos;
             m->pos[1] = pos;
-            memcpy(m->lipm_com[0], com, sizeof com);
-            memcpy(m->lipm_com[1], com, sizeof com);
+            memcpy(m->lipm_zmp[0], zmp, sizeof zmp);
         } else {
             m->pos[0] = m->pos[1];
             m->pos[1] = m->pos[2];
-            memcpy(m->lipm_com[0], m->lipm_com[1], sizeof m->lipm_com[0]);
-            memcpy(m->lipm_com[1], m->lipm_com[2], sizeof m->lipm_com[1]);
+            memcpy(m->lipm_zmp[0], m->lipm_zmp[1], sizeof m->lipm_zmp[0]);
         }
         m->pos[2] = pos;
-        memcpy(m->lipm_com[2], com, sizeof com);
-        lipm_zmp_mid(m, zmp);
-        if (k >= 1u) store_dp(m, k - 1u, zmp);
+        memcpy(m->lipm_zmp[1], zmp, sizeof zmp);
+        if (k >= 1u) store_dp(m, k - 1u, m->lipm_zmp[0]);
         m->k_next = k + 1u;
     }
     return ret;

@@ -47,7 +47,7 @@ typedef struct {
     double mass_kg[INVDYN_LINKS];
     uint32_t k_next;           /* next grid index to sample */
     invdyn_links_t pos[3];     /* link COMs at grid k_next-3 .. k_next-1 (oldest first) */
-    double lipm_com[3][2];     /* pattern COM (x, y) at grid k_next-3 .. k_next-1 */
+    double lipm_zmp[2][2];     /* pattern ZMP c - c_dd/w^2 at grid k_next-2, k_next-1 */
     double dp[MBZMP_RING][2];  /* Dp at grid index k, stored at k % MBZMP_RING */
     uint32_t n_dp;             /* Dp known for grid indices 0 .. n_dp-1 */
     double max_dp_m;           /* largest |Dp| seen (diagnostics) */

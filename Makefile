@@ -509,6 +509,12 @@ robustness: deps
 	$(MAKE) --no-print-directory $(B)/walksim
 	BUILDDIR=$(B) tests/robustness/robustness.sh --walksim $(B)/walksim --out $(B)/robustness $(ROBUST_ARGS)
 
+# make envelope: every corner of the gait envelope in process (24 walks, about 45 s), one PASS or
+# FAIL line each (README "The gait envelope"); make test walks the corners that pass today.
+.PHONY: envelope
+envelope: $(B)/walksim
+	BUILDDIR=$(B) ENVELOPE_CORNERS=all bash tests/sil/test_sil_envelope.sh
+
 # ---- tests ---------------------------------------------------------------------------------
 # tests/unit: core + hal only (also built and run for aarch64 under qemu).
 # tests/integ: may use everything (simulator, LCM, ODE).

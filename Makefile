@@ -515,6 +515,12 @@ robustness: deps
 envelope: $(B)/walksim
 	BUILDDIR=$(B) ENVELOPE_CORNERS=all bash tests/sil/test_sil_envelope.sh
 
+# make terrain: the stairs and slope scenarios with their acceptance, in process and the stairs
+# over vcan (tests/sil/test_sil_terrain.sh with TERRAIN_ACCEPT=1; SIL_TERRAIN_VCAN=0: no vcan).
+.PHONY: terrain
+terrain: all vm
+	BUILDDIR=$(B) TERRAIN_ACCEPT=1 bash tests/sil/test_sil_terrain.sh
+
 # ---- tests ---------------------------------------------------------------------------------
 # tests/unit: core + hal only (also built and run for aarch64 under qemu).
 # tests/integ: may use everything (simulator, LCM, ODE).

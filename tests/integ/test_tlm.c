@@ -486,7 +486,7 @@ START_TEST(publish_and_commands_end_to_end)
     /* 200 more malformed messages: random bytes, and real commands cut short or padded (the
      * fingerprint is right, the length is not): each answered as malformed, none reaches the
      * loop */
-    uint8_t buf[512], good[512];
+    uint8_t buf[1024], good[1024];
     stride_command gc;
     memset(&gc, 0, sizeof gc);
     gc.seq = 99;

@@ -37,6 +37,8 @@ static gait_foot_t foot(double x, double y, double yaw)
     f.y_m = y;
     f.z_m = 0.0;
     f.yaw_rad = yaw;
+    f.pitch_rad = 0.0;
+    f.roll_rad = 0.0;
     return f;
 }
 

@@ -319,8 +319,16 @@ static void phase_init(gait_t *g, gait_phase_t *ph, uint8_t kind, double t0, dou
     ph->walking = 1u;
     ph->pl_a = g->pl_cur;
     ph->pl_b = g->pl_next;
+    ph->pl_c = g->pl_next;
     ph->bl_t0_s = t0;
     ph->bl_t1_s = t1;
+    ph->bl2_t0_s = ph->bl2_t1_s = t1;
+}
+
+/* Do planes a and b differ in slope (the blend reaches into the single supports)? */
+static int slope_changes(const gait_plane_t *a, const gait_plane_t *b)
+{
+    return fabs(a->k[0] - b->k[0]) > 1e-12 || fabs(a->k[1] - b->k[1]) > 1e-12;
 }
 
 /* Append a piece of kind `kind` over [t0, t1] of the span [span_t0, span_t1] whose ZMP rests
@@ -534,6 +542,21 @@ static void plan_double(gait_t *g, double tend, const double cf[2], const double
     gait_phase_t ph;
     unsigned k;
     phase_init(g, &ph, GAIT_PH_DOUBLE, tend, tend + g->p.t_double_s); /* pl_cur -> pl_next */
+    if (slope_changes(&g->pl_cur, &g->pl_next)) {
+        /* into the single supports either side; the one before (planned last) blends out */
+        gait_phase_t *prev = ph_last(g);
+        ph.bl_t0_s = tend - GAIT_SLOPE_BLEND * g->p.t_single_s;
+        ph.bl_t1_s = tend + g->p.t_double_s + GAIT_SLOPE_BLEND * g->p.t_single_s;
+        if (prev->kind == GAIT_PH_SINGLE && prev->t1_s <= tend + 1e-12 &&
+            prev->t1_s > ph.bl_t0_s) {
+            prev->pl_c = g->pl_next;
+            prev->bl2_t0_s = ph.bl_t0_s;
+            prev->bl2_t1_s = ph.bl_t1_s;
+        }
+        g->pl_prev = g->pl_cur;
+        g->bl_in_t0_s = ph.bl_t0_s;
+        g->bl_in_t1_s = ph.bl_t1_s;
+    }
     for (k = 0; k < 2u; k++) {
         ph.c0_m[k] = ph.p0_m[k] = cf[k];
         ph.v0_mps[k] = ph.pv_mps[k] = vf[k];
@@ -573,6 +596,12 @@ static void plan_single(gait_t *g, double tj)
 
     commit_next(g, sl);
     phase_init(g, &ph, GAIT_PH_SINGLE, tj, tend);
+    if (g->bl_in_t1_s > tj + 1e-12 && g->bl_in_t0_s < tj) {
+        /* the end of the blend from the plane before a change of slope */
+        ph.pl_a = g->pl_prev;
+        ph.bl_t0_s = g->bl_in_t0_s;
+        ph.bl_t1_s = g->bl_in_t1_s;
+    }
     ph.support = sl == ROBOT_LEFT ? GAIT_LEFT : GAIT_RIGHT;
     ph.swing_leg = sw;
     for (k = 0; k < 2u; k++) {
@@ -1103,28 +1132,47 @@ static void plane_z(const gait_plane_t *pl, const double c[2], const double v[2]
 
 /* The COM height of piece ph at t: on its plane, or blended from pl_a to pl_b over the
  * piece's blend span by the quintic s (z = (1 - s) z_a + s z_b and its derivatives). */
-static void com_height(const gait_phase_t *ph, double t_s, const double c[2], const double v[2],
-                       const double a[2], gait_sample_t *out)
+static void blend_z(const double za[3], const double zb[3], double t0, double t1, double t_s,
+                    double z[3])
 {
-    double za[3], zb[3], span = ph->bl_t1_s - ph->bl_t0_s, u, s, ds, dds;
-    plane_z(&ph->pl_a, c, v, a, za);
-    if (memcmp(&ph->pl_a, &ph->pl_b, sizeof ph->pl_a) == 0 || !(span > 0.0) || !(span < DBL_MAX)) {
-        out->com_m[2] = za[0];
-        out->com_vel_mps[2] = za[1];
-        out->com_acc_mps2[2] = za[2];
-        return;
-    }
-    plane_z(&ph->pl_b, c, v, a, zb);
-    u = (t_s - ph->bl_t0_s) / span;
+    double span = t1 - t0, u = (t_s - t0) / span, s, ds, dds;
     if (u < 0.0) u = 0.0;
     if (u > 1.0) u = 1.0;
     s = quintic(u, &ds);
     ds /= span;
     dds = (60.0 * u - 180.0 * u * u + 120.0 * u * u * u) / (span * span);
-    out->com_m[2] = za[0] + s * (zb[0] - za[0]);
-    out->com_vel_mps[2] = za[1] + s * (zb[1] - za[1]) + ds * (zb[0] - za[0]);
-    out->com_acc_mps2[2] = za[2] + s * (zb[2] - za[2]) + 2.0 * ds * (zb[1] - za[1]) +
-                           dds * (zb[0] - za[0]);
+    z[0] = za[0] + s * (zb[0] - za[0]);
+    z[1] = za[1] + s * (zb[1] - za[1]) + ds * (zb[0] - za[0]);
+    z[2] = za[2] + s * (zb[2] - za[2]) + 2.0 * ds * (zb[1] - za[1]) + dds * (zb[0] - za[0]);
+}
+
+/* The COM height of piece ph at t: on its plane, or blended from pl_a to pl_b over the
+ * piece's blend span by the quintic s (z = (1 - s) z_a + s z_b and its derivatives), then
+ * (a single support before a change of slope) from there to pl_c over the second span. */
+static void com_height(const gait_phase_t *ph, double t_s, const double c[2], const double v[2],
+                       const double a[2], gait_sample_t *out)
+{
+    double za[3], zb[3], z[3], span = ph->bl_t1_s - ph->bl_t0_s;
+    plane_z(&ph->pl_a, c, v, a, za);
+    if (memcmp(&ph->pl_a, &ph->pl_b, sizeof ph->pl_a) == 0 || !(span > 0.0) || !(span < DBL_MAX)) {
+        z[0] = za[0];
+        z[1] = za[1];
+        z[2] = za[2];
+    } else {
+        plane_z(&ph->pl_b, c, v, a, zb);
+        blend_z(za, zb, ph->bl_t0_s, ph->bl_t1_s, t_s, z);
+    }
+    if (ph->bl2_t1_s > ph->bl2_t0_s && t_s > ph->bl2_t0_s) {
+        double zc[3], zt[3];
+        plane_z(&ph->pl_c, c, v, a, zc);
+        zt[0] = z[0];
+        zt[1] = z[1];
+        zt[2] = z[2];
+        blend_z(zt, zc, ph->bl2_t0_s, ph->bl2_t1_s, t_s, z);
+    }
+    out->com_m[2] = z[0];
+    out->com_vel_mps[2] = z[1];
+    out->com_acc_mps2[2] = z[2];
 }
 
 int gait_sample(gait_t *g, double t_s, gait_sample_t *out)

@@ -139,9 +139,12 @@ typedef struct {
     uint8_t support;            /* gait_support_t */
     uint8_t swing_leg;          /* single support: the swinging leg */
     uint8_t walking;            /* the sample's walking flag */
-    /* COM height: on plane pl_a, blended into pl_b over [bl_t0_s, bl_t1_s] (double support) */
-    gait_plane_t pl_a, pl_b;
-    double bl_t0_s, bl_t1_s;
+    /* COM height: on plane pl_a, blended into pl_b over [bl_t0_s, bl_t1_s] (double support;
+     * between planes of different slope also GAIT_SLOPE_BLEND of the single supports either
+     * side), then into pl_c over [bl2_t0_s, bl2_t1_s] (a single support before such a change;
+     * bl2_t1_s = bl2_t0_s when there is none) */
+    gait_plane_t pl_a, pl_b, pl_c;
+    double bl_t0_s, bl_t1_s, bl2_t0_s, bl2_t1_s;
     /* single support: the aim its landing was chosen for (gait_replan re-plans from it): the
      * next step's nominal foothold and frame yaw, the current step's length, 1 if the next
      * step is a closing step, 1 if this support is one */
@@ -198,8 +201,10 @@ typedef struct {
     uint32_t steps_done;
     uint8_t stop_req;
     double t_last_s;                  /* the latest instant answered */
-    /* COM planes: the support planned last (rest, stop) and the next support's */
-    gait_plane_t pl_cur, pl_next;
+    /* COM planes: the support planned last (rest, stop) and the next support's; the plane
+     * before the last change of slope and that change's blend span (into the next support) */
+    gait_plane_t pl_cur, pl_next, pl_prev;
+    double bl_in_t0_s, bl_in_t1_s;
 } gait_t;
 
 /* Defaults: the paper's gait (T_s 0.4 s, T_dbl 0.1 s), z_c and foot separation for the robot
@@ -230,6 +235,14 @@ typedef enum {
 /* A step that changes height must travel forward at least this much (the COM plane's slope is
  * dz over the forward travel). */
 #define GAIT_MIN_CLIMB_LENGTH_M 0.05
+
+/* Where the COM plane's slope changes (the first and last step of a flight of stairs or of a
+ * ramp), the COM height blends from one plane to the next over the double support and this
+ * fraction of T_s of each single support beside it: the two planes differ at the COM's place
+ * there by the change of slope times the COM's distance to the support foot (0.4 x 0.094 m on
+ * the built-in stairs), which within T_dbl alone asks for 3 g of vertical acceleration and
+ * lifts both feet off the ground. Within that fraction the COM leaves its support's plane. */
+#define GAIT_SLOPE_BLEND 0.25
 
 /* Is the step walkable under p? 0, or -EINVAL (non-finite) / -ERANGE with the reason in *why
  * (may be NULL; GAIT_STEP_OK on success). Besides the limits, the reach: the COM passes at

@@ -70,21 +70,43 @@ static const gait_foot_t *landing(const gait_sample_t *s, unsigned n, unsigned i
     return 0;
 }
 
+/* The height change of step j of s (0 past the last step). */
+static double step_dz(const scenario_t *s, uint32_t j)
+{
+    return j < s->n_steps ? s->steps[j].dz_m : 0.0;
+}
+
 /* In every single support: the COM on the plane (10) through z_c above the support foot and
  * z_c above the landing foothold (their height difference over the step's nominal length L
  * along the walking direction), its velocity and acceleration the plane's (11); on an inclined
- * plane also the ZMP on the pivot and (19) for the inputs of (16)-(17). Returns the number of single-support samples
- * with a sloped plane. */
+ * plane also the ZMP on the pivot and (19) for the inputs of (16)-(17). Left out: the first
+ * and last GAIT_SLOPE_BLEND of T_s of a support whose plane's slope differs from the support's
+ * before or after it (the height blends there, gait.h). Returns the number of single-support
+ * samples with a sloped plane. */
 static unsigned check_planes(const scenario_t *s, const gait_sample_t *smp, unsigned n, double len)
 {
     const double zc = s->gait.z_c_m, gr = s->gait.g_mps2, m = 56.0;
-    unsigned i, sloped = 0;
+    const double tb = GAIT_SLOPE_BLEND * s->gait.t_single_s;
+    unsigned i, sloped = 0, blended = 0;
+    double t_ss0 = 0.0;
     for (i = 0; i < n; i++) {
         const gait_sample_t *p = &smp[i];
         const gait_foot_t *f, *l;
-        double e[2], k[2], x, y, dz, z, ur, up;
+        double e[2], k[2], x, y, dz, z, ur, up, tau;
         unsigned sl;
         if (p->support == GAIT_DOUBLE) continue;
+        /* the support's start: the sample before its first (that instant is the double
+         * support's, gait.h) */
+        if (i == 0u || smp[i - 1u].support != p->support) t_ss0 = p->t_s - DT;
+        tau = p->t_s - t_ss0;
+        dz = step_dz(s, p->step_index);
+        if ((tau < tb - 1e-9 && p->step_index > 0u &&
+             fabs(step_dz(s, p->step_index - 1u) - dz) > 1e-12) ||
+            (tau > s->gait.t_single_s - tb + 1e-9 &&
+             fabs(step_dz(s, p->step_index + 1u) - dz) > 1e-12)) {
+            blended++;
+            continue;
+        }
         sl = p->support == GAIT_LEFT ? 0u : 1u;
         f = &p->foot[sl];
         l = landing(smp, n, i, 1u - sl);
@@ -94,7 +116,6 @@ static unsigned check_planes(const scenario_t *s, const gait_sample_t *smp, unsi
         /* the step's height change as commanded (on a ramp the foothold's height follows where
          * (42) put it, by the ramp's slope times a few millimetres) */
         ck_assert_uint_lt(p->step_index, s->n_steps + 1u);
-        dz = p->step_index < s->n_steps ? s->steps[p->step_index].dz_m : 0.0;
         k[0] = fabs(dz) > 1e-12 ? dz / len * e[0] : 0.0;
         k[1] = fabs(dz) > 1e-12 ? dz / len * e[1] : 0.0;
         if (fabs(dz) > 1e-12) sloped++;
@@ -120,6 +141,15 @@ static unsigned check_planes(const scenario_t *s, const gait_sample_t *smp, unsi
             ck_assert_int_eq(lipm_plane_inputs(&pl, m, gr, pos, p->com_acc_mps2, &u1, &u2), 0);
         }
     }
+    /* the blends: two windows of tb at each change of height between steps, no more */
+    {
+        unsigned changes = 0;
+        uint32_t j;
+        for (j = 1; j <= s->n_steps; j++)
+            if (fabs(step_dz(s, j) - step_dz(s, j - 1u)) > 1e-12) changes++;
+        ck_assert_uint_gt(blended, 0u);
+        ck_assert_uint_le(blended, changes * 2u * (unsigned)(tb / DT + 1.0));
+    }
     return sloped;
 }
 
@@ -128,6 +158,13 @@ static unsigned check_planes(const scenario_t *s, const gait_sample_t *smp, unsi
 static void check_continuity(const gait_sample_t *smp, unsigned n)
 {
     unsigned i;
+    double amax = 0.0;
+    for (i = 0; i < n; i++)
+        if (fabs(smp[i].com_acc_mps2[2]) > amax) amax = fabs(smp[i].com_acc_mps2[2]);
+    /* no flight: the vertical acceleration well under g (a change of slope blended within
+     * the double support alone asked for 29 m/s^2 on the stairs) */
+    printf("terrain: largest COM vertical acceleration %.2f m/s^2\n", amax);
+    ck_assert_msg(amax < 0.3 * 9.81, "COM z'' up to %.2f m/s^2", amax);
     for (i = 1; i + 1u < n; i++) {
         double fd = (smp[i + 1u].com_m[2] - smp[i - 1u].com_m[2]) / (2.0 * DT);
         ck_assert_msg(fabs(fd - smp[i].com_vel_mps[2]) < 2e-3, "t %.3f: z' %.6f, difference %.6f",

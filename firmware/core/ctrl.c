@@ -303,15 +303,27 @@ static int dynamics_ff(ctrl_t *c, const kin_pose_t *pelvis, const double q[STRID
     err = invdyn_posture_from_frames(c->robot, pelvis, ps.leg, &ps);
     if (err) return err;
     if (c->id_n >= 2u * CTRL_ID_STEP) {
-        const invdyn_links_t *p1 = &c->id_pos[(c->id_n - CTRL_ID_STEP) % CTRL_ID_HIST];
-        const invdyn_links_t *p2 = &c->id_pos[(c->id_n - 2u * CTRL_ID_STEP) % CTRL_ID_HIST];
+        const uint32_t n1 = (c->id_n - CTRL_ID_STEP) % CTRL_ID_HIST,
+                       n2 = (c->id_n - 2u * CTRL_ID_STEP) % CTRL_ID_HIST;
+        const invdyn_links_t *p1 = &c->id_pos[n1], *p2 = &c->id_pos[n2];
+        double excess[3] = {0.0, 0.0, 0.0};
+        for (a = 0; a < 2u; a++) {
+            /* the offset's acceleration beyond the limit, taken out of every link's (a shift
+             * of the whole body, to first order) */
+            double ao = (c->mb_off_m[a] - 2.0 * c->id_off_m[n1][a] + c->id_off_m[n2][a]) / (h * h);
+            if (ao > CTRL_ID_OFF_ACC_MPS2) excess[a] = ao - CTRL_ID_OFF_ACC_MPS2;
+            if (ao < -CTRL_ID_OFF_ACC_MPS2) excess[a] = ao + CTRL_ID_OFF_ACC_MPS2;
+        }
         for (i = 0; i < INVDYN_LINKS; i++)
             for (a = 0; a < 3u; a++)
-                acc.v[i][a] = (ps.com_m.v[i][a] - 2.0 * p1->v[i][a] + p2->v[i][a]) / (h * h);
+                acc.v[i][a] = (ps.com_m.v[i][a] - 2.0 * p1->v[i][a] + p2->v[i][a]) / (h * h) -
+                              excess[a];
     } else {
         memset(&acc, 0, sizeof acc);
     }
     c->id_pos[c->id_n % CTRL_ID_HIST] = ps.com_m;
+    c->id_off_m[c->id_n % CTRL_ID_HIST][0] = c->mb_off_m[0];
+    c->id_off_m[c->id_n % CTRL_ID_HIST][1] = c->mb_off_m[1];
     c->id_n++;
     return invdyn_torques_posture(c->robot, &ps, &acc, (unsigned)p->support, zmp, tau);
 }

@@ -118,6 +118,12 @@ typedef enum {
  * residue, divided by (1 ms)^2, would be metres per second squared of noise). */
 #define CTRL_ID_STEP 5u
 #define CTRL_ID_HIST 16u
+/* The part of the compensation offset's acceleration (its second difference over the same
+ * span) that the feed-forward takes is limited to CTRL_ID_OFF_ACC_MPS2: the offset's grid values
+ * kink where a Dp spike of a support change enters or leaves the filter's window, and that
+ * kink, differentiated twice, was hundreds of N m at the hips. The paper's circle stays below
+ * 3.6 m/s^2. */
+#define CTRL_ID_OFF_ACC_MPS2 4.0
 #if CTRL_ID_HIST <= 2u * CTRL_ID_STEP
 #error "CTRL_ID_HIST must hold two CTRL_ID_STEP spans"
 #endif
@@ -210,6 +216,7 @@ typedef struct {
     double mb_off_m[2];        /* the compensation in this tick's COM reference */
     double q_plan_rad[STRIDE_NUM_JOINTS]; /* this tick's references before the torso feedback */
     invdyn_links_t id_pos[CTRL_ID_HIST]; /* reference link COMs of the last ticks (ring) */
+    double id_off_m[CTRL_ID_HIST][2]; /* the compensation offsets that went with them */
     uint32_t id_n;             /* references pushed into id_pos */
 
     ctrl_mode_t mode;

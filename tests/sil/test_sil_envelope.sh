@@ -5,9 +5,9 @@
 # 6 x 0.3 m with a 0.4 rad turn, a mixed sequence of all of them), 24 walks of about 1-2 s each.
 # The acceptance of each corner: no fall, the measured COM within 3 cm RMS of the pattern's
 # (com_rms_m) and, at the end, within 5 cm of the pattern's COM at rest (end_com_err_m).
-# One PASS or FAIL line per corner. Without ENVELOPE_CORNERS (make test) it walks the 10
+# One PASS or FAIL line per corner. Without ENVELOPE_CORNERS (make test) it walks the 11
 # corners the robot walks today (a guard against losing one: README "The gait envelope" lists
-# the 14 it does not); ENVELOPE_CORNERS=all (make envelope) walks all 24 and fails on those 14;
+# the 13 it does not); ENVELOPE_CORNERS=all (make envelope) walks all 24 and fails on those 13;
 # ENVELOPE_CORNERS="ts,tdbl,seq ..." walks only those.
 set -u
 cd "$(dirname "$0")/../.." || exit 1
@@ -39,7 +39,7 @@ seq_steps() {
 corners=${ENVELOPE_CORNERS:-}
 if [ -z "$corners" ]; then
   corners="0.3,0.05,lateral 0.3,0.05,turn 0.3,0.2,lateral 0.3,0.2,turn 0.6,0.05,back
-    0.6,0.05,lateral 0.6,0.05,turn 0.6,0.2,lateral 0.6,0.2,turn 0.6,0.2,fwdturn"
+    0.6,0.05,lateral 0.6,0.05,turn 0.6,0.05,mixed 0.6,0.2,lateral 0.6,0.2,turn 0.6,0.2,fwdturn"
 elif [ "$corners" = all ]; then
   corners=
   for ts in 0.3 0.6; do for td in 0.05 0.2; do

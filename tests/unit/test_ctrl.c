@@ -842,6 +842,31 @@ START_TEST(feed_forward_continuous_into_the_walk)
 }
 END_TEST
 
+/* Long, fast steps (0.3 m at T_s 0.3 s, T_dbl 0.05 s): the compensation offset kinks at the first
+ * support change (a Dp spike entering its filter's window), and the feed-forward, which
+ * differentiates the reference twice, took that kink as -676 N m at the hip pitch. Over the
+ * walk's first 0.6 s (before the swing knee reaches its limit) the hips and knees stay below
+ * 400 N m. */
+START_TEST(feed_forward_takes_no_spike_of_the_offset)
+{
+    unsigned j, i;
+    double worst = 0.0;
+    rig_setup(6, 0);
+    R.scn.gait.t_single_s = 0.3;
+    R.scn.gait.t_double_s = 0.05;
+    for (i = 0; i < 6u; i++) R.scn.steps[i].length_m = 0.3;
+    ck_assert_int_eq(ctrl_init(&R.c, &R.cfg, R.rb, &R.scn), 0);
+    while (R.c.t_s < R.scn.t_walk_s + 0.6 && R.k < 5000u) {
+        ck_assert_int_eq(rig_tick(), 0);
+        if (R.c.mode != CTRL_MODE_WALK) continue;
+        for (j = 0; j < N_J; j++)
+            if ((j % 6u) == 2u || (j % 6u) == 3u) worst = fmax(worst, fabs(R.c.tau_ff_Nm[j]));
+    }
+    ck_assert_int_eq(R.c.mode, CTRL_MODE_WALK);
+    ck_assert_double_lt(worst, 400.0);
+}
+END_TEST
+
 START_TEST(gravity_feed_forward_goes_on_the_wire)
 {
     unsigned j, l;
@@ -1031,6 +1056,7 @@ static Suite *ctrl_suite(void)
     tcase_add_test(tc, pd_error_is_not_a_saturation);
     tcase_add_test(tc, gravity_feed_forward_goes_on_the_wire);
     tcase_add_test(tc, feed_forward_continuous_into_the_walk);
+    tcase_add_test(tc, feed_forward_takes_no_spike_of_the_offset);
     tcase_add_test(tc, bad_arguments_change_nothing);
     tcase_add_test(tc, bad_config_is_refused);
     suite_add_tcase(s, tc);

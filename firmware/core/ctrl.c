@@ -13,6 +13,14 @@
  *    the supporting hips (see ctrl.h). The COM reference carries the legs' dynamics
  *    compensation (mbzmp.h). These are what make the simulated robot walk (the plain 3D-LIPM
  *    COM with PD alone fell within its first steps).
+ *  - Torso feedback gain (torso_k < 0): CTRL_TORSO_K_PER_MGL m g l, m the body link's mass, l
+ *    its COM's height above the hip axes (the pelvis frame): the torso's own gravity stiffness
+ *    about the hips, m g l Nm/rad, times 100, which gives the paper's robot 4972 Nm/rad (the
+ *    5000 it walked with; 20 kg, 0.2535 m) and biped35 5001 Nm/rad (17 kg, 0.30 m). Its
+ *    orientation is the estimator's filtered one (est.h, orient_tau_s 0.2 s: the IMU's
+ *    orientation noise through a first-order low pass at 1 / (2 pi 0.2 s) = 0.8 Hz, the gyro
+ *    carrying everything faster): on the IMU's raw frames (0.5 deg sd each, typical.world)
+ *    biped35 fell on the straight and circle walks at any gain from 1000 to 5000 Nm/rad.
  *  - Damping: kp 0, kd the robot table's damping_kd, torque 0, position the last measured one.
  *    Sent as such on the wire in either PD mode, so the drive damps on its own if the loop dies.
  */
@@ -36,7 +44,7 @@ void ctrl_default_config(ctrl_config_t *cfg)
     cfg->gravity_ff = 0;
     cfg->dyn_ff = 1;
     cfg->zmp_comp = 1;
-    cfg->torso_k = 5000.0;
+    cfg->torso_k = -1.0; /* from the robot table at ctrl_init */
     cfg->use_imu = 1;
     cfg->imu_stale_ticks = 25u;
     cfg->stale_ticks = 5u;
@@ -64,7 +72,7 @@ static int config_ok(const ctrl_config_t *cfg)
            cfg->stale_ticks >= 1u && cfg->imu_stale_ticks >= 1u && fin(cfg->limit_margin_rad) &&
            cfg->limit_margin_rad >= 0.0 &&
            fin(cfg->t_damp_s) && cfg->t_damp_s >= 0.0 && fin(cfg->t_exit_s) && cfg->t_exit_s > 0.0 &&
-           fin(cfg->torso_k) && cfg->torso_k >= 0.0 && fin(cfg->stab_t_conv_s) &&
+           fin(cfg->torso_k) && fin(cfg->stab_t_conv_s) &&
            cfg->stab_t_conv_s > 0.0 && fin(cfg->stab_hip_max_Nm) && cfg->stab_hip_max_Nm >= 0.0 &&
            (cfg->limp_mask >> STRIDE_NUM_JOINTS) == 0u;
 }
@@ -277,10 +285,13 @@ static void stand_refs(ctrl_t *c)
     c->have_ref = 1u;
 }
 
-/* Torso roll and pitch (rad) from the IMU orientation quaternion (ZYX angles). */
+/* Torso roll and pitch (rad, ZYX angles) for the torso feedback: the estimator's filtered
+ * orientation (est.h: the gyro's rate, pulled towards the IMU's orientation with orient_tau_s)
+ * when it has one, else the last IMU orientation frame as it came. */
 static void torso_roll_pitch(const ctrl_t *c, double *roll, double *pitch)
 {
-    double w = c->imu_quat[0], x = c->imu_quat[1], y = c->imu_quat[2], z = c->imu_quat[3];
+    const double *q = c->cfg.use_est && c->est.valid && c->est.q_ok ? c->est.q_f : c->imu_quat;
+    double w = q[0], x = q[1], y = q[2], z = q[3];
     double sp = 2.0 * (w * y - z * x);
     *roll = atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
     *pitch = asin(sp > 1.0 ? 1.0 : (sp < -1.0 ? -1.0 : sp));
@@ -446,7 +457,8 @@ static int feed_forward(ctrl_t *c, const kin_pose_t *pelvis, const double q[STRI
 }
 
 /* Torso feedback: the supporting hips stand the torso back up (both of them in double
- * support): a torso rolled or pitched by theta gets torso_k theta from each supporting hip. */
+ * support): a torso rolled or pitched by theta (the filtered orientation, torso_roll_pitch)
+ * gets torso_k theta from each supporting hip. */
 static void torso_feedback(ctrl_t *c, const gait_sample_t *p)
 {
     double roll, pitch;
@@ -802,9 +814,20 @@ static int init_posture(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robo
     return 0;
 }
 
+double ctrl_torso_k_default(const robot_t *robot)
+{
+    double l_m;
+    if (robot == NULL) return -1.0;
+    l_m = robot->body.com_m[2] - robot->hip_offset_m[0][2];
+    if (!fin(robot->body.mass_kg) || !fin(l_m) || robot->body.mass_kg <= 0.0 || l_m <= 0.0)
+        return -1.0;
+    return CTRL_TORSO_K_PER_MGL * robot->body.mass_kg * STRIDE_GRAVITY_MPS2 * l_m;
+}
+
 int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const scenario_t *scn)
 {
     gait_sample_t p;
+    double torso_k;
     unsigned j;
     int err;
     if (c == NULL || cfg == NULL || robot == NULL || scn == NULL) return -EINVAL;
@@ -813,9 +836,12 @@ int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const s
         if (servo_profile_check(&robot->joint[j].drive) != 0 || servo_joint_check(&robot->joint[j]) != 0)
             return -EINVAL;
     if (!fin(robot->damping_kd_Nms_per_rad) || robot->damping_kd_Nms_per_rad < 0.0) return -EINVAL;
+    torso_k = cfg->torso_k < 0.0 ? ctrl_torso_k_default(robot) : cfg->torso_k;
+    if (!fin(torso_k) || torso_k < 0.0) return -EINVAL;
 
     memset(c, 0, sizeof *c);
     c->cfg = *cfg;
+    c->cfg.torso_k = torso_k;
     c->robot = robot;
     c->scn = *scn;
     c->mode = CTRL_MODE_DISABLED;

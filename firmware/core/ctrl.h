@@ -113,6 +113,10 @@ typedef enum {
 
 #define CTRL_NUM_FAULTS 9u
 
+/* The torso feedback's default gain over the torso's gravity stiffness about the hips
+ * (ctrl_torso_k_default; ctrl.c says how it was chosen). */
+#define CTRL_TORSO_K_PER_MGL 100.0
+
 /* The inverse-dynamics feed-forward takes link accelerations as second differences of the
  * reference link COMs CTRL_ID_STEP ticks apart (5 ms at 1 kHz: the COM tracking's micrometre
  * residue, divided by (1 ms)^2, would be metres per second squared of noise). */
@@ -133,9 +137,12 @@ typedef struct {
                                   as feed-forward in WALK / STOP, gravity included */
     int zmp_comp;              /* 1 (default): the legs' dynamics compensated in the COM
                                   reference (mbzmp.h) */
-    double torso_k;            /* torso attitude feedback, Nm/rad (default 5000, 0 off, >= 0): in
-                                  WALK / STOP each supporting hip's roll and pitch torque gets
-                                  torso_k x the torso's roll and pitch from the IMU frame, which
+    double torso_k;            /* torso attitude feedback, Nm/rad: < 0 (the default) from the
+                                  robot table at ctrl_init (ctrl_torso_k_default; ctrl_t.cfg then
+                                  holds the gain taken), 0 off, > 0 as given. In WALK / STOP each
+                                  supporting hip's roll and pitch torque gets torso_k x the
+                                  torso's roll and pitch: the estimator's filtered orientation
+                                  (use_est, est.h orient_tau_s), else the last IMU frame's; which
                                   stands the torso back up over the support leg; needs use_imu */
     int use_imu;               /* 1: decode the IMU frames, check the tilt and the IMU's
                                   freshness (imu_stale_ticks) */
@@ -260,10 +267,15 @@ typedef struct {
 } ctrl_t;
 
 /* Defaults: 1 kHz, gains x1, firmware PD, inverse-dynamics feed-forward (dyn_ff), the legs'
- * compensation on (zmp_comp), torso_k 5000 Nm/rad, IMU on (25 ticks to stale), 5 stale ticks,
+ * compensation on (zmp_comp), torso_k from the robot table (-1), IMU on (25 ticks to stale), 5 stale ticks,
  * 0.05 rad limit margin, 0.5 s damping, 0.2 s exit budget, the scenario's steps only
  * (keep_walking 0), the state estimate on, the stabiliser off. Never fails. */
 void ctrl_default_config(ctrl_config_t *cfg);
+
+/* The torso feedback's gain for a robot table, Nm/rad: CTRL_TORSO_K_PER_MGL x the body link's
+ * mass x g x its COM's height above the hip axes (paper: 4972, biped35: 5001). -1 for NULL or
+ * a table whose body mass or COM height is not finite and positive. Pure, O(1). */
+double ctrl_torso_k_default(const robot_t *robot);
 
 /* Set up a controller for one scenario: plans the whole walk (gait_init at the scenario's
  * t_walk_s and start pose, every step pushed, then gait_stop) and the walking posture. The
@@ -271,7 +283,7 @@ void ctrl_default_config(ctrl_config_t *cfg);
  * Returns 0, -EINVAL for a bad configuration or scenario (non-finite, period <= 0, negative
  * scales, t_walk_s < t_enable_s + t_stand_s, a bad drive profile or a joint whose limits do not fit
  * its drive's ranges (servo_joint_check), a damping gain not finite or
- * negative), or the gait's / kinematics' error for a walk it cannot plan. Not meant for the
+ * negative, torso_k < 0 with a table ctrl_torso_k_default refuses), or the gait's / kinematics' error for a walk it cannot plan. Not meant for the
  * loop (it plans), but RT-safe. The robot table must not change while the controller runs. */
 int ctrl_init(ctrl_t *c, const ctrl_config_t *cfg, const robot_t *robot, const scenario_t *scn);
 

@@ -195,7 +195,7 @@ static void json_run(const walkctl_run_t *w, FILE *f)
     fprintf(f, ",\n  \"clock\": \"%s\",\n  \"rate_hz\": %.6g,\n  \"drive_pd\": %d,\n  \"feed_forward\": \"%s\",\n"
             "  \"zmp_comp\": %d,\n  \"torso_k\": %.6g,\n",
             w->opt.clock_sync ? "sync" : "monotonic", w->opt.rate_hz, w->opt.drive_pd,
-            walkctl_ff_name(w->opt.ff), w->cfg.zmp_comp, w->cfg.torso_k);
+            walkctl_ff_name(w->opt.ff), w->cfg.zmp_comp, c->cfg.torso_k);
     fprintf(f, "  \"mode_reached\": \"%s\",\n  \"mode_final\": \"%s\",\n  \"done\": %s,\n",
             ctrl_mode_name(mode_reached(w)), ctrl_mode_name(c->mode), ctrl_done(c) ? "true" : "false");
     fprintf(f, "  \"fault\": \"%s\",\n  \"fault_joint\": %d,\n  \"fault_bus\": %d,\n  \"fault_t_s\": %.6f,\n",

@@ -5,7 +5,8 @@
 # (tests/sil/test_sil_straight.sh, test_sil_circle.sh: no fall, tilt, clearance, COM within 3 cm
 # RMS of the pattern, closure), and its table is its own: robotgen's posture from its geometry.
 # Its walksim ($BUILDDIR/robot2/walksim, `make all`) is made here if it is missing or stale
-# (about 2 s over a built tree). Cost: about 4 s of CPU (two walks, 27 s simulated, 3 s).
+# (about 2 s over a built tree). Cost: about 6 s of CPU (four walks, two of them with
+# tests/soak/typical.world; 54 s simulated, 5 s).
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 . tests/sil/sil_scenario_lib.sh
@@ -66,13 +67,16 @@ if [ $rc -eq 2 ] && [ ! -e "$dir/stiff.c" ] && grep -q 'joint l_knee: the walkin
 else
   fail "robot2: knees limited to 0.5 rad: robotgen status $rc, '$(cat "$dir/stiff.err")', wanted 2, the knee named, no table"
 fi
-walk() {
-  scen=$1
-  local json=$dir/$scen.json
-  if "$w" --inproc --scenario "$scen" --results "$json" --quiet > "$dir/$scen.out" 2>&1 && [ -s "$json" ]; then
-    pass "robot2: $scen: walksim --inproc finished ($(tail -n 1 "$dir/$scen.out" | sed 's/^walksim: //'))"
+walk() { # scenario [world file]
+  local name=$1 world=${2:-} tag=$1
+  local wopt=()
+  if [ -n "$world" ]; then wopt=(--world "$world"); tag=$name-$(basename "$world" .world); fi
+  scen="$name${world:+ with $(basename "$world")}"
+  local json=$dir/$tag.json
+  if "$w" --inproc --scenario "$name" "${wopt[@]}" --results "$json" --quiet > "$dir/$tag.out" 2>&1 && [ -s "$json" ]; then
+    pass "robot2: $scen: walksim --inproc finished ($(tail -n 1 "$dir/$tag.out" | sed 's/^walksim: //'))"
   else
-    fail "robot2: $scen: walksim --inproc failed: $(tail -n 1 "$dir/$scen.out")"
+    fail "robot2: $scen: walksim --inproc failed: $(tail -n 1 "$dir/$tag.out")"
     return 1
   fi
   # the checks below read the walk's top-level values, flattened once (one python3 start per
@@ -86,7 +90,12 @@ for k, v in doc.items():
 ' "$json" > "$dir/sim.kv" || { fail "robot2: $scen: results not JSON"; return 1; }
   check mass_kg 'v > 34.99 && v < 35.01' "the 35 kg robot walked"
   check all_exited 'v == 1' "every drive left motor mode at the end"
-  check lockstep_misses 'v == 0' "no lockstep miss"
+  if [ -z "$world" ]; then
+    check lockstep_misses 'v == 0' "no lockstep miss"
+    check frames_bad 'v == 0' "no malformed frame to a drive"
+  else # the world's lost and corrupted frames: they happened, so the world was in the walk
+    check frames_bad 'v > 0' "the world's corrupted frames reached the drives and were refused"
+  fi
   check nan_count 'v == 0' "no NaN in the simulated state"
   check fell 'v == 0' "no fall"
   local zn; zn=$(simval pelvis_z_nominal_m)
@@ -94,7 +103,6 @@ for k, v in doc.items():
   check tilt_max_rad 'v < 15 * 3.14159265 / 180' "torso tilt under 15 deg"
   check foot_collisions 'v == 0' "the feet never touch"
   check foot_sep_min_m 'v > 0' "smallest foot clearance positive"
-  check frames_bad 'v == 0' "no malformed frame to a drive"
   check watchdog_trips 'v == 0' "no drive watchdog trip"
   local we tr dt
   we=$(simval walk_end_t_s); tr=$(simval t_rest_s); dt=$(simval damping_t_s)
@@ -114,6 +122,23 @@ if walk straight; then
   else fail "robot2: straight: forward travel $sx -> $fx m, wanted over 1.0 m (ten 0.15 m steps)"; fi
 fi
 if walk circle; then
+  check closure_m 'v < 0.05' "back within 5 cm of the start"
+  check closure_yaw_rad 'v < 5 * 3.14159265 / 180' "heading within 5 deg of the start"
+  check yaw_turned_rad 'v > 1.9 * 3.14159265 || v < -1.9 * 3.14159265' "turned a full circle"
+fi
+
+# The same two walks with the imperfections of a real robot at their typical levels
+# (tests/soak/typical.world: encoder and IMU noise, 0.5 deg a frame on the orientation, drive
+# bandwidth and friction, CAN frames lost and corrupted): the torso feedback acts on the
+# estimator's filtered orientation, not the IMU's raw frames (firmware/core/ctrl.c), and so the
+# robot walks on (on the raw frames it fell on both, at about 5 and 6 s). Cost: about 2 s.
+if walk straight tests/soak/typical.world; then
+  sx=$(simval start_x_m); fx=$(simval final_x_m)
+  if awk -v a="$sx" -v b="$fx" 'BEGIN { exit !(b - a > 1.0) }'; then
+    pass "robot2: $scen: walked forward $(awk -v a="$sx" -v b="$fx" 'BEGIN{printf "%.3f", b-a}') m"
+  else fail "robot2: $scen: forward travel $sx -> $fx m, wanted over 1.0 m"; fi
+fi
+if walk circle tests/soak/typical.world; then
   check closure_m 'v < 0.05' "back within 5 cm of the start"
   check closure_yaw_rad 'v < 5 * 3.14159265 / 180' "heading within 5 deg of the start"
   check yaw_turned_rad 'v > 1.9 * 3.14159265 || v < -1.9 * 3.14159265' "turned a full circle"

@@ -16,9 +16,11 @@
 #     (measured 2.8 mm and 28 mm/s, seeds 1..4 2.0 to 4.1 mm: each hand-over carries the mean of
 #     the next sole's noisy readings over a double support, the filter smooths the rest; taking
 #     one tick's reading instead gave 5.2 mm);
-#  4. the estimate does not act on the walk: with --no-est every walk number is the same
-#     (the summary without its estimate part and every result but the estimate's and the wall
-#     clock's, byte for byte) and no estimate error is reported;
+#  4. the estimate acts on the walk only through the torso feedback's orientation (the
+#     estimator's filtered one; with --no-est the IMU's frames as they come, which the perfect
+#     simulated IMU makes nearly the same): with --no-est the walk lasts as many ticks, does not
+#     fall, and ends within 1 mm (final x, y), with the COM RMS and the closure within 1 mm
+#     (measured: 0.1 mm), and no estimate error is reported;
 #  5. the estimate's error on LCM: the straight walk's ground truth (STRIDE_SIM_TRUTH, every
 #     tick) written to an LCM log in process (--lcm file://...?mode=w: no network) and read back
 #     by log2csv: as many messages carry a compared estimate (est_valid) as the results count,
@@ -62,17 +64,20 @@ for s in straight circle; do
 
   "$W" --inproc --no-est --scenario $s --results "$dir/$s-off.json" --quiet >"$dir/$s-off.out" 2>&1
   rc=$?
-  a=$(sed -E 's/est COM rms [0-9.]+ max [0-9.]+ m vel rms [0-9.]+ max [0-9.]+ m\/s  //' "$dir/$s.out")
   b=$(cat "$dir/$s-off.out")
-  # every result but the estimate's and the wall-clock ones, at the results' 6 decimals
-  skip='est_[a-z_]+|wall_s|realtime_factor|ode_wall_s|ode_share'
-  ja=$(json_without "$dir/$s.json" "$skip")
-  jb=$(json_without "$dir/$s-off.json" "$skip" 2>/dev/null)
-  if [ $rc -eq 0 ] && [ -n "$b" ] && [ "$a" = "$b" ] && ! grep -q 'est COM' "$dir/$s-off.out" &&
-     [ -n "$jb" ] && [ "$ja" = "$jb" ] && [ "$(val "$dir/$s-off.json" est_samples)" = 0 ]; then
-    pass "sil-est: $s: the same walk without the estimate (${b#*closure })"
+  ok=1
+  for k in ticks fell; do
+    [ -n "$(val "$dir/$s.json" $k)" ] && [ "$(val "$dir/$s.json" $k)" = "$(val "$dir/$s-off.json" $k)" ] || ok=0
+  done
+  for k in final_x_m final_y_m com_rms_m closure_m; do
+    awk -v a="$(val "$dir/$s.json" $k)" -v b="$(val "$dir/$s-off.json" $k)" \
+      'BEGIN { d = a - b; if (d < 0) d = -d; exit !(a != "" && b != "" && d < 0.001) }' || ok=0
+  done
+  if [ $rc -eq 0 ] && [ $ok = 1 ] && [ -n "$b" ] && ! grep -q 'est COM' "$dir/$s-off.out" &&
+     [ "$(val "$dir/$s-off.json" est_samples)" = 0 ]; then
+    pass "sil-est: $s: the walk without the estimate within 1 mm of the one with it (${b#*closure })"
   else
-    fail "sil-est: $s: with and without the estimate:" "exit $rc; with: '$a'; without: '$b'"
+    fail "sil-est: $s: with and without the estimate:" "exit $rc; with: '$(tail -n 1 "$dir/$s.out")'; without: '$b'"
   fi
 done
 

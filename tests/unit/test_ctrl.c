@@ -1005,6 +1005,49 @@ START_TEST(bad_config_is_refused)
 }
 END_TEST
 
+/* The torso feedback's default gain comes from the table: 100 x the body's m g l about the hip
+ * axes, by hand: paper 20 kg x 9.80665 x 0.2535 m = 49.7197 Nm/rad -> 4971.97; a 17 kg body
+ * with its COM 0.30 m up (biped35's) 50.0139 -> 5001.39. A given gain is kept; a table with the
+ * body's COM not above the hips has no default, but a given gain works with it. */
+static robot_t torso_robot;
+
+START_TEST(torso_gain_from_the_table)
+{
+    ctrl_t c;
+    ctrl_config_t cfg;
+    scenario_t s;
+    test_scenario(&s, 2);
+    ctrl_default_config(&cfg);
+    ck_assert(cfg.torso_k < 0.0);
+    ck_assert_int_eq(ctrl_init(&c, &cfg, robot_table(), &s), 0);
+    ck_assert_double_eq_tol(c.cfg.torso_k, 4971.97, 0.01);
+    ck_assert_double_eq_tol(ctrl_torso_k_default(robot_table()), 4971.97, 0.01);
+    torso_robot = *robot_table();
+    torso_robot.body.mass_kg = 17.0;
+    torso_robot.body.com_m[2] = 0.30;
+    ck_assert_double_eq_tol(ctrl_torso_k_default(&torso_robot), 5001.39, 0.01);
+    cfg.torso_k = 1234.0;
+    ck_assert_int_eq(ctrl_init(&c, &cfg, robot_table(), &s), 0);
+    ck_assert_double_eq_tol(c.cfg.torso_k, 1234.0, 1e-12);
+    cfg.torso_k = 0.0;
+    ck_assert_int_eq(ctrl_init(&c, &cfg, robot_table(), &s), 0);
+    ck_assert_double_eq_tol(c.cfg.torso_k, 0.0, 1e-12);
+    cfg.torso_k = NAN;
+    ck_assert_int_eq(ctrl_init(&c, &cfg, robot_table(), &s), -EINVAL);
+    ck_assert(ctrl_torso_k_default(NULL) < 0.0);
+    torso_robot = *robot_table();
+    torso_robot.body.com_m[2] = -0.05;
+    ck_assert(ctrl_torso_k_default(&torso_robot) < 0.0);
+    ctrl_default_config(&cfg);
+    ck_assert_int_eq(ctrl_init(&c, &cfg, &torso_robot, &s), -EINVAL);
+    cfg.torso_k = 3000.0;
+    ck_assert_int_eq(ctrl_init(&c, &cfg, &torso_robot, &s), 0);
+    torso_robot.body.com_m[2] = robot_table()->body.com_m[2];
+    torso_robot.body.mass_kg = NAN;
+    ck_assert(ctrl_torso_k_default(&torso_robot) < 0.0);
+}
+END_TEST
+
 static Suite *ctrl_suite(void)
 {
     Suite *s = suite_create("ctrl");
@@ -1033,6 +1076,7 @@ static Suite *ctrl_suite(void)
     tcase_add_test(tc, feed_forward_continuous_into_the_walk);
     tcase_add_test(tc, bad_arguments_change_nothing);
     tcase_add_test(tc, bad_config_is_refused);
+    tcase_add_test(tc, torso_gain_from_the_table);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -9,7 +9,10 @@ frames along ROOT's deepest call path. A function called but defined in none of 
 C library's, libm's) is external: listed, its frame not counted. What a static sum cannot bound
 is reported and makes the exit status 1: a call through a function pointer (gcc's
 __indirect_call node), recursion (a cycle in the graph), a frame gcc calls dynamic without a
-bound (alloca or a VLA). A frame marked "dynamic,bounded" counts with gcc's bound.
+bound (alloca or a VLA). A frame marked "dynamic,bounded" counts with gcc's bound. A call
+through a pointer whose targets are listed in INDIRECT (the caller's name, the functions it can
+reach that way) counts as a call to the deepest of them; a listed target missing from the files
+is unbounded too.
 
 Prints, for make bench and tests/sil/test_stack_budget.sh:
     worst_bytes N
@@ -25,6 +28,11 @@ NODE = re.compile(r'^node: \{ title: "([^"]*)" label: "([^"]*)"')
 EDGE = re.compile(r'^edge: \{ sourcename: "([^"]*)" targetname: "([^"]*)"')
 FRAME = re.compile(r'\\n(\d+) bytes \(([a-z,]+)\)$')
 
+
+# The core's calls through a function pointer, and every function each may call: gait_replan
+# passes each re-planned landing through its caller's limit, and the one caller in the core
+# (stepadj_update) passes stepadj.c's limit_cb.
+INDIRECT = {"replan_land": ("limit_cb",)}
 
 def load(paths):
     """Frames by title, the qualifier of each, and the callees of each title."""
@@ -71,8 +79,16 @@ def main(argv):
             return (0, [])
         if t == "__indirect_call":
             caller = name.get(on_path[-1], on_path[-1]) if on_path else "?"
-            unbounded.append("indirect call (a function pointer) in " + caller)
-            return (0, [])
+            targets = [x for x in frame if name.get(x, x) in INDIRECT.get(caller, ())]
+            if caller not in INDIRECT or len(targets) != len(INDIRECT[caller]):
+                unbounded.append("indirect call (a function pointer) in " + caller)
+                return (0, [])
+            deepest = (0, [])
+            for x in targets:
+                d = depth(x)
+                if d[0] > deepest[0]:
+                    deepest = d
+            return deepest
         if t not in frame:
             external.add(name.get(t, t))
             return (0, [])

@@ -36,7 +36,7 @@ if [ $rc -ne 0 ] || [ -z "$worst" ]; then
   fail "ctrl_tick's depth cannot be bounded: $(printf '%s\n' "$out" | grep -E '^unbounded|stack_depth' | tr '\n' ';'), wanted a static call graph"
   exit 0
 fi
-pass "ctrl_tick's call graph is static: no recursion, no call through a pointer, bounded frames ($(printf '%s\n' "$out" | sed -n 's/^path //p'))"
+pass "ctrl_tick's call graph is static: no recursion, no call through a pointer but the listed one (stack_depth.py INDIRECT), bounded frames ($(printf '%s\n' "$out" | sed -n 's/^path //p'))"
 # the same ticks measured (bench_tick --stack: a painted stack, the deepest byte written): the
 # static sum must not miss more than libm's and the stand-in drives' frames (LIBM_BYTES)
 LIBM=${LIBM_BYTES:-2048}

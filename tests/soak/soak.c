@@ -429,7 +429,12 @@ static void send_msg(stride_command *m, soak_make_t what, cmd_reason_t expect, i
         S.t_tok_s = t_s;
         if (m->seq - S.seq > 1) S.expect_jumps++;
         S.seq = m->seq;
+        const uint32_t q0 = gait_queued(&S.ctrl.gait);
         ctrl_err = apply(&ok, &queued);
+        /* steps pushed at rest start the walk at once (ctrl_push_steps: the compensation's
+         * look-ahead samples again from now), so some may be committed within the call */
+        const uint32_t q1 = gait_queued(&S.ctrl.gait);
+        if (q0 + queued > q1) S.steps_popped += q0 + queued - q1;
         applied = 1;
         if (ctrl_err == 0) S.applied++;
         else S.refused[refuse_index(ctrl_err)]++;

@@ -523,10 +523,18 @@ int sim_step(sim_t *s, sim_frame_t out[SIM_MAX_OUT], unsigned *n)
     return 0;
 }
 
-int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double vel_mps[3])
+/* The ground truth at controller time t_s: this tick's or the one before it (NULL: neither,
+ * or not tracked then). */
+static const sim_truth_t *truth_at(const sim_t *s, double t_s)
 {
     const double P = s->cfg.period_s, now = sim_time_s(s);
-    const sim_truth_t *t;
+    if (fabs(t_s - now) < 0.5 * P) return s->track_now ? &s->truth : NULL;
+    if (s->tick > 0u && fabs(t_s - (now - P)) < 0.5 * P) return s->track_prev ? &s->truth_prev : NULL;
+    return NULL;
+}
+
+int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double vel_mps[3])
+{
     sim_metrics_t *m = &s->m;
     s->est_valid = 0;
     for (int i = 0; i < 3; ++i)
@@ -534,15 +542,8 @@ int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double 
             m->nan_ticks++;
             return -EINVAL;
         }
-    if (fabs(t_s - now) < 0.5 * P) {
-        if (!s->track_now) return -ERANGE;
-        t = &s->truth;
-    } else if (s->tick > 0u && fabs(t_s - (now - P)) < 0.5 * P) {
-        if (!s->track_prev) return -ERANGE;
-        t = &s->truth_prev;
-    } else {
-        return -ERANGE;
-    }
+    const sim_truth_t *t = truth_at(s, t_s);
+    if (!t) return -ERANGE;
     double e = hypot(com_m[0] - t->com_m[0], com_m[1] - t->com_m[1]);
     double ev = hypot(vel_mps[0] - t->com_vel_mps[0], vel_mps[1] - t->com_vel_mps[1]);
     m->est_sq_sum += e * e;
@@ -563,18 +564,9 @@ int sim_note_estimate(sim_t *s, double t_s, const double com_m[3], const double 
 
 int sim_note_command(sim_t *s, double t_s, const double com_m[2])
 {
-    const double P = s->cfg.period_s, now = sim_time_s(s);
-    const sim_truth_t *t;
     if (!isfinite(com_m[0]) || !isfinite(com_m[1])) return -EINVAL;
-    if (fabs(t_s - now) < 0.5 * P) {
-        if (!s->track_now) return -ERANGE;
-        t = &s->truth;
-    } else if (s->tick > 0u && fabs(t_s - (now - P)) < 0.5 * P) {
-        if (!s->track_prev) return -ERANGE;
-        t = &s->truth_prev;
-    } else {
-        return -ERANGE;
-    }
+    const sim_truth_t *t = truth_at(s, t_s);
+    if (!t) return -ERANGE;
     double dx = com_m[0] - t->com_m[0], dy = com_m[1] - t->com_m[1];
     s->m.cmd_sq_sum += dx * dx + dy * dy;
     s->m.cmd_n++;
